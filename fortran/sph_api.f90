@@ -1,0 +1,244 @@
+!> The one module wrapped for Python (f90wrap). It owns the run's
+!> configuration and state; Python reads and writes their components as
+!> zero-copy numpy views and drives the run with `advance`. Every routine
+!> that can fail ends with (ierr, errmsg); ierr codes are in sph_kinds. The
+!> f90wrap wrapper turns a non-zero ierr into RuntimeError(errmsg);
+!> instability messages start with "numerical instability:" and leave the
+!> time, step and particle in state%err_time, err_step, err_particle.
+module sph_api
+  use sph_kinds, only: wp, err_ok, err_setup, err_capacity
+  use sph_types, only: sph_config, sph_state
+  use sph_kernel, only: kernel_params, kernel_setup, kernel_eval, kernel_is_valid
+  use sph_eos, only: eos_pressure, eos_density_from_pressure, eos_cs0
+  use sph_step, only: sph_work, evaluate, step_predictor_corrector, apply_shepard, build_cells
+  use sph_ini, only: state_allocate, state_initialise
+  use sph_limits, only: check_stability
+  use sph_energy, only: energy_sums
+  use sph_density_filter, only: filter_shepard
+  !$ use omp_lib, only: omp_set_num_threads, omp_get_max_threads
+  implicit none
+  private
+
+  type(sph_config), public, save, target :: config
+  type(sph_state), public, save, target :: state
+  type(sph_work), save :: work
+  logical, save :: ready = .false.
+
+  public :: api_allocate, api_initialise, advance, density_filter, evaluate_rates
+  public :: energy, kernel_values, eos_values, eos_density, neighbour_pairs
+  public :: set_num_threads, get_num_threads, api_reset
+
+contains
+
+  !> Reset the configuration to its defaults and drop the particle state.
+  subroutine api_reset()
+    config = sph_config()
+    state = sph_state()
+    ready = .false.
+  end subroutine api_reset
+
+  !> Allocate the particle arrays for np particles (nb boundary, of which
+  !> nbf fixed and nbfm-nbf forced moving). Fill x, z, u, w, rho, mass from
+  !> Python, then call api_initialise.
+  subroutine api_allocate(np, nb, nbf, nbfm, ierr, errmsg)
+    integer, intent(in) :: np, nb, nbf, nbfm
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    errmsg = ''
+    ready = .false.
+    call state_allocate(state, np, nb, nbf, nbfm, ierr, errmsg)
+  end subroutine api_allocate
+
+  !> Validate `config`, derive the constants, complete the state (SPHysics ini).
+  subroutine api_initialise(ierr, errmsg)
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    errmsg = ''
+    call state_initialise(config, state, work, ierr, errmsg)
+    ready = (ierr == err_ok)
+  end subroutine api_initialise
+
+  !> Run the time loop in Fortran: take steps while time < t_end, at most
+  !> max_steps of them. Applies the density filter every ndt_filter steps and
+  !> checks for blow-up after every step. nsteps returns the steps taken.
+  subroutine advance(t_end, max_steps, nsteps, ierr, errmsg)
+    real(wp), intent(in) :: t_end
+    integer, intent(in) :: max_steps
+    integer, intent(out) :: nsteps
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    errmsg = ''
+    nsteps = 0
+    if (.not. require_ready(ierr, errmsg)) return
+    do while (state%time < t_end .and. nsteps < max_steps)
+       call step_predictor_corrector(config, state, work, ierr, errmsg)
+       if (ierr /= err_ok) then
+          call note_error()
+          return
+       end if
+       nsteps = nsteps + 1
+       if (config%i_density_filter == filter_shepard) then
+          if (mod(state%itime, config%ndt_filter) == 0) then
+             call apply_shepard(config, state, work, ierr, errmsg)
+             if (ierr /= err_ok) then
+                call note_error()
+                return
+             end if
+          end if
+       end if
+       call check_stability(config, state, ierr, errmsg)
+       if (ierr /= err_ok) return
+    end do
+  end subroutine advance
+
+  !> Apply the Shepard filter (seed Eq. 13) once, now.
+  subroutine density_filter(ierr, errmsg)
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    errmsg = ''
+    if (.not. require_ready(ierr, errmsg)) return
+    call apply_shepard(config, state, work, ierr, errmsg)
+  end subroutine density_filter
+
+  !> Evaluate the rates (state%dudt, dwdt, drhodt, dtedt, xcor, zcor, dt1,
+  !> dt2, dt_new) at the current state without stepping.
+  subroutine evaluate_rates(ierr, errmsg)
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    errmsg = ''
+    if (.not. require_ready(ierr, errmsg)) return
+    call evaluate(config, state, work, ierr, errmsg)
+  end subroutine evaluate_rates
+
+  !> e = [time, Ek, Ep, TE (fluid), Ek, Ep, TE (boundary)] (ENERGY row).
+  subroutine energy(e)
+    real(wp), intent(out) :: e(7)
+    call energy_sums(config, state, e)
+  end subroutine energy
+
+  !> Kernel i_kernel with smoothing length h at n pair vectors (rx, rz):
+  !> w = W, (gx, gz) = grad_i W. For tests and post-processing.
+  subroutine kernel_values(i_kernel, h, n, rx, rz, w, gx, gz, ierr, errmsg)
+    integer, intent(in) :: i_kernel
+    real(wp), intent(in) :: h
+    integer, intent(in) :: n
+    real(wp), intent(in) :: rx(n), rz(n)
+    real(wp), intent(out) :: w(n), gx(n), gz(n)
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    type(kernel_params) :: kp
+    integer :: i
+    real(wp) :: rr2
+    ierr = err_ok
+    errmsg = ''
+    w = 0.0_wp; gx = 0.0_wp; gz = 0.0_wp
+    if (.not. kernel_is_valid(i_kernel) .or. .not. (h > 0.0_wp)) then
+       ierr = err_setup
+       write (errmsg, '(a,i0,a,es12.5)') 'invalid kernel ', i_kernel, ' or smoothing length ', h
+       return
+    end if
+    call kernel_setup(kp, i_kernel, h)
+    do i = 1, n
+       rr2 = rx(i)**2 + rz(i)**2
+       call kernel_eval(kp, rx(i), rz(i), rr2, w(i), gx(i), gz(i))
+    end do
+  end subroutine kernel_values
+
+  !> Pressure and sound speed of the configured EoS at n densities.
+  subroutine eos_values(n, rho, p, cs, ierr, errmsg)
+    integer, intent(in) :: n
+    real(wp), intent(in) :: rho(n)
+    real(wp), intent(out) :: p(n), cs(n)
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    ierr = err_ok
+    errmsg = ''
+    if (.not. (config%b_tait > 0.0_wp .and. config%rho0 > 0.0_wp)) then
+       ierr = err_setup
+       errmsg = 'EoS constants B and rho0 must be positive'
+       p = 0.0_wp; cs = 0.0_wp
+       return
+    end if
+    call eos_pressure(rho, config%b_tait, config%rho0, nint(config%gamma), eos_cs0(config), p, cs)
+  end subroutine eos_values
+
+  !> Density of the configured (Tait) EoS at n pressures.
+  subroutine eos_density(n, p, rho)
+    integer, intent(in) :: n
+    real(wp), intent(in) :: p(n)
+    real(wp), intent(out) :: rho(n)
+    rho = eos_density_from_pressure(p, config%b_tait, config%rho0, config%gamma)
+  end subroutine eos_density
+
+  !> All pairs (i < j, 1-based) of active particles closer than 2h, found
+  !> with the solver's cell list and sweep. npairs is the true count; if it
+  !> exceeds max_pairs only the first max_pairs are stored and ierr = err_capacity.
+  subroutine neighbour_pairs(max_pairs, npairs, pair_i, pair_j, ierr, errmsg)
+    integer, intent(in) :: max_pairs
+    integer, intent(out) :: npairs
+    integer, intent(out) :: pair_i(max_pairs), pair_j(max_pairs)
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    integer :: si, sj, jx, jz, c, i, j
+    real(wp) :: four_h2, drx, drz
+    errmsg = ''
+    npairs = 0
+    pair_i = 0; pair_j = 0
+    if (.not. require_ready(ierr, errmsg)) return
+    call build_cells(state, work, ierr, errmsg)
+    if (ierr /= err_ok) return
+    four_h2 = 4.0_wp * work%kp%h**2
+    associate (cl => work%cl)
+      do si = 1, cl%n
+         do jz = max(cl%pcz(si) - 1, 1), min(cl%pcz(si) + 1, cl%ncz)
+            do jx = max(cl%pcx(si) - 1, 1), min(cl%pcx(si) + 1, cl%ncx)
+               c = jx + (jz - 1) * cl%ncx
+               do sj = cl%cell_start(c), cl%cell_start(c + 1) - 1
+                  i = cl%order(si); j = cl%order(sj)
+                  if (j <= i) cycle
+                  drx = cl%xs(si) - cl%xs(sj); drz = cl%zs(si) - cl%zs(sj)
+                  if (drx * drx + drz * drz >= four_h2) cycle
+                  npairs = npairs + 1
+                  if (npairs <= max_pairs) then
+                     pair_i(npairs) = i; pair_j(npairs) = j
+                  end if
+               end do
+            end do
+         end do
+      end do
+    end associate
+    if (npairs > max_pairs) then
+       ierr = err_capacity
+       write (errmsg, '(a,i0,a,i0)') 'found ', npairs, ' pairs, more than max_pairs = ', max_pairs
+    end if
+  end subroutine neighbour_pairs
+
+  !> Set the number of OpenMP threads (no effect without OpenMP).
+  subroutine set_num_threads(n)
+    integer, intent(in) :: n
+    !$ call omp_set_num_threads(max(n, 1))
+  end subroutine set_num_threads
+
+  !> The number of OpenMP threads a parallel region will use (1 without OpenMP).
+  subroutine get_num_threads(n)
+    integer, intent(out) :: n
+    n = 1
+    !$ n = omp_get_max_threads()
+  end subroutine get_num_threads
+
+  logical function require_ready(ierr, errmsg)
+    integer, intent(out) :: ierr
+    character(len=*), intent(inout) :: errmsg
+    require_ready = ready
+    ierr = err_ok
+    if (.not. ready) then
+       ierr = err_setup
+       errmsg = 'the run is not initialised: call api_allocate and api_initialise first'
+    end if
+  end function require_ready
+
+  subroutine note_error()
+    state%err_time = state%time
+    state%err_step = state%itime
+  end subroutine note_error
+end module sph_api

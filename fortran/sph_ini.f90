@@ -1,0 +1,111 @@
+!> Run set-up (SPHysics getdata/ini): validate the configuration, derive the
+!> constants, and complete the particle state given its x, z, u, w, rho, mass.
+module sph_ini
+  use sph_kinds, only: wp, err_ok, err_setup
+  use sph_types, only: sph_config, sph_state
+  use sph_kernel, only: kernel_setup, kernel_is_valid
+  use sph_eos, only: eos_is_supported, eos_cs0, eos_update
+  use sph_ac, only: visc_artificial, visc_laminar
+  use sph_boundary, only: bc_dynamic
+  use sph_density_filter, only: filter_none, filter_shepard
+  use sph_step, only: sph_work, algo_predictor_corrector
+  implicit none
+  private
+  public :: state_allocate, state_initialise
+
+contains
+
+  !> Allocate every array of `st` for np particles, zeroed.
+  subroutine state_allocate(st, np, nb, nbf, nbfm, ierr, errmsg)
+    type(sph_state), intent(inout) :: st
+    integer, intent(in) :: np, nb, nbf, nbfm
+    integer, intent(out) :: ierr
+    character(len=*), intent(inout) :: errmsg
+
+    ierr = err_ok
+    if (np < 1 .or. nb < 0 .or. nbf < 0 .or. nbf > nbfm .or. nbfm > nb .or. nb > np) then
+       ierr = err_setup
+       write (errmsg, '(a,4(i0,a))') 'inconsistent particle counts: np = ', np, ', nb = ', nb, &
+            ', nbf = ', nbf, ', nbfm = ', nbfm, ' (need 0 <= nbf <= nbfm <= nb <= np, np >= 1)'
+       return
+    end if
+    st = sph_state()
+    st%np = np; st%nb = nb; st%nbf = nbf; st%nbfm = nbfm
+    allocate (st%x(np), st%z(np), st%u(np), st%w(np), source=0.0_wp)
+    allocate (st%rho(np), st%p(np), st%mass(np), st%cs(np), st%te(np), source=0.0_wp)
+    allocate (st%iflag(np), source=1)
+    allocate (st%dudt(np), st%dwdt(np), st%drhodt(np), st%dtedt(np), st%xcor(np), st%zcor(np), source=0.0_wp)
+    allocate (st%xo(np), st%zo(np), st%uo(np), st%wo(np), st%rhoo(np), st%teo(np), source=0.0_wp)
+  end subroutine state_allocate
+
+  !> Check the configuration, set kernel constants and c0, and finish the
+  !> state: p and cs from rho through the EoS (the p column of IPART is
+  !> recomputed, as in SPHysics), thermal energy 0, container limits.
+  subroutine state_initialise(cfg, st, wk, ierr, errmsg)
+    type(sph_config), intent(in) :: cfg
+    type(sph_state), intent(inout) :: st
+    type(sph_work), intent(inout) :: wk
+    integer, intent(out) :: ierr
+    character(len=*), intent(inout) :: errmsg
+
+    ierr = err_setup
+    if (.not. allocated(st%x)) then
+       errmsg = 'the particle arrays have not been allocated'
+    else if (.not. kernel_is_valid(cfg%i_kernel)) then
+       write (errmsg, '(a,i0,a)') 'unknown kernel i_kernel = ', cfg%i_kernel, ' (expected 1, 2, 3 or 5)'
+    else if (cfg%i_algorithm /= algo_predictor_corrector) then
+       write (errmsg, '(a,i0,a)') 'time integrator i_algorithm = ', cfg%i_algorithm, &
+            ' is not supported by the solver yet (only 1, predictor-corrector)'
+    else if (.not. eos_is_supported(cfg%i_eos)) then
+       write (errmsg, '(a,i0,a)') 'equation of state i_EoS = ', cfg%i_eos, &
+            ' is not supported by the solver yet (only 1, Tait)'
+    else if (cfg%ibc /= bc_dynamic) then
+       write (errmsg, '(a,i0,a)') 'boundary condition iBC = ', cfg%ibc, &
+            ' is not supported by the solver yet (only 2, dynamic boundary particles)'
+    else if (cfg%i_viscos /= visc_artificial .and. cfg%i_viscos /= visc_laminar) then
+       write (errmsg, '(a,i0,a)') 'viscosity i_viscos = ', cfg%i_viscos, &
+            ' is not supported by the solver yet (1 artificial, 2 laminar)'
+    else if (cfg%i_density_filter /= filter_none .and. cfg%i_density_filter /= filter_shepard) then
+       write (errmsg, '(a,i0,a)') 'density filter i_densityFilter = ', cfg%i_density_filter, &
+            ' is not supported by the solver yet (0 none, 1 Shepard)'
+    else if (cfg%i_density_filter /= filter_none .and. cfg%ndt_filter < 1) then
+       write (errmsg, '(a,i0)') 'ndt_FilterPerform must be >= 1, got ', cfg%ndt_filter
+    else if (cfg%i_kernel_correction /= 0) then
+       write (errmsg, '(a,i0,a)') 'kernel correction i_kernelcorrection = ', cfg%i_kernel_correction, &
+            ' is not supported by the solver yet'
+    else if (cfg%i_periodic_x /= 0) then
+       errmsg = 'X-periodic boundaries are not supported by the solver yet'
+    else if (.not. (cfg%h > 0.0_wp)) then
+       write (errmsg, '(a,es12.5)') 'smoothing length h must be positive, got ', cfg%h
+    else if (.not. (cfg%dt > 0.0_wp)) then
+       write (errmsg, '(a,es12.5)') 'time step dt must be positive, got ', cfg%dt
+    else if (.not. (cfg%cfl > 0.0_wp .and. cfg%cfl <= 1.0_wp)) then
+       write (errmsg, '(a,es12.5)') 'CFL number must lie in (0, 1], got ', cfg%cfl
+    else if (.not. (cfg%b_tait > 0.0_wp .and. cfg%rho0 > 0.0_wp .and. cfg%gamma > 0.0_wp)) then
+       write (errmsg, '(a,3es12.5)') 'EoS constants B, rho0, gamma must be positive, got ', &
+            cfg%b_tait, cfg%rho0, cfg%gamma
+    else if (any(.not. (st%rho > 0.0_wp)) .or. any(.not. (st%mass > 0.0_wp))) then
+       errmsg = 'every particle needs a positive density and mass'
+    else
+       ierr = err_ok
+    end if
+    if (ierr /= err_ok) return
+
+    call kernel_setup(wk%kp, cfg%i_kernel, cfg%h)
+    st%cs0 = eos_cs0(cfg)
+    st%nstart = st%nb + 1
+    if (cfg%ibc == bc_dynamic) st%nstart = 1
+    st%iflag = 1
+    st%te = 0.0_wp
+    call eos_update(cfg, st%cs0, 1, st%np, st%rho, st%p, st%cs)
+    st%xmin_container = minval(st%x)
+    st%xmax_container = maxval(st%x)
+    st%zmin_container = minval(st%z)
+    st%time = 0.0_wp
+    st%itime = 0
+    st%nlost = 0
+    st%dt = cfg%dt
+    st%dt_new = cfg%dt
+    st%err_time = 0.0_wp; st%err_step = 0; st%err_particle = 0
+  end subroutine state_initialise
+end module sph_ini

@@ -1,0 +1,80 @@
+!> The two derived types of a run: its configuration and its particle state.
+!>
+!> Both are structures of arrays sized at run time. `sph_api` owns one of
+!> each; f90wrap exposes their components to Python as zero-copy views.
+module sph_types
+  use sph_kinds, only: wp
+  implicit none
+  private
+
+  !> Run configuration: the INDAT parameters (sphysics_reference.md §4.1) the
+  !> solver uses, plus sphdrive's own safety limits. Defaults are SPHysics'.
+  type, public :: sph_config
+     integer :: i_kernel = 2            !< 1 Gaussian, 2 quadratic, 3 cubic spline, 5 Wendland quintic
+     integer :: i_algorithm = 1         !< 1 predictor-corrector
+     integer :: i_density_filter = 0    !< 0 none, 1 Shepard
+     integer :: ndt_filter = 30         !< filter period in steps
+     integer :: i_kernel_correction = 0 !< 0 none
+     integer :: i_viscos = 1            !< 1 artificial, 2 laminar
+     real(wp) :: viscos_val = 0.1_wp    !< alpha (i_viscos = 1) or nu [m2/s]
+     integer :: i_eos = 1               !< 1 Tait
+     real(wp) :: h_swl = 1.0_wp         !< still-water depth used for B [m]
+     real(wp) :: coef = 10.0_wp         !< coefficient of sound
+     real(wp) :: b_tait = 0.0_wp        !< Tait B [Pa]
+     real(wp) :: gamma = 7.0_wp         !< Tait exponent
+     real(wp) :: rho0 = 1000.0_wp       !< reference density [kg/m3]
+     real(wp) :: eps = 0.5_wp           !< XSPH epsilon (seed Eq. 7)
+     integer :: ibc = 2                 !< 1 repulsive, 2 dynamic boundary particles
+     real(wp) :: visc_wall = 0.0_wp     !< wall viscosity (repulsive BC)
+     integer :: ndt_dbc = 1             !< DBC density-update period [steps]
+     integer :: lattice = 1             !< 1 SC, 2 BCC
+     real(wp) :: dx = 0.0_wp            !< particle spacing in x [m]
+     real(wp) :: dz = 0.0_wp            !< particle spacing in z [m]
+     real(wp) :: h = 0.0_wp             !< smoothing length [m]
+     real(wp) :: dt = 1.0e-4_wp         !< initial (or fixed) time step [s]
+     integer :: ivar_dt = 1             !< 1 variable time step (sphysics_reference.md §2.8)
+     real(wp) :: cfl = 0.2_wp           !< CFL number
+     real(wp) :: g = 9.81_wp            !< gravity magnitude [m/s2], acting in -z
+     integer :: i_periodic_x = 0        !< X-periodic (not yet supported)
+     ! Safety limits of sphdrive (not in SPHysics).
+     real(wp) :: rho_min_ratio = 0.5_wp   !< instability if rho < ratio*rho0
+     real(wp) :: rho_max_ratio = 2.0_wp   !< instability if rho > ratio*rho0
+     real(wp) :: dt_min = 1.0e-10_wp      !< instability if the time step falls below [s]
+     real(wp) :: max_lost_fraction = 0.5_wp !< instability if more fluid than this fraction left the domain
+  end type sph_config
+
+  !> Particle state in SPHysics index order: 1..nbf fixed boundary, ..nbfm
+  !> moving boundary, ..nb floating, nb+1..np fluid.
+  type, public :: sph_state
+     integer :: np = 0
+     integer :: nb = 0
+     integer :: nbf = 0
+     integer :: nbfm = 0
+     integer :: nstart = 1        !< first particle integrated (1 for DBC, nb+1 otherwise)
+     integer :: itime = 0         !< steps taken
+     integer :: nlost = 0         !< fluid particles that left the domain so far
+     real(wp) :: time = 0.0_wp
+     real(wp) :: dt = 0.0_wp      !< the step to be taken next [s]
+     real(wp) :: dt1 = 0.0_wp     !< force-based step of the last evaluation [s]
+     real(wp) :: dt2 = 0.0_wp     !< Courant + viscous step of the last evaluation [s]
+     real(wp) :: dt_new = 0.0_wp  !< CFL*min(dt1, dt2) [s]
+     real(wp) :: visc_dt = 0.0_wp !< max r.v/(r2+eta2) of the last evaluation [1/s]
+     real(wp) :: cs0 = 0.0_wp     !< reference speed of sound [m/s]
+     real(wp) :: xmin_container = 0.0_wp
+     real(wp) :: xmax_container = 0.0_wp
+     real(wp) :: zmin_container = 0.0_wp
+     ! Where and when the last error happened (set together with ierr).
+     real(wp) :: err_time = 0.0_wp
+     integer :: err_step = 0
+     integer :: err_particle = 0
+     ! Primary fields.
+     real(wp), allocatable :: x(:), z(:), u(:), w(:)
+     real(wp), allocatable :: rho(:), p(:), mass(:), cs(:), te(:)
+     integer, allocatable :: iflag(:)   !< 1 active, 0 left the domain
+     ! Rates of the last evaluation.
+     real(wp), allocatable :: dudt(:), dwdt(:), drhodt(:), dtedt(:)
+     real(wp), allocatable :: xcor(:), zcor(:)  !< XSPH velocity corrections (seed Eq. 7)
+     ! Values at the start of the step (integrators).
+     real(wp), allocatable :: xo(:), zo(:), uo(:), wo(:), rhoo(:), teo(:)
+  end type sph_state
+end module sph_types

@@ -1,0 +1,53 @@
+project('sphdrive', 'c', 'fortran',
+  version: '0.1.0',
+  license: 'GPL-3.0-or-later',
+  meson_version: '>=1.4',
+  default_options: ['buildtype=release', 'warning_level=1'])
+
+py = import('python').find_installation(pure: false)
+np_dep = dependency('numpy')
+omp_dep = dependency('openmp', language: 'fortran', required: get_option('openmp'))
+if get_option('native')
+  add_project_arguments('-march=native', language: ['c', 'fortran'])
+endif
+add_project_arguments('-fno-range-check', language: 'fortran')
+
+# The kernel, in dependency order (meson's scanner orders the .mod files).
+kernel_src = files(
+  'fortran/sph_kinds.f90',
+  'fortran/sph_types.f90',
+  'fortran/sph_kernel.f90',
+  'fortran/sph_eos.f90',
+  'fortran/sph_divide.f90',
+  'fortran/sph_ac.f90',
+  'fortran/sph_timestep.f90',
+  'fortran/sph_limits.f90',
+  'fortran/sph_energy.f90',
+  'fortran/sph_density_filter.f90',
+  'fortran/sph_boundary.f90',
+  'fortran/sph_step.f90',
+  'fortran/sph_ini.f90',
+  'fortran/sph_api.f90',
+)
+
+# f90wrap wraps the API module and the two type modules it exposes (their
+# components become zero-copy numpy views). One f90wrap_<file>.f90 per input.
+wrap_src = files('fortran/sph_kinds.f90', 'fortran/sph_types.f90', 'fortran/sph_api.f90')
+kind_map = files('fortran/kind_map')
+wrap = custom_target('f90wrap',
+  input: wrap_src,
+  output: ['f90wrap_sph_kinds.f90', 'f90wrap_sph_types.f90', 'f90wrap_sph_api.f90',
+           '_sphwrap.py', '__sphwrap.c'],
+  command: [py, files('fortran/run_f90wrap.py'), '@OUTDIR@', kind_map, '@INPUT@'],
+  depend_files: kind_map,
+  install: true,
+  install_dir: [false, false, false, py.get_install_dir() / 'pysph_driver', false])
+
+py.extension_module('_sph',
+  [kernel_src, wrap[0], wrap[1], wrap[2], wrap[4]],
+  dependencies: [np_dep, omp_dep],
+  subdir: 'pysph_driver',
+  install: true)
+
+install_subdir('pysph_driver', install_dir: py.get_install_dir(),
+  exclude_directories: ['__pycache__'])
