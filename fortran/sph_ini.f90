@@ -98,9 +98,17 @@ contains
     st%iflag = 1
     st%te = 0.0_wp
     call eos_update(cfg, st%cs0, 1, st%np, st%rho, st%p, st%cs)
-    st%xmin_container = minval(st%x)
-    st%xmax_container = maxval(st%x)
-    st%zmin_container = minval(st%z)
+    ! The container is the extent of all particles at t = 0 (SPHysics getdata); with no
+    ! boundary particles there are no walls to leave, and no limits.
+    if (st%nb > 0) then
+       st%xmin_container = minval(st%x)
+       st%xmax_container = maxval(st%x)
+       st%zmin_container = minval(st%z)
+    else
+       st%xmin_container = -huge(1.0_wp)
+       st%xmax_container = huge(1.0_wp)
+       st%zmin_container = -huge(1.0_wp)
+    end if
     st%time = 0.0_wp
     st%itime = 0
     st%nlost = 0

@@ -276,5 +276,5 @@ class Solver:
         cap = max_pairs or 64 * self.np
         pi = np.zeros(cap, dtype=np.int32)
         pj = np.zeros(cap, dtype=np.int32)
-        npairs = int(_call(_api.neighbour_pairs, cap, pi, pj))
+        npairs = int(_call(_api.neighbour_pairs, cap, pi, pj)[0])
         return np.column_stack([pi[:npairs], pj[:npairs]]).astype(np.int64) - 1

@@ -1,0 +1,47 @@
+"""Shared fixtures: paths to the reference data and a minimal solver set-up."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pysph_driver.library import SolverConfig
+from pysph_driver.particles import ParticleSet
+
+REPO = Path(__file__).resolve().parents[1]
+SHARED = REPO.parent / "shared"
+LEGACY = SHARED / "legacy_sphysics"
+VALIDATION_DATA = SHARED / "validation_data"
+
+
+def solver_config(**overrides: float) -> SolverConfig:
+    """A dam-break-like configuration (dx = 0.01 m, Tait with coef 10, h_SWL 0.2 m)."""
+    dx = overrides.pop("dx", 0.01)
+    h_swl = overrides.pop("h_swl", 0.2)
+    coef = overrides.pop("coef", 10.0)
+    values = dict(
+        i_kernel=5, i_algorithm=1, i_density_filter=0, ndt_filter=30, i_kernel_correction=0,
+        i_viscos=1, viscos_val=0.1, i_eos=1, h_swl=h_swl, coef=coef,
+        b_tait=coef**2 * 1000.0 * 9.81 * h_swl / 7.0, gamma=7.0, rho0=1000.0, eps=0.5, ibc=2,
+        visc_wall=0.0, ndt_dbc=1, lattice=1, dx=dx, dz=dx, h=0.92 * np.sqrt(2.0) * dx, dt=1e-4,
+        ivar_dt=1, cfl=0.2,
+    )
+    values.update(overrides)
+    return SolverConfig(**values)
+
+
+def fluid_particles(x: np.ndarray, z: np.ndarray, dx: float, nb: int = 0) -> ParticleSet:
+    """Particles at rest with density rho0 and mass rho0 dx^2 (the first nb are boundaries)."""
+    n = len(x)
+    rho = np.full(n, 1000.0)
+    return ParticleSet(np.asarray(x, float), np.asarray(z, float), np.zeros(n), np.zeros(n), rho,
+                       np.zeros(n), rho * dx * dx, nb=nb, nbf=nb)
+
+
+@pytest.fixture
+def legacy_dir() -> Path:
+    if not LEGACY.is_dir():
+        pytest.skip("../shared/legacy_sphysics is not available")
+    return LEGACY

@@ -1,0 +1,82 @@
+"""The Python <-> Fortran interface: zero-copy float64 views, errors, threads."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pysph_driver import library
+from pysph_driver.errors import SolverError
+from pysph_driver.library import STATE_ARRAYS, Solver
+
+from .conftest import REPO, fluid_particles, solver_config
+
+
+def make_solver() -> Solver:
+    x = np.array([0.0, 0.01, 0.02])
+    return Solver(solver_config(), fluid_particles(x, np.zeros(3), 0.01))
+
+
+def test_state_arrays_are_float64_zero_copy_views() -> None:
+    s = make_solver()
+    for name in STATE_ARRAYS:
+        v = s.view(name)
+        assert v.shape == (3,)
+        assert v.dtype == (np.int32 if name == "iflag" else np.float64), name
+        assert not v.flags["OWNDATA"], name
+    # a write from Python is seen by Fortran: move a particle out of range of the others
+    s.view("x")[2] = 10.0
+    assert s.view("x")[2] == 10.0
+    pairs = s.neighbour_pairs().tolist()
+    assert [0, 2] not in pairs and [1, 2] not in pairs
+    # and a write by Fortran is seen through an existing view
+    x = s.view("x")
+    s.step(1)
+    assert s.itime == 1
+    assert x is not None and np.shares_memory(x, s.view("x"))
+
+
+def test_configuration_reaches_fortran() -> None:
+    s = make_solver()
+    cfg = library._api.config
+    assert cfg.i_kernel == 5 and cfg.h == pytest.approx(0.92 * np.sqrt(2) * 0.01)
+
+
+def test_bad_configuration_is_a_solver_error() -> None:
+    with pytest.raises(SolverError, match="unknown kernel i_kernel = 4"):
+        Solver(solver_config(i_kernel=4), fluid_particles([0.0], [0.0], 0.01))
+    with pytest.raises(SolverError, match="CFL number"):
+        Solver(solver_config(cfl=1.5), fluid_particles([0.0], [0.0], 0.01))
+
+
+def test_thread_count_can_be_set() -> None:
+    before = library.get_num_threads()
+    library.set_num_threads(1)
+    assert library.get_num_threads() == 1
+    library.set_num_threads(before)
+
+
+def test_fortran_library_code_has_no_stop_common_or_io() -> None:
+    # design.md §3-4: no stop/error stop, no COMMON, no print or file I/O; implicit none everywhere.
+    forbidden = re.compile(r"^\s*((error\s+)?stop\b|common\s*/|print\b|open\s*\(|read\s*\(\s*\d|"
+                           r"write\s*\(\s*(\*|\d))", re.IGNORECASE)
+    sources = sorted((REPO / "fortran").glob("*.f90"))
+    assert sources
+    for path in sources:
+        text = path.read_text()
+        assert re.search(r"implicit\s+none", text, re.IGNORECASE), path.name
+        for number, line in enumerate(text.splitlines(), 1):
+            assert not forbidden.match(line), f"{path.name}:{number}: {line.strip()}"
+        module = re.search(r"^\s*module\s+(\w+)", text, re.IGNORECASE | re.MULTILINE)
+        assert module and module.group(1).lower() == path.stem.lower(), path.name
+        assert re.search(r"^\s*private\s*$", text, re.IGNORECASE | re.MULTILINE), f"{path.name} not private"
+
+
+def test_version_is_exposed() -> None:
+    import pysph_driver
+
+    assert re.fullmatch(r"\d+\.\d+\.\d+", pysph_driver.__version__)
+    assert Path(library.__file__).name == "library.py"
