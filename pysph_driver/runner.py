@@ -13,7 +13,7 @@ from __future__ import annotations
 import json
 import shutil
 import time as _time
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -58,9 +58,11 @@ class RunSummary:
         """A few human-readable lines."""
         return (
             f"run directory : {self.run_dir}\n"
-            f"particles     : {self.np} ({self.nb} boundary, {self.n_fluid} fluid), {self.threads} thread(s)\n"
+            f"particles     : {self.np} ({self.nb} boundary, {self.n_fluid} fluid), "
+            f"{self.threads} thread(s)\n"
             f"simulated     : {self.sim_time:.4f} s in {self.steps} steps, {self.n_part_files} PART files\n"
-            f"wall time     : {self.wall_time_s:.2f} s ({self.particle_steps_per_s / 1e6:.3f} M particle-steps/s, "
+            f"wall time     : {self.wall_time_s:.2f} s "
+            f"({self.particle_steps_per_s / 1e6:.3f} M particle-steps/s, "
             f"{self.wall_s_per_sim_s:.1f} s per simulated s)\n"
             f"particles lost: {self.particles_lost}"
         )
@@ -181,9 +183,7 @@ def solve_directory(
     """Run the solver in an existing legacy case directory holding INDAT and IPART."""
     case_dir = Path(case_dir)
     indat = read_indat(case_dir / "INDAT")
-    nbfm = indat.nbf
     particles = read_particle_file(case_dir / "IPART", nb=indat.nb, nbf=indat.nbf)
-    particles = replace(particles, nbfm=nbfm) if particles.nbfm is None else particles
     return solve(indat, particles, case_dir, tmax=tmax, threads=threads, progress=progress)
 
 

@@ -40,7 +40,7 @@ def test_state_arrays_are_float64_zero_copy_views() -> None:
 
 
 def test_configuration_reaches_fortran() -> None:
-    s = make_solver()
+    make_solver()
     cfg = library._api.config
     assert cfg.i_kernel == 5 and cfg.h == pytest.approx(0.92 * np.sqrt(2) * 0.01)
 
