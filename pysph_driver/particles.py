@@ -72,7 +72,9 @@ class ParticleSet:
         return np.column_stack([getattr(self, c) for c in COLUMNS])
 
     @classmethod
-    def from_table(cls, table: NDArray[np.float64], nb: int, nbf: int, nbfm: int | None = None) -> ParticleSet:
+    def from_table(
+        cls, table: NDArray[np.float64], nb: int, nbf: int, nbfm: int | None = None
+    ) -> ParticleSet:
         """Build from an ``(np, 7)`` array in IPART column order."""
         t = np.asarray(table, dtype=np.float64)
         return cls(*(t[:, i].copy() for i in range(7)), nb=nb, nbf=nbf, nbfm=nbfm)

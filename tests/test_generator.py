@@ -1,0 +1,178 @@
+"""Tests of the particle generator (pysph_driver.generator) against the legacy SPHysics Case1 output."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pysph_driver.casefile import BoxGeometry, parse_case_file, parse_case_text
+from pysph_driver.errors import CaseFileError, UnsupportedOptionError
+from pysph_driver.generator import check_overlap, generate
+from pysph_driver.legacy.indat import INDAT_FIELDS
+
+ROOT = Path(__file__).resolve().parents[1]
+_CANDIDATES = [ROOT / "shared" / "legacy_sphysics", ROOT.parent / "shared" / "legacy_sphysics"]
+LEGACY = next((p for p in _CANDIDATES if p.is_dir()), _CANDIDATES[-1])
+CASE1 = LEGACY / "case1_dambreak"
+DEMO = LEGACY / "demo_cases"
+DAMBREAK = ROOT / "inputs" / "dambreak.txt"
+
+needs_legacy = pytest.mark.skipif(not CASE1.is_dir(), reason="legacy SPHysics fixtures not available")
+
+
+def read_ipart(path: Path) -> np.ndarray:
+    """IPART rows: 7 fixed 16-character columns (format 7e16.8)."""
+    return np.genfromtxt(path, delimiter=[16] * 7, dtype=np.float64)
+
+
+def edit(path: Path, line: int, text: str) -> str:
+    lines = path.read_text().splitlines()
+    lines[line - 1] = text
+    return "\n".join(lines) + "\n"
+
+
+@needs_legacy
+def test_case1_reproduces_reference_ipart() -> None:
+    indat, particles = generate(parse_case_file(CASE1 / "Case1.txt"))
+    ref = read_ipart(CASE1 / "IPART")
+    ref_indat = [float(v) for v in (CASE1 / "INDAT").read_text().split()]
+    assert particles.np == 5123 == ref.shape[0]
+    assert particles.nb == 801 and particles.nbf == int(ref_indat[27]) == 801 and particles.nbfm == 801
+    table = particles.as_table()
+    np.testing.assert_allclose(table, ref, rtol=1e-6, atol=0)
+    # The lattice itself is exact (positions are double precision in the generator).
+    np.testing.assert_allclose(table[:, :2], ref[:, :2], rtol=0, atol=1e-12)
+
+
+@needs_legacy
+def test_case1_indat_values() -> None:
+    indat, _ = generate(parse_case_file(CASE1 / "Case1.txt"))
+    ref = [float(v) for v in (CASE1 / "INDAT").read_text().split()]
+    assert len(ref) == len(INDAT_FIELDS) == 47
+    for (name, kind), expected in zip(INDAT_FIELDS, ref, strict=True):
+        value = getattr(indat, name)
+        assert isinstance(value, kind), name
+        assert value == pytest.approx(expected, rel=1e-6, abs=1e-30), name
+    assert indat.ndt_DBCPerform == 15 and indat.visc_wall == 0.0 and indat.B == pytest.approx(280285.714285)
+
+
+@needs_legacy
+def test_case1_layout_order() -> None:
+    _, p = generate(parse_case_file(CASE1 / "Case1.txt"))
+    # left wall inner/outer, right wall inner/outer (134 each), floor inner (132) and outer (133).
+    assert (p.x[0], p.z[0], p.x[133], p.z[133]) == (0.0, 0.0, 0.0, pytest.approx(3.99))
+    assert (p.x[134], p.z[134]) == (-0.015, -0.015)
+    assert (p.x[268], p.z[268]) == (pytest.approx(3.99), 0.0)
+    assert (p.x[402], p.z[402]) == (pytest.approx(4.005), -0.015)
+    assert (p.x[536], p.z[536]) == (pytest.approx(0.03), 0.0)
+    assert (p.x[668], p.z[668]) == (pytest.approx(0.015), -0.015)
+    assert (p.x[801], p.z[801]) == (pytest.approx(0.045), pytest.approx(0.015))
+    assert np.all(p.mass[:801] == np.float32(0.45))
+
+
+def test_dambreak_generates_the_column() -> None:
+    case = parse_case_file(DAMBREAK)
+    indat, p = generate(case)
+    g = case.geometry
+    assert isinstance(g, BoxGeometry)
+    expected = round(0.1 / g.dx) * round(0.2 / g.dz)
+    assert p.n_fluid == pytest.approx(expected, rel=0.02)
+    fx, fz = p.x[p.nb :], p.z[p.nb :]
+    assert fx.min() > 0 and fx.max() <= 0.1 + 1e-12 and fz.min() > 0 and fz.max() <= 0.2 + 1e-12
+    assert indat.np == p.np and indat.nb == p.nb == p.nbf
+    assert indat.lattice == 1 and indat.iBC == 2 and indat.ndt_DBCPerform == 1
+    # SC mass rho dx dz, hydrostatic density increasing with depth
+    np.testing.assert_allclose(p.mass[p.nb :], p.rho[p.nb :] * g.dx * g.dz, rtol=1e-6)
+    deepest = np.argmin(fz)
+    assert p.p[p.nb + deepest] == pytest.approx(1000 * 9.81 * (0.2 - fz[deepest]), rel=1e-3)
+    assert check_overlap(p.x, p.z, g.dx, g.dz) is None
+
+
+def test_repulsive_boundary_single_layer() -> None:
+    text = edit(DAMBREAK, 13, "1").replace("1 \t\t\tndt_DBCPerform", "1.0e-5 \t\t\tvisc_wall", 1)
+    case = parse_case_text(text, "rep.txt")
+    assert case.numerics.iBC == 1 and case.numerics.visc_wall == 1.0e-5
+    indat, p = generate(case)
+    n, top = 120, 60
+    assert p.nb == (top + 1) * 2 + (n - 1)
+    assert np.all(p.mass[: p.nb] == np.float32(1000 * 0.005 * 0.005))
+    assert indat.visc_wall == 1.0e-5 and indat.ndt_DBCPerform == 0
+
+
+def test_bcc_and_corrected_boundary_densities() -> None:
+    lines = DAMBREAK.read_text().splitlines()
+    lines[15], lines[26] = "2\t\tBCC", "1\t\tCorrect pressure at boundaries"
+    lines[27], lines[28] = "0.0,0.1\t\tXMin, XMax", "0.0,0.2\t\tZMin, ZMax"
+    case = parse_case_text("\n".join(lines), "bcc.txt")
+    _, p = generate(case)
+    fluid = slice(p.nb, None)
+    assert np.isclose(p.mass[fluid], 0.5 * p.rho[fluid] * 0.005**2, rtol=1e-6).all()
+    assert p.n_fluid > 1500
+    inside = (p.x[: p.nb] >= 0) & (p.x[: p.nb] <= 0.1) & (p.z[: p.nb] >= 0) & (p.z[: p.nb] <= 0.2)
+    assert inside.any()
+    b_rho = p.rho[: p.nb]
+    assert np.all(b_rho[inside] >= 1000) and b_rho[inside].max() > 1009 and np.all(b_rho[~inside] == 1000)
+    np.testing.assert_allclose(p.mass[: p.nb], 0.5 * b_rho * 0.005**2, rtol=1e-6)
+
+
+def test_extra_wall_and_inclined_floor() -> None:
+    text = edit(DAMBREAK, 21, "1 \t\tAdd wall\n0.3\t\tXwall\n0.1\t\tZwall\n0\t\tAdd another wall")
+    case = parse_case_text(text, "wall.txt")
+    _, p = generate(case)
+    _, base = generate(parse_case_file(DAMBREAK))
+    assert p.nb == base.nb + 20 + 20
+    inclined = parse_case_text(edit(DAMBREAK, 19, "5.0"), "slope.txt")
+    _, q = generate(inclined)
+    assert q.z[: q.nb].max() == pytest.approx(0.3)
+    assert check_overlap(q.x, q.z, 0.005, 0.005) is None
+
+
+@needs_legacy
+@pytest.mark.parametrize(
+    ("name", "line", "what"),
+    [
+        ("Case2", 23, "gates"),
+        ("Case3", 15, "BEACH geometry (i_geometry = 2)"),
+        ("Case6", 14, "BEACH geometry (i_geometry = 2)"),
+        ("Case8", 20, "periodic boundaries"),
+    ],
+)
+def test_unsupported_options_name_the_line(name: str, line: int, what: str) -> None:
+    case = parse_case_file(DEMO / f"{name}.txt")
+    with pytest.raises(UnsupportedOptionError) as info:
+        generate(case)
+    assert info.value.line == line
+    assert str(info.value) == f"{what} is not supported by the generator yet ({name}.txt:{line})"
+
+
+@needs_legacy
+def test_unsupported_objects_in_box() -> None:
+    text = edit(CASE1 / "Case1.txt", 25, "1\nTODO")
+    body = "\n".join(["1", "0.25, 0.25", "1.0", "3.5, 0.5", "0, 0", "0, 0", "0, 0", "0.2", "0"])
+    case = parse_case_text(text.replace("TODO", body), "fb.txt")
+    with pytest.raises(UnsupportedOptionError, match=r"floating bodies is not supported .*\(fb.txt:25\)"):
+        generate(case)
+
+
+@needs_legacy
+def test_overlapping_fill_is_an_error() -> None:
+    case = parse_case_text(edit(CASE1 / "Case1.txt", 28, "0.03,4.0"), "c.txt")
+    with pytest.raises(CaseFileError, match=r"c.txt:28: expected particles at least 0.1 dx and 0.1 dz apart"):
+        generate(case)
+
+
+def test_check_overlap() -> None:
+    x = np.array([0.0, 1.0, 1.0005, 2.0])
+    z = np.array([0.0, 1.0, 1.0, 0.0])
+    assert check_overlap(x, z, 0.01, 0.01) == 2
+    assert check_overlap(x[[0, 1, 3]], z[[0, 1, 3]], 0.01, 0.01) is None
+
+
+def test_generate_validates_first() -> None:
+    case = parse_case_file(DAMBREAK)
+    bad = dataclasses.replace(case, run=dataclasses.replace(case.run, CFL_number=0.0))
+    with pytest.raises(CaseFileError, match="CFL_number"):
+        generate(bad)
