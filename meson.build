@@ -2,7 +2,7 @@ project('sphdrive', 'c', 'fortran',
   version: '0.1.0',
   license: 'GPL-3.0-or-later',
   meson_version: '>=1.4',
-  default_options: ['buildtype=release', 'warning_level=1'])
+  default_options: ['buildtype=release', 'warning_level=1', 'b_lto=true'])
 
 py = import('python').find_installation(pure: false)
 np_dep = dependency('numpy')

@@ -12,7 +12,10 @@ module sph_divide
      integer :: n = 0                  !< particles in the list
      integer :: ncx = 0, ncz = 0, ncell = 0
      real(wp) :: xmin = 0.0_wp, zmin = 0.0_wp
-     real(wp) :: side = 0.0_wp         !< cell side, 2h
+     real(wp) :: side = 0.0_wp         !< cell side in z, 2h
+     real(wp) :: side_x = 0.0_wp       !< cell side in x (2h, or period/ncx when periodic)
+     logical :: periodic = .false.     !< X-periodic: cells wrap in x
+     real(wp) :: lx = 0.0_wp           !< period length [m]
      integer, allocatable :: cell_start(:)  !< sorted slots of cell c: cell_start(c) .. cell_start(c+1)-1
      integer, allocatable :: order(:)       !< sorted slot -> particle index
      integer, allocatable :: pcx(:), pcz(:) !< sorted slot -> cell column / row
@@ -28,13 +31,14 @@ module sph_divide
 
 contains
 
-  !> Bin the particles `i` with `active(i) /= 0` into square cells of side
-  !> `side`, covering their bounding box padded by `pad`.
-  subroutine divide(cl, x, z, active, side, pad, ierr, errmsg)
+  !> Bin the particles `i` with `active(i) /= 0` into cells of side `side`,
+  !> covering their bounding box padded by `pad`. With `period > 0` the x
+  !> range is [x0, x0 + period) split into whole cells of side >= `side`.
+  subroutine divide(cl, x, z, active, side, pad, x0, period, ierr, errmsg)
     type(cell_list), intent(inout) :: cl
     real(wp), intent(in) :: x(:), z(:)
     integer, intent(in) :: active(:)
-    real(wp), intent(in) :: side, pad
+    real(wp), intent(in) :: side, pad, x0, period
     integer, intent(out) :: ierr
     character(len=*), intent(inout) :: errmsg
     integer :: i, n, np, c, s, kx, kz
@@ -60,10 +64,20 @@ contains
        cl%cell_start(1) = 1
        return
     end if
-    cl%xmin = xmin - pad
     cl%zmin = zmin - pad
-    cl%ncx = int((xmax + pad - cl%xmin) / side) + 1
     cl%ncz = int((zmax + pad - cl%zmin) / side) + 1
+    cl%periodic = (period > 0.0_wp)
+    if (cl%periodic) then
+       cl%lx = period
+       cl%xmin = x0
+       cl%ncx = max(int(period / side), 1)
+       cl%side_x = period / cl%ncx
+    else
+       cl%lx = 0.0_wp
+       cl%xmin = xmin - pad
+       cl%ncx = int((xmax + pad - cl%xmin) / side) + 1
+       cl%side_x = side
+    end if
     if (real(cl%ncx, wp) * real(cl%ncz, wp) > real(max(min_cell_budget, max_cells_per_particle * n), wp)) then
        ierr = err_capacity
        write (errmsg, '(a,i0,a,i0,a)') 'cell grid of ', cl%ncx, ' x ', cl%ncz, &
@@ -84,7 +98,7 @@ contains
     cl%cell_start(1:cl%ncell + 1) = 0
     do i = 1, np
        if (active(i) /= 0) then
-          kx = int((x(i) - cl%xmin) / side) + 1
+          kx = min(max(int((x(i) - cl%xmin) / cl%side_x) + 1, 1), cl%ncx)
           kz = int((z(i) - cl%zmin) / side) + 1
           c = kx + (kz - 1) * cl%ncx
           cl%pcell(i) = c

@@ -36,6 +36,13 @@ contains
     allocate (st%iflag(np), source=1)
     allocate (st%dudt(np), st%dwdt(np), st%drhodt(np), st%dtedt(np), st%xcor(np), st%zcor(np), source=0.0_wp)
     allocate (st%xo(np), st%zo(np), st%uo(np), st%wo(np), st%rhoo(np), st%teo(np), source=0.0_wp)
+    allocate (st%dudt_m(np), st%dwdt_m(np), st%drhodt_m(np), st%um(np), st%wm(np), st%rhom(np), source=0.0_wp)
+    allocate (st%sps_xx(np), st%sps_xz(np), st%sps_zz(np), source=0.0_wp)
+    allocate (st%dudx(np), st%dudz(np), st%dwdx(np), st%dwdz(np), st%vort(np), source=0.0_wp)
+    allocate (st%l11(np), st%l22(np), source=1.0_wp)
+    allocate (st%l12(np), st%l21(np), source=0.0_wp)
+    allocate (st%bp_minus(nb), st%bp_plus(nb), source=0)
+    allocate (st%bnx(nb), st%bnz(nb), st%bdb_minus(nb), st%bdb_plus(nb), st%xb0(nb), st%zb0(nb), source=0.0_wp)
   end subroutine state_allocate
 
   !> Check the configuration, set kernel constants and c0, and finish the

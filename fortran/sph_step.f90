@@ -33,7 +33,8 @@ contains
     type(sph_work), intent(inout) :: wk
     integer, intent(out) :: ierr
     character(len=*), intent(inout) :: errmsg
-    call divide(wk%cl, st%x, st%z, st%iflag, 2.0_wp * wk%kp%h, 0.1_wp * wk%kp%h, ierr, errmsg)
+    call divide(wk%cl, st%x, st%z, st%iflag, 2.0_wp * wk%kp%h, 0.1_wp * wk%kp%h, &
+         st%xmin_container, st%x_period, ierr, errmsg)
     if (ierr /= err_ok) return
     call gather_sorted(st, wk%cl, wk%ac)
   end subroutine build_cells

@@ -35,7 +35,9 @@ module sph_types
      integer :: ivar_dt = 1             !< 1 variable time step (sphysics_reference.md §2.8)
      real(wp) :: cfl = 0.2_wp           !< CFL number
      real(wp) :: g = 9.81_wp            !< gravity magnitude [m/s2], acting in -z
-     integer :: i_periodic_x = 0        !< X-periodic (not yet supported)
+     integer :: i_periodic_x = 0        !< 1: X-periodic domain
+     integer :: ndt_verlet = 40         !< Verlet: every n-th step is an Euler step
+     real(wp) :: te0 = 0.0_wp           !< initial thermal energy (ideal gas) [J/kg]
      ! Safety limits of sphdrive (not in SPHysics).
      real(wp) :: rho_min_ratio = 0.5_wp   !< instability if rho < ratio*rho0
      real(wp) :: rho_max_ratio = 2.0_wp   !< instability if rho > ratio*rho0
@@ -60,6 +62,7 @@ module sph_types
      real(wp) :: dt_new = 0.0_wp  !< CFL*min(dt1, dt2) [s]
      real(wp) :: visc_dt = 0.0_wp !< max r.v/(r2+eta2) of the last evaluation [1/s]
      real(wp) :: cs0 = 0.0_wp     !< reference speed of sound [m/s]
+     real(wp) :: x_period = 0.0_wp !< period length of an X-periodic domain [m]
      real(wp) :: xmin_container = 0.0_wp
      real(wp) :: xmax_container = 0.0_wp
      real(wp) :: zmin_container = 0.0_wp
@@ -76,5 +79,37 @@ module sph_types
      real(wp), allocatable :: xcor(:), zcor(:)  !< XSPH velocity corrections (seed Eq. 7)
      ! Values at the start of the step (integrators).
      real(wp), allocatable :: xo(:), zo(:), uo(:), wo(:), rhoo(:), teo(:)
+     ! Previous rates (Beeman) and previous values (Verlet).
+     real(wp), allocatable :: dudt_m(:), dwdt_m(:), drhodt_m(:)
+     real(wp), allocatable :: um(:), wm(:), rhom(:)
+     ! SPS stress tau/rho^2 (seed Eq. 10), lagged by one evaluation, and the
+     ! velocity gradient of the last evaluation (d u_a / d x_b).
+     real(wp), allocatable :: sps_xx(:), sps_xz(:), sps_zz(:)
+     real(wp), allocatable :: dudx(:), dudz(:), dwdx(:), dwdz(:)
+     real(wp), allocatable :: vort(:)          !< vorticity dw/dx - du/dz (seed Eq. 14)
+     ! Kernel gradient correction L = M^-1 per particle (KGC).
+     real(wp), allocatable :: l11(:), l12(:), l21(:), l22(:)
+     ! Repulsive boundary (iBC = 1): pointers to the neighbouring boundary
+     ! particles (NORMALS.init), unit normals into the fluid and spacings.
+     integer, allocatable :: bp_minus(:), bp_plus(:)
+     real(wp), allocatable :: bnx(:), bnz(:), bdb_minus(:), bdb_plus(:)
+     ! Initial positions of the boundary particles (prescribed motion).
+     real(wp), allocatable :: xb0(:), zb0(:)
   end type sph_state
+
+  !> Prescribed motion of the forced-moving boundary particles
+  !> (sphysics_reference.md §6.1-6.2).
+  type, public :: sph_motion
+     integer :: paddle_type = 0         !< 0 none, 1 piston, 2 piston-flap, 3 piston from a table
+     integer :: paddle_first = 0, paddle_last = -1
+     real(wp) :: paddle_swl = 0.0_wp     !< flap: still-water depth at the paddle [m]
+     real(wp) :: flap_length = 0.0_wp    !< flap: pivot depth below the bed [m]
+     real(wp) :: stroke = 0.0_wp         !< flap: full stroke at the SWL [m]
+     integer :: nfreq = 0
+     real(wp), allocatable :: amplitude(:), period(:), twinitial(:)
+     real(wp), allocatable :: table_t(:), table_x(:), table_u(:)
+     integer :: gate_first = 0, gate_last = -1
+     real(wp) :: gate_vx = 0.0_wp, gate_vz = 0.0_wp, gate_t0 = 0.0_wp
+     real(wp) :: gate_zmax = huge(1.0_wp)  !< gate particles stop rising at this z [m]
+  end type sph_motion
 end module sph_types
