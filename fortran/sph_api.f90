@@ -7,26 +7,31 @@
 !> time, step and particle in state%err_time, err_step, err_particle.
 module sph_api
   use sph_kinds, only: wp, err_ok, err_setup, err_capacity
-  use sph_types, only: sph_config, sph_state
+  use sph_types, only: sph_config, sph_state, sph_motion
   use sph_kernel, only: kernel_params, kernel_setup, kernel_eval, kernel_is_valid
   use sph_eos, only: eos_pressure, eos_density_from_pressure, eos_cs0
-  use sph_step, only: sph_work, evaluate, step_predictor_corrector, apply_shepard, build_cells
+  use sph_step, only: sph_work, evaluate, time_step, build_cells, place_boundaries
   use sph_ini, only: state_allocate, state_initialise
   use sph_limits, only: check_stability
   use sph_energy, only: energy_sums
-  use sph_density_filter, only: filter_shepard
+  use sph_density_filter, only: filter_none, filter_shepard, filter_mls, shepard_filter, mls_filter
+  use sph_gradients, only: velocity_gradients, kgc_matrices
+  use sph_moving, only: paddle_none, paddle_piston, paddle_flap, paddle_table
+  use sph_eos, only: eos_update
   !$ use omp_lib, only: omp_set_num_threads, omp_get_max_threads
   implicit none
   private
 
   type(sph_config), public, save, target :: config
   type(sph_state), public, save, target :: state
+  type(sph_motion), public, save, target :: motion
   type(sph_work), save :: work
   logical, save :: ready = .false.
 
   public :: api_allocate, api_initialise, advance, density_filter, evaluate_rates
   public :: energy, kernel_values, eos_values, eos_density, neighbour_pairs
   public :: set_num_threads, get_num_threads, api_reset
+  public :: set_paddle, set_paddle_table, set_gate, place_boundaries_at, compute_vorticity
 
 contains
 
@@ -34,6 +39,8 @@ contains
   subroutine api_reset()
     config = sph_config()
     state = sph_state()
+    motion = sph_motion()
+    work = sph_work()
     ready = .false.
   end subroutine api_reset
 
@@ -46,6 +53,7 @@ contains
     character(len=512), intent(out) :: errmsg
     errmsg = ''
     ready = .false.
+    work = sph_work()
     call state_allocate(state, np, nb, nbf, nbfm, ierr, errmsg)
   end subroutine api_allocate
 
@@ -71,15 +79,15 @@ contains
     nsteps = 0
     if (.not. require_ready(ierr, errmsg)) return
     do while (state%time < t_end .and. nsteps < max_steps)
-       call step_predictor_corrector(config, state, work, ierr, errmsg)
+       call time_step(config, state, motion, work, ierr, errmsg)
        if (ierr /= err_ok) then
           call note_error()
           return
        end if
        nsteps = nsteps + 1
-       if (config%i_density_filter == filter_shepard) then
+       if (config%i_density_filter /= filter_none) then
           if (mod(state%itime, config%ndt_filter) == 0) then
-             call apply_shepard(config, state, work, ierr, errmsg)
+             call apply_filter(ierr, errmsg)
              if (ierr /= err_ok) then
                 call note_error()
                 return
@@ -91,14 +99,143 @@ contains
     end do
   end subroutine advance
 
-  !> Apply the Shepard filter (seed Eq. 13) once, now.
+  !> Apply the configured density filter (Shepard, seed Eq. 13, or MLS) once, now.
   subroutine density_filter(ierr, errmsg)
     integer, intent(out) :: ierr
     character(len=512), intent(out) :: errmsg
     errmsg = ''
     if (.not. require_ready(ierr, errmsg)) return
-    call apply_shepard(config, state, work, ierr, errmsg)
+    call apply_filter(ierr, errmsg)
   end subroutine density_filter
+
+  !> Configure the wavemaker paddle (particles first..last, 1-based):
+  !> paddle_type 1 piston (amplitude(n), period(n), twinitial(n), n = 1..nfreq),
+  !> 2 piston-flap (stroke, period(1), paddle_swl, flap_length), 3 piston
+  !> from a table (set_paddle_table). See sph_moving for the formulas.
+  subroutine set_paddle(paddle_type, first, last, paddle_swl, flap_length, stroke, nfreq, amplitude, &
+       period, twinitial, ierr, errmsg)
+    integer, intent(in) :: paddle_type, first, last
+    real(wp), intent(in) :: paddle_swl, flap_length, stroke
+    integer, intent(in) :: nfreq
+    real(wp), intent(in) :: amplitude(nfreq), period(nfreq), twinitial(nfreq)
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    ierr = err_setup
+    errmsg = ''
+    if (.not. any(paddle_type == [paddle_none, paddle_piston, paddle_flap, paddle_table])) then
+       write (errmsg, '(a,i0)') 'unknown paddle type ', paddle_type
+    else if (paddle_type /= paddle_none .and. (first < 1 .or. last < first .or. last > state%nb)) then
+       write (errmsg, '(a,i0,a,i0,a,i0,a)') 'paddle particles ', first, '..', last, &
+            ' are not boundary particles 1..', state%nb, ''
+    else if (paddle_type /= paddle_table .and. paddle_type /= paddle_none .and. nfreq < 1) then
+       errmsg = 'a piston or flap paddle needs at least one frequency'
+    else if (paddle_type /= paddle_table .and. paddle_type /= paddle_none .and. any(.not. (period > 0.0_wp))) then
+       errmsg = 'paddle periods must be positive'
+    else if (paddle_type == paddle_flap .and. .not. (paddle_swl + flap_length > 0.0_wp)) then
+       errmsg = 'flap paddle: paddle_SWL + flap_length must be positive'
+    else
+       ierr = err_ok
+    end if
+    if (ierr /= err_ok) return
+    motion%paddle_type = paddle_type
+    motion%paddle_first = first
+    motion%paddle_last = last
+    motion%paddle_swl = paddle_swl
+    motion%flap_length = flap_length
+    motion%stroke = stroke
+    motion%nfreq = nfreq
+    if (allocated(motion%amplitude)) deallocate (motion%amplitude, motion%period, motion%twinitial)
+    allocate (motion%amplitude(nfreq), source=amplitude)
+    allocate (motion%period(nfreq), source=period)
+    allocate (motion%twinitial(nfreq), source=twinitial)
+  end subroutine set_paddle
+
+  !> The (time, x, u) table of a type-3 paddle, n rows with increasing time.
+  subroutine set_paddle_table(n, t, x, u, ierr, errmsg)
+    integer, intent(in) :: n
+    real(wp), intent(in) :: t(n), x(n), u(n)
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    ierr = err_setup
+    errmsg = ''
+    if (n < 2) then
+       errmsg = 'the paddle motion table needs at least two rows'
+    else if (any(t(2:n) <= t(1:n - 1))) then
+       errmsg = 'the paddle motion table times must increase strictly'
+    else
+       ierr = err_ok
+    end if
+    if (ierr /= err_ok) return
+    if (allocated(motion%table_t)) deallocate (motion%table_t, motion%table_x, motion%table_u)
+    allocate (motion%table_t(n), source=t)
+    allocate (motion%table_x(n), source=x)
+    allocate (motion%table_u(n), source=u)
+  end subroutine set_paddle_table
+
+  !> Configure a gate: particles first..last move at (vx, vz) from time t0,
+  !> rising no higher than zmax.
+  subroutine set_gate(first, last, vx, vz, t0, zmax, ierr, errmsg)
+    integer, intent(in) :: first, last
+    real(wp), intent(in) :: vx, vz, t0, zmax
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    ierr = err_ok
+    errmsg = ''
+    if (first < 1 .or. last < first .or. last > state%nb) then
+       ierr = err_setup
+       write (errmsg, '(a,i0,a,i0,a,i0)') 'gate particles ', first, '..', last, &
+            ' are not boundary particles 1..', state%nb
+       return
+    end if
+    motion%gate_first = first
+    motion%gate_last = last
+    motion%gate_vx = vx
+    motion%gate_vz = vz
+    motion%gate_t0 = t0
+    motion%gate_zmax = zmax
+  end subroutine set_gate
+
+  !> Place the prescribed boundaries where they are at time t (for tests and
+  !> for restarting); does not change the simulated time.
+  subroutine place_boundaries_at(t, ierr, errmsg)
+    real(wp), intent(in) :: t
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    errmsg = ''
+    if (.not. require_ready(ierr, errmsg)) return
+    call place_boundaries(config, state, motion, t)
+  end subroutine place_boundaries_at
+
+  !> Velocity gradients (state%dudx, dudz, dwdx, dwdz) and vorticity
+  !> (state%vort, seed Eq. 14) at the current state.
+  subroutine compute_vorticity(ierr, errmsg)
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    errmsg = ''
+    if (.not. require_ready(ierr, errmsg)) return
+    call build_cells(state, work, ierr, errmsg)
+    if (ierr /= err_ok) return
+    if (config%i_kernel_correction == 2) call kgc_matrices(config, state, work%kp, work%cl, work%ac)
+    call velocity_gradients(config, state, work%kp, work%cl, work%ac)
+  end subroutine compute_vorticity
+
+  !> The configured density filter at the current positions, then the EoS.
+  subroutine apply_filter(ierr, errmsg)
+    integer, intent(out) :: ierr
+    character(len=*), intent(inout) :: errmsg
+    call build_cells(state, work, ierr, errmsg)
+    if (ierr /= err_ok) return
+    if (allocated(work%scratch)) then
+       if (size(work%scratch) < state%np) deallocate (work%scratch)
+    end if
+    if (.not. allocated(work%scratch)) allocate (work%scratch(state%np))
+    if (config%i_density_filter == filter_mls) then
+       call mls_filter(state, work%kp, work%cl, work%ac, work%scratch)
+    else
+       call shepard_filter(state, work%kp, work%cl, work%ac, work%scratch)
+    end if
+    call eos_update(config, state, 1, state%np)
+  end subroutine apply_filter
 
   !> Evaluate the rates (state%dudt, dwdt, drhodt, dtedt, xcor, zcor, dt1,
   !> dt2, dt_new) at the current state without stepping.

@@ -1,9 +1,16 @@
-!> Boundary treatment. Dynamic boundary particles (iBC = 2; Dalrymple & Knio
-!> 2001, Crespo et al. 2007; sphysics_reference.md §2.4): boundary particles
-!> take part in every pair term but are not moved by the integrator; every
-!> ndt_DBCPerform-th step their density is integrated too and clamped at rho0.
+!> Boundary treatments (sphysics_reference.md §2.4, §2.10).
+!>
+!> Dynamic boundary particles (iBC = 2; Dalrymple & Knio 2001, Crespo et al.
+!> 2007): they take part in every pair term but are not moved by the
+!> integrator; every ndt_DBCPerform-th step their density is integrated too
+!> and clamped at rho0.
+!>
+!> Repulsive boundary (iBC = 1; Monaghan & Kos 1999, Rogers & Dalrymple
+!> 2008): a single line of boundary particles with unit normals exerts a
+!> force on approaching fluid particles; boundary particles do not enter
+!> the continuity, pressure or XSPH sums.
 module sph_boundary
-  use sph_kinds, only: wp
+  use sph_kinds, only: wp, pi
   use sph_types, only: sph_config, sph_state
   implicit none
   private
@@ -11,7 +18,7 @@ module sph_boundary
   integer, parameter, public :: bc_repulsive = 1
   integer, parameter, public :: bc_dynamic = 2
 
-  public :: dbc_step_due, dbc_integrate_density
+  public :: dbc_step_due, dbc_integrate_density, repulsive_force, update_normals
 
 contains
 
@@ -36,4 +43,81 @@ contains
        if (clamp) st%rho(i) = max(st%rho(i), cfg%rho0)
     end do
   end subroutine dbc_integrate_density
+
+  !> Repulsive wall force per unit mass on fluid particle i from boundary
+  !> particle j (sphysics_reference.md §2.10, SPHysics monaghanBC):
+  !> f = n 1/2 (1 + cos(pi |xi| / db)) A (eps_z + eps_u) (1 - q) / sqrt(q),
+  !> q = psi / 2h, psi = r_ij . n, xi = r_ij . t, t = (n_z, -n_x),
+  !> A = 0.01 c_i^2 / (beta^2 h) (less c_i u_n / (beta h) when separating),
+  !> beta = coef / 10. (drx, drz) = r_i - r_j, (dux, duz) = v_i - v_j.
+  pure subroutine repulsive_force(cfg, cs0, h, drx, drz, dux, duz, ci, zi, nx, nz, dbm, dbp, zb, ub, wb, fx, fz)
+    type(sph_config), intent(in) :: cfg
+    real(wp), intent(in) :: cs0, h, drx, drz, dux, duz, ci, zi, nx, nz, dbm, dbp, zb, ub, wb
+    real(wp), intent(out) :: fx, fz
+    real(wp) :: psi, xi, db, q, un, beta, a, epsz, epsu, dyn, f
+
+    fx = 0.0_wp; fz = 0.0_wp
+    psi = drx * nx + drz * nz
+    if (psi <= 0.0_wp) return
+    q = psi / (2.0_wp * h)
+    if (q >= 1.0_wp) return
+    xi = drx * nz - drz * nx
+    if (xi > 0.0_wp) then
+       db = dbp
+    else
+       db = dbm
+    end if
+    if (abs(xi) >= db) return
+    un = dux * nx + duz * nz
+    beta = cfg%coef / 10.0_wp
+    a = 0.01_wp * ci * ci / (beta * beta * h)
+    if (un > 0.0_wp) a = a - ci * un / (beta * h)
+    ! Depth factor eps_z and velocity factor eps_u
+    dyn = (ub * ub + wb * wb) / (2.0_wp * cfg%g * cfg%h_swl)
+    epsz = abs(1.0_wp - zb / cfg%h_swl)
+    if (epsz > 0.98_wp) then
+       epsz = 1.0_wp
+    else if (zi > cfg%h_swl) then
+       epsz = 0.02_wp + dyn
+    else
+       epsz = 0.02_wp + epsz + dyn
+    end if
+    epsu = 0.0_wp
+    if (un < 0.0_wp) epsu = min(40.0_wp * abs(un) / cs0, 1.0_wp)
+    f = 0.5_wp * (1.0_wp + cos(pi * abs(xi) / db)) * a * (epsz + epsu) * (1.0_wp - q) / sqrt(q)
+    fx = f * nx
+    fz = f * nz
+  end subroutine repulsive_force
+
+  !> Unit normals and neighbour spacings of boundary particles n1..n2 from
+  !> their NORMALS.init pointers (SPHysics updateNormals): n = (-dz, dx)/|d|
+  !> with d = (r_{i+1} - r_i) + (r_i - r_{i-1}); an end point, whose pointer
+  !> is itself, mirrors the other side.
+  subroutine update_normals(st, n1, n2)
+    type(sph_state), intent(inout) :: st
+    integer, intent(in) :: n1, n2
+    integer :: j, jm, jp
+    real(wp) :: ddx, ddz, dm, dp, d
+    do j = n1, n2
+       jm = st%bp_minus(j); jp = st%bp_plus(j)
+       if (jm < 1 .or. jm > st%nb) jm = j
+       if (jp < 1 .or. jp > st%nb) jp = j
+       ddx = st%x(jp) - st%x(jm)
+       ddz = st%z(jp) - st%z(jm)
+       d = sqrt(ddx * ddx + ddz * ddz)
+       if (d > 0.0_wp) then
+          st%bnx(j) = -ddz / d
+          st%bnz(j) = ddx / d
+       else
+          st%bnx(j) = 0.0_wp
+          st%bnz(j) = 0.0_wp
+       end if
+       dm = sqrt((st%x(j) - st%x(jm))**2 + (st%z(j) - st%z(jm))**2)
+       dp = sqrt((st%x(jp) - st%x(j))**2 + (st%z(jp) - st%z(j))**2)
+       if (jm == j) dm = dp
+       if (jp == j) dp = dm
+       st%bdb_minus(j) = dm
+       st%bdb_plus(j) = dp
+    end do
+  end subroutine update_normals
 end module sph_boundary

@@ -27,9 +27,22 @@ module sph_divide
   integer, parameter :: max_cells_per_particle = 64
   integer, parameter :: min_cell_budget = 4000000
 
-  public :: divide
+  public :: divide, cell_column
 
 contains
+
+  !> Column index jxx of the cell grid, wrapped when periodic; 0 when outside.
+  pure integer function cell_column(cl, jxx) result(jx)
+    type(cell_list), intent(in) :: cl
+    integer, intent(in) :: jxx
+    jx = jxx
+    if (cl%periodic) then
+       if (jx < 1) jx = jx + cl%ncx
+       if (jx > cl%ncx) jx = jx - cl%ncx
+    else if (jx < 1 .or. jx > cl%ncx) then
+       jx = 0
+    end if
+  end function cell_column
 
   !> Bin the particles `i` with `active(i) /= 0` into cells of side `side`,
   !> covering their bounding box padded by `pad`. With `period > 0` the x
@@ -70,7 +83,13 @@ contains
     if (cl%periodic) then
        cl%lx = period
        cl%xmin = x0
-       cl%ncx = max(int(period / side), 1)
+       cl%ncx = int(period / side)
+       if (cl%ncx < 3) then
+          ierr = err_capacity
+          write (errmsg, '(a,es12.5,a,es12.5,a)') 'the X-periodic length ', period, &
+               ' m is shorter than three cells of ', side, ' m (= 2h): not supported'
+          return
+       end if
        cl%side_x = period / cl%ncx
     else
        cl%lx = 0.0_wp

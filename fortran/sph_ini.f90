@@ -4,11 +4,11 @@ module sph_ini
   use sph_kinds, only: wp, err_ok, err_setup
   use sph_types, only: sph_config, sph_state
   use sph_kernel, only: kernel_setup, kernel_is_valid
-  use sph_eos, only: eos_is_supported, eos_cs0, eos_update
-  use sph_ac, only: visc_artificial, visc_laminar
-  use sph_boundary, only: bc_dynamic
-  use sph_density_filter, only: filter_none, filter_shepard
-  use sph_step, only: sph_work, algo_predictor_corrector
+  use sph_eos, only: eos_is_supported, eos_cs0, eos_update, eos_ideal_gas
+  use sph_ac, only: visc_artificial, visc_laminar_sps, kc_none, kc_gradient
+  use sph_boundary, only: bc_dynamic, bc_repulsive, update_normals
+  use sph_density_filter, only: filter_none, filter_mls
+  use sph_step, only: sph_work, algo_predictor_corrector, algo_beeman
   implicit none
   private
   public :: state_allocate, state_initialise
@@ -47,55 +47,17 @@ contains
 
   !> Check the configuration, set kernel constants and c0, and finish the
   !> state: p and cs from rho through the EoS (the p column of IPART is
-  !> recomputed, as in SPHysics), thermal energy 0, container limits.
+  !> recomputed, as in SPHysics), thermal energy TE0, container limits,
+  !> boundary normals (iBC = 1) and the initial boundary positions.
   subroutine state_initialise(cfg, st, wk, ierr, errmsg)
     type(sph_config), intent(in) :: cfg
     type(sph_state), intent(inout) :: st
     type(sph_work), intent(inout) :: wk
     integer, intent(out) :: ierr
     character(len=*), intent(inout) :: errmsg
+    real(wp) :: vnorm
 
-    ierr = err_setup
-    if (.not. allocated(st%x)) then
-       errmsg = 'the particle arrays have not been allocated'
-    else if (.not. kernel_is_valid(cfg%i_kernel)) then
-       write (errmsg, '(a,i0,a)') 'unknown kernel i_kernel = ', cfg%i_kernel, ' (expected 1, 2, 3 or 5)'
-    else if (cfg%i_algorithm /= algo_predictor_corrector) then
-       write (errmsg, '(a,i0,a)') 'time integrator i_algorithm = ', cfg%i_algorithm, &
-            ' is not supported by the solver yet (only 1, predictor-corrector)'
-    else if (.not. eos_is_supported(cfg%i_eos)) then
-       write (errmsg, '(a,i0,a)') 'equation of state i_EoS = ', cfg%i_eos, &
-            ' is not supported by the solver yet (only 1, Tait)'
-    else if (cfg%ibc /= bc_dynamic) then
-       write (errmsg, '(a,i0,a)') 'boundary condition iBC = ', cfg%ibc, &
-            ' is not supported by the solver yet (only 2, dynamic boundary particles)'
-    else if (cfg%i_viscos /= visc_artificial .and. cfg%i_viscos /= visc_laminar) then
-       write (errmsg, '(a,i0,a)') 'viscosity i_viscos = ', cfg%i_viscos, &
-            ' is not supported by the solver yet (1 artificial, 2 laminar)'
-    else if (cfg%i_density_filter /= filter_none .and. cfg%i_density_filter /= filter_shepard) then
-       write (errmsg, '(a,i0,a)') 'density filter i_densityFilter = ', cfg%i_density_filter, &
-            ' is not supported by the solver yet (0 none, 1 Shepard)'
-    else if (cfg%i_density_filter /= filter_none .and. cfg%ndt_filter < 1) then
-       write (errmsg, '(a,i0)') 'ndt_FilterPerform must be >= 1, got ', cfg%ndt_filter
-    else if (cfg%i_kernel_correction /= 0) then
-       write (errmsg, '(a,i0,a)') 'kernel correction i_kernelcorrection = ', cfg%i_kernel_correction, &
-            ' is not supported by the solver yet'
-    else if (cfg%i_periodic_x /= 0) then
-       errmsg = 'X-periodic boundaries are not supported by the solver yet'
-    else if (.not. (cfg%h > 0.0_wp)) then
-       write (errmsg, '(a,es12.5)') 'smoothing length h must be positive, got ', cfg%h
-    else if (.not. (cfg%dt > 0.0_wp)) then
-       write (errmsg, '(a,es12.5)') 'time step dt must be positive, got ', cfg%dt
-    else if (.not. (cfg%cfl > 0.0_wp .and. cfg%cfl <= 1.0_wp)) then
-       write (errmsg, '(a,es12.5)') 'CFL number must lie in (0, 1], got ', cfg%cfl
-    else if (.not. (cfg%b_tait > 0.0_wp .and. cfg%rho0 > 0.0_wp .and. cfg%gamma > 0.0_wp)) then
-       write (errmsg, '(a,3es12.5)') 'EoS constants B, rho0, gamma must be positive, got ', &
-            cfg%b_tait, cfg%rho0, cfg%gamma
-    else if (any(.not. (st%rho > 0.0_wp)) .or. any(.not. (st%mass > 0.0_wp))) then
-       errmsg = 'every particle needs a positive density and mass'
-    else
-       ierr = err_ok
-    end if
+    call check_config(cfg, st, ierr, errmsg)
     if (ierr /= err_ok) return
 
     call kernel_setup(wk%kp, cfg%i_kernel, cfg%h)
@@ -104,18 +66,30 @@ contains
     if (cfg%ibc == bc_dynamic) st%nstart = 1
     st%iflag = 1
     st%te = 0.0_wp
-    call eos_update(cfg, st%cs0, 1, st%np, st%rho, st%p, st%cs)
+    if (cfg%i_eos == eos_ideal_gas) st%te = cfg%te0
+    call eos_update(cfg, st, 1, st%np)
+    st%xb0 = st%x(1:st%nb)
+    st%zb0 = st%z(1:st%nb)
     ! The container is the extent of all particles at t = 0 (SPHysics getdata); with no
-    ! boundary particles there are no walls to leave, and no limits.
+    ! boundary particles there are no walls to leave, and no limits. An X-periodic
+    ! container ends one lattice spacing after the last boundary particle.
+    st%x_period = 0.0_wp
     if (st%nb > 0) then
        st%xmin_container = minval(st%x)
        st%xmax_container = maxval(st%x)
        st%zmin_container = minval(st%z)
+       if (cfg%i_periodic_x == 1) then
+          vnorm = 1.0_wp
+          if (cfg%lattice == 2) vnorm = 0.5_wp
+          st%xmax_container = maxval(st%x(1:st%nb)) + vnorm * cfg%dx
+          st%x_period = st%xmax_container - st%xmin_container
+       end if
     else
        st%xmin_container = -huge(1.0_wp)
        st%xmax_container = huge(1.0_wp)
        st%zmin_container = -huge(1.0_wp)
     end if
+    if (cfg%ibc == bc_repulsive .and. st%nb > 0) call update_normals(st, 1, st%nb)
     st%time = 0.0_wp
     st%itime = 0
     st%nlost = 0
@@ -123,4 +97,57 @@ contains
     st%dt_new = cfg%dt
     st%err_time = 0.0_wp; st%err_step = 0; st%err_particle = 0
   end subroutine state_initialise
+
+  !> Validate the configuration against what the solver implements.
+  subroutine check_config(cfg, st, ierr, errmsg)
+    type(sph_config), intent(in) :: cfg
+    type(sph_state), intent(in) :: st
+    integer, intent(out) :: ierr
+    character(len=*), intent(inout) :: errmsg
+
+    ierr = err_setup
+    if (.not. allocated(st%x)) then
+       errmsg = 'the particle arrays have not been allocated'
+    else if (.not. kernel_is_valid(cfg%i_kernel)) then
+       write (errmsg, '(a,i0,a)') 'unknown kernel i_kernel = ', cfg%i_kernel, ' (expected 1, 2, 3 or 5)'
+    else if (cfg%i_algorithm < algo_predictor_corrector .or. cfg%i_algorithm > algo_beeman) then
+       write (errmsg, '(a,i0,a)') 'unknown time integrator i_algorithm = ', cfg%i_algorithm, ' (expected 1-4)'
+    else if (.not. eos_is_supported(cfg%i_eos)) then
+       write (errmsg, '(a,i0,a)') 'unknown equation of state i_EoS = ', cfg%i_eos, ' (expected 1, 2 or 3)'
+    else if (cfg%ibc /= bc_dynamic .and. cfg%ibc /= bc_repulsive) then
+       write (errmsg, '(a,i0,a)') 'unknown boundary condition iBC = ', cfg%ibc, ' (expected 1 or 2)'
+    else if (cfg%i_viscos < visc_artificial .or. cfg%i_viscos > visc_laminar_sps) then
+       write (errmsg, '(a,i0,a)') 'unknown viscosity treatment i_viscos = ', cfg%i_viscos, ' (expected 1-3)'
+    else if (cfg%i_density_filter < filter_none .or. cfg%i_density_filter > filter_mls) then
+       write (errmsg, '(a,i0,a)') 'unknown density filter i_densityFilter = ', cfg%i_density_filter, &
+            ' (expected 0, 1 or 2)'
+    else if (cfg%i_density_filter /= filter_none .and. cfg%ndt_filter < 1) then
+       write (errmsg, '(a,i0)') 'ndt_FilterPerform must be >= 1, got ', cfg%ndt_filter
+    else if (cfg%i_kernel_correction < kc_none .or. cfg%i_kernel_correction > kc_gradient) then
+       write (errmsg, '(a,i0,a)') 'unknown kernel correction i_kernelcorrection = ', cfg%i_kernel_correction, &
+            ' (expected 0, 1 or 2)'
+    else if (cfg%i_periodic_x /= 0 .and. cfg%i_periodic_x /= 1) then
+       write (errmsg, '(a,i0)') 'i_periodicOBs(1) must be 0 or 1, got ', cfg%i_periodic_x
+    else if (cfg%i_periodic_x == 1 .and. st%nb == 0) then
+       errmsg = 'an X-periodic domain needs boundary particles to define its length'
+    else if (cfg%ibc == bc_repulsive .and. st%nb > 0 .and. &
+         (any(st%bp_minus < 1) .or. any(st%bp_plus < 1) .or. any(st%bp_minus > st%nb) &
+         .or. any(st%bp_plus > st%nb))) then
+       errmsg = 'the repulsive boundary needs the NORMALS.init neighbour pointers of every boundary particle'
+    else if (.not. (cfg%h > 0.0_wp)) then
+       write (errmsg, '(a,es12.5)') 'smoothing length h must be positive, got ', cfg%h
+    else if (.not. (cfg%dt > 0.0_wp)) then
+       write (errmsg, '(a,es12.5)') 'time step dt must be positive, got ', cfg%dt
+    else if (.not. (cfg%cfl > 0.0_wp .and. cfg%cfl <= 1.0_wp)) then
+       write (errmsg, '(a,es12.5)') 'CFL number must lie in (0, 1], got ', cfg%cfl
+    else if (.not. (cfg%b_tait > 0.0_wp .and. cfg%rho0 > 0.0_wp .and. cfg%gamma > 0.0_wp) &
+         .and. cfg%i_eos /= eos_ideal_gas) then
+       write (errmsg, '(a,3es12.5)') 'EoS constants B, rho0, gamma must be positive, got ', &
+            cfg%b_tait, cfg%rho0, cfg%gamma
+    else if (any(.not. (st%rho > 0.0_wp)) .or. any(.not. (st%mass > 0.0_wp))) then
+       errmsg = 'every particle needs a positive density and mass'
+    else
+       ierr = err_ok
+    end if
+  end subroutine check_config
 end module sph_ini

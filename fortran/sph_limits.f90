@@ -11,13 +11,24 @@ contains
 
   !> Fluid particles beyond the container (x > xmax, x < xmin, z < zmin) are
   !> flagged inactive, parked at (2 xmax, 0) with zero velocity, and counted.
-  !> They never stop the run by themselves (see check_stability).
+  !> They never stop the run by themselves (see check_stability). In an
+  !> X-periodic domain, fluid and moving boundary particles are wrapped into
+  !> [xmin, xmin + period) instead.
   subroutine check_limits(st)
     type(sph_state), intent(inout) :: st
     integer :: i
+    real(wp) :: xend
+    if (st%x_period > 0.0_wp) then
+       xend = st%xmin_container + st%x_period
+       do i = st%nbf + 1, st%np
+          if (st%iflag(i) == 0) cycle
+          if (st%x(i) >= xend) st%x(i) = st%x(i) - st%x_period
+          if (st%x(i) < st%xmin_container) st%x(i) = st%x(i) + st%x_period
+       end do
+    end if
     do i = st%nb + 1, st%np
        if (st%iflag(i) == 0) cycle
-       if (st%x(i) > st%xmax_container .or. st%x(i) < st%xmin_container &
+       if ((st%x_period <= 0.0_wp .and. (st%x(i) > st%xmax_container .or. st%x(i) < st%xmin_container)) &
             .or. st%z(i) < st%zmin_container) then
           st%iflag(i) = 0
           st%x(i) = 2.0_wp * st%xmax_container

@@ -1,19 +1,29 @@
-!> Time integration (SPHysics step_*; sphysics_reference.md §2.7).
+!> Time integration (SPHysics step_*; sphysics_reference.md §2.7):
+!> predictor-corrector, Verlet, symplectic and Beeman, chosen by i_algorithm.
+!> Each evaluation runs check_limits, divide, the pair loop, the variable time
+!> step and gravity (`evaluate`). Prescribed boundaries are placed at the
+!> times of the evaluations that follow (t + dt/2 and t + dt), their normals
+!> updated for the repulsive BC.
 module sph_step
   use sph_kinds, only: wp, err_ok
-  use sph_types, only: sph_config, sph_state
+  use sph_types, only: sph_config, sph_state, sph_motion
   use sph_kernel, only: kernel_params
   use sph_divide, only: cell_list, divide
-  use sph_ac, only: ac_work, ac_rates, gather_sorted
+  use sph_ac, only: ac_work, ac_rates, gather_sorted, kc_gradient, visc_laminar_sps
+  use sph_gradients, only: kgc_matrices
+  use sph_viscosity, only: sps_stress
   use sph_eos, only: eos_update
   use sph_limits, only: check_limits
   use sph_timestep, only: variable_time_step
-  use sph_boundary, only: dbc_step_due, dbc_integrate_density
-  use sph_density_filter, only: shepard_filter
+  use sph_boundary, only: dbc_step_due, dbc_integrate_density, update_normals, bc_repulsive, bc_dynamic
+  use sph_moving, only: move_boundaries, has_motion
   implicit none
   private
 
   integer, parameter, public :: algo_predictor_corrector = 1
+  integer, parameter, public :: algo_verlet = 2
+  integer, parameter, public :: algo_symplectic = 3
+  integer, parameter, public :: algo_beeman = 4
 
   !> Work space of the solver: kernel constants, cell list, sorted copies.
   type, public :: sph_work
@@ -21,9 +31,10 @@ module sph_step
      type(cell_list) :: cl
      type(ac_work) :: ac
      real(wp), allocatable :: scratch(:)
+     real(wp), allocatable :: au(:), aw(:), arho(:)   !< Beeman: rates at t^n
   end type sph_work
 
-  public :: evaluate, step_predictor_corrector, apply_shepard, build_cells
+  public :: evaluate, time_step, build_cells, place_boundaries
 
 contains
 
@@ -39,9 +50,7 @@ contains
     call gather_sorted(st, wk%cl, wk%ac)
   end subroutine build_cells
 
-  !> One evaluation of the rates at the current state: check_limits, divide,
-  !> the pair loop, the variable time step, then gravity on the fluid
-  !> (SPHysics correct).
+  !> One evaluation of the rates at the current state (SPHysics ac + correct).
   subroutine evaluate(cfg, st, wk, ierr, errmsg)
     type(sph_config), intent(in) :: cfg
     type(sph_state), intent(inout) :: st
@@ -55,40 +64,84 @@ contains
     if (ierr /= err_ok) return
     st%dudt = 0.0_wp; st%dwdt = 0.0_wp; st%drhodt = 0.0_wp; st%dtedt = 0.0_wp
     st%xcor = 0.0_wp; st%zcor = 0.0_wp
+    if (cfg%i_kernel_correction == kc_gradient) call kgc_matrices(cfg, st, wk%kp, wk%cl, wk%ac)
     call ac_rates(cfg, st, wk%kp, wk%cl, wk%ac)
+    if (cfg%i_viscos == visc_laminar_sps) call sps_stress(cfg, st)
     call variable_time_step(cfg, st)
     do i = st%nb + 1, st%np
        if (st%iflag(i) /= 0) st%dwdt(i) = st%dwdt(i) - cfg%g
     end do
   end subroutine evaluate
 
-  !> Predictor-corrector (sphysics_reference.md §2.7): a half step with the
-  !> rates at t^n, re-evaluation, then phi^{n+1} = 2 phi^{n+1/2} - phi^n with
-  !> phi^{n+1/2} = phi^n + dt/2 dphi/dt(t^{n+1/2}). The next dt is the minimum
-  !> of the two evaluations' CFL steps.
-  subroutine step_predictor_corrector(cfg, st, wk, ierr, errmsg)
+  !> Put the prescribed boundaries where they are at time t.
+  subroutine place_boundaries(cfg, st, mo, t)
     type(sph_config), intent(in) :: cfg
     type(sph_state), intent(inout) :: st
+    type(sph_motion), intent(in) :: mo
+    real(wp), intent(in) :: t
+    if (.not. has_motion(mo)) return
+    call move_boundaries(mo, st, t)
+    if (cfg%ibc == bc_repulsive .and. st%nbfm > st%nbf) call update_normals(st, st%nbf + 1, st%nbfm)
+  end subroutine place_boundaries
+
+  !> One step of the configured integrator; advances st%time and st%itime.
+  subroutine time_step(cfg, st, mo, wk, ierr, errmsg)
+    type(sph_config), intent(in) :: cfg
+    type(sph_state), intent(inout) :: st
+    type(sph_motion), intent(in) :: mo
     type(sph_work), intent(inout) :: wk
     integer, intent(out) :: ierr
     character(len=*), intent(inout) :: errmsg
-    integer :: i, n1
-    real(wp) :: dt, half, ddt_p, ddt_c
+    select case (cfg%i_algorithm)
+    case (algo_verlet)
+       call step_verlet(cfg, st, mo, wk, ierr, errmsg)
+    case (algo_symplectic)
+       call step_symplectic(cfg, st, mo, wk, ierr, errmsg)
+    case (algo_beeman)
+       call step_beeman(cfg, st, mo, wk, ierr, errmsg)
+    case default
+       call step_predictor_corrector(cfg, st, mo, wk, ierr, errmsg)
+    end select
+  end subroutine time_step
+
+  subroutine save_start(st)
+    type(sph_state), intent(inout) :: st
+    st%xo = st%x; st%zo = st%z; st%uo = st%u; st%wo = st%w
+    st%rhoo = st%rho; st%teo = st%te
+  end subroutine save_start
+
+  subroutine finish_step(cfg, st, dt, dt_next)
+    type(sph_config), intent(in) :: cfg
+    type(sph_state), intent(inout) :: st
+    real(wp), intent(in) :: dt, dt_next
+    st%time = st%time + dt
+    st%itime = st%itime + 1
+    if (cfg%ivar_dt == 1) st%dt = dt_next
+  end subroutine finish_step
+
+  !> Predictor-corrector: a half step with the rates at t^n, re-evaluation,
+  !> then phi^{n+1} = 2 phi^{n+1/2} - phi^n with phi^{n+1/2} = phi^n +
+  !> dt/2 dphi/dt(t^{n+1/2}). The next dt is the minimum of both CFL steps.
+  subroutine step_predictor_corrector(cfg, st, mo, wk, ierr, errmsg)
+    type(sph_config), intent(in) :: cfg
+    type(sph_state), intent(inout) :: st
+    type(sph_motion), intent(in) :: mo
+    type(sph_work), intent(inout) :: wk
+    integer, intent(out) :: ierr
+    character(len=*), intent(inout) :: errmsg
+    integer :: i
+    real(wp) :: dt, half, ddt_p
     logical :: dbc
 
     dt = st%dt
     half = 0.5_wp * dt
-    n1 = st%nb + 1
     dbc = dbc_step_due(cfg, st)
-    st%xo = st%x; st%zo = st%z; st%uo = st%u; st%wo = st%w
-    st%rhoo = st%rho; st%teo = st%te
-
-    ! Predictor
+    call save_start(st)
     call evaluate(cfg, st, wk, ierr, errmsg)
     if (ierr /= err_ok) return
     ddt_p = st%dt_new
     !$omp parallel do schedule(static)
-    do i = n1, st%np
+    do i = st%nb + 1, st%np
        if (st%iflag(i) == 0) cycle
        st%rho(i) = st%rhoo(i) + half * st%drhodt(i)
        st%te(i) = st%teo(i) + half * st%dtedt(i)
@@ -99,14 +152,13 @@ contains
     end do
     !$omp end parallel do
     if (dbc) call dbc_integrate_density(cfg, st, half, .false.)
-    call eos_update(cfg, st%cs0, 1, st%np, st%rho, st%p, st%cs)
+    call eos_update(cfg, st, 1, st%np)
+    call place_boundaries(cfg, st, mo, st%time + half)
 
-    ! Corrector
     call evaluate(cfg, st, wk, ierr, errmsg)
     if (ierr /= err_ok) return
-    ddt_c = st%dt_new
     !$omp parallel do schedule(static)
-    do i = n1, st%np
+    do i = st%nb + 1, st%np
        if (st%iflag(i) == 0) cycle
        st%rho(i) = 2.0_wp * (st%rhoo(i) + half * st%drhodt(i)) - st%rhoo(i)
        st%te(i) = 2.0_wp * (st%teo(i) + half * st%dtedt(i)) - st%teo(i)
@@ -117,28 +169,193 @@ contains
     end do
     !$omp end parallel do
     if (dbc) call dbc_integrate_density(cfg, st, dt, .true.)
-    call eos_update(cfg, st%cs0, 1, st%np, st%rho, st%p, st%cs)
-
-    st%time = st%time + dt
-    st%itime = st%itime + 1
-    if (cfg%ivar_dt == 1) st%dt = min(ddt_p, ddt_c)
+    call eos_update(cfg, st, 1, st%np)
+    call place_boundaries(cfg, st, mo, st%time + dt)
+    call finish_step(cfg, st, dt, min(ddt_p, st%dt_new))
   end subroutine step_predictor_corrector
 
-  !> Shepard density filter at the current positions, then the EoS.
-  subroutine apply_shepard(cfg, st, wk, ierr, errmsg)
+  !> Verlet (Verlet 1967; SPHysics step_verlet): x += dt (u + xcor) +
+  !> dt^2/2 a; u = u^{n-1} + 2 dt a and rho = rho^{n-1} + 2 dt drho/dt, except
+  !> every ndt_VerletPerform-th step (and the first), an Euler step
+  !> u = u^n + dt a that decouples the odd and even steps.
+  subroutine step_verlet(cfg, st, mo, wk, ierr, errmsg)
     type(sph_config), intent(in) :: cfg
     type(sph_state), intent(inout) :: st
+    type(sph_motion), intent(in) :: mo
     type(sph_work), intent(inout) :: wk
     integer, intent(out) :: ierr
     character(len=*), intent(inout) :: errmsg
-    call build_cells(st, wk, ierr, errmsg)
+    integer :: i
+    real(wp) :: dt, un, wn, rn
+    logical :: euler
+
+    dt = st%dt
+    call evaluate(cfg, st, wk, ierr, errmsg)
     if (ierr /= err_ok) return
-    if (.not. allocated(wk%scratch)) allocate (wk%scratch(st%np))
-    if (size(wk%scratch) < st%np) then
-       deallocate (wk%scratch)
-       allocate (wk%scratch(st%np))
+    euler = (st%itime == 0) .or. (mod(st%itime + 1, max(cfg%ndt_verlet, 1)) == 0)
+    !$omp parallel do schedule(static) private(un, wn, rn)
+    do i = st%nb + 1, st%np
+       if (st%iflag(i) == 0) cycle
+       st%x(i) = st%x(i) + dt * (st%u(i) + st%xcor(i)) + 0.5_wp * dt * dt * st%dudt(i)
+       st%z(i) = st%z(i) + dt * (st%w(i) + st%zcor(i)) + 0.5_wp * dt * dt * st%dwdt(i)
+       if (euler) then
+          un = st%u(i) + dt * st%dudt(i)
+          wn = st%w(i) + dt * st%dwdt(i)
+          rn = st%rho(i) + dt * st%drhodt(i)
+       else
+          un = st%um(i) + 2.0_wp * dt * st%dudt(i)
+          wn = st%wm(i) + 2.0_wp * dt * st%dwdt(i)
+          rn = st%rhom(i) + 2.0_wp * dt * st%drhodt(i)
+       end if
+       st%um(i) = st%u(i); st%wm(i) = st%w(i); st%rhom(i) = st%rho(i)
+       st%u(i) = un; st%w(i) = wn; st%rho(i) = rn
+       st%te(i) = st%te(i) + dt * st%dtedt(i)
+    end do
+    !$omp end parallel do
+    if (cfg%ibc == bc_dynamic) then
+       do i = 1, st%nb
+          if (euler) then
+             rn = st%rho(i) + dt * st%drhodt(i)
+          else
+             rn = st%rhom(i) + 2.0_wp * dt * st%drhodt(i)
+          end if
+          st%rhom(i) = st%rho(i)
+          st%rho(i) = max(rn, cfg%rho0)
+       end do
     end if
-    call shepard_filter(st, wk%kp, wk%cl, wk%ac, wk%scratch)
-    call eos_update(cfg, st%cs0, 1, st%np, st%rho, st%p, st%cs)
-  end subroutine apply_shepard
+    call eos_update(cfg, st, 1, st%np)
+    call place_boundaries(cfg, st, mo, st%time + dt)
+    call finish_step(cfg, st, dt, st%dt_new)
+  end subroutine step_verlet
+
+  !> Symplectic position-Verlet (Leimkuhler et al. 1996; SPHysics
+  !> step_symplectic): half step as the predictor; then
+  !> rho = rho^n (2 - eps dt)/(2 + eps dt) with eps = -(drho/dt)/rho at the
+  !> half step, u = u^n + dt a^{n+1/2}, x = x^n + dt/2 (u^n + u^{n+1})
+  !> (no XSPH in the final position).
+  subroutine step_symplectic(cfg, st, mo, wk, ierr, errmsg)
+    type(sph_config), intent(in) :: cfg
+    type(sph_state), intent(inout) :: st
+    type(sph_motion), intent(in) :: mo
+    type(sph_work), intent(inout) :: wk
+    integer, intent(out) :: ierr
+    character(len=*), intent(inout) :: errmsg
+    integer :: i, n1
+    real(wp) :: dt, half, ddt_p, epsr
+    logical :: dbc
+
+    dt = st%dt
+    half = 0.5_wp * dt
+    dbc = dbc_step_due(cfg, st)
+    call save_start(st)
+    call evaluate(cfg, st, wk, ierr, errmsg)
+    if (ierr /= err_ok) return
+    ddt_p = st%dt_new
+    !$omp parallel do schedule(static)
+    do i = st%nb + 1, st%np
+       if (st%iflag(i) == 0) cycle
+       st%rho(i) = st%rhoo(i) + half * st%drhodt(i)
+       st%te(i) = st%teo(i) + half * st%dtedt(i)
+       st%x(i) = st%xo(i) + half * (st%uo(i) + st%xcor(i))
+       st%z(i) = st%zo(i) + half * (st%wo(i) + st%zcor(i))
+       st%u(i) = st%uo(i) + half * st%dudt(i)
+       st%w(i) = st%wo(i) + half * st%dwdt(i)
+    end do
+    !$omp end parallel do
+    if (dbc) call dbc_integrate_density(cfg, st, half, .false.)
+    call eos_update(cfg, st, 1, st%np)
+    call place_boundaries(cfg, st, mo, st%time + half)
+
+    call evaluate(cfg, st, wk, ierr, errmsg)
+    if (ierr /= err_ok) return
+    n1 = st%nb + 1
+    if (dbc) n1 = 1
+    !$omp parallel do schedule(static) private(epsr)
+    do i = n1, st%np
+       if (st%iflag(i) == 0) cycle
+       epsr = -st%drhodt(i) / st%rho(i)
+       st%rho(i) = st%rhoo(i) * (2.0_wp - epsr * dt) / (2.0_wp + epsr * dt)
+       if (i <= st%nb) then
+          st%rho(i) = max(st%rho(i), cfg%rho0)
+          cycle
+       end if
+       st%te(i) = st%teo(i) + dt * st%dtedt(i)
+       st%u(i) = st%uo(i) + dt * st%dudt(i)
+       st%w(i) = st%wo(i) + dt * st%dwdt(i)
+       st%x(i) = st%xo(i) + half * (st%uo(i) + st%u(i))
+       st%z(i) = st%zo(i) + half * (st%wo(i) + st%w(i))
+    end do
+    !$omp end parallel do
+    call eos_update(cfg, st, 1, st%np)
+    call place_boundaries(cfg, st, mo, st%time + dt)
+    call finish_step(cfg, st, dt, min(ddt_p, st%dt_new))
+  end subroutine step_symplectic
+
+  !> Beeman (1976) predictor-corrector (SPHysics step_beeman):
+  !> x^{n+1} = x^n + dt (u^n + xcor) + dt^2 (a^{n+1} + 2 a^n)/6 (predicted with
+  !> (4 a^n - a^{n-1})/6), u^{n+1} = u^n + dt (5 a^{n+1} + 8 a^n - a^{n-1})/12
+  !> (predicted with 3/2 a^n - 1/2 a^{n-1}); the density likewise.
+  subroutine step_beeman(cfg, st, mo, wk, ierr, errmsg)
+    type(sph_config), intent(in) :: cfg
+    type(sph_state), intent(inout) :: st
+    type(sph_motion), intent(in) :: mo
+    type(sph_work), intent(inout) :: wk
+    integer, intent(out) :: ierr
+    character(len=*), intent(inout) :: errmsg
+    integer :: i, n1
+    real(wp) :: dt, dt2, ddt_p
+    logical :: dbc
+
+    dt = st%dt
+    dt2 = dt * dt
+    dbc = dbc_step_due(cfg, st)
+    if (allocated(wk%au)) then
+       if (size(wk%au) /= st%np) deallocate (wk%au, wk%aw, wk%arho)
+    end if
+    if (.not. allocated(wk%au)) allocate (wk%au(st%np), wk%aw(st%np), wk%arho(st%np))
+    call save_start(st)
+    call evaluate(cfg, st, wk, ierr, errmsg)
+    if (ierr /= err_ok) return
+    ddt_p = st%dt_new
+    if (st%itime == 0) then
+       st%dudt_m = st%dudt; st%dwdt_m = st%dwdt; st%drhodt_m = st%drhodt
+    end if
+    wk%au = st%dudt; wk%aw = st%dwdt; wk%arho = st%drhodt
+    n1 = st%nb + 1
+    if (dbc) n1 = 1
+    !$omp parallel do schedule(static)
+    do i = n1, st%np
+       if (st%iflag(i) == 0) cycle
+       st%rho(i) = st%rhoo(i) + dt * (1.5_wp * wk%arho(i) - 0.5_wp * st%drhodt_m(i))
+       if (i <= st%nb) cycle
+       st%x(i) = st%xo(i) + dt * (st%uo(i) + st%xcor(i)) + dt2 * (4.0_wp * wk%au(i) - st%dudt_m(i)) / 6.0_wp
+       st%z(i) = st%zo(i) + dt * (st%wo(i) + st%zcor(i)) + dt2 * (4.0_wp * wk%aw(i) - st%dwdt_m(i)) / 6.0_wp
+       st%u(i) = st%uo(i) + dt * (1.5_wp * wk%au(i) - 0.5_wp * st%dudt_m(i))
+       st%w(i) = st%wo(i) + dt * (1.5_wp * wk%aw(i) - 0.5_wp * st%dwdt_m(i))
+       st%te(i) = st%teo(i) + dt * st%dtedt(i)
+    end do
+    !$omp end parallel do
+    call eos_update(cfg, st, 1, st%np)
+    call place_boundaries(cfg, st, mo, st%time + dt)
+
+    call evaluate(cfg, st, wk, ierr, errmsg)
+    if (ierr /= err_ok) return
+    !$omp parallel do schedule(static)
+    do i = n1, st%np
+       if (st%iflag(i) == 0) cycle
+       st%rho(i) = st%rhoo(i) + dt * (5.0_wp * st%drhodt(i) + 8.0_wp * wk%arho(i) - st%drhodt_m(i)) / 12.0_wp
+       if (i <= st%nb) then
+          st%rho(i) = max(st%rho(i), cfg%rho0)
+          cycle
+       end if
+       st%x(i) = st%x(i) + dt2 * (st%dudt(i) - 2.0_wp * wk%au(i) + st%dudt_m(i)) / 6.0_wp
+       st%z(i) = st%z(i) + dt2 * (st%dwdt(i) - 2.0_wp * wk%aw(i) + st%dwdt_m(i)) / 6.0_wp
+       st%u(i) = st%uo(i) + dt * (5.0_wp * st%dudt(i) + 8.0_wp * wk%au(i) - st%dudt_m(i)) / 12.0_wp
+       st%w(i) = st%wo(i) + dt * (5.0_wp * st%dwdt(i) + 8.0_wp * wk%aw(i) - st%dwdt_m(i)) / 12.0_wp
+    end do
+    !$omp end parallel do
+    st%dudt_m = wk%au; st%dwdt_m = wk%aw; st%drhodt_m = wk%arho
+    call eos_update(cfg, st, 1, st%np)
+    call finish_step(cfg, st, dt, min(ddt_p, st%dt_new))
+  end subroutine step_beeman
 end module sph_step

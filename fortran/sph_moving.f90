@@ -1,0 +1,137 @@
+!> Prescribed motion of boundary particles: wavemaker paddles and gates
+!> (SPHysics movingObjects / movingPaddle / movingGate; sphysics_reference.md
+!> §6.1-6.2). Positions are functions of time from the initial positions
+!> xb0, zb0, so there is no drift from accumulated increments.
+module sph_moving
+  use sph_kinds, only: wp, pi
+  use sph_types, only: sph_motion, sph_state
+  implicit none
+  private
+
+  integer, parameter, public :: paddle_none = 0
+  integer, parameter, public :: paddle_piston = 1
+  integer, parameter, public :: paddle_flap = 2
+  integer, parameter, public :: paddle_table = 3
+
+  public :: move_boundaries, paddle_motion, has_motion
+
+contains
+
+  pure logical function has_motion(mo)
+    type(sph_motion), intent(in) :: mo
+    has_motion = (mo%paddle_type /= paddle_none .and. mo%paddle_last >= mo%paddle_first) &
+         .or. (mo%gate_last >= mo%gate_first .and. mo%gate_first > 0)
+  end function has_motion
+
+  !> Paddle displacement from the initial position and its velocity at time
+  !> t, for a particle at height z:
+  !> piston (Nfreq = 1): X = A sin(wt), U = w A cos(wt), w = 2 pi / T;
+  !> piston, Nfreq > 1: a tanh blend of the components, switching at the
+  !>   mid-times between consecutive twinitial (width: a tenth of the
+  !>   incoming period; SPHysics' blend formula is not reproduced);
+  !> piston-flap (Schaffer et al. 1996): X = z_f S/2 (cos(wt) - 1),
+  !>   U = -w z_f S/2 sin(wt), z_f = 1 + (z - d)/(d + l), d = paddle_SWL,
+  !>   l = flap_length (the paddle starts at full extension);
+  !> table: X = X(t) - X(t_1), U = U(t), linear interpolation; outside the
+  !>   table the paddle stays where the table ends.
+  pure subroutine paddle_motion(mo, t, z, dxp, up)
+    type(sph_motion), intent(in) :: mo
+    real(wp), intent(in) :: t, z
+    real(wp), intent(out) :: dxp, up
+    real(wp) :: om, zf, wgt, dwgt, a, b
+    integer :: n, k
+
+    dxp = 0.0_wp; up = 0.0_wp
+    select case (mo%paddle_type)
+    case (paddle_piston)
+       if (mo%nfreq == 1) then
+          om = 2.0_wp * pi / mo%period(1)
+          dxp = mo%amplitude(1) * sin(om * t)
+          up = om * mo%amplitude(1) * cos(om * t)
+       else
+          do n = 1, mo%nfreq
+             om = 2.0_wp * pi / mo%period(n)
+             call window(n, wgt, dwgt)
+             dxp = dxp + wgt * mo%amplitude(n) * sin(om * t)
+             up = up + wgt * om * mo%amplitude(n) * cos(om * t) + dwgt * mo%amplitude(n) * sin(om * t)
+          end do
+       end if
+    case (paddle_flap)
+       om = 2.0_wp * pi / mo%period(1)
+       zf = 1.0_wp + (z - mo%paddle_swl) / (mo%paddle_swl + mo%flap_length)
+       dxp = zf * 0.5_wp * mo%stroke * (cos(om * t) - 1.0_wp)
+       up = -om * zf * 0.5_wp * mo%stroke * sin(om * t)
+    case (paddle_table)
+       n = size(mo%table_t)
+       if (n < 2) return
+       if (t <= mo%table_t(1)) then
+          k = 1
+          b = 0.0_wp
+       else if (t >= mo%table_t(n)) then
+          k = n - 1
+          b = 1.0_wp
+       else
+          k = 1
+          do while (mo%table_t(k + 1) < t)
+             k = k + 1
+          end do
+          b = (t - mo%table_t(k)) / (mo%table_t(k + 1) - mo%table_t(k))
+       end if
+       a = 1.0_wp - b
+       dxp = a * mo%table_x(k) + b * mo%table_x(k + 1) - mo%table_x(1)
+       up = a * mo%table_u(k) + b * mo%table_u(k + 1)
+       if (t <= mo%table_t(1) .or. t >= mo%table_t(n)) up = 0.0_wp
+    end select
+  contains
+    pure subroutine window(m, wv, dwv)
+      integer, intent(in) :: m
+      real(wp), intent(out) :: wv, dwv
+      real(wp) :: th_lo, th_hi, s_lo, s_hi, tau
+      s_lo = -huge(1.0_wp); s_hi = huge(1.0_wp)
+      if (m > 1) s_lo = 0.5_wp * (mo%twinitial(m - 1) + mo%twinitial(m))
+      if (m < mo%nfreq) s_hi = 0.5_wp * (mo%twinitial(m) + mo%twinitial(m + 1))
+      tau = 0.1_wp * mo%period(m)
+      th_lo = 1.0_wp; th_hi = 1.0_wp
+      if (m > 1) th_lo = tanh((t - s_lo) / tau)
+      if (m < mo%nfreq) th_hi = tanh((s_hi - t) / tau)
+      wv = 0.25_wp * (1.0_wp + th_lo) * (1.0_wp + th_hi)
+      dwv = 0.0_wp
+      if (m > 1) dwv = dwv + 0.25_wp * (1.0_wp - th_lo**2) / tau * (1.0_wp + th_hi)
+      if (m < mo%nfreq) dwv = dwv - 0.25_wp * (1.0_wp + th_lo) * (1.0_wp - th_hi**2) / tau
+    end subroutine window
+  end subroutine paddle_motion
+
+  !> Place the paddle and gate particles at time t (x, z, u, w).
+  !> Gate: for t >= tgate it moves at (VX, VZ) from its initial position,
+  !> rising no higher than gate_zmax.
+  subroutine move_boundaries(mo, st, t)
+    type(sph_motion), intent(in) :: mo
+    type(sph_state), intent(inout) :: st
+    real(wp), intent(in) :: t
+    integer :: j
+    real(wp) :: dxp, up, tg
+
+    if (mo%paddle_type /= paddle_none) then
+       do j = max(mo%paddle_first, 1), min(mo%paddle_last, st%nb)
+          call paddle_motion(mo, t, st%zb0(j), dxp, up)
+          st%x(j) = st%xb0(j) + dxp
+          st%u(j) = up
+       end do
+    end if
+    if (mo%gate_first > 0) then
+       tg = max(t - mo%gate_t0, 0.0_wp)
+       do j = mo%gate_first, min(mo%gate_last, st%nb)
+          st%x(j) = st%xb0(j) + mo%gate_vx * tg
+          st%z(j) = min(st%zb0(j) + mo%gate_vz * tg, max(mo%gate_zmax, st%zb0(j)))
+          if (t >= mo%gate_t0) then
+             st%u(j) = mo%gate_vx
+             st%w(j) = mo%gate_vz
+             if (st%z(j) >= mo%gate_zmax .and. mo%gate_vz > 0.0_wp) st%w(j) = 0.0_wp
+          else
+             st%u(j) = 0.0_wp
+             st%w(j) = 0.0_wp
+          end if
+       end do
+    end if
+  end subroutine move_boundaries
+end module sph_moving

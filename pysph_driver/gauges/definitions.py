@@ -1,0 +1,104 @@
+"""Gauge definitions: a small CSV file of ``name,x`` rows.
+
+Format
+------
+::
+
+    # wave gauges of the Case3 flume (x in metres from the left wall)
+    name,x
+    WG1, 1.00
+    WG2, 1.75
+
+* Lines starting with ``#`` (after optional blanks) and blank lines are ignored.
+* An optional header row ``name,x`` may precede the data.
+* Each data row has exactly two comma-separated fields: a gauge name (printable ASCII,
+  unique, may be quoted) and its position ``x`` [m] along the flume.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..errors import CaseFileError
+
+__all__ = ["Gauge", "GaugeFileError", "read_gauges", "write_gauges"]
+
+
+class GaugeFileError(CaseFileError):
+    """A malformed gauge CSV file (reported as ``file:line: expected ..., found '...'``)."""
+
+
+@dataclass(frozen=True)
+class Gauge:
+    """A vertical wave/velocity gauge at position ``x`` [m] along the flume."""
+
+    name: str
+    x: float
+
+    def __post_init__(self) -> None:
+        name = self.name
+        if not name or not name.isascii() or not name.isprintable() or name != name.strip():
+            raise ValueError(f"gauge name {name!r} must be non-empty printable ASCII without edge blanks")
+        if not math.isfinite(self.x):
+            raise ValueError(f"gauge {self.name!r}: x = {self.x} is not finite")
+
+
+def read_gauges(path: str | os.PathLike[str]) -> list[Gauge]:
+    """Read a gauge CSV file (see the module docstring for the format).
+
+    Raises
+    ------
+    GaugeFileError
+        With the file and 1-based line: wrong number of fields, an empty or
+        non-ASCII name, a duplicate name, an unparsable or non-finite ``x``, or a
+        file without any gauge (line 0).
+    """
+    path = Path(path)
+    gauges: list[Gauge] = []
+    seen: dict[str, int] = {}
+    first_data = True
+    text = path.read_text(encoding="utf-8", errors="replace")
+    for lineno, raw in enumerate(text.splitlines(), start=1):
+        stripped = raw.strip()
+        if not stripped or stripped.startswith("#"):
+            continue
+        fields = [f.strip() for f in next(csv.reader([stripped], skipinitialspace=True))]
+        if first_data and [f.lower() for f in fields] == ["name", "x"]:
+            first_data = False
+            continue
+        first_data = False
+        if len(fields) != 2:
+            raise GaugeFileError(path, lineno, "two fields 'name,x'", stripped)
+        name, xtext = fields
+        if not name or not name.isascii() or not name.isprintable():
+            raise GaugeFileError(path, lineno, "a non-empty printable ASCII gauge name", name)
+        if name in seen:
+            raise GaugeFileError(path, lineno, f"a unique gauge name (already on line {seen[name]})", name)
+        try:
+            x = float(xtext)
+        except ValueError:
+            raise GaugeFileError(path, lineno, "a number x [m]", xtext) from None
+        if not math.isfinite(x):
+            raise GaugeFileError(path, lineno, "a finite number x [m]", xtext)
+        seen[name] = lineno
+        gauges.append(Gauge(name, x))
+    if not gauges:
+        raise GaugeFileError(path, 0, "at least one 'name,x' row", "end of file")
+    return gauges
+
+
+def write_gauges(gauges: list[Gauge], path: str | os.PathLike[str]) -> Path:
+    """Write ``gauges`` in the format :func:`read_gauges` reads (with a header row)."""
+    path = Path(path)
+    buf = io.StringIO()
+    buf.write("# sphdrive gauge definitions: name, x [m]\nname,x\n")
+    writer = csv.writer(buf, lineterminator="\n")
+    for g in gauges:
+        writer.writerow([g.name, repr(float(g.x))])
+    path.write_text(buf.getvalue(), encoding="utf-8")
+    return path
