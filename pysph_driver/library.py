@@ -19,6 +19,8 @@ from .particles import COLUMNS, ParticleSet
 
 if TYPE_CHECKING:
     from .legacy.indat import Indat
+    from .legacy.normals import Normals
+    from .motion import GateMotion, PaddleMotion
 
 try:
     from . import _sphwrap as _wrap
@@ -33,6 +35,8 @@ _api = _wrap.sph_api
 STATE_ARRAYS: tuple[str, ...] = (
     "x", "z", "u", "w", "rho", "p", "mass", "cs", "te", "iflag",
     "dudt", "dwdt", "drhodt", "dtedt", "xcor", "zcor",
+    "dudx", "dudz", "dwdx", "dwdz", "vort", "sps_xx", "sps_xz", "sps_zz",
+    "l11", "l12", "l21", "l22",
 )
 """Per-particle arrays of the Fortran state, readable as zero-copy views."""
 
@@ -70,6 +74,8 @@ class SolverConfig:
     ivar_dt: int
     cfl: float
     i_periodic_x: int = 0
+    ndt_verlet: int = 40
+    te0: float = 0.0
     g: float = 9.81
     rho_min_ratio: float = 0.5
     rho_max_ratio: float = 2.0
@@ -105,6 +111,8 @@ class SolverConfig:
             ivar_dt=indat.ivar_dt,
             cfl=indat.CFL_number,
             i_periodic_x=indat.i_periodicOBs_x,
+            ndt_verlet=max(indat.ndt_VerletPerform, 1),
+            te0=indat.TE0,
         )
         values.update(overrides)
         return cls(**values)
@@ -167,11 +175,21 @@ class Solver:
     particles
         Initial particles in SPHysics order. Their pressure column is
         recomputed from the density, as SPHysics does on reading IPART.
+    normals
+        NORMALS.init neighbour pointers, required for the repulsive boundary (iBC = 1).
+    paddle, gate
+        Prescribed motion of the forced-moving boundary particles.
     """
 
-    _instance_alive = False
-
-    def __init__(self, config: SolverConfig, particles: ParticleSet) -> None:
+    def __init__(
+        self,
+        config: SolverConfig,
+        particles: ParticleSet,
+        *,
+        normals: Normals | None = None,
+        paddle: PaddleMotion | None = None,
+        gate: GateMotion | None = None,
+    ) -> None:
         _api.api_reset()
         cfg = _api.config
         for name, value in asdict(config).items():
@@ -181,10 +199,38 @@ class Solver:
         st = _api.state
         for name in COLUMNS:
             getattr(st, name)[:] = getattr(particles, name)
+        if normals is not None and particles.nb > 0:
+            if len(normals.i_minus1) != particles.nb:
+                raise SolverError(
+                    f"NORMALS.init has {len(normals.i_minus1)} rows for {particles.nb} boundary particles"
+                )
+            st.bp_minus[:] = normals.i_minus1
+            st.bp_plus[:] = normals.i_plus1
         _call(_api.api_initialise)
+        if paddle is not None:
+            self._set_paddle(paddle)
+        if gate is not None:
+            _call(_api.set_gate, gate.first, gate.last, gate.vx, gate.vz, gate.t0, gate.zmax)
         self.nb = particles.nb
         self.nbf = particles.nbf
         self.nbfm = particles.nbfm
+
+    @staticmethod
+    def _set_paddle(paddle: PaddleMotion) -> None:
+        n = max(len(paddle.period), 1)
+
+        def arr(values: tuple[float, ...]) -> NDArray[np.float64]:
+            out = np.zeros(n)
+            out[: len(values)] = values
+            return out
+
+        _call(_api.set_paddle, paddle.paddle_type, paddle.first, paddle.last, paddle.paddle_swl,
+              paddle.flap_length, paddle.stroke, len(paddle.period) if paddle.paddle_type != 3 else n,
+              arr(paddle.amplitude), arr(paddle.period) if paddle.paddle_type != 3 else np.ones(n),
+              arr(paddle.twinitial))
+        if paddle.paddle_type == 3 and paddle.table is not None:
+            t = np.ascontiguousarray(paddle.table, dtype=np.float64)
+            _call(_api.set_paddle_table, len(t), t[:, 0].copy(), t[:, 1].copy(), t[:, 2].copy())
 
     # -- state -------------------------------------------------------------
     def view(self, name: str) -> NDArray:
@@ -247,6 +293,19 @@ class Solver:
     def evaluate_rates(self) -> None:
         """Evaluate the rates at the current state (no step); see `view`."""
         _call(_api.evaluate_rates)
+
+    def compute_vorticity(self) -> NDArray[np.float64]:
+        """Velocity gradients and vorticity dw/dx - du/dz (seed Eq. 14) at the current state.
+
+        Returns a copy of the vorticity (zero for boundary particles); the
+        gradients are in the views ``dudx``, ``dudz``, ``dwdx``, ``dwdz``.
+        """
+        _call(_api.compute_vorticity)
+        return np.array(_api.state.vort, dtype=np.float64)
+
+    def place_boundaries_at(self, t: float) -> None:
+        """Move the paddle and gate particles to where they are at time ``t``."""
+        _call(_api.place_boundaries_at, float(t))
 
     def density_filter(self) -> None:
         """Apply the configured density filter once, now."""

@@ -45,3 +45,9 @@ def legacy_dir() -> Path:
     if not LEGACY.is_dir():
         pytest.skip("../shared/legacy_sphysics is not available")
     return LEGACY
+
+
+def read_validation_csv(path: Path) -> np.ndarray:
+    """A ``shared/validation_data`` table: '#' comment lines, one header line, then numbers."""
+    lines = [ln for ln in path.read_text().splitlines() if ln.strip() and not ln.startswith("#")]
+    return np.array([[float(v) for v in ln.split(",")] for ln in lines[1:]])
