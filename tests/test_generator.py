@@ -130,31 +130,27 @@ def test_extra_wall_and_inclined_floor() -> None:
     assert check_overlap(q.x, q.z, 0.005, 0.005) is None
 
 
-@needs_legacy
-@pytest.mark.parametrize(
-    ("name", "line", "what"),
-    [
-        ("Case2", 23, "gates"),
-        ("Case3", 15, "BEACH geometry (i_geometry = 2)"),
-        ("Case6", 14, "BEACH geometry (i_geometry = 2)"),
-        ("Case8", 20, "periodic boundaries"),
-    ],
-)
-def test_unsupported_options_name_the_line(name: str, line: int, what: str) -> None:
-    case = parse_case_file(DEMO / f"{name}.txt")
+def test_unsupported_options_name_the_line() -> None:
+    lines = DAMBREAK.read_text().splitlines()
+    drop = lines[:25] + ["3\t\tdrop", "0.5, 0.5", "0.1", "0, 0"] + lines[30:]
+    case = parse_case_text("\n".join(drop) + "\n", "drop.txt")
     with pytest.raises(UnsupportedOptionError) as info:
         generate(case)
-    assert info.value.line == line
-    assert str(info.value) == f"{what} is not supported by the generator yet ({name}.txt:{line})"
+    assert info.value.line == 26
+    assert str(info.value) == "a drop (initial = 3) is not supported by the generator yet (drop.txt:26)"
 
 
 @needs_legacy
-def test_unsupported_objects_in_box() -> None:
+def test_floating_body_in_box() -> None:
     text = edit(CASE1 / "Case1.txt", 25, "1\nTODO")
-    body = "\n".join(["1", "0.25, 0.25", "1.0", "3.5, 0.5", "0, 0", "0, 0", "0, 0", "0.2", "0"])
-    case = parse_case_text(text.replace("TODO", body), "fb.txt")
-    with pytest.raises(UnsupportedOptionError, match=r"floating bodies is not supported .*\(fb.txt:25\)"):
-        generate(case)
+    body = "\n".join(["1", "0.25, 0.25", "1.0", "3.5, 0.5", "0, 0", "0.1, 0", "0, 2.0", "0.2", "0"])
+    _, p = generate(parse_case_text(text.replace("TODO", body), "fb.txt"))
+    assert p.nbf == p.nbfm == 801 and p.nb == 801 + 36  # 4 sides of nint(0.25/0.03) + 1 points
+    fb = slice(p.nbfm, p.nb)
+    assert np.all(p.mass[fb] == np.float32(1000 * 0.03 * 0.03))  # floating BPs: full rho dx dz
+    # rigid rotation about the centre (3.625, 0.625): u = U - Omega (z - Zc), w = W + Omega (x - Xc)
+    np.testing.assert_allclose(p.u[fb], 0.1 - 2.0 * (p.z[fb] - 0.625), atol=1e-12)
+    np.testing.assert_allclose(p.w[fb], 2.0 * (p.x[fb] - 3.625), atol=1e-12)
 
 
 @needs_legacy

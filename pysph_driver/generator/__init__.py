@@ -1,7 +1,12 @@
-"""Particle generator (the SPHYSICSgen2D stage): ``generate(case) -> (Indat, ParticleSet)``."""
+"""Particle generator (the SPHYSICSgen2D stage).
+
+``generate_all(case) -> Generated`` (INDAT, IPART, NORMALS.init and the object
+files); ``generate(case) -> (Indat, ParticleSet)``.
+"""
 
 from __future__ import annotations
 
-from .core import check_overlap, generate
+from .core import check_overlap, generate, generate_all
+from .result import Generated
 
-__all__ = ["check_overlap", "generate"]
+__all__ = ["Generated", "check_overlap", "generate", "generate_all"]

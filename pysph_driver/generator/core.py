@@ -1,9 +1,10 @@
-"""Particle generation for SPHysics cases: ``generate(case) -> (Indat, ParticleSet)``.
+"""Particle generation for SPHysics cases: the SPHYSICSgen2D stage.
 
-Reproduces SPHYSICSgen2D for the BOX geometry (``sphysics_reference.md`` §1.2,
-§4.1, §4.2, §6.3): walls and floor, extra walls, fluid from fill rectangles in
-SC or BCC lattices, hydrostatic initial densities and the INDAT values. Other
-geometries and objects raise :class:`~pysph_driver.errors.UnsupportedOptionError`.
+``generate_all(case) -> Generated`` builds every file the solver reads
+(``sphysics_reference.md`` §1.2, §4, §6); ``generate(case)`` returns only
+``(Indat, ParticleSet)``. Index order (§1.2): fixed BPs (walls / bed,
+obstacles, trapezoids) ``1..nbf``; forced-moving BPs (wavemaker, gate, wedge)
+``nbf+1..nbfm``; floating bodies ``nbfm+1..nb``; fluid ``nb+1..np``.
 """
 
 from __future__ import annotations
@@ -13,41 +14,56 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from ..casefile.model import BoxGeometry, Case, ExternalGeometry, Fill
+from ..casefile.model import BeachGeometry, BoxGeometry, Case, ExternalGeometry, Fill
 from ..casefile.validate import validate_case
 from ..errors import CaseFileError, UnsupportedOptionError
+from ..legacy import objects as legacy
 from ..legacy.indat import Indat
 from ..particles import ParticleSet
-from .fill import fill_points, fill_top
-from .lattice import GAMMA, RHO0, hydrostatic, single, tait_b
+from .beach import beach_boundary
+from .floating import body_particles, legacy_body, make_body
+from .fluid import KeepMask, boundary_state, fluid_region, masses
+from .gate import gate_particles, legacy_gate
+from .indat_values import build_indat
+from .lattice import tait_b
+from .normals import compute_normals
+from .objects import legacy_obstacles, obstacle_particles, trapezoid_keep
+from .result import Generated
+from .segments import Boundary
 from .walls import box_walls, extra_wall
-
-EPS_XSPH = 0.5
-"""XSPH epsilon, fixed in SPHysics."""
+from .wavemaker import legacy_wavemaker, make_paddle, paddle_file, paddle_particles
+from .wedge import legacy_tsunami, make_wedge, wedge_particles
 
 
 def _unsupported(case: Case, line: int, what: str) -> UnsupportedOptionError:
     return UnsupportedOptionError(case.path, line, f"{what} is not supported by the generator yet")
 
 
-def _check_supported(case: Case) -> BoxGeometry:
+def _check_supported(case: Case) -> BoxGeometry | BeachGeometry:
     g = case.geometry
     if isinstance(g, ExternalGeometry):
         raise _unsupported(case, case.line_of("i_geometry"), "external geometry (i_geometry = 3)")
-    if not isinstance(g, BoxGeometry):
-        raise _unsupported(case, case.line_of("i_geometry"), "BEACH geometry (i_geometry = 2)")
     if case.numerics.i_EoS == 2:
         raise _unsupported(case, case.line_of("i_EoS"), "the ideal-gas equation of state")
-    if any(g.periodic):
-        raise _unsupported(case, case.line_of("geometry.iperX"), "periodic boundaries")
-    for what, objects in (
-        ("obstacles", g.obstacles),
-        ("wavemakers", g.wavemakers),
-        ("gates", g.gates),
-        ("floating bodies", g.floating_bodies),
-    ):
-        if objects:
-            raise _unsupported(case, objects[0].line, what)
+    if g.periodic[2]:
+        raise _unsupported(case, case.line_of("geometry.iperZ"), "Z-periodic boundaries")
+    if len(g.wavemakers) > 1:
+        raise UnsupportedOptionError(
+            case.path, g.wavemakers[1].line,
+            "a second wavemaker (SPHysics v2.2 generates its particles but never moves them)",
+        )  # fmt: skip
+    if len(g.gates) > 1:
+        raise UnsupportedOptionError(
+            case.path, g.gates[1].line,
+            "a second gate (the SPHysics v2.2 solver reads only the first gate; the others never move)",
+        )  # fmt: skip
+    if isinstance(g, BeachGeometry):
+        if g.solitary_wave is not None:
+            raise UnsupportedOptionError(
+                case.path, g.solitary_wave.line,
+                "the solitary wave (i_wave = 1) is broken in SPHysics v2.2 (it uses h before h is set)",
+            )  # fmt: skip
+        return g
     if g.initial == 1:
         raise _unsupported(case, case.line_of("geometry.initial"), "a set of particles (initial = 1)")
     if g.initial == 3:
@@ -55,10 +71,15 @@ def _check_supported(case: Case) -> BoxGeometry:
     return g
 
 
-def check_overlap(x: NDArray[np.float64], z: NDArray[np.float64], dx: float, dz: float) -> int | None:
+def check_overlap(
+    x: NDArray[np.float64], z: NDArray[np.float64], dx: float, dz: float, nb: int = 0
+) -> int | None:
     """Index (0-based) of a particle closer than 0.1 dx and 0.1 dz to an earlier one, else ``None``.
 
-    The same test as SPHYSICSgen2D's ``position_check``.
+    The test of SPHYSICSgen2D's ``position_check``. Like the solver's pair loops it
+    skips pairs of two boundary particles (the first ``nb``): the demo Case4 and
+    Case7 have coinciding boundary particles (slope end / right wall, trapezoid
+    end / bed) and the original generates them.
     """
     if len(x) < 2:
         return None
@@ -73,147 +94,175 @@ def check_overlap(x: NDArray[np.float64], z: NDArray[np.float64], dx: float, dz:
             for db in (-1, 0, 1):
                 for j in cells.get((a + da, b + db), ()):
                     for i in members:
-                        if i < j and abs(x[i] - x[j]) < ex and abs(z[i] - z[j]) < ez:
+                        if i < j and j >= nb and abs(x[i] - x[j]) < ex and abs(z[i] - z[j]) < ez:
                             return j
     return None
 
 
-def _indat(case: Case, g: BoxGeometry, np_: int, nb: int, nbf: int) -> Indat:
-    n, r = case.numerics, case.run
-    b = tait_b(n.coef, n.h_SWL)
-    return Indat(
-        i_kernel=n.i_kernel,
-        i_algorithm=n.i_algorithm,
-        i_densityFilter=0 if r.iRiemannSolver > 0 else n.i_densityFilter,
-        i_viscos=n.i_viscos,
-        iBC=n.iBC,
-        i_periodicOBs_x=g.periodic[0],
-        i_periodicOBs_y=g.periodic[1],
-        i_periodicOBs_z=g.periodic[2],
-        lattice=n.lattice,
-        i_EoS=n.i_EoS,
-        h_SWL=n.h_SWL,
-        B=b,
-        gamma=GAMMA,
-        coef=n.coef,
-        eps=EPS_XSPH,
-        rho0=RHO0,
-        viscos_val=n.viscos_val,
-        visc_wall=n.visc_wall if n.iBC == 1 else 0.0,
-        vlx=g.vlx,
-        vly=0.0,
-        vlz=g.vlz,
-        dx=g.dx,
-        dy=0.0,
-        dz=g.dz,
-        h=case.h,
-        np=np_,
-        nb=nb,
-        nbf=nbf,
-        ivar_dt=r.ivar_dt,
-        dt=r.dt,
-        tmax=r.tmax,
-        out=r.out,
-        trec_ini=r.trec_ini,
-        dtrec_det=r.dtrec_det,
-        t_sta_det=r.t_sta_det,
-        t_end_det=r.t_end_det,
-        i_restartRun=n.i_restartRun,
-        CFL_number=r.CFL_number,
-        TE0=n.TE0,
-        i_kernelcorrection=n.i_kernelcorrection,
-        iRiemannSolver=r.iRiemannSolver,
-        iTVD=r.iTVD,
-        beta_lim=r.beta_lim,
-        i_vort=n.i_vort,
-        ndt_VerletPerform=n.ndt_VerletPerform,
-        ndt_FilterPerform=n.ndt_FilterPerform,
-        ndt_DBCPerform=max(n.ndt_DBCPerform, 1) if n.iBC != 1 else 0,
-    )
+def _fills(g: BoxGeometry | BeachGeometry) -> list[tuple[Fill, float]]:
+    """Fill regions with the slope their bed test uses."""
+    if isinstance(g, BoxGeometry):
+        return [(f, g.beta_deg) for f in g.fills]
+    pairs = [(g.fill_flat, 0.0), (g.fill_inclined, g.beta_deg)]
+    return [(f, beta) for f, beta in pairs if f is not None]
 
 
-def _in_box(x: NDArray[np.float64], z: NDArray[np.float64], f: Fill) -> NDArray[np.bool_]:
-    return (x >= f.x_min) & (x <= f.x_max) & (z >= f.z_min) & (z <= f.z_max)
-
-
-def generate(case: Case, *, legacy_precision: bool = True) -> tuple[Indat, ParticleSet]:
-    """Generate the initial particles and INDAT values of a case, as SPHYSICSgen2D does.
+def generate_all(case: Case, *, legacy_precision: bool = True) -> Generated:
+    """Generate the particles, INDAT and every object file of a case, as SPHYSICSgen2D does.
 
     Parameters
     ----------
     case
         A parsed case (it is validated first).
     legacy_precision
-        Compute densities, pressures and masses in float32 like the original, so a
-        generated IPART matches a legacy one to the last written digit.
-
-    Returns
-    -------
-    indat, particles
-        The 47 INDAT values and the particles in SPHysics index order
-        (boundaries first, then fluid).
+        Compute densities, pressures, masses and normals in float32 like the
+        original, so generated files match legacy ones to the last written digit.
 
     Raises
     ------
     UnsupportedOptionError
-        For BEACH or external geometry, obstacles, wavemakers, gates, floating
-        bodies, particle lists, drops, periodic boundaries or the ideal-gas EoS.
+        External geometry, particle lists, drops, the ideal-gas EoS, Z-periodicity,
+        and the options SPHysics v2.2 mishandles (a second wavemaker or gate, the solitary wave).
     CaseFileError
-        For an invalid case, or a fill that puts particles on top of others.
+        For an invalid case, a missing paddle file, or particles on top of others.
     """
-    validate_case(case)
+    warnings = tuple(validate_case(case))
     g = _check_supported(case)
     n = case.numerics
     ibc, dx, dz = n.iBC, g.dx, g.dz
-    layers = box_walls(g, ibc)
-    for wall in g.walls:
-        layers.extend(extra_wall(wall, g, ibc))
-    bx = np.concatenate([lay[0] for lay in layers])
-    bz = np.concatenate([lay[1] for lay in layers])
-    nb = nbf = len(bx)
+    bnd = Boundary()
+    owners: list[tuple[int, int]] = []  # (end index, line) of each object, for error messages
+    if isinstance(g, BoxGeometry):
+        box_walls(g, ibc, bnd)
+        for wall in g.walls:
+            extra_wall(wall, g, ibc, bnd)
+    else:
+        beach_boundary(g, ibc, bnd)
+    owners.append((bnd.count, g.line))
+    keeps: list[KeepMask] = []
+    for ob in g.obstacles:
+        obstacle_particles(ob, ibc, dx, dz, bnd)
+        owners.append((bnd.count, ob.line))
+        keep = trapezoid_keep(ob, dz)
+        if keep is not None:
+            keeps.append(keep)
+    nbf = bnd.count
+
+    paddle = make_paddle(case, g.wavemakers[0]) if g.wavemakers else None
+    wm_range = (0, 0)
+    if paddle is not None:
+        wm_range = paddle_particles(paddle, ibc, dx, dz, bnd)
+        owners.append((bnd.count, paddle.spec.line))
+        keeps.append(lambda x, z, p=paddle: p.keep_fluid(x, z, dx))
+    gate_range = (0, 0)
+    if g.gates:
+        gate_range = gate_particles(g.gates[0], dx, dz, bnd)
+        owners.append((bnd.count, g.gates[0].line))
+    wedge = None
+    if isinstance(g, BeachGeometry) and g.wedge is not None:
+        wedge = make_wedge(case, g)
+        wedge_particles(wedge, ibc, bnd)
+        owners.append((bnd.count, g.wedge.line))
+        keeps.append(wedge.keep_fluid)
+    nbfm = bnd.count
+
+    bodies, fb_blocks = [], []
+    fb_u, fb_w = [], []
+    for k, spec in enumerate(g.floating_bodies, start=1):
+        body = make_body(spec)
+        start, end, u, w = body_particles(body, ibc, dx, dz, bnd)
+        owners.append((bnd.count, spec.line))
+        fb_u.append(u)
+        fb_w.append(w)
+        bodies.append(body)
+        fb_blocks.append(legacy_body(body, k, end))
+        keeps.append(lambda x, z, bd=body: bd.keep_fluid(x, z, dx))
+    nb = bnd.count
 
     b = tait_b(n.coef, n.h_SWL)
-    b_rho = np.full(nb, RHO0)
-    b_p = np.zeros(nb)
-    if g.i_correct_pb == 1 and g.fills:
-        last = g.fills[-1]
-        inside = _in_box(bx, bz, last)
-        b_rho[inside], b_p[inside] = hydrostatic(bz[inside], fill_top(last, dz, n.h_SWL), b, legacy_precision)
-    b_mass = single((1.0 if ibc == 1 else 0.5) * b_rho * dx * dz, legacy_precision)
+    fills = _fills(g)
+    bx, bz, minus, plus = bnd.arrays()
+    correct = isinstance(g, BeachGeometry) or g.i_correct_pb == 1
+    b_rho, b_p = boundary_state(
+        bx, bz, last_fill=fills[-1][0] if fills else None, correct=correct, dz=dz, h_swl=n.h_SWL, b=b,
+        legacy_precision=legacy_precision,
+    )  # fmt: skip
+    factor = np.full(nb, 1.0 if ibc == 1 else 0.5)
+    factor[nbfm:] = 1.0
+    b_mass = masses(b_rho, factor, dx, dz, legacy_precision)
 
-    fx, fz, f_rho, f_p = [bx], [bz], [b_rho], [b_p]
-    for f in g.fills:
-        x, z = fill_points(f, dx, dz, n.h_SWL, g.beta_deg, n.lattice, ibc)
-        rho, p = hydrostatic(z, fill_top(f, dz, n.h_SWL), b, legacy_precision)
-        fx.append(x)
-        fz.append(z)
-        f_rho.append(rho)
-        f_p.append(p)
-    x = np.concatenate(fx)
-    z = np.concatenate(fz)
-    rho = np.concatenate(f_rho)
-    p = np.concatenate(f_p)
+    xs, zs, rhos, ps = [bx], [bz], [b_rho], [b_p]
+    for f, beta in fills:
+        x, z, rho, p = fluid_region(
+            f, dx=dx, dz=dz, h_swl=n.h_SWL, beta_deg=beta, lattice=n.lattice, ibc=ibc, b=b, keeps=keeps,
+            legacy_precision=legacy_precision,
+        )  # fmt: skip
+        xs.append(x)
+        zs.append(z)
+        rhos.append(rho)
+        ps.append(p)
+        owners.append((sum(len(a) for a in xs), f.line))
+    x, z, rho, p = (np.concatenate(a) for a in (xs, zs, rhos, ps))
     vnorm = 1.0 if n.lattice == 1 else 0.5
-    mass = np.concatenate([b_mass, single(vnorm * rho[nb:] * dx * dz, legacy_precision)])
+    mass = np.concatenate([b_mass, masses(rho[nb:], vnorm, dx, dz, legacy_precision)])
+    u, w = np.zeros_like(x), np.zeros_like(x)
+    if bodies:
+        u[nbfm:nb] = np.concatenate(fb_u)
+        w[nbfm:nb] = np.concatenate(fb_w)
 
-    clash = check_overlap(x, z, dx, dz)
+    _check_particles(case, x, z, rho, dx, dz, nb, owners)
+    particles = ParticleSet(x, z, u, w, rho, p, mass, nb=nb, nbf=nbf, nbfm=nbfm)
+    indat = build_indat(case, g, len(x), nb, nbf)
+    normals = compute_normals(bx, bz, minus, plus, legacy_precision=legacy_precision) if ibc == 1 else None
+    f32 = lambda v: float(np.float32(v))  # noqa: E731
+    return Generated(
+        indat=indat,
+        particles=particles,
+        normals=normals,
+        wavemaker=legacy_wavemaker(paddle, wm_range[0] + 1, wm_range[1]),
+        gate=legacy_gate(g.gates[0] if g.gates else None, gate_range[0] + 1, gate_range[1]),
+        obstacle=legacy_obstacles(g.obstacles),
+        floating_bodies=legacy.FloatingBodies(1 if bodies else 0, nbfm, tuple(fb_blocks)),
+        tsunami=legacy_tsunami(wedge),
+        matlabin=legacy.Matlabin(len(x), f32(g.vlx), 0.0, f32(g.vlz), f32(case.run.out), nb, nbf),
+        paddle_file=paddle_file(case, paddle.spec) if paddle is not None and paddle.spec.paddle_type == 3
+        else None,
+        warnings=warnings,
+    )  # fmt: skip
+
+
+def _check_particles(
+    case: Case,
+    x: NDArray[np.float64],
+    z: NDArray[np.float64],
+    rho: NDArray[np.float64],
+    dx: float,
+    dz: float,
+    nb: int,
+    owners: list[tuple[int, int]],
+) -> None:
+    clash = check_overlap(x, z, dx, dz, nb)
     if clash is not None:
-        line = g.line if clash < nb else _fill_line(g, len(x), nb, fx, clash)
+        line = next((ln for end, ln in owners if clash < end), case.geometry.line)
         raise CaseFileError(
             case.path, line, "particles at least 0.1 dx and 0.1 dz apart",
             f"particle {clash + 1} at ({x[clash]:.6g}, {z[clash]:.6g}) on top of another",
         )  # fmt: skip
     if not math.isfinite(float(rho.sum())):
         raise CaseFileError(case.path, case.line_of("h_SWL"), "finite initial densities", "NaN")
-    zeros = np.zeros_like(x)
-    particles = ParticleSet(x, z, zeros, zeros.copy(), rho, p, mass, nb=nb, nbf=nbf)
-    return _indat(case, g, len(x), nb, nbf), particles
 
 
-def _fill_line(g: BoxGeometry, total: int, nb: int, chunks: list[NDArray[np.float64]], index: int) -> int:
-    start = nb
-    for f, chunk in zip(g.fills, chunks[1:], strict=True):
-        if index < start + len(chunk):
-            return f.line
-        start += len(chunk)
-    return g.line
+def generate(case: Case, *, legacy_precision: bool = True) -> tuple[Indat, ParticleSet]:
+    """Generate the initial particles and INDAT values of a case (see :func:`generate_all`).
+
+    Returns
+    -------
+    indat, particles
+        The 47 INDAT values and the particles in SPHysics index order
+        (boundaries first, then fluid).
+    """
+    gen = generate_all(case, legacy_precision=legacy_precision)
+    return gen.indat, gen.particles
+
+
+__all__ = ["Generated", "check_overlap", "generate", "generate_all"]

@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..casefile.model import Fill
-from .lattice import nint
+from .lattice import nint, tan_deg
 
 
 def fill_top(f: Fill, dz: float, h_swl: float) -> float:
@@ -54,7 +54,7 @@ def fill_points(
     -------
     x, z : arrays
     """
-    tanb = math.tan(math.radians(beta_deg))
+    tanb = tan_deg(beta_deg)
     z_top = fill_top(f, dz, h_swl)
     x_hi = 0.999 * f.x_max + 0.5 * dx
     ni = max(math.ceil((x_hi - f.x_min) / dx) + 1, 0)

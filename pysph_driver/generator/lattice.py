@@ -36,7 +36,7 @@ def tait_b(coef: float, h_swl: float) -> float:
 
 
 def hydrostatic(
-    z: NDArray[np.float64], z_top: float, b: float, legacy_precision: bool = True
+    z: NDArray[np.float64], z_top: float, b: float, legacy_precision: bool = True, boundary: bool = False
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Initial density and pressure under a free surface at ``z_top`` (§4.2).
 
@@ -52,6 +52,11 @@ def hydrostatic(
         Tait coefficient B [Pa].
     legacy_precision
         Round rho to float32 and compute p in float32, as SPHYSICSgen2D does.
+    boundary
+        Boundary particles (``correct_p_boundaries``): the power is taken in float32
+        arithmetic (numpy's float32 ``**``), which matches the Case3 IPART boundary
+        rows better (207 of 209 pressures to the printed digit) than the fluid's
+        correctly rounded power does.
     """
     rho = RHO0 * (1.0 + RHO0 * G * (z_top - np.asarray(z, dtype=np.float64)) / b) ** (1.0 / GAMMA)
     if not legacy_precision:
@@ -59,7 +64,7 @@ def hydrostatic(
     r32 = rho.astype(np.float32)
     ratio = r32 / np.float32(RHO0)
     # powf is correctly rounded in glibc: evaluate in double, round once (numpy's float32 ** is not).
-    power = (ratio.astype(np.float64) ** GAMMA).astype(np.float32)
+    power = ratio**7 if boundary else (ratio.astype(np.float64) ** GAMMA).astype(np.float32)
     p32 = np.float32(b) * (power - np.float32(1.0))
     return r32.astype(np.float64), p32.astype(np.float64)
 
@@ -68,3 +73,13 @@ def single(values: NDArray[np.float64] | float, legacy_precision: bool = True) -
     """Round to float32 (and back) when emulating the legacy precision."""
     arr = np.asarray(values, dtype=np.float64)
     return arr.astype(np.float32).astype(np.float64) if legacy_precision else arr
+
+
+def tan_deg(deg: float) -> float:
+    """``tan`` of an angle in degrees as SPHysicsgen2D computes it: in single precision.
+
+    The slope of the beach (and of a box floor) is a default REAL; reproducing
+    its rounding keeps the bed heights equal to a legacy IPART to the printed digit.
+    """
+    rad = np.float32(np.float32(deg) * np.float32(math.pi) / np.float32(180.0))
+    return float(np.float32(math.tan(float(rad))))

@@ -11,8 +11,13 @@ floor ``z = x tan(beta)``, the iBC = 2 layout (checked against the Case1 IPART) 
   outer ``((i + 1/2) dx, i dx tan(beta) - dz/2)`` for ``i = 0..N-1``;
 
 in the order left inner, left outer, right inner, right outer, floor inner,
-floor outer. For iBC = 1 only the inner layers are built (left, right, floor):
-this layout is *not* checked against a reference file.
+floor outer. For iBC = 1 only the inner layers are built (left, right, floor),
+each a chain with neighbour pointers (the left wall's run downwards so that its
+normal points into the box): this layout is *not* checked against a reference.
+
+With X-periodicity (``iperX = 1``) the left and right walls are left out and the
+floor runs over ``i = 0..N`` (inner and outer). This is a reconstruction fitted to
+the demo Case8 particle count (there is no periodic reference file).
 
 Extra walls (``Xwall / Zwall``) are vertical columns from the floor to ``Zwall``,
 laid out like a gate (§6.2): ``(Xwall, k dz)`` for floor < ``k dz`` <= Zwall and,
@@ -27,7 +32,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..casefile.model import BoxGeometry, Wall
-from .lattice import nint
+from .lattice import nint, tan_deg
+from .segments import Boundary
 
 Points = tuple[NDArray[np.float64], NDArray[np.float64]]
 
@@ -36,46 +42,43 @@ def _column(x: float, k: NDArray[np.int64], dz: float, shift: float = 0.0) -> Po
     return np.full(k.shape, x, dtype=np.float64), (k + shift) * dz
 
 
-def box_walls(g: BoxGeometry, ibc: int) -> list[Points]:
-    """Left wall, right wall and floor of a BOX, in SPHysics order.
-
-    Returns
-    -------
-    list of (x, z) arrays
-        One entry per layer, in index order.
-    """
+def box_walls(g: BoxGeometry, ibc: int, b: Boundary) -> None:
+    """Append the left wall, right wall and floor of a BOX to ``b``, in SPHysics order."""
     dx, dz = g.dx, g.dz
-    tanb = math.tan(math.radians(g.beta_deg))
+    tanb = tan_deg(g.beta_deg)
     n, top = nint(g.vlx / dx), nint(g.vlz / dz)
     k0 = nint(n * dx * tanb / dz)
     x_right = n * dx
     k_left = np.arange(0, top + 1)
     k_right = np.arange(k0, top + 1)
-    i_in = np.arange(1, n)
+    periodic = g.periodic[0] == 1
+    i_in = np.arange(0, n + 1) if periodic else np.arange(1, n)
     floor_in = (i_in * dx, i_in * dx * tanb)
     if ibc == 1:
-        return [_column(0.0, k_left, dz), _column(x_right, k_right, dz), floor_in]
-    i_out = np.arange(0, n)
+        if not periodic:
+            b.add(_column(0.0, k_left, dz), chain=True, reverse=True)
+            b.add(_column(x_right, k_right, dz), chain=True)
+        b.add(floor_in, chain=True)
+        return
+    i_out = np.arange(0, n + 1 if periodic else n)
     floor_out = ((i_out + 0.5) * dx, i_out * dx * tanb - 0.5 * dz)
-    return [
-        _column(0.0, k_left, dz),
-        _column(-0.5 * dx, k_left, dz, -0.5),
-        _column(x_right, k_right, dz),
-        _column(x_right + 0.5 * dx, k_right, dz, -0.5),
-        floor_in,
-        floor_out,
-    ]
+    if not periodic:
+        b.add(_column(0.0, k_left, dz))
+        b.add(_column(-0.5 * dx, k_left, dz, -0.5))
+        b.add(_column(x_right, k_right, dz))
+        b.add(_column(x_right + 0.5 * dx, k_right, dz, -0.5))
+    b.add(floor_in)
+    b.add(floor_out)
 
 
-def extra_wall(w: Wall, g: BoxGeometry, ibc: int) -> list[Points]:
-    """A vertical wall at ``Xwall`` from the floor up to ``Zwall`` (see module docstring)."""
+def extra_wall(w: Wall, g: BoxGeometry, ibc: int, b: Boundary) -> None:
+    """Append a vertical wall at ``Xwall`` from the floor up to ``Zwall`` (see module docstring)."""
     dz = g.dz
-    z_floor = w.x_wall * math.tan(math.radians(g.beta_deg))
+    z_floor = w.x_wall * tan_deg(g.beta_deg)
     k_in = np.arange(math.floor(z_floor / dz + 1e-9) + 1, nint(w.z_wall / dz) + 1)
     k_in = k_in[(k_in * dz > z_floor + 1e-9 * dz) & (k_in * dz <= w.z_wall * (1 + 1e-9))]
-    layers = [_column(w.x_wall, k_in, dz)]
+    b.add(_column(w.x_wall, k_in, dz), chain=ibc == 1, reverse=True)
     if ibc != 1:
         k_out = np.arange(math.floor(z_floor / dz), nint(w.z_wall / dz) + 1)
         k_out = k_out[((k_out + 0.5) * dz > z_floor) & ((k_out + 0.5) * dz <= w.z_wall * (1 + 1e-9))]
-        layers.append(_column(w.x_wall + 0.5 * g.dx, k_out, dz, 0.5))
-    return layers
+        b.add(_column(w.x_wall + 0.5 * g.dx, k_out, dz, 0.5))

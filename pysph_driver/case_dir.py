@@ -1,0 +1,91 @@
+"""Write a generated case as a legacy SPHysics case directory (``sphysics_reference.md`` §4).
+
+``generate_case_directory(case_file, out_dir)`` = parse + validate + generate +
+:func:`write_case_directory`: INDAT, IPART, NORMALS.init (iBC = 1), wavemaker,
+gate, obstacle, matlabin, Floating_Bodies.txt, Tsunami_Landslide.txt, RESTART
+(``i_restartRun = 2``) and a copy of a type-3 paddle motion file. Every file is
+written atomically by the legacy writers.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+from pathlib import Path
+
+from .casefile import parse_case_file
+from .errors import RunDirectoryError
+from .generator import Generated, generate_all
+from .legacy import (
+    write_floating_bodies,
+    write_gate,
+    write_indat,
+    write_matlabin,
+    write_normals,
+    write_obstacle,
+    write_particle_file,
+    write_tsunami_landslide,
+    write_wavemaker,
+)
+from .legacy.text_outputs import Restart, write_restart
+
+__all__ = ["generate_case_directory", "write_case_directory"]
+
+PathLike = str | os.PathLike[str]
+
+
+def write_case_directory(generated: Generated, out_dir: PathLike) -> list[Path]:
+    """Write the solver inputs of ``generated`` into ``out_dir`` (created if needed).
+
+    Returns
+    -------
+    list of Path
+        The files written, in the order above.
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    g = generated
+    files = [
+        write_indat(g.indat, out / "INDAT"),
+        write_particle_file(out / "IPART", g.particles),
+    ]
+    if g.normals is not None:
+        files.append(write_normals(out / "NORMALS.init", g.normals))
+    files += [
+        write_wavemaker(out / "wavemaker", g.wavemaker),
+        write_gate(out / "gate", g.gate),
+        write_obstacle(out / "obstacle", g.obstacle),
+        write_matlabin(out / "matlabin", g.matlabin),
+        write_floating_bodies(out / "Floating_Bodies.txt", g.floating_bodies),
+        write_tsunami_landslide(out / "Tsunami_Landslide.txt", g.tsunami),
+    ]
+    if g.indat.i_restartRun == 2:  # §4.4: a zero RESTART for a new run with checkpointing
+        files.append(write_restart(out / "RESTART", Restart(0, 0.0, 0, g.indat.dt)))
+    if g.paddle_file is not None:
+        target = out / g.wavemaker.paddle_fileName
+        if Path(g.paddle_file).resolve() != target.resolve():
+            tmp = target.with_name(f".{target.name}.tmp")
+            shutil.copyfile(g.paddle_file, tmp)
+            os.replace(tmp, target)
+        files.append(target)
+    return files
+
+
+def generate_case_directory(case_file: PathLike, out_dir: PathLike, overwrite: bool = False) -> Generated:
+    """Parse, validate and generate ``case_file``, and write the case directory ``out_dir``.
+
+    Raises
+    ------
+    RunDirectoryError
+        ``out_dir`` exists, is not empty and ``overwrite`` is false (or it is a file).
+    CaseFileError
+        For an invalid case or a missing type-3 paddle file (looked for beside the case file).
+    """
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise RunDirectoryError(f"{out} exists and is not a directory")
+    if out.is_dir() and any(out.iterdir()) and not overwrite:
+        raise RunDirectoryError(f"{out} is not empty (use overwrite=True to replace its files)")
+    generated = generate_all(parse_case_file(case_file))
+    write_case_directory(generated, out)
+    return generated

@@ -1,0 +1,151 @@
+"""A readable summary of a case for ``sphdrive check`` (``describe_case``)."""
+
+from __future__ import annotations
+
+import math
+
+from .casefile.model import BeachGeometry, BoxGeometry, Case, Obstacle
+from .casefile.validate import validate_case
+from .generator import Generated
+
+__all__ = ["describe_case"]
+
+G = 9.81
+KERNELS = {1: "Gaussian", 2: "quadratic", 3: "cubic spline", 5: "Wendland quintic"}
+ALGORITHMS = {1: "predictor-corrector", 2: "Verlet", 3: "symplectic", 4: "Beeman"}
+FILTERS = {0: "none", 1: "Shepard", 2: "MLS"}
+CORRECTIONS = {0: "none", 1: "kernel correction", 2: "kernel-gradient correction"}
+EOS = {1: "Tait", 2: "ideal gas", 3: "Morris (linear)"}
+RIEMANN = {0: "none", 1: "conservative (Vila)", 2: "non-conservative (Parshikov)"}
+RESTART = {0: "new run", 1: "restart", 2: "new run with checkpointing", 3: "restart with checkpointing"}
+PADDLES = {1: "piston", 2: "piston-flap", 3: "piston with prescribed motion"}
+
+
+def _g(v: float) -> str:
+    return f"{v:.6g}"
+
+
+def _options(case: Case) -> list[str]:
+    n, r = case.numerics, case.run
+    lines = [f"start: {RESTART.get(n.i_restartRun, n.i_restartRun)}",
+             f"kernel: {KERNELS.get(n.i_kernel, n.i_kernel)}"]  # fmt: skip
+    algo = ALGORITHMS.get(n.i_algorithm, str(n.i_algorithm))
+    if n.i_algorithm == 2:
+        algo += f" (Euler step every {n.ndt_VerletPerform} steps)"
+    lines.append(f"time integrator: {algo}")
+    filt = FILTERS.get(n.i_densityFilter, str(n.i_densityFilter))
+    if n.i_densityFilter > 0:
+        filt += f" every {n.ndt_FilterPerform} steps"
+        if r.iRiemannSolver > 0:
+            filt += " (switched off by the Riemann solver)"
+    lines.append(f"density filter: {filt}")
+    lines.append(f"kernel correction: {CORRECTIONS.get(n.i_kernelcorrection, n.i_kernelcorrection)}")
+    if n.i_viscos == 1:
+        lines.append(f"viscosity: artificial, alpha = {_g(n.viscos_val)}")
+    else:
+        kind = "laminar" if n.i_viscos == 2 else "laminar + SPS"
+        lines.append(f"viscosity: {kind}, nu = {_g(n.viscos_val)} m2/s")
+    if n.iBC == 1:
+        lines.append(f"boundaries: repulsive force, wall viscosity {_g(n.visc_wall)}")
+    else:
+        lines.append(f"boundaries: dynamic, density correction every {max(n.ndt_DBCPerform, 1)} steps")
+    if n.i_EoS == 2:
+        lines.append(f"EoS: ideal gas, TE0 = {_g(n.TE0)}")
+    else:
+        c0 = n.coef * math.sqrt(G * n.h_SWL)
+        lines.append(f"EoS: {EOS.get(n.i_EoS, n.i_EoS)}, c0 = {c0:.3g} m/s "
+                     f"(coefficient {_g(n.coef)} x sqrt(g h_SWL)), h_SWL = {_g(n.h_SWL)} m")  # fmt: skip
+    riemann = RIEMANN.get(r.iRiemannSolver, str(r.iRiemannSolver))
+    if r.iRiemannSolver > 0:
+        riemann += f", MUSCL {'on' if r.iTVD else 'off'}, beta_lim = {_g(r.beta_lim)}"
+    lines.append(f"Riemann solver: {riemann}")
+    lines.append(f"vorticity output: {'yes' if n.i_vort else 'no'}")
+    dt = f"dt = {_g(r.dt)} s ({'variable' if r.ivar_dt else 'fixed'}), CFL = {_g(r.CFL_number)}"
+    lines.append(dt)
+    lines.append(f"tmax = {_g(r.tmax)} s, output every {_g(r.out)} s from {_g(r.trec_ini)} s")
+    lines.append(f"h = {_g(case.h)} m ({_g(r.h_coefficient)} x sqrt(dx^2 + dz^2))")
+    return lines
+
+
+def _geometry(case: Case) -> list[str]:
+    g = case.geometry
+    lattice = {1: "SC", 2: "BCC"}.get(case.numerics.lattice, "-")
+    if isinstance(g, BoxGeometry):
+        out = [f"geometry: box {_g(g.vlx)} x {_g(g.vlz)} m, floor slope {_g(g.beta_deg)} deg"]
+    elif isinstance(g, BeachGeometry):
+        out = [f"geometry: beach {_g(g.vlx)} x {_g(g.vlz)} m, flat length {_g(g.vlx1)} m, "
+               f"slope {_g(g.beta_deg)} deg (1:{1 / math.tan(math.radians(g.beta_deg)):.3g})"
+               if g.beta_deg else f"geometry: beach {_g(g.vlx)} x {_g(g.vlz)} m, flat"]  # fmt: skip
+    else:
+        return ["geometry: external particle file INI_POS_VEL"]
+    out.append(f"spacing: dx = {_g(g.dx)} m, dz = {_g(g.dz)} m, {lattice} lattice")
+    if any(g.periodic):
+        axes = ", ".join(a for a, f in zip("XYZ", g.periodic, strict=True) if f)
+        out.append(f"periodic: {axes}")
+    return out
+
+
+def _objects(case: Case) -> list[str]:
+    g = case.geometry
+    if not isinstance(g, BoxGeometry | BeachGeometry):
+        return []
+    out = []
+    for m in g.wavemakers:
+        kind = PADDLES.get(m.paddle_type, str(m.paddle_type))
+        text = f"wavemaker: {kind} at x = {_g(m.x_centre)} m, z {_g(m.z_min)}..{_g(m.z_max)} m"
+        if m.paddle_type == 3:
+            text += f", motion from {m.filename}"
+        for c in m.components:
+            if m.paddle_type == 1:
+                text += f"; period {_g(c.period)} s, amplitude {_g(c.amplitude)} m"
+            elif m.paddle_type == 2:
+                text += f"; period {_g(c.period)} s, stroke {_g(c.amplitude)} m"
+        out.append(text)
+    for gate in g.gates:
+        out.append(f"gate: x = {_g(gate.x_wall)} m, z {_g(gate.z_min)}..{_g(gate.z_max)} m, "
+                   f"velocity ({_g(gate.vx)}, {_g(gate.vz)}) m/s from t = {_g(gate.tgate)} s")  # fmt: skip
+    for ob in g.obstacles:
+        if isinstance(ob, Obstacle):
+            kind = "solid" if ob.kind == 1 else "walls"
+            out.append(f"obstacle: rectangle ({kind}) x {_g(ob.x_min)}..{_g(ob.x_max)} m, "
+                       f"z {_g(ob.z_min)}..{_g(ob.z_max)} m, faces at {_g(ob.slope_deg)} deg")  # fmt: skip
+        else:
+            out.append(f"obstacle: trapezoid ({_g(ob.x1)}, {_g(ob.z1)}) -> ({_g(ob.x4)}, {_g(ob.z4)}), "
+                       f"top z = {_g(ob.z2)}")  # fmt: skip
+    if isinstance(g, BoxGeometry):
+        for w in g.walls:
+            out.append(f"wall: x = {_g(w.x_wall)} m up to z = {_g(w.z_wall)} m")
+    if isinstance(g, BeachGeometry) and g.wedge is not None:
+        w = g.wedge
+        out.append(f"sliding wedge: {_g(w.block_length)} x {_g(w.block_height)} m, "
+                   f"specific weight {_g(w.specific_weight)}, "
+                   f"top {_g(w.big_delta)} m above the SWL")  # fmt: skip
+    for body in g.floating_bodies:
+        shape = "square" if body.body_type == 1 else "antifer"
+        dims = " x ".join(_g(d) for d in body.dims)
+        corner = f"({_g(body.x_bottom_left)}, {_g(body.z_bottom_left)})"
+        out.append(f"floating body: {shape} {dims} m at {corner}, "
+                   f"specific weight {_g(body.specific_weight)}")  # fmt: skip
+    return out
+
+
+def describe_case(case: Case, generated: Generated | None = None) -> str:
+    """A multi-line, human-readable summary of ``case`` (and its particle counts when generated).
+
+    The warnings of :func:`~pysph_driver.casefile.validate_case` come last; a case
+    that fails validation is described without them (the error is not raised here).
+    """
+    lines = [f"case file: {case.path}", *_geometry(case)]
+    if generated is not None:
+        p = generated.particles
+        nbfm = p.nbfm if p.nbfm is not None else p.nbf
+        lines.append(f"particles: {p.np} ({p.n_fluid} fluid, {p.nb} boundary: {p.nbf} fixed, "
+                     f"{nbfm - p.nbf} moving, {p.nb - nbfm} floating)")  # fmt: skip
+    lines += _options(case)
+    lines += _objects(case)
+    try:
+        warnings = list(generated.warnings) if generated is not None else validate_case(case)
+    except Exception as exc:  # noqa: BLE001 - describe even an invalid case
+        warnings = [f"invalid: {exc}"]
+    lines += [f"warning: {w}" for w in warnings]
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,139 @@
+"""Floating bodies: squares and antifer blocks (``sphysics_reference.md`` §1.2, §4.2, §4.4).
+
+A body is the closed outline of its cross-section, side by side, each side
+sampled with ``n = nint(side / dx)`` intervals and ``n + 1`` points (so every
+corner appears twice: this reproduces the demo Case6 count), rotated
+by ``angle_deg`` about its centre of gravity. For iBC = 1 the outline is a
+closed chain run clockwise, so the normals point out of the body into the
+fluid. Its particles move rigidly: ``u = U - Omega (z - Zc)``, ``w = W + Omega (x - Xc)``.
+
+* square (type 1): the rectangle ``Xdim x Zdim`` with bottom-left corner
+  ``(x_BottomLeft, z_BottomLeft)``; mass ``rho0 sw Xdim Zdim`` and
+  ``I = m (Xdim^2 + Zdim^2) / 12 + m |shift|^2`` (parallel-axis theorem);
+* antifer (type 2): the symmetric trapezoid ``bottom``, ``top``, ``height``
+  (bottom-left corner given); mass ``rho0 sw (bottom + top) height / 2``, ``I``
+  of the trapezoid about its centroid plus ``m |shift|^2``; ``Xdim, Zdim`` in the
+  file are ``bottom, height``.
+
+The centre of gravity is the centroid of the shape plus ``(xshift_CoG, zshift_CoG)``.
+Fluid is kept only outside the body's outline grown by 0.99 dx.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..casefile.model import FloatingBody
+from ..legacy import objects as legacy
+from .lattice import RHO0, nint, single
+from .segments import Boundary
+
+CLEARANCE = 0.99
+"""Fluid is kept farther than ``CLEARANCE * dx`` from a body's outline."""
+
+
+@dataclass(frozen=True)
+class Body:
+    """A placed floating body: its polygon (before rotation) and rigid-body data."""
+
+    spec: FloatingBody
+    corners: NDArray[np.float64]
+    """``(k, 2)`` corner coordinates, clockwise, unrotated."""
+    centre: tuple[float, float]
+    centroid: tuple[float, float]
+    area: float
+    inertia_c: float
+    """Second moment of area about the centroid per unit area."""
+
+    def rotate(self, x: NDArray[np.float64], z: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
+        """Rotate points by the body angle about its centre of gravity."""
+        a = math.radians(self.spec.angle_deg)
+        if a == 0.0:
+            return x, z
+        xc, zc = self.centre
+        c, s = math.cos(a), math.sin(a)
+        return xc + c * (x - xc) - s * (z - zc), zc + s * (x - xc) + c * (z - zc)
+
+    def keep_fluid(self, x: NDArray[np.float64], z: NDArray[np.float64], dx: float) -> NDArray[np.bool_]:
+        """Mask of points outside the body grown by ``0.99 dx``."""
+        a = math.radians(self.spec.angle_deg)
+        xc, zc = self.centre
+        c, s = math.cos(-a), math.sin(-a)
+        xr, zr = xc + c * (x - xc) - s * (z - zc), zc + s * (x - xc) + c * (z - zc)
+        inside = np.ones(np.shape(x), dtype=bool)
+        pts = self.corners
+        margin = CLEARANCE * dx
+        for k in range(len(pts)):
+            (x1, z1), (x2, z2) = pts[k], pts[(k + 1) % len(pts)]
+            ex, ez = x2 - x1, z2 - z1
+            length = math.hypot(ex, ez)
+            # clockwise polygon: the interior is on the right of each edge
+            side = ((xr - x1) * ez - (zr - z1) * ex) / length
+            inside &= side > -margin
+        return ~inside
+
+
+def make_body(spec: FloatingBody) -> Body:
+    """Shape, centre and inertia of a floating body."""
+    x0, z0 = spec.x_bottom_left, spec.z_bottom_left
+    if spec.body_type == 1:
+        w, h = spec.dims
+        corners = np.array([[x0, z0], [x0, z0 + h], [x0 + w, z0 + h], [x0 + w, z0]])
+        area, cx, cz = w * h, x0 + w / 2, z0 + h / 2
+        inertia = (w * w + h * h) / 12.0
+    else:
+        bot, top, h = spec.dims
+        off = 0.5 * (bot - top)
+        corners = np.array([[x0, z0], [x0 + off, z0 + h], [x0 + off + top, z0 + h], [x0 + bot, z0]])
+        area = 0.5 * (bot + top) * h
+        cx = x0 + bot / 2
+        zbar = h * (bot + 2 * top) / (3 * (bot + top))
+        cz = z0 + zbar
+        # second moments of a symmetric trapezoid about its centroid, per unit area
+        iz = h**3 * (bot * bot + 4 * bot * top + top * top) / (36 * (bot + top))
+        ix = h * (bot + top) * (bot * bot + top * top) / 48
+        inertia = (ix + iz) / area
+    centre = (cx + spec.x_shift_cog, cz + spec.z_shift_cog)
+    return Body(spec, corners, centre, (cx, cz), area, inertia)
+
+
+def _outline(body: Body, dx: float, dz: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    xs, zs = [], []
+    pts = body.corners
+    for k in range(len(pts)):
+        (x1, z1), (x2, z2) = pts[k], pts[(k + 1) % len(pts)]
+        n = max(nint(math.hypot((x2 - x1) / dx, (z2 - z1) / dz)), 1)
+        t = np.arange(n + 1) / n
+        xs.append(x1 + t * (x2 - x1))
+        zs.append(z1 + t * (z2 - z1))
+    return np.concatenate(xs), np.concatenate(zs)
+
+
+def body_particles(
+    body: Body, ibc: int, dx: float, dz: float, b: Boundary
+) -> tuple[int, int, NDArray[np.float64], NDArray[np.float64]]:
+    """Append a body's BPs to ``b``; return its 0-based range and the particle velocities."""
+    x, z = body.rotate(*_outline(body, dx, dz))
+    start, end = b.add((x, z), chain=ibc == 1, closed=True)
+    s = body.spec
+    xc, zc = body.centre
+    return start, end, s.u - s.omega * (z - zc), s.w + s.omega * (x - xc)
+
+
+def legacy_body(body: Body, number: int, last: int) -> legacy.FloatingBody:
+    """The ``Floating_Bodies.txt`` block of a body (``last``: its last 1-based BP index)."""
+    s = body.spec
+    f = lambda v: float(single(v))  # noqa: E731
+    density = RHO0 * s.specific_weight
+    mass = density * body.area
+    shift2 = s.x_shift_cog**2 + s.z_shift_cog**2
+    dims = (s.dims[0], s.dims[1]) if s.body_type == 1 else (s.dims[0], s.dims[2])
+    return legacy.FloatingBody(
+        number, f(mass), f(mass * body.inertia_c + mass * shift2), f(dims[0]), f(dims[1]), f(density),
+        f(s.specific_weight), f(s.friction_coeff), f(body.centre[0]), f(body.centre[1]), f(s.u), f(s.w),
+        f(s.omega), last,
+    )  # fmt: skip
