@@ -27,6 +27,7 @@ module sph_api
   type(sph_motion), public, save, target :: motion
   type(sph_work), save :: work
   logical, save :: ready = .false.
+  logical, save :: filter_pending = .false.
 
   public :: api_allocate, api_initialise, advance, density_filter, evaluate_rates
   public :: energy, kernel_values, eos_values, eos_density, neighbour_pairs
@@ -42,6 +43,7 @@ contains
     motion = sph_motion()
     work = sph_work()
     ready = .false.
+    filter_pending = .false.
   end subroutine api_reset
 
   !> Allocate the particle arrays for np particles (nb boundary, of which
@@ -64,6 +66,7 @@ contains
     errmsg = ''
     call state_initialise(config, state, work, ierr, errmsg)
     ready = (ierr == err_ok)
+    filter_pending = .false.
   end subroutine api_initialise
 
   !> Run the time loop in Fortran: take steps while time < t_end, at most
@@ -79,6 +82,17 @@ contains
     nsteps = 0
     if (.not. require_ready(ierr, errmsg)) return
     do while (state%time < t_end .and. nsteps < max_steps)
+       ! SPHysics filters after the outputs of a step: a filter due after the last
+       ! step is applied at the start of the next one, so that the outputs written
+       ! between calls see the unfiltered state, as in the original.
+       if (filter_pending) then
+          filter_pending = .false.
+          call apply_filter(ierr, errmsg)
+          if (ierr /= err_ok) then
+             call note_error()
+             return
+          end if
+       end if
        call time_step(config, state, motion, work, ierr, errmsg)
        if (ierr /= err_ok) then
           call note_error()
@@ -86,13 +100,7 @@ contains
        end if
        nsteps = nsteps + 1
        if (config%i_density_filter /= filter_none) then
-          if (mod(state%itime, config%ndt_filter) == 0) then
-             call apply_filter(ierr, errmsg)
-             if (ierr /= err_ok) then
-                call note_error()
-                return
-             end if
-          end if
+          filter_pending = (mod(state%itime, config%ndt_filter) == 0)
        end if
        call check_stability(config, state, ierr, errmsg)
        if (ierr /= err_ok) return

@@ -7,6 +7,7 @@ distinct exit code; a user never sees a traceback for bad input.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -48,35 +49,100 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--threads", type=_positive_int, default=None, metavar="N",
                      help="OpenMP threads (default: OMP_NUM_THREADS or all cores)")
     run.add_argument("--overwrite", action="store_true", help="replace an existing run directory")
+    _gauge_options(run, "default: <case>.gauges.csv next to the case file, if present")
     run.add_argument("-q", "--quiet", action="store_true", help="no progress output")
 
-    solve = sub.add_parser("solve", help="run the solver in an existing legacy case directory (INDAT, IPART)")
+    check = sub.add_parser("check", help="parse and validate a case file and print a readable summary")
+    check.add_argument("case", type=Path, help="SPHysics case file")
+
+    gen = sub.add_parser("generate", help="write the legacy input files of a case (SPHYSICSgen2D)")
+    gen.add_argument("case", type=Path, help="SPHysics case file")
+    gen.add_argument("-o", "--output", type=Path, required=True, metavar="DIR", help="case directory")
+    gen.add_argument("--overwrite", action="store_true", help="replace an existing directory")
+
+    solve = sub.add_parser("solve", help="run the solver in an existing legacy case directory",
+                           description="Run the solver on INDAT, IPART (and NORMALS.init, wavemaker, gate) "
+                                       "in DIR, e.g. as written by the original SPHYSICSgen2D; the outputs "
+                                       "go into DIR.")
     solve.add_argument("directory", type=Path, help="directory with INDAT and IPART")
     solve.add_argument("--tmax", type=_positive_float, default=None, metavar="T")
     solve.add_argument("--threads", type=_positive_int, default=None, metavar="N")
+    _gauge_options(solve, "default: none")
     solve.add_argument("-q", "--quiet", action="store_true")
+
+    conv = sub.add_parser("convert", help="turn PART files into CF NetCDF gauge datasets",
+                          description="Sample the PART files of DIR (with its INDAT and DT; from sphdrive or "
+                                      "the original SPHysics) at the gauges and write OUT.nc (surface "
+                                      "elevation, featureType timeSeries) and OUT_profiles.nc (velocity, "
+                                      "pressure, vorticity profiles, timeSeriesProfile).")
+    conv.add_argument("directory", type=Path, help="run directory with INDAT, DT and PART_####")
+    conv.add_argument("--gauges", type=Path, required=True, metavar="FILE", help="gauge CSV: name,x")
+    conv.add_argument("-o", "--output", type=Path, required=True, metavar="OUT.nc")
+    conv.add_argument("--still-water-level", type=float, default=None, metavar="Z",
+                      help="still-water level [m] (default: h_SWL of INDAT)")
     return parser
+
+
+def _gauge_options(parser: argparse.ArgumentParser, default: str) -> None:
+    parser.add_argument("--gauges", type=Path, default=None, metavar="FILE",
+                        help=f"gauge CSV (name,x) for in-situ NetCDF gauges ({default})")
+    parser.add_argument("--still-water-level", type=float, default=None, metavar="Z",
+                        help="still-water level for the gauges [m] (default: h_SWL)")
 
 
 def _run(args: argparse.Namespace) -> int:
     from .runner import run_case
 
     summary = run_case(args.case, args.output, tmax=args.tmax, threads=args.threads,
-                       overwrite=args.overwrite, progress=False if args.quiet else None)
+                       overwrite=args.overwrite, gauges=args.gauges,
+                       still_water_level=args.still_water_level, progress=False if args.quiet else None)
     print(summary.describe())
+    return 0
+
+
+def _check(args: argparse.Namespace) -> int:
+    from .casefile import parse_case_file
+    from .describe import describe_case
+    from .generator import generate_all
+    from .support import check_case_supported
+
+    case = parse_case_file(args.case)
+    generated = generate_all(case)
+    print(describe_case(case, generated))
+    check_case_supported(case)
+    print("solver: every option of this case is supported")
+    return 0
+
+
+def _generate(args: argparse.Namespace) -> int:
+    from .case_dir import generate_case_directory
+
+    generated = generate_case_directory(args.case, args.output, overwrite=args.overwrite)
+    p = generated.particles
+    print(f"wrote {args.output}: {p.np} particles ({p.nb} boundary, {p.n_fluid} fluid)")
     return 0
 
 
 def _solve(args: argparse.Namespace) -> int:
     from .runner import solve_directory
 
-    summary = solve_directory(args.directory, tmax=args.tmax, threads=args.threads,
+    summary = solve_directory(args.directory, tmax=args.tmax, threads=args.threads, gauges=args.gauges,
+                              still_water_level=args.still_water_level,
                               progress=False if args.quiet else None)
     print(summary.describe())
     return 0
 
 
-COMMANDS = {"run": _run, "solve": _solve}
+def _convert(args: argparse.Namespace) -> int:
+    from .convert import convert_run
+
+    eta, profiles = convert_run(args.directory, args.gauges, args.output,
+                                still_water_level=args.still_water_level)
+    print(f"wrote {eta} and {profiles}")
+    return 0
+
+
+COMMANDS = {"run": _run, "check": _check, "generate": _generate, "solve": _solve, "convert": _convert}
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -98,6 +164,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("sphdrive: interrupted; the outputs written so far are valid", file=sys.stderr)
         return 130
+    except Exception as exc:  # a bug, not bad input: say so, keep the traceback on request
+        if os.environ.get("SPHDRIVE_DEBUG"):
+            raise
+        print(f"sphdrive: internal error: {type(exc).__name__}: {exc} "
+              "(set SPHDRIVE_DEBUG=1 for the traceback and please report it)", file=sys.stderr)
+        return 70
 
 
 if __name__ == "__main__":

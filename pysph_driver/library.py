@@ -313,7 +313,9 @@ class Solver:
 
     def energy(self) -> NDArray[np.float64]:
         """``[time, Ek, Ep, TE]`` of the fluid then ``[Ek, Ep, TE]`` of the boundaries (ENERGY row)."""
-        return np.asarray(_api.energy(), dtype=np.float64).copy()
+        e = np.zeros(7)
+        _api.energy(e)
+        return e
 
     def eos(self, rho: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Pressure and sound speed of the configured EoS at densities ``rho``."""

@@ -1,0 +1,66 @@
+"""What the solver supports: checks that refuse unsupported options by name and line.
+
+Options the generator cannot build are refused there; this module refuses the
+options the generator builds but the solver does not simulate yet, so that
+nothing is silently ignored. The README's option table mirrors these rules.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .casefile.model import Case
+from .errors import UnsupportedOptionError
+from .legacy.indat import Indat
+
+
+def check_case_supported(case: Case) -> None:
+    """Raise `UnsupportedOptionError` for the first option the solver cannot run."""
+    num, run, geo = case.numerics, case.run, case.geometry
+    path = case.path or "<case>"
+
+    def refuse(key: str, what: str, line: int | None = None) -> None:
+        raise UnsupportedOptionError(path, line if line is not None else case.line_of(key), what)
+
+    if num.i_restartRun in (1, 3):
+        refuse("i_restartRun", f"restarting a run (i_restartRun = {num.i_restartRun}) is not supported yet")
+    if run.iRiemannSolver != 0:
+        refuse("iRiemannSolver", f"Riemann solvers (iRiemannSolver = {run.iRiemannSolver}) are not supported "
+                                 "by the solver yet")
+    bodies = getattr(geo, "floating_bodies", ())
+    if bodies:
+        refuse("", "floating bodies are not supported by the solver yet", bodies[0].line)
+    wedge = getattr(geo, "wedge", None)
+    if wedge is not None:
+        refuse("", "the sliding Raichlen wedge is not supported by the solver yet", wedge.line)
+    if run.t_sta_det <= run.t_end_det:
+        refuse("t_sta_det", "detailed recording (DETPART files, start <= end) is not supported yet")
+
+
+def check_indat_supported(indat: Indat, source: Path | str) -> None:
+    """The same checks for a legacy case directory (INDAT line numbers)."""
+    lines = {name: i + 1 for i, name in enumerate(Indat.__dataclass_fields__)}
+
+    def refuse(name: str, what: str) -> None:
+        raise UnsupportedOptionError(source, lines[name], what)
+
+    if indat.i_restartRun in (1, 3):
+        refuse("i_restartRun", f"restarting a run (i_restartRun = {indat.i_restartRun}) is not supported yet")
+    if indat.iRiemannSolver != 0:
+        refuse("iRiemannSolver", "Riemann solvers are not supported by the solver yet")
+    if indat.t_sta_det <= indat.t_end_det:
+        refuse("t_sta_det", "detailed recording (DETPART files, start <= end) is not supported yet")
+
+
+def check_directory_supported(case_dir: Path, indat: Indat) -> None:
+    """Refuse floating bodies and the wedge declared by the object files of a legacy directory."""
+    check_indat_supported(indat, case_dir / "INDAT")
+    from .legacy.objects import read_floating_bodies, read_tsunami_landslide
+
+    fb_path = case_dir / "Floating_Bodies.txt"
+    if fb_path.exists() and read_floating_bodies(fb_path).iopt_FloatingBodies == 1:
+        raise UnsupportedOptionError(fb_path, 1, "floating bodies are not supported by the solver yet")
+    tl_path = case_dir / "Tsunami_Landslide.txt"
+    if tl_path.exists() and read_tsunami_landslide(tl_path).iopt_RaichlenWedge == 1:
+        raise UnsupportedOptionError(tl_path, 1,
+                                     "the sliding Raichlen wedge is not supported by the solver yet")

@@ -1,0 +1,51 @@
+"""Side by side with the original SPHysics 2-D v2.2 outputs (issue 4 item 10).
+
+``sphdrive solve`` runs the reference case directories (INDAT, IPART, NORMALS.init,
+wavemaker, ... as written by the original SPHYSICSgen2D) and must reproduce the
+reference PART_0001/PART_0002: the same particle count, an RMS fluid-particle position
+difference below 0.05 dx, and ENERGY rows within 1 %. The original runs in single
+precision, so bitwise equality is not expected.
+"""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pysph_driver.legacy import read_dt, read_energy, read_indat, read_particle_file
+from pysph_driver.runner import solve_directory
+
+INPUTS = ("INDAT", "IPART", "NORMALS.init", "wavemaker", "gate", "Floating_Bodies.txt", "Tsunami_Landslide.txt")
+
+
+@pytest.mark.parametrize("name", ["case1_dambreak", "case3_flap_beach"])
+def test_reproduces_reference_part_files(name: str, legacy_dir: Path, tmp_path: Path) -> None:
+    ref = legacy_dir / name
+    for f in INPUTS:
+        if (ref / f).exists():
+            shutil.copy(ref / f, tmp_path / f)
+    indat = read_indat(ref / "INDAT")
+    # just past the reference PART_0002 and its last ENERGY row
+    t_end = max(read_dt(ref / "DT").time[1], read_energy(ref / "ENERGY").time[-1]) + 1e-4
+    summary = solve_directory(tmp_path, tmax=t_end, progress=False)
+    assert summary.completed and summary.particles_lost == 0
+    for part in ("PART_0001", "PART_0002"):
+        ours = read_particle_file(tmp_path / part)
+        theirs = read_particle_file(ref / part)
+        assert ours.shape == theirs.shape
+        fluid = slice(indat.nb, None)
+        d = np.hypot(ours[fluid, 0] - theirs[fluid, 0], ours[fluid, 1] - theirs[fluid, 1])
+        rms = np.sqrt(np.mean(d**2))
+        print(f"{name} {part}: RMS position difference {rms / indat.dx:.2e} dx, max {d.max() / indat.dx:.2e} dx")
+        assert rms < 0.05 * indat.dx
+    e_ours = read_energy(tmp_path / "ENERGY").as_table()
+    e_ref = read_energy(ref / "ENERGY").as_table()
+    n = min(len(e_ours), len(e_ref))
+    assert n >= 3
+    # time, fluid kinetic and potential energy of every common row within 1 %
+    np.testing.assert_allclose(e_ours[:n, 0], e_ref[:n, 0], rtol=0.01)
+    np.testing.assert_allclose(e_ours[1:n, 1], e_ref[1:n, 1], rtol=0.01)
+    np.testing.assert_allclose(e_ours[:n, 2], e_ref[:n, 2], rtol=0.01)
