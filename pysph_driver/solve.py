@@ -7,8 +7,9 @@ gets one line per PART file and one for EPART; RESTART is rewritten after
 every PART; VORT_k follows PART_k when ``i_vort = 1``. ENERGY gets a row at
 t = 0 and then, as in SPHysics, at the end of the first step that starts more
 than ``out`` after the previous row (a clock of its own, not aligned with PART).
-The density filter of a step runs after that step's outputs. Every file is written atomically, so an interrupted or failed run
-leaves valid outputs; gauge NetCDF files are appended and synced per record.
+The density filter of a step runs after that step's outputs. Every file is
+written atomically, so an interrupted or failed run leaves valid outputs;
+gauge NetCDF files are appended and synced per record.
 """
 
 from __future__ import annotations

@@ -18,7 +18,8 @@ import pytest
 from pysph_driver.legacy import read_dt, read_energy, read_indat, read_particle_file
 from pysph_driver.runner import solve_directory
 
-INPUTS = ("INDAT", "IPART", "NORMALS.init", "wavemaker", "gate", "Floating_Bodies.txt", "Tsunami_Landslide.txt")
+INPUTS = ("INDAT", "IPART", "NORMALS.init", "wavemaker", "gate", "Floating_Bodies.txt",
+          "Tsunami_Landslide.txt")
 
 
 @pytest.mark.parametrize("name", ["case1_dambreak", "case3_flap_beach"])
@@ -39,7 +40,8 @@ def test_reproduces_reference_part_files(name: str, legacy_dir: Path, tmp_path: 
         fluid = slice(indat.nb, None)
         d = np.hypot(ours[fluid, 0] - theirs[fluid, 0], ours[fluid, 1] - theirs[fluid, 1])
         rms = np.sqrt(np.mean(d**2))
-        print(f"{name} {part}: RMS position difference {rms / indat.dx:.2e} dx, max {d.max() / indat.dx:.2e} dx")
+        print(f"{name} {part}: RMS position difference {rms / indat.dx:.2e} dx, "
+              f"max {d.max() / indat.dx:.2e} dx")
         assert rms < 0.05 * indat.dx
     e_ours = read_energy(tmp_path / "ENERGY").as_table()
     e_ref = read_energy(ref / "ENERGY").as_table()
