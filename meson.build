@@ -10,7 +10,12 @@ omp_dep = dependency('openmp', language: 'fortran', required: get_option('openmp
 if get_option('native')
   add_project_arguments('-march=native', language: ['c', 'fortran'])
 endif
-add_project_arguments('-fno-range-check', language: 'fortran')
+# Let the compiler inline across the kernel's modules (the kernel, the minimum image, ...):
+# inside the extension nothing needs symbol interposition, and only PyInit is exported.
+# The inline budget lets LTO inline the kernel functions into the pair loops.
+inline_args = ['-fno-semantic-interposition', '--param=max-inline-insns-auto=400']
+add_project_arguments('-fno-range-check', '-fvisibility=hidden', inline_args, language: 'fortran')
+add_project_link_arguments(inline_args, language: 'fortran')
 
 # The kernel, in dependency order (meson's scanner orders the .mod files).
 kernel_src = files(

@@ -147,6 +147,9 @@ COMMANDS = {"run": _run, "check": _check, "generate": _generate, "solve": _solve
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``sphdrive`` command; returns the exit status."""
+    # sphdrive never uses threaded BLAS, whose idle threads spin against the kernel's OpenMP
+    # threads; this must be set before numpy is first imported.
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     args = build_parser().parse_args(argv)
     from .errors import NumericalInstability, SphdriveError
 

@@ -7,6 +7,7 @@ from pathlib import Path
 
 from .gauges import GaugeSampler, read_gauges
 from .legacy import read_run_directory
+from .motion import paddle_mean_x
 from .netcdf_out import GaugeRecorder
 
 __all__ = ["convert_run", "profile_path_for"]
@@ -62,7 +63,7 @@ def convert_run(
         from .errors import LegacyFormatError
 
         raise LegacyFormatError(Path(run_dir), 0, "no PART_#### files to convert")
-    gauges = read_gauges(gauges_path)
+    gauges = read_gauges(gauges_path, paddle_x=paddle_mean_x(Path(run_dir)))
     sampler = GaugeSampler(gauges, run.indat, run.frames[0][1], still_water_level=still_water_level)
     eta_path = Path(out_path)
     prof_path = profile_path_for(eta_path)

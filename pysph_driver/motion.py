@@ -15,7 +15,7 @@ from numpy.typing import NDArray
 
 from .errors import LegacyFormatError
 from .legacy.fortran_format import parse_fortran_float
-from .legacy.objects import Gate, Wavemaker
+from .legacy.objects import Gate, Wavemaker, read_wavemaker
 
 PISTON, FLAP, TABLE = 1, 2, 3
 
@@ -99,3 +99,12 @@ def gate_from_record(gate: Gate, zmax: float) -> GateMotion | None:
     if gate.iopt_gate != 1:
         return None
     return GateMotion(gate.ngate_ini, gate.ngate_end, gate.VXgate, gate.VZgate, gate.tgate, zmax)
+
+
+def paddle_mean_x(case_dir: Path) -> float | None:
+    """X_PaddleCentre of the ``wavemaker`` file in ``case_dir``, if it declares a paddle."""
+    path = Path(case_dir) / "wavemaker"
+    if not path.exists():
+        return None
+    wm = read_wavemaker(path)
+    return wm.X_PaddleCentre if wm.iopt_wavemaker == 1 else None

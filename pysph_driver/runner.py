@@ -10,7 +10,7 @@ from .legacy.indat import Indat, read_indat
 from .legacy.normals import read_normals
 from .legacy.objects import read_gate, read_wavemaker
 from .legacy.particles_io import read_particle_file
-from .motion import gate_from_record, paddle_from_wavemaker
+from .motion import gate_from_record, paddle_from_wavemaker, paddle_mean_x
 from .particles import ParticleSet
 from .solve import RunSetup, RunSummary, solve
 
@@ -45,7 +45,8 @@ def gauge_recorder(
     from .gauges import GaugeSampler, read_gauges
     from .netcdf_out import GaugeRecorder, metadata_from
 
-    sampler = GaugeSampler(read_gauges(gauges_path), indat, particles, still_water_level=still_water_level)
+    gauges = read_gauges(gauges_path, paddle_x=paddle_mean_x(run_dir))
+    sampler = GaugeSampler(gauges, indat, particles, still_water_level=still_water_level)
     return GaugeRecorder(run_dir / "gauges.nc", run_dir / "gauges_profiles.nc", sampler, metadata_from(indat))
 
 

@@ -10,7 +10,10 @@ Format
     WG2, 1.75
 
 * Lines starting with ``#`` (after optional blanks) and blank lines are ignored.
-* An optional header row ``name,x`` may precede the data.
+* An optional header row ``name,x`` may precede the data. The header
+  ``name,x_from_paddle`` instead says that x is measured from the mean position
+  of the wavemaker paddle (as in the tables of wave-flume papers); the reader
+  then needs that position (``paddle_x``) and returns positions along the flume.
 * Each data row has exactly two comma-separated fields: a gauge name (printable ASCII,
   unique, may be quoted) and its position ``x`` [m] along the flume.
 """
@@ -48,8 +51,15 @@ class Gauge:
             raise ValueError(f"gauge {self.name!r}: x = {self.x} is not finite")
 
 
-def read_gauges(path: str | os.PathLike[str]) -> list[Gauge]:
+def read_gauges(path: str | os.PathLike[str], paddle_x: float | None = None) -> list[Gauge]:
     """Read a gauge CSV file (see the module docstring for the format).
+
+    Parameters
+    ----------
+    path
+        The CSV file.
+    paddle_x
+        Mean x of the wavemaker paddle [m], for files with a ``name,x_from_paddle`` header.
 
     Raises
     ------
@@ -62,6 +72,7 @@ def read_gauges(path: str | os.PathLike[str]) -> list[Gauge]:
     gauges: list[Gauge] = []
     seen: dict[str, int] = {}
     first_data = True
+    origin = 0.0
     text = path.read_text(encoding="utf-8", errors="replace")
     for lineno, raw in enumerate(text.splitlines(), start=1):
         stripped = raw.strip()
@@ -69,6 +80,13 @@ def read_gauges(path: str | os.PathLike[str]) -> list[Gauge]:
             continue
         fields = [f.strip() for f in next(csv.reader([stripped], skipinitialspace=True))]
         if first_data and [f.lower() for f in fields] == ["name", "x"]:
+            first_data = False
+            continue
+        if first_data and [f.lower() for f in fields] == ["name", "x_from_paddle"]:
+            if paddle_x is None:
+                raise GaugeFileError(path, lineno, "gauge positions along the flume: 'name,x' (this run "
+                                     "has no wavemaker to measure x_from_paddle from)", stripped)
+            origin = float(paddle_x)
             first_data = False
             continue
         first_data = False
@@ -86,7 +104,7 @@ def read_gauges(path: str | os.PathLike[str]) -> list[Gauge]:
         if not math.isfinite(x):
             raise GaugeFileError(path, lineno, "a finite number x [m]", xtext)
         seen[name] = lineno
-        gauges.append(Gauge(name, x))
+        gauges.append(Gauge(name, x + origin))
     if not gauges:
         raise GaugeFileError(path, 0, "at least one 'name,x' row", "end of file")
     return gauges
