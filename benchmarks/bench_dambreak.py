@@ -11,7 +11,7 @@ Usage::
     python benchmarks/bench_dambreak.py [--steps 400] [--threads 1 2] [--json out.json]
 """
 
-from __future__ import annotations
+from __future__ import annotations  # noqa: I001
 
 import argparse
 import json
@@ -20,6 +20,8 @@ import platform
 import re
 import time
 from pathlib import Path
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # idle BLAS threads would spin against OpenMP
 
 from pysph_driver.casefile import parse_case_text
 from pysph_driver.generator import generate
@@ -80,7 +82,8 @@ def main() -> None:
     machine = f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, {platform.system()}"
     rows = []
     print(f"# sphdrive dam-break benchmark on {machine}")
-    print(f"{'size':>5} {'particles':>9} {'threads':>7} {'Mpart-steps/s':>13} {'wall/sim s':>10} {'wall s':>7}")
+    print(f"{'size':>5} {'particles':>9} {'threads':>7} {'Mpart-steps/s':>13} {'wall/sim s':>10} "
+          f"{'wall s':>7}")
     for size in args.sizes:
         for threads in args.threads:
             r = measure(SIZES[size], threads, args.steps, args.warmup)

@@ -1,10 +1,7 @@
 !> Rates of change: the SPH pair loop (SPHysics ac / celij / self).
 !>
-!> For every active particle i the loop gathers the contributions of all
-!> neighbours j within 2h from the 3 x 3 surrounding cells. Each i writes only
-!> its own rates, so the OpenMP loop has no data races and needs no atomics;
-!> every pair is evaluated from both sides (twice the kernel calls of a
-!> half-stencil sweep, in exchange for no reduction arrays).
+!> Every pair of particles closer than 2h is evaluated once, from the cell
+!> list (see ac_rates), and both particles' rates are updated.
 !> Boundary-boundary pairs are never computed (sphysics_reference.md §1.4).
 module sph_ac
   use sph_kinds, only: wp
@@ -28,7 +25,18 @@ module sph_ac
      real(wp), allocatable :: sxx(:), sxz(:), szz(:)       !< SPS tau/rho^2
      real(wp), allocatable :: l11(:), l12(:), l21(:), l22(:)  !< KGC matrices
      logical, allocatable :: bnd(:)
+     ! Rate accumulators in sorted order (written for both particles of a pair).
+     real(wp), allocatable :: ax(:), az(:), ar(:), ate(:), uxs(:), wxs(:), wsum(:)
+     real(wp), allocatable :: gxx(:), gxz(:), gzx(:), gzz(:)
   end type ac_work
+
+  !> Loop-invariant switches and constants of the pair loop.
+  type :: pair_options
+     real(wp) :: four_h2 = 0.0_wp, h = 0.0_wp, eta2 = 0.0_wp
+     real(wp) :: alpha = 0.0_wp, nu = 0.0_wp, visc_wall = 0.0_wp, cs0 = 0.0_wp
+     logical :: artificial = .false., laminar = .false., sps = .false.
+     logical :: repulsive = .false., kgc = .false., kc = .false.
+  end type pair_options
 
   public :: ac_rates, gather_sorted, neighbour_dx
 
@@ -101,145 +109,265 @@ contains
   !> normalisation for KC; thermal energy; the repulsive wall force for
   !> iBC = 1; and the velocity gradient (with KGC if selected). Also sets
   !> st%visc_dt = max r.v / (r^2 + eta^2).
+  !>
+  !> Each pair is evaluated once (a cell with itself and its E, N, NE and NW
+  !> neighbours, as SPHysics' celij/self) and both particles are updated.
+  !> Threads work on stripes of two cell columns: the stripes of one colour
+  !> (even or odd) write to disjoint columns, so there are no data races and
+  !> no atomics; in an X-periodic domain the last stripe runs on its own.
   subroutine ac_rates(cfg, st, kp, cl, wk)
     type(sph_config), intent(in) :: cfg
     type(sph_state), intent(inout) :: st
     type(kernel_params), intent(in) :: kp
     type(cell_list), intent(in) :: cl
-    type(ac_work), intent(in) :: wk
-    integer :: si, sj, i, j, jz, jxx, jx, c
-    real(wp) :: four_h2, eta2, alpha, nu, h, vmax
-    real(wp) :: xi, zi, ui, wi, rhoi, pri, ci, ri, voli, sxxi, sxzi, szzi
-    real(wp) :: ax, az, ar, ate, uxs, wxs, wsum, gxx, gxz, gzx, gzz
-    real(wp) :: drx, drz, rr2, wab, frx, frz, f1, f2, dux, duz, dot, vgrad, mj, rhoj, inv_r2e
-    real(wp) :: pterm, pvisc, mu, lam, ften, fx, fz
-    logical :: bi, bj, artificial, laminar, sps, repulsive, kgc, kc
+    type(ac_work), intent(inout) :: wk
+    type(pair_options) :: op
+    integer :: nstripe, colour, sp, s, i, last, first_sp
+    real(wp) :: vmax
 
-    four_h2 = 4.0_wp * kp%h * kp%h
-    h = kp%h
-    eta2 = 0.01_wp * h * h              ! eta^2 = 0.01 h^2 (seed Eq. 6)
-    artificial = (cfg%i_viscos == visc_artificial)
-    laminar = (cfg%i_viscos == visc_laminar .or. cfg%i_viscos == visc_laminar_sps)
-    sps = (cfg%i_viscos == visc_laminar_sps)
-    repulsive = (cfg%ibc == bc_repulsive)
-    kgc = (cfg%i_kernel_correction == kc_gradient)
-    kc = (cfg%i_kernel_correction == kc_shepard)
-    alpha = 0.0_wp; nu = 0.0_wp
-    if (artificial) alpha = cfg%viscos_val
-    if (laminar) nu = cfg%viscos_val
+    op%four_h2 = 4.0_wp * kp%h * kp%h
+    op%h = kp%h
+    op%eta2 = 0.01_wp * kp%h * kp%h              ! eta^2 = 0.01 h^2 (seed Eq. 6)
+    op%artificial = (cfg%i_viscos == visc_artificial)
+    op%laminar = (cfg%i_viscos == visc_laminar .or. cfg%i_viscos == visc_laminar_sps)
+    op%sps = (cfg%i_viscos == visc_laminar_sps)
+    op%repulsive = (cfg%ibc == bc_repulsive)
+    op%kgc = (cfg%i_kernel_correction == kc_gradient)
+    op%kc = (cfg%i_kernel_correction == kc_shepard)
+    op%alpha = 0.0_wp; op%nu = 0.0_wp
+    if (op%artificial) op%alpha = cfg%viscos_val
+    if (op%laminar) op%nu = cfg%viscos_val
+    op%visc_wall = cfg%visc_wall
+    op%cs0 = st%cs0
+
+    call ensure_accumulators(wk, cl%n)
+    !$omp parallel do schedule(static)
+    do s = 1, cl%n
+       wk%ax(s) = 0.0_wp; wk%az(s) = 0.0_wp; wk%ar(s) = 0.0_wp; wk%ate(s) = 0.0_wp
+       wk%uxs(s) = 0.0_wp; wk%wxs(s) = 0.0_wp; wk%wsum(s) = 0.0_wp
+       wk%gxx(s) = 0.0_wp; wk%gxz(s) = 0.0_wp; wk%gzx(s) = 0.0_wp; wk%gzz(s) = 0.0_wp
+    end do
+    !$omp end parallel do
+
     vmax = 0.0_wp
+    nstripe = (cl%ncx + 1) / 2
+    last = nstripe
+    if (.not. cl%periodic) last = nstripe + 1     ! no lone last stripe
+    do colour = 0, 1
+       first_sp = 1 + colour
+       !$omp parallel do schedule(dynamic, 1) reduction(max:vmax)
+       do sp = first_sp, nstripe, 2
+          if (sp == last) cycle
+          call stripe_pairs(cfg, st, kp, cl, wk, op, sp, vmax)
+       end do
+       !$omp end parallel do
+    end do
+    if (cl%periodic) call stripe_pairs(cfg, st, kp, cl, wk, op, nstripe, vmax)
+    st%visc_dt = vmax
 
-    !$omp parallel do schedule(dynamic, 256) default(none) &
-    !$omp shared(cfg, st, kp, cl, wk, four_h2, h, eta2, alpha, nu, artificial, laminar, sps, repulsive, kgc, kc) &
-    !$omp private(si, sj, i, j, jz, jxx, jx, c, xi, zi, ui, wi, rhoi, pri, ci, ri, voli, sxxi, sxzi, szzi) &
-    !$omp private(ax, az, ar, ate, uxs, wxs, wsum, gxx, gxz, gzx, gzz) &
-    !$omp private(drx, drz, rr2, wab, frx, frz, f1, f2, dux, duz, dot, vgrad, mj, rhoj, inv_r2e) &
-    !$omp private(pterm, pvisc, mu, lam, ften, fx, fz, bi, bj) &
-    !$omp reduction(max:vmax)
-    do si = 1, cl%n
-       i = cl%order(si)
-       xi = cl%xs(si); zi = cl%zs(si)
-       ui = wk%us(si); wi = wk%ws(si)
-       rhoi = wk%rhos(si); ci = wk%css(si); ri = wk%rs(si); pri = wk%prs(si); voli = wk%vols(si)
-       sxxi = wk%sxx(si); sxzi = wk%sxz(si); szzi = wk%szz(si)
-       bi = wk%bnd(si)
-       if (bi .and. repulsive) cycle                   ! repulsive boundaries have no rates
-       ax = 0.0_wp; az = 0.0_wp; ar = 0.0_wp; ate = 0.0_wp; uxs = 0.0_wp; wxs = 0.0_wp; wsum = 0.0_wp
-       gxx = 0.0_wp; gxz = 0.0_wp; gzx = 0.0_wp; gzz = 0.0_wp
-       do jz = max(cl%pcz(si) - 1, 1), min(cl%pcz(si) + 1, cl%ncz)
-          do jxx = cl%pcx(si) - 1, cl%pcx(si) + 1
-             jx = cell_column(cl, jxx)
+    !$omp parallel do schedule(static) private(i)
+    do s = 1, cl%n
+       i = cl%order(s)
+       if (op%kc .and. .not. wk%bnd(s)) then
+          ! Kernel (Shepard) correction of XSPH (sphysics_reference.md §2.5)
+          wk%wsum(s) = wk%wsum(s) + kp%adh * wk%vols(s)
+          if (wk%wsum(s) >= 0.1_wp) then
+             wk%uxs(s) = wk%uxs(s) / wk%wsum(s)
+             wk%wxs(s) = wk%wxs(s) / wk%wsum(s)
+          end if
+       end if
+       st%dudt(i) = wk%ax(s)
+       st%dwdt(i) = wk%az(s)
+       st%drhodt(i) = wk%ar(s)
+       st%dtedt(i) = wk%ate(s)
+       st%xcor(i) = cfg%eps * wk%uxs(s)
+       st%zcor(i) = cfg%eps * wk%wxs(s)
+       st%dudx(i) = wk%gxx(s); st%dudz(i) = wk%gxz(s); st%dwdx(i) = wk%gzx(s); st%dwdz(i) = wk%gzz(s)
+    end do
+    !$omp end parallel do
+  end subroutine ac_rates
+
+  !> All pairs of the cells in stripe `sp` (columns 2sp-1 and 2sp) with
+  !> themselves and their E, N, NE and NW neighbours.
+  subroutine stripe_pairs(cfg, st, kp, cl, wk, op, sp, vmax)
+    type(sph_config), intent(in) :: cfg
+    type(sph_state), intent(in) :: st
+    type(kernel_params), intent(in) :: kp
+    type(cell_list), intent(in) :: cl
+    type(ac_work), intent(inout) :: wk
+    type(pair_options), intent(in) :: op
+    integer, intent(in) :: sp
+    real(wp), intent(inout) :: vmax
+    integer :: kx, kz, c, c2, si, sj, k, jx, jz
+    integer, parameter :: ox(4) = [1, -1, 0, 1], oz(4) = [0, 1, 1, 1]   ! E, NW, N, NE
+
+    do kx = 2 * sp - 1, min(2 * sp, cl%ncx)
+       do kz = 1, cl%ncz
+          c = kx + (kz - 1) * cl%ncx
+          do si = cl%cell_start(c), cl%cell_start(c + 1) - 1
+             do sj = si + 1, cl%cell_start(c + 1) - 1
+                call pair(cfg, st, kp, cl, wk, op, si, sj, vmax)
+             end do
+          end do
+          do k = 1, 4
+             jz = kz + oz(k)
+             if (jz > cl%ncz) cycle
+             jx = cell_column(cl, kx + ox(k))
              if (jx < 1) cycle
-             c = jx + (jz - 1) * cl%ncx
-             do sj = cl%cell_start(c), cl%cell_start(c + 1) - 1
-                if (sj == si) cycle
-                bj = wk%bnd(sj)
-                if (bi .and. bj) cycle                   ! no boundary-boundary pairs
-                drx = neighbour_dx(cl, xi - cl%xs(sj))
-                drz = zi - cl%zs(sj)
-                rr2 = drx * drx + drz * drz
-                if (rr2 >= four_h2 .or. rr2 < 1.0e-18_wp) cycle
-                call kernel_eval(kp, drx, drz, rr2, wab, frx, frz)
-                dux = ui - wk%us(sj)
-                duz = wi - wk%ws(sj)
-                inv_r2e = 1.0_wp / (rr2 + eta2)
-                if (repulsive .and. bj) then
-                   ! Fluid i near boundary particle j: repulsive force and wall viscosity only.
-                   j = cl%order(sj)
-                   call repulsive_force(cfg, st%cs0, h, drx, drz, dux, duz, ci, zi, st%bnx(j), st%bnz(j), &
-                        st%bdb_minus(j), st%bdb_plus(j), cl%zs(sj), wk%us(sj), wk%ws(sj), fx, fz)
-                   lam = voli * cfg%visc_wall * (drx * frx + drz * frz) * inv_r2e
-                   ax = ax + fx + lam * dux
-                   az = az + fz + lam * duz
-                   cycle
-                end if
-                if (kgc .and. .not. bi) then
-                   ! Kernel gradient correction: grad W -> L_i grad W (sphysics_reference.md §2.5)
-                   f1 = wk%l11(si) * frx + wk%l12(si) * frz
-                   f2 = wk%l21(si) * frx + wk%l22(si) * frz
-                   frx = f1; frz = f2
-                end if
-                mj = wk%ms(sj)
-                rhoj = wk%rhos(sj)
-                dot = drx * dux + drz * duz
-                vgrad = dux * frx + duz * frz
-                ! Continuity, seed Eq. 4: drho_i/dt = sum_j m_j (u_i - u_j).grad_i W_ij
-                ar = ar + mj * vgrad
-                vmax = max(vmax, dot * inv_r2e)
-                if (bi) cycle                            ! dynamic boundary particles: density only
-                ! Momentum, seed Eq. 5: pressure and artificial viscosity (Eq. 6)
-                pterm = pri + wk%prs(sj)
-                pvisc = 0.0_wp
-                if (artificial .and. dot < 0.0_wp) then
-                   mu = h * dot * inv_r2e
-                   pvisc = -alpha * (ci + wk%css(sj)) * mu / (rhoi + rhoj)
-                end if
-                ften = 0.0_wp
-                if (kp%tensile) ften = (ri + wk%rs(sj)) * (wab * kp%inv_wdp)**4
-                ax = ax - mj * (pterm + pvisc + ften) * frx
-                az = az - mj * (pterm + pvisc + ften) * frz
-                ! Thermal energy: de_i/dt = 1/2 sum_j m_j (P_i/rho_i^2 + P_j/rho_j^2 + Pi_ij) v_ij.grad W
-                ate = ate + 0.5_wp * mj * (pterm + pvisc) * vgrad
-                if (laminar) then
-                   ! Laminar viscosity (Lo & Shao 2002), seed Eq. 5 last term
-                   lam = mj * 4.0_wp * nu / (rhoi + rhoj) * (drx * frx + drz * frz) * inv_r2e
-                   ax = ax + lam * dux
-                   az = az + lam * duz
-                end if
-                if (sps) then
-                   ! SPS stress divergence: sum_j m_j (tau_i/rho_i^2 + tau_j/rho_j^2) . grad W (Eq. 10)
-                   ax = ax + mj * ((sxxi + wk%sxx(sj)) * frx + (sxzi + wk%sxz(sj)) * frz)
-                   az = az + mj * ((sxzi + wk%sxz(sj)) * frx + (szzi + wk%szz(sj)) * frz)
-                end if
-                ! XSPH, seed Eq. 7 (rho_bar = (rho_i + rho_j)/2)
-                uxs = uxs - 2.0_wp * mj * dux * wab / (rhoi + rhoj)
-                wxs = wxs - 2.0_wp * mj * duz * wab / (rhoi + rhoj)
-                if (kc) wsum = wsum + wk%vols(sj) * wab
-                ! Velocity gradient d u_a / d x_b = sum_j V_j (u_j - u_i)_a dW/dx_b
-                gxx = gxx - wk%vols(sj) * dux * frx
-                gxz = gxz - wk%vols(sj) * dux * frz
-                gzx = gzx - wk%vols(sj) * duz * frx
-                gzz = gzz - wk%vols(sj) * duz * frz
+             c2 = jx + (jz - 1) * cl%ncx
+             do si = cl%cell_start(c), cl%cell_start(c + 1) - 1
+                do sj = cl%cell_start(c2), cl%cell_start(c2 + 1) - 1
+                   call pair(cfg, st, kp, cl, wk, op, si, sj, vmax)
+                end do
              end do
           end do
        end do
-       if (kc) then
-          ! Kernel (Shepard) correction of XSPH (sphysics_reference.md §2.5)
-          wsum = wsum + kp%adh * voli
-          if (wsum >= 0.1_wp) then
-             uxs = uxs / wsum
-             wxs = wxs / wsum
-          end if
-       end if
-       st%dudt(i) = ax
-       st%dwdt(i) = az
-       st%drhodt(i) = ar
-       st%dtedt(i) = ate
-       st%xcor(i) = cfg%eps * uxs
-       st%zcor(i) = cfg%eps * wxs
-       st%dudx(i) = gxx; st%dudz(i) = gxz; st%dwdx(i) = gzx; st%dwdz(i) = gzz
     end do
-    !$omp end parallel do
-    st%visc_dt = vmax
-  end subroutine ac_rates
+  end subroutine stripe_pairs
+
+  !> One pair (sorted slots si, sj): both particles' contributions.
+  !> r = r_i - r_j, v = v_i - v_j, grad_j W = -grad_i W (before KGC).
+  subroutine pair(cfg, st, kp, cl, wk, op, si, sj, vmax)
+    type(sph_config), intent(in) :: cfg
+    type(sph_state), intent(in) :: st
+    type(kernel_params), intent(in) :: kp
+    type(cell_list), intent(in) :: cl
+    type(ac_work), intent(inout) :: wk
+    type(pair_options), intent(in) :: op
+    integer, intent(in) :: si, sj
+    real(wp), intent(inout) :: vmax
+    real(wp) :: drx, drz, rr2, wab, frx, frz, fix, fiz, fjx, fjz, dux, duz, dot, inv_r2e
+    real(wp) :: mi, mj, rhoi, rhoj, pterm, pvisc, ften, mu, lam, rsum, xsph, sx, sz
+    real(wp) :: fx, fz, cf
+    integer :: jb
+    logical :: bi, bj
+
+    bi = wk%bnd(si); bj = wk%bnd(sj)
+    if (bi .and. bj) return                       ! no boundary-boundary pairs
+    drx = neighbour_dx(cl, cl%xs(si) - cl%xs(sj))
+    drz = cl%zs(si) - cl%zs(sj)
+    rr2 = drx * drx + drz * drz
+    if (rr2 >= op%four_h2 .or. rr2 < 1.0e-18_wp) return
+    call kernel_eval(kp, drx, drz, rr2, wab, frx, frz)
+    dux = wk%us(si) - wk%us(sj)
+    duz = wk%ws(si) - wk%ws(sj)
+    inv_r2e = 1.0_wp / (rr2 + op%eta2)
+
+    if (op%repulsive .and. (bi .or. bj)) then
+       ! Fluid particle next to a repulsive boundary particle: wall force and wall
+       ! viscosity on the fluid particle only (sphysics_reference.md §2.10).
+       if (bj) then
+          jb = cl%order(sj)
+          call repulsive_force(cfg, op%cs0, op%h, drx, drz, dux, duz, wk%css(si), cl%zs(si), st%bnx(jb), &
+               st%bnz(jb), st%bdb_minus(jb), st%bdb_plus(jb), cl%zs(sj), wk%us(sj), wk%ws(sj), fx, fz)
+          lam = wk%vols(si) * op%visc_wall * (drx * frx + drz * frz) * inv_r2e
+          wk%ax(si) = wk%ax(si) + fx + lam * dux
+          wk%az(si) = wk%az(si) + fz + lam * duz
+       else
+          jb = cl%order(si)
+          call repulsive_force(cfg, op%cs0, op%h, -drx, -drz, -dux, -duz, wk%css(sj), cl%zs(sj), st%bnx(jb), &
+               st%bnz(jb), st%bdb_minus(jb), st%bdb_plus(jb), cl%zs(si), wk%us(si), wk%ws(si), fx, fz)
+          lam = wk%vols(sj) * op%visc_wall * (drx * frx + drz * frz) * inv_r2e
+          wk%ax(sj) = wk%ax(sj) + fx - lam * dux
+          wk%az(sj) = wk%az(sj) + fz - lam * duz
+       end if
+       return
+    end if
+
+    ! Kernel gradients seen by i and by j (KGC: L grad W, sphysics_reference.md §2.5)
+    fix = frx; fiz = frz; fjx = -frx; fjz = -frz
+    if (op%kgc) then
+       if (.not. bi) then
+          fix = wk%l11(si) * frx + wk%l12(si) * frz
+          fiz = wk%l21(si) * frx + wk%l22(si) * frz
+       end if
+       if (.not. bj) then
+          fjx = -(wk%l11(sj) * frx + wk%l12(sj) * frz)
+          fjz = -(wk%l21(sj) * frx + wk%l22(sj) * frz)
+       end if
+    end if
+    mi = wk%ms(si); mj = wk%ms(sj)
+    rhoi = wk%rhos(si); rhoj = wk%rhos(sj)
+    dot = drx * dux + drz * duz
+    vmax = max(vmax, dot * inv_r2e)
+    ! Continuity, seed Eq. 4: drho_i/dt = sum_j m_j (v_i - v_j).grad_i W_ij
+    wk%ar(si) = wk%ar(si) + mj * (dux * fix + duz * fiz)
+    wk%ar(sj) = wk%ar(sj) - mi * (dux * fjx + duz * fjz)
+
+    ! Momentum, seed Eq. 5: pressure, artificial viscosity (Eq. 6), tensile term
+    pterm = wk%prs(si) + wk%prs(sj)
+    pvisc = 0.0_wp
+    if (op%artificial .and. dot < 0.0_wp) then
+       mu = op%h * dot * inv_r2e
+       pvisc = -op%alpha * (wk%css(si) + wk%css(sj)) * mu / (rhoi + rhoj)
+    end if
+    ften = 0.0_wp
+    if (kp%tensile) ften = (wk%rs(si) + wk%rs(sj)) * (wab * kp%inv_wdp)**4
+    rsum = 1.0_wp / (rhoi + rhoj)
+    xsph = 2.0_wp * wab * rsum
+    if (.not. bi) then
+       cf = mj * (pterm + pvisc + ften)
+       wk%ax(si) = wk%ax(si) - cf * fix
+       wk%az(si) = wk%az(si) - cf * fiz
+       ! Thermal energy: de_i/dt = 1/2 sum_j m_j (P_i/rho_i^2 + P_j/rho_j^2 + Pi_ij) v_ij.grad W
+       wk%ate(si) = wk%ate(si) + 0.5_wp * mj * (pterm + pvisc) * (dux * fix + duz * fiz)
+       if (op%laminar) then
+          ! Laminar viscosity (Lo & Shao 2002), seed Eq. 5 last term
+          lam = mj * 4.0_wp * op%nu * rsum * (drx * fix + drz * fiz) * inv_r2e
+          wk%ax(si) = wk%ax(si) + lam * dux
+          wk%az(si) = wk%az(si) + lam * duz
+       end if
+       if (op%sps) then
+          ! SPS stress divergence: sum_j m_j (tau_i/rho_i^2 + tau_j/rho_j^2) . grad W (Eq. 10)
+          sx = (wk%sxx(si) + wk%sxx(sj)) * fix + (wk%sxz(si) + wk%sxz(sj)) * fiz
+          sz = (wk%sxz(si) + wk%sxz(sj)) * fix + (wk%szz(si) + wk%szz(sj)) * fiz
+          wk%ax(si) = wk%ax(si) + mj * sx
+          wk%az(si) = wk%az(si) + mj * sz
+       end if
+       ! XSPH, seed Eq. 7 (rho_bar = (rho_i + rho_j)/2)
+       wk%uxs(si) = wk%uxs(si) - mj * dux * xsph
+       wk%wxs(si) = wk%wxs(si) - mj * duz * xsph
+       if (op%kc) wk%wsum(si) = wk%wsum(si) + wk%vols(sj) * wab
+       ! Velocity gradient d u_a / d x_b = sum_j V_j (u_j - u_i)_a dW/dx_b
+       wk%gxx(si) = wk%gxx(si) - wk%vols(sj) * dux * fix
+       wk%gxz(si) = wk%gxz(si) - wk%vols(sj) * dux * fiz
+       wk%gzx(si) = wk%gzx(si) - wk%vols(sj) * duz * fix
+       wk%gzz(si) = wk%gzz(si) - wk%vols(sj) * duz * fiz
+    end if
+    if (.not. bj) then
+       cf = mi * (pterm + pvisc + ften)
+       wk%ax(sj) = wk%ax(sj) - cf * fjx
+       wk%az(sj) = wk%az(sj) - cf * fjz
+       wk%ate(sj) = wk%ate(sj) - 0.5_wp * mi * (pterm + pvisc) * (dux * fjx + duz * fjz)
+       if (op%laminar) then
+          lam = mi * 4.0_wp * op%nu * rsum * (-drx * fjx - drz * fjz) * inv_r2e
+          wk%ax(sj) = wk%ax(sj) - lam * dux
+          wk%az(sj) = wk%az(sj) - lam * duz
+       end if
+       if (op%sps) then
+          sx = (wk%sxx(si) + wk%sxx(sj)) * fjx + (wk%sxz(si) + wk%sxz(sj)) * fjz
+          sz = (wk%sxz(si) + wk%sxz(sj)) * fjx + (wk%szz(si) + wk%szz(sj)) * fjz
+          wk%ax(sj) = wk%ax(sj) + mi * sx
+          wk%az(sj) = wk%az(sj) + mi * sz
+       end if
+       wk%uxs(sj) = wk%uxs(sj) + mi * dux * xsph
+       wk%wxs(sj) = wk%wxs(sj) + mi * duz * xsph
+       if (op%kc) wk%wsum(sj) = wk%wsum(sj) + wk%vols(si) * wab
+       wk%gxx(sj) = wk%gxx(sj) + wk%vols(si) * dux * fjx
+       wk%gxz(sj) = wk%gxz(sj) + wk%vols(si) * dux * fjz
+       wk%gzx(sj) = wk%gzx(sj) + wk%vols(si) * duz * fjx
+       wk%gzz(sj) = wk%gzz(sj) + wk%vols(si) * duz * fjz
+    end if
+  end subroutine pair
+
+  subroutine ensure_accumulators(wk, n)
+    type(ac_work), intent(inout) :: wk
+    integer, intent(in) :: n
+    if (allocated(wk%ax)) then
+       if (size(wk%ax) >= n) return
+       deallocate (wk%ax, wk%az, wk%ar, wk%ate, wk%uxs, wk%wxs, wk%wsum, wk%gxx, wk%gxz, wk%gzx, wk%gzz)
+    end if
+    allocate (wk%ax(n), wk%az(n), wk%ar(n), wk%ate(n), wk%uxs(n), wk%wxs(n), wk%wsum(n), &
+         wk%gxx(n), wk%gxz(n), wk%gzx(n), wk%gzz(n))
+  end subroutine ensure_accumulators
 end module sph_ac

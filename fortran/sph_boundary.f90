@@ -73,7 +73,8 @@ contains
     a = 0.01_wp * ci * ci / (beta * beta * h)
     if (un > 0.0_wp) a = a - ci * un / (beta * h)
     ! Depth factor eps_z and velocity factor eps_u
-    dyn = (ub * ub + wb * wb) / (2.0_wp * cfg%g * cfg%h_swl)
+    dyn = 0.0_wp                              ! |v_b|^2 / (2 g h_SWL); none without gravity
+    if (cfg%g > 0.0_wp) dyn = (ub * ub + wb * wb) / (2.0_wp * cfg%g * cfg%h_swl)
     epsz = abs(1.0_wp - zb / cfg%h_swl)
     if (epsz > 0.98_wp) then
        epsz = 1.0_wp
