@@ -9,7 +9,7 @@ module sph_api
   use sph_kinds, only: wp, err_ok, err_setup, err_capacity
   use sph_types, only: sph_config, sph_state, sph_motion
   use sph_kernel, only: kernel_params, kernel_setup, kernel_eval, kernel_is_valid
-  use sph_eos, only: eos_pressure, eos_density_from_pressure, eos_cs0
+  use sph_eos, only: eos_point, eos_density_from_pressure, eos_cs0, eos_morris, eos_ideal_gas
   use sph_step, only: sph_work, evaluate, time_step, build_cells, place_boundaries
   use sph_ini, only: state_allocate, state_initialise
   use sph_limits, only: check_stability
@@ -18,6 +18,8 @@ module sph_api
   use sph_gradients, only: velocity_gradients, kgc_matrices
   use sph_moving, only: paddle_none, paddle_piston, paddle_flap, paddle_table
   use sph_eos, only: eos_update
+  use sph_divide, only: cell_column
+  use sph_ac, only: neighbour_dx
   !$ use omp_lib, only: omp_set_num_threads, omp_get_max_threads
   implicit none
   private
@@ -304,15 +306,23 @@ contains
        p = 0.0_wp; cs = 0.0_wp
        return
     end if
-    call eos_pressure(rho, config%b_tait, config%rho0, nint(config%gamma), eos_cs0(config), p, cs)
+    call eos_point(config%i_eos, rho, config%te0, config%b_tait, config%rho0, config%gamma, &
+         eos_cs0(config), p, cs)
   end subroutine eos_values
 
-  !> Density of the configured (Tait) EoS at n pressures.
+  !> Density of the configured EoS at n pressures (the ideal gas at e = TE0).
   subroutine eos_density(n, p, rho)
     integer, intent(in) :: n
     real(wp), intent(in) :: p(n)
     real(wp), intent(out) :: rho(n)
-    rho = eos_density_from_pressure(p, config%b_tait, config%rho0, config%gamma)
+    select case (config%i_eos)
+    case (eos_morris)
+       rho = config%rho0 + p / eos_cs0(config)**2
+    case (eos_ideal_gas)
+       rho = p / ((config%gamma - 1.0_wp) * config%te0)
+    case default
+       rho = eos_density_from_pressure(p, config%b_tait, config%rho0, config%gamma)
+    end select
   end subroutine eos_density
 
   !> All pairs (i < j, 1-based) of active particles closer than 2h, found
@@ -324,7 +334,7 @@ contains
     integer, intent(out) :: pair_i(max_pairs), pair_j(max_pairs)
     integer, intent(out) :: ierr
     character(len=512), intent(out) :: errmsg
-    integer :: si, sj, jx, jz, c, i, j
+    integer :: si, sj, jxx, jx, jz, c, i, j
     real(wp) :: four_h2, drx, drz
     errmsg = ''
     npairs = 0
@@ -336,12 +346,14 @@ contains
     associate (cl => work%cl)
       do si = 1, cl%n
          do jz = max(cl%pcz(si) - 1, 1), min(cl%pcz(si) + 1, cl%ncz)
-            do jx = max(cl%pcx(si) - 1, 1), min(cl%pcx(si) + 1, cl%ncx)
+            do jxx = cl%pcx(si) - 1, cl%pcx(si) + 1
+               jx = cell_column(cl, jxx)
+               if (jx < 1) cycle
                c = jx + (jz - 1) * cl%ncx
                do sj = cl%cell_start(c), cl%cell_start(c + 1) - 1
                   i = cl%order(si); j = cl%order(sj)
                   if (j <= i) cycle
-                  drx = cl%xs(si) - cl%xs(sj); drz = cl%zs(si) - cl%zs(sj)
+                  drx = neighbour_dx(cl, cl%xs(si) - cl%xs(sj)); drz = cl%zs(si) - cl%zs(sj)
                   if (drx * drx + drz * drz >= four_h2) cycle
                   npairs = npairs + 1
                   if (npairs <= max_pairs) then

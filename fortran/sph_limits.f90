@@ -20,10 +20,17 @@ contains
     real(wp) :: xend
     if (st%x_period > 0.0_wp) then
        xend = st%xmin_container + st%x_period
+       ! The start-of-step position moves with the particle, so that integrators that
+       ! rebuild x from it (predictor-corrector, symplectic) keep the wrap.
        do i = st%nbf + 1, st%np
           if (st%iflag(i) == 0) cycle
-          if (st%x(i) >= xend) st%x(i) = st%x(i) - st%x_period
-          if (st%x(i) < st%xmin_container) st%x(i) = st%x(i) + st%x_period
+          if (st%x(i) >= xend) then
+             st%x(i) = st%x(i) - st%x_period
+             st%xo(i) = st%xo(i) - st%x_period
+          else if (st%x(i) < st%xmin_container) then
+             st%x(i) = st%x(i) + st%x_period
+             st%xo(i) = st%xo(i) + st%x_period
+          end if
        end do
     end if
     do i = st%nb + 1, st%np
