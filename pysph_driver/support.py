@@ -22,17 +22,17 @@ def check_case_supported(case: Case) -> None:
     def refuse(key: str, what: str, line: int | None = None) -> None:
         raise UnsupportedOptionError(path, line if line is not None else case.line_of(key), what)
 
-    if num.i_restartRun in (1, 3):
-        refuse("i_restartRun", f"restarting a run (i_restartRun = {num.i_restartRun}) is not supported yet")
-    if run.iRiemannSolver != 0:
-        refuse("iRiemannSolver", f"Riemann solvers (iRiemannSolver = {run.iRiemannSolver}) are not supported "
-                                 "by the solver yet")
     bodies = getattr(geo, "floating_bodies", ())
     if bodies:
         refuse("", "floating bodies are not supported by the solver yet", bodies[0].line)
     wedge = getattr(geo, "wedge", None)
     if wedge is not None:
         refuse("", "the sliding Raichlen wedge is not supported by the solver yet", wedge.line)
+    if num.i_restartRun in (1, 3):
+        refuse("i_restartRun", f"restarting a run (i_restartRun = {num.i_restartRun}) is not supported yet")
+    if run.iRiemannSolver != 0:
+        refuse("iRiemannSolver", f"Riemann solvers (iRiemannSolver = {run.iRiemannSolver}) are not supported "
+                                 "by the solver yet")
     if run.t_sta_det <= run.t_end_det:
         refuse("t_sta_det", "detailed recording (DETPART files, start <= end) is not supported yet")
 
