@@ -45,7 +45,7 @@ class Progress:
         decile = int(10 * min(sim_time, self.tmax) / self.tmax) if self.tmax > 0 else 10
         if decile > self._last_line:
             self._last_line = decile
-            eta = wall * (self.tmax - sim_time) / sim_time if sim_time > 0 else float("nan")
+            eta = max(wall * (self.tmax - sim_time) / sim_time, 0.0) if sim_time > 0 else float("nan")
             print(f"t = {sim_time:.4f} / {self.tmax:.4f} s, {steps} steps, {rate:.0f} steps/s, "
                   f"ETA {eta:.0f} s", file=sys.stderr, flush=True)
 
