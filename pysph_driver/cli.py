@@ -80,6 +80,34 @@ def build_parser() -> argparse.ArgumentParser:
     conv.add_argument("-o", "--output", type=Path, required=True, metavar="OUT.nc")
     conv.add_argument("--still-water-level", type=float, default=None, metavar="Z",
                       help="still-water level [m] (default: h_SWL of INDAT)")
+
+    an = sub.add_parser("analyze", help="surf-zone analysis of a run's gauge files (NetCDF + CSV summary)",
+                        description="Wave height and period, set-up, phase-averaged surface and velocity, "
+                                    "undertow, mass transport, mean velocity and vorticity profiles, "
+                                    "turbulence and crest celerity from gauges.nc and gauges_profiles.nc.")
+    an.add_argument("gauges", type=Path, help="gauges.nc (its <stem>_profiles.nc is found automatically)")
+    an.add_argument("-o", "--output", type=Path, default=None, metavar="ANALYSIS.nc",
+                    help="default: analysis.nc next to GAUGES.nc; the CSV goes alongside")
+    an.add_argument("--period", type=_positive_float, default=None, metavar="T",
+                    help="wave period [s] (default: the run's wavemaker, else estimated)")
+    an.add_argument("--periods", type=_positive_int, default=None, metavar="N",
+                    help="analyse the last N whole periods (default 10, after 3 periods of start-up)")
+    an.add_argument("--start", type=float, default=None, metavar="T0", help="window start [s]")
+    an.add_argument("--end", type=float, default=None, metavar="T1", help="window end [s]")
+
+    pl = sub.add_parser("plot", help="figures of an analysis (PNG and PDF)",
+                        description="The figures of Makris, Memos & Krestenitis: H and set-up along the "
+                                    "flume, phase-averaged surface and velocity, mean velocity vectors and "
+                                    "profiles, turbulence, gauge time series, particle snapshots.")
+    pl.add_argument("analysis", type=Path, help="ANALYSIS.nc from sphdrive analyze")
+    pl.add_argument("--gauges", type=Path, default=None, metavar="GAUGES.nc",
+                    help="default: gauges.nc next to ANALYSIS.nc")
+    pl.add_argument("--run", type=Path, default=None, metavar="RUNDIR",
+                    help="run directory, for the particle snapshots (PART files)")
+    pl.add_argument("-o", "--output", type=Path, default=None, metavar="DIR",
+                    help="default: figures/ next to ANALYSIS.nc")
+    pl.add_argument("--gauge", action="append", dest="names", default=None, metavar="NAME",
+                    help="gauge to show (repeatable; default: the paper's)")
     return parser
 
 
@@ -142,7 +170,32 @@ def _convert(args: argparse.Namespace) -> int:
     return 0
 
 
-COMMANDS = {"run": _run, "check": _check, "generate": _generate, "solve": _solve, "convert": _convert}
+def _analyze(args: argparse.Namespace) -> int:
+    from .analysis import analyze_files
+
+    out = args.output or args.gauges.with_name("analysis.nc")
+    ds = analyze_files(args.gauges, out, period=args.period, n_periods=args.periods,
+                       t_start=args.start, t_end=args.end)
+    attrs = ds.attrs
+    print(f"wrote {out} and {out.with_suffix('.csv')}: T = {float(attrs['analysis_period']):.4g} s, "
+          f"{int(attrs['analysis_n_periods'])} periods from t = {float(attrs['analysis_t_start']):.4g} s")
+    return 0
+
+
+def _plot(args: argparse.Namespace) -> int:
+    from .plots import plot_all
+
+    gauges_nc = args.gauges
+    if gauges_nc is None and (args.analysis.parent / "gauges.nc").is_file():
+        gauges_nc = args.analysis.parent / "gauges.nc"
+    out = args.output or args.analysis.parent / "figures"
+    paths = plot_all(args.analysis, gauges_nc, out, run_dir=args.run, gauges=args.names)
+    print(f"wrote {len(paths)} files to {out}")
+    return 0
+
+
+COMMANDS = {"run": _run, "check": _check, "generate": _generate, "solve": _solve, "convert": _convert,
+            "analyze": _analyze, "plot": _plot}
 
 
 def main(argv: Sequence[str] | None = None) -> int:
