@@ -139,3 +139,20 @@ def test_vorticity_files_when_requested(tmp_path: Path) -> None:
     assert vort.shape == (indat.np,)
     assert np.all(vort[: indat.nb] == 0) and np.any(vort[indat.nb:] != 0)
     shutil.rmtree(out)
+
+
+def test_analyze_and_plot(tmp_path: Path) -> None:
+    from tests.test_analysis import T, synthetic
+
+    eta_ds, prof = synthetic(dry=0, x=(1.0, 1.5, 2.0, 2.6))
+    eta_ds.to_netcdf(tmp_path / "gauges.nc")
+    prof.to_netcdf(tmp_path / "gauges_profiles.nc")
+    res = run_cli("analyze", str(tmp_path / "gauges.nc"), "--period", str(T))
+    assert res.returncode == 0, res.stderr
+    assert (tmp_path / "analysis.nc").exists() and (tmp_path / "analysis.csv").exists()
+    res = run_cli("plot", str(tmp_path / "analysis.nc"))
+    assert res.returncode == 0, res.stderr
+    assert len(list((tmp_path / "figures").glob("*.png"))) >= 4
+    # a window shorter than one period is a one-line error with its own exit code
+    res = run_cli("analyze", str(tmp_path / "gauges.nc"), "--period", "1000")
+    assert res.returncode == 7 and res.stderr.count("\n") == 1 and "Traceback" not in res.stderr
