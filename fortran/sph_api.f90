@@ -18,7 +18,7 @@ module sph_api
   use sph_gradients, only: velocity_gradients, kgc_matrices
   use sph_moving, only: paddle_none, paddle_piston, paddle_flap, paddle_table
   use sph_eos, only: eos_update
-  use sph_divide, only: cell_column
+  use sph_divide, only: neighbour_cells
   use sph_ac, only: neighbour_dx
   !$ use omp_lib, only: omp_set_num_threads, omp_get_max_threads
   implicit none
@@ -334,7 +334,7 @@ contains
     integer, intent(out) :: pair_i(max_pairs), pair_j(max_pairs)
     integer, intent(out) :: ierr
     character(len=512), intent(out) :: errmsg
-    integer :: si, sj, jxx, jx, jz, c, i, j
+    integer :: si, sj, k, c, i, j, ncells, cells(9)
     real(wp) :: four_h2, drx, drz
     errmsg = ''
     npairs = 0
@@ -345,21 +345,18 @@ contains
     four_h2 = 4.0_wp * work%kp%h**2
     associate (cl => work%cl)
       do si = 1, cl%n
-         do jz = max(cl%pcz(si) - 1, 1), min(cl%pcz(si) + 1, cl%ncz)
-            do jxx = cl%pcx(si) - 1, cl%pcx(si) + 1
-               jx = cell_column(cl, jxx)
-               if (jx < 1) cycle
-               c = jx + (jz - 1) * cl%ncx
-               do sj = cl%cell_start(c), cl%cell_start(c + 1) - 1
-                  i = cl%order(si); j = cl%order(sj)
-                  if (j <= i) cycle
-                  drx = neighbour_dx(cl, cl%xs(si) - cl%xs(sj)); drz = cl%zs(si) - cl%zs(sj)
-                  if (drx * drx + drz * drz >= four_h2) cycle
-                  npairs = npairs + 1
-                  if (npairs <= max_pairs) then
-                     pair_i(npairs) = i; pair_j(npairs) = j
-                  end if
-               end do
+         call neighbour_cells(cl, si, cells, ncells)
+         do k = 1, ncells
+            c = cells(k)
+            do sj = cl%cell_start(c), cl%cell_start(c + 1) - 1
+               i = cl%order(si); j = cl%order(sj)
+               if (j <= i) cycle
+               drx = neighbour_dx(cl, cl%xs(si) - cl%xs(sj)); drz = cl%zs(si) - cl%zs(sj)
+               if (drx * drx + drz * drz >= four_h2) cycle
+               npairs = npairs + 1
+               if (npairs <= max_pairs) then
+                  pair_i(npairs) = i; pair_j(npairs) = j
+               end if
             end do
          end do
       end do

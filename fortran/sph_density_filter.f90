@@ -4,7 +4,7 @@ module sph_density_filter
   use sph_kinds, only: wp
   use sph_types, only: sph_state
   use sph_kernel, only: kernel_params, kernel_eval
-  use sph_divide, only: cell_list, cell_column
+  use sph_divide, only: cell_list, neighbour_cells
   use sph_ac, only: ac_work, neighbour_dx
   implicit none
   private
@@ -27,31 +27,28 @@ contains
     type(cell_list), intent(in) :: cl
     type(ac_work), intent(in) :: wk
     real(wp), intent(inout) :: rho_new(:)
-    integer :: si, sj, jxx, jx, jz, c
+    integer :: si, sj, k, c, ncells, cells(9)
     real(wp) :: four_h2, num, den, drx, drz, rr2, wab, frx, frz
 
     four_h2 = 4.0_wp * kp%h * kp%h
     !$omp parallel do schedule(dynamic, 256) default(none) shared(cl, wk, kp, four_h2, rho_new) &
-    !$omp private(si, sj, jxx, jx, jz, c, num, den, drx, drz, rr2, wab, frx, frz)
+    !$omp private(si, sj, k, c, ncells, cells, num, den, drx, drz, rr2, wab, frx, frz)
     do si = 1, cl%n
        if (wk%bnd(si)) cycle
        num = kp%adh * wk%ms(si)
        den = kp%adh * wk%vols(si)
-       do jz = max(cl%pcz(si) - 1, 1), min(cl%pcz(si) + 1, cl%ncz)
-          do jxx = cl%pcx(si) - 1, cl%pcx(si) + 1
-             jx = cell_column(cl, jxx)
-             if (jx < 1) cycle
-             c = jx + (jz - 1) * cl%ncx
-             do sj = cl%cell_start(c), cl%cell_start(c + 1) - 1
-                if (sj == si .or. wk%bnd(sj)) cycle
-                drx = neighbour_dx(cl, cl%xs(si) - cl%xs(sj))
-                drz = cl%zs(si) - cl%zs(sj)
-                rr2 = drx * drx + drz * drz
-                if (rr2 >= four_h2) cycle
-                call kernel_eval(kp, drx, drz, rr2, wab, frx, frz)
-                num = num + wk%ms(sj) * wab
-                den = den + wk%vols(sj) * wab
-             end do
+       call neighbour_cells(cl, si, cells, ncells)
+       do k = 1, ncells
+          c = cells(k)
+          do sj = cl%cell_start(c), cl%cell_start(c + 1) - 1
+             if (sj == si .or. wk%bnd(sj)) cycle
+             drx = neighbour_dx(cl, cl%xs(si) - cl%xs(sj))
+             drz = cl%zs(si) - cl%zs(sj)
+             rr2 = drx * drx + drz * drz
+             if (rr2 >= four_h2) cycle
+             call kernel_eval(kp, drx, drz, rr2, wab, frx, frz)
+             num = num + wk%ms(sj) * wab
+             den = den + wk%vols(sj) * wab
           end do
        end do
        rho_new(si) = num / den
@@ -71,12 +68,12 @@ contains
     type(cell_list), intent(in) :: cl
     type(ac_work), intent(in) :: wk
     real(wp), intent(inout) :: rho_new(:)
-    integer :: si, sj, jxx, jx, jz, c, pass
+    integer :: si, sj, k, c, pass, ncells, cells(9)
     real(wp) :: four_h2, drx, drz, rr2, wab, frx, frz, v, a(3, 3), beta(3), num
 
     four_h2 = 4.0_wp * kp%h * kp%h
     !$omp parallel do schedule(dynamic, 256) default(none) shared(cl, wk, kp, four_h2, rho_new) &
-    !$omp private(si, sj, jxx, jx, jz, c, pass, drx, drz, rr2, wab, frx, frz, v, a, beta, num)
+    !$omp private(si, sj, k, c, pass, ncells, cells, drx, drz, rr2, wab, frx, frz, v, a, beta, num)
     do si = 1, cl%n
        if (wk%bnd(si)) cycle
        a = 0.0_wp
@@ -88,30 +85,27 @@ contains
              call first_column_of_inverse(a, beta)
              num = beta(1) * kp%adh * wk%ms(si)
           end if
-          do jz = max(cl%pcz(si) - 1, 1), min(cl%pcz(si) + 1, cl%ncz)
-             do jxx = cl%pcx(si) - 1, cl%pcx(si) + 1
-                jx = cell_column(cl, jxx)
-                if (jx < 1) cycle
-                c = jx + (jz - 1) * cl%ncx
-                do sj = cl%cell_start(c), cl%cell_start(c + 1) - 1
-                   if (sj == si .or. wk%bnd(sj)) cycle
-                   drx = neighbour_dx(cl, cl%xs(si) - cl%xs(sj))
-                   drz = cl%zs(si) - cl%zs(sj)
-                   rr2 = drx * drx + drz * drz
-                   if (rr2 >= four_h2) cycle
-                   call kernel_eval(kp, drx, drz, rr2, wab, frx, frz)
-                   if (pass == 1) then
-                      v = wk%vols(sj) * wab
-                      a(1, 1) = a(1, 1) + v
-                      a(1, 2) = a(1, 2) + v * drx
-                      a(1, 3) = a(1, 3) + v * drz
-                      a(2, 2) = a(2, 2) + v * drx * drx
-                      a(2, 3) = a(2, 3) + v * drx * drz
-                      a(3, 3) = a(3, 3) + v * drz * drz
-                   else
-                      num = num + wk%ms(sj) * (beta(1) + beta(2) * drx + beta(3) * drz) * wab
-                   end if
-                end do
+          call neighbour_cells(cl, si, cells, ncells)
+          do k = 1, ncells
+             c = cells(k)
+             do sj = cl%cell_start(c), cl%cell_start(c + 1) - 1
+                if (sj == si .or. wk%bnd(sj)) cycle
+                drx = neighbour_dx(cl, cl%xs(si) - cl%xs(sj))
+                drz = cl%zs(si) - cl%zs(sj)
+                rr2 = drx * drx + drz * drz
+                if (rr2 >= four_h2) cycle
+                call kernel_eval(kp, drx, drz, rr2, wab, frx, frz)
+                if (pass == 1) then
+                   v = wk%vols(sj) * wab
+                   a(1, 1) = a(1, 1) + v
+                   a(1, 2) = a(1, 2) + v * drx
+                   a(1, 3) = a(1, 3) + v * drz
+                   a(2, 2) = a(2, 2) + v * drx * drx
+                   a(2, 3) = a(2, 3) + v * drx * drz
+                   a(3, 3) = a(3, 3) + v * drz * drz
+                else
+                   num = num + wk%ms(sj) * (beta(1) + beta(2) * drx + beta(3) * drz) * wab
+                end if
              end do
           end do
           if (pass == 1) then

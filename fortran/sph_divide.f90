@@ -27,7 +27,7 @@ module sph_divide
   integer, parameter :: max_cells_per_particle = 64
   integer, parameter :: min_cell_budget = 4000000
 
-  public :: divide, cell_column
+  public :: divide, cell_column, neighbour_cells
 
 contains
 
@@ -43,6 +43,26 @@ contains
        jx = 0
     end if
   end function cell_column
+
+  !> The (up to 9) cells around the cell of sorted slot si, itself included,
+  !> wrapped in x when periodic: the search range of a gather over neighbours.
+  pure subroutine neighbour_cells(cl, si, cells, ncells)
+    type(cell_list), intent(in) :: cl
+    integer, intent(in) :: si
+    integer, intent(out) :: cells(9)
+    integer, intent(out) :: ncells
+    integer :: jz, jxx, jx
+    ncells = 0
+    cells = 0
+    do jz = max(cl%pcz(si) - 1, 1), min(cl%pcz(si) + 1, cl%ncz)
+       do jxx = cl%pcx(si) - 1, cl%pcx(si) + 1
+          jx = cell_column(cl, jxx)
+          if (jx < 1) cycle
+          ncells = ncells + 1
+          cells(ncells) = jx + (jz - 1) * cl%ncx
+       end do
+    end do
+  end subroutine neighbour_cells
 
   !> Bin the particles `i` with `active(i) /= 0` into cells of side `side`,
   !> covering their bounding box padded by `pad`. With `period > 0` the x

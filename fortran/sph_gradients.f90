@@ -5,7 +5,7 @@ module sph_gradients
   use sph_kinds, only: wp
   use sph_types, only: sph_config, sph_state
   use sph_kernel, only: kernel_params, kernel_eval
-  use sph_divide, only: cell_list, cell_column
+  use sph_divide, only: cell_list, neighbour_cells
   use sph_ac, only: ac_work, neighbour_dx
   use sph_boundary, only: bc_repulsive
   implicit none
@@ -26,14 +26,14 @@ contains
     type(kernel_params), intent(in) :: kp
     type(cell_list), intent(in) :: cl
     type(ac_work), intent(inout) :: wk
-    integer :: si, sj, jz, jxx, jx, c, i
+    integer :: si, sj, k, c, i, ncells, cells(9)
     real(wp) :: four_h2, drx, drz, rr2, wab, frx, frz, vj, gxx, gxz, gzx, gzz, det
     logical :: skip_bnd
 
     four_h2 = 4.0_wp * kp%h * kp%h
     skip_bnd = (cfg%ibc == bc_repulsive)
     !$omp parallel do schedule(dynamic, 256) default(none) shared(cl, wk, st, kp, four_h2, skip_bnd) &
-    !$omp private(si, sj, jz, jxx, jx, c, i, drx, drz, rr2, wab, frx, frz, vj, gxx, gxz, gzx, gzz, det)
+    !$omp private(si, sj, k, c, i, ncells, cells, drx, drz, rr2, wab, frx, frz, vj, gxx, gxz, gzx, gzz, det)
     do si = 1, cl%n
        i = cl%order(si)
        wk%l11(si) = 1.0_wp; wk%l12(si) = 0.0_wp; wk%l21(si) = 0.0_wp; wk%l22(si) = 1.0_wp
@@ -42,26 +42,23 @@ contains
           cycle
        end if
        gxx = 0.0_wp; gxz = 0.0_wp; gzx = 0.0_wp; gzz = 0.0_wp
-       do jz = max(cl%pcz(si) - 1, 1), min(cl%pcz(si) + 1, cl%ncz)
-          do jxx = cl%pcx(si) - 1, cl%pcx(si) + 1
-             jx = cell_column(cl, jxx)
-             if (jx < 1) cycle
-             c = jx + (jz - 1) * cl%ncx
-             do sj = cl%cell_start(c), cl%cell_start(c + 1) - 1
-                if (sj == si) cycle
-                if (skip_bnd .and. wk%bnd(sj)) cycle
-                drx = neighbour_dx(cl, cl%xs(si) - cl%xs(sj))
-                drz = cl%zs(si) - cl%zs(sj)
-                rr2 = drx * drx + drz * drz
-                if (rr2 >= four_h2 .or. rr2 < 1.0e-18_wp) cycle
-                call kernel_eval(kp, drx, drz, rr2, wab, frx, frz)
-                vj = wk%vols(sj)
-                ! G_ba = sum V_j (r_j - r_i)_a dW/dx_b, with r_j - r_i = -(drx, drz)
-                gxx = gxx - vj * drx * frx
-                gxz = gxz - vj * drz * frx      ! b = x, a = z
-                gzx = gzx - vj * drx * frz      ! b = z, a = x
-                gzz = gzz - vj * drz * frz
-             end do
+       call neighbour_cells(cl, si, cells, ncells)
+       do k = 1, ncells
+          c = cells(k)
+          do sj = cl%cell_start(c), cl%cell_start(c + 1) - 1
+             if (sj == si) cycle
+             if (skip_bnd .and. wk%bnd(sj)) cycle
+             drx = neighbour_dx(cl, cl%xs(si) - cl%xs(sj))
+             drz = cl%zs(si) - cl%zs(sj)
+             rr2 = drx * drx + drz * drz
+             if (rr2 >= four_h2 .or. rr2 < 1.0e-18_wp) cycle
+             call kernel_eval(kp, drx, drz, rr2, wab, frx, frz)
+             vj = wk%vols(sj)
+             ! G_ba = sum V_j (r_j - r_i)_a dW/dx_b, with r_j - r_i = -(drx, drz)
+             gxx = gxx - vj * drx * frx
+             gxz = gxz - vj * drz * frx      ! b = x, a = z
+             gzx = gzx - vj * drx * frz      ! b = z, a = x
+             gzz = gzz - vj * drz * frz
           end do
        end do
        det = gxx * gzz - gxz * gzx
@@ -86,7 +83,7 @@ contains
     type(kernel_params), intent(in) :: kp
     type(cell_list), intent(in) :: cl
     type(ac_work), intent(in) :: wk
-    integer :: si, sj, jz, jxx, jx, c, i
+    integer :: si, sj, k, c, i, ncells, cells(9)
     real(wp) :: four_h2, drx, drz, rr2, wab, frx, frz, f1, f2, vj, dux, duz, gxx, gxz, gzx, gzz
     logical :: skip_bnd, kgc
 
@@ -95,38 +92,35 @@ contains
     kgc = (cfg%i_kernel_correction == 2)
     st%vort = 0.0_wp
     !$omp parallel do schedule(dynamic, 256) default(none) shared(cl, wk, st, kp, four_h2, skip_bnd, kgc) &
-    !$omp private(si, sj, jz, jxx, jx, c, i, drx, drz, rr2, wab, frx, frz, f1, f2, vj, dux, duz) &
+    !$omp private(si, sj, k, c, i, ncells, cells, drx, drz, rr2, wab, frx, frz, f1, f2, vj, dux, duz) &
     !$omp private(gxx, gxz, gzx, gzz)
     do si = 1, cl%n
        if (wk%bnd(si)) cycle
        i = cl%order(si)
        gxx = 0.0_wp; gxz = 0.0_wp; gzx = 0.0_wp; gzz = 0.0_wp
-       do jz = max(cl%pcz(si) - 1, 1), min(cl%pcz(si) + 1, cl%ncz)
-          do jxx = cl%pcx(si) - 1, cl%pcx(si) + 1
-             jx = cell_column(cl, jxx)
-             if (jx < 1) cycle
-             c = jx + (jz - 1) * cl%ncx
-             do sj = cl%cell_start(c), cl%cell_start(c + 1) - 1
-                if (sj == si) cycle
-                if (skip_bnd .and. wk%bnd(sj)) cycle
-                drx = neighbour_dx(cl, cl%xs(si) - cl%xs(sj))
-                drz = cl%zs(si) - cl%zs(sj)
-                rr2 = drx * drx + drz * drz
-                if (rr2 >= four_h2 .or. rr2 < 1.0e-18_wp) cycle
-                call kernel_eval(kp, drx, drz, rr2, wab, frx, frz)
-                if (kgc) then
-                   f1 = wk%l11(si) * frx + wk%l12(si) * frz
-                   f2 = wk%l21(si) * frx + wk%l22(si) * frz
-                   frx = f1; frz = f2
-                end if
-                vj = wk%vols(sj)
-                dux = wk%us(sj) - wk%us(si)
-                duz = wk%ws(sj) - wk%ws(si)
-                gxx = gxx + vj * dux * frx
-                gxz = gxz + vj * dux * frz
-                gzx = gzx + vj * duz * frx
-                gzz = gzz + vj * duz * frz
-             end do
+       call neighbour_cells(cl, si, cells, ncells)
+       do k = 1, ncells
+          c = cells(k)
+          do sj = cl%cell_start(c), cl%cell_start(c + 1) - 1
+             if (sj == si) cycle
+             if (skip_bnd .and. wk%bnd(sj)) cycle
+             drx = neighbour_dx(cl, cl%xs(si) - cl%xs(sj))
+             drz = cl%zs(si) - cl%zs(sj)
+             rr2 = drx * drx + drz * drz
+             if (rr2 >= four_h2 .or. rr2 < 1.0e-18_wp) cycle
+             call kernel_eval(kp, drx, drz, rr2, wab, frx, frz)
+             if (kgc) then
+                f1 = wk%l11(si) * frx + wk%l12(si) * frz
+                f2 = wk%l21(si) * frx + wk%l22(si) * frz
+                frx = f1; frz = f2
+             end if
+             vj = wk%vols(sj)
+             dux = wk%us(sj) - wk%us(si)
+             duz = wk%ws(sj) - wk%ws(si)
+             gxx = gxx + vj * dux * frx
+             gxz = gxz + vj * dux * frz
+             gzx = gzx + vj * duz * frx
+             gzz = gzz + vj * duz * frz
           end do
        end do
        st%dudx(i) = gxx; st%dudz(i) = gxz; st%dwdx(i) = gzx; st%dwdz(i) = gzz

@@ -119,23 +119,23 @@ contains
     if (cfg%ivar_dt == 1) st%dt = dt_next
   end subroutine finish_step
 
-  !> Predictor-corrector: a half step with the rates at t^n, re-evaluation,
-  !> then phi^{n+1} = 2 phi^{n+1/2} - phi^n with phi^{n+1/2} = phi^n +
-  !> dt/2 dphi/dt(t^{n+1/2}). The next dt is the minimum of both CFL steps.
-  subroutine step_predictor_corrector(cfg, st, mo, wk, ierr, errmsg)
+  !> The common first half of the predictor-corrector and symplectic steps: save the
+  !> state, evaluate the rates at t^n (ddt_p: their CFL step) and move everything to
+  !> t^n + dt/2 (positions with XSPH), boundaries included.
+  subroutine half_step(cfg, st, mo, wk, dbc, ddt_p, ierr, errmsg)
     type(sph_config), intent(in) :: cfg
     type(sph_state), intent(inout) :: st
     type(sph_motion), intent(in) :: mo
     type(sph_work), intent(inout) :: wk
+    logical, intent(in) :: dbc
+    real(wp), intent(out) :: ddt_p
     integer, intent(out) :: ierr
     character(len=*), intent(inout) :: errmsg
     integer :: i
-    real(wp) :: dt, half, ddt_p
-    logical :: dbc
+    real(wp) :: half
 
-    dt = st%dt
-    half = 0.5_wp * dt
-    dbc = dbc_step_due(cfg, st)
+    half = 0.5_wp * st%dt
+    ddt_p = st%dt
     call save_start(st)
     call evaluate(cfg, st, wk, ierr, errmsg)
     if (ierr /= err_ok) return
@@ -154,6 +154,27 @@ contains
     if (dbc) call dbc_integrate_density(cfg, st, half, .false.)
     call eos_update(cfg, st, 1, st%np)
     call place_boundaries(cfg, st, mo, st%time + half)
+  end subroutine half_step
+
+  !> Predictor-corrector: a half step with the rates at t^n, re-evaluation,
+  !> then phi^{n+1} = 2 phi^{n+1/2} - phi^n with phi^{n+1/2} = phi^n +
+  !> dt/2 dphi/dt(t^{n+1/2}). The next dt is the minimum of both CFL steps.
+  subroutine step_predictor_corrector(cfg, st, mo, wk, ierr, errmsg)
+    type(sph_config), intent(in) :: cfg
+    type(sph_state), intent(inout) :: st
+    type(sph_motion), intent(in) :: mo
+    type(sph_work), intent(inout) :: wk
+    integer, intent(out) :: ierr
+    character(len=*), intent(inout) :: errmsg
+    integer :: i
+    real(wp) :: dt, half, ddt_p
+    logical :: dbc
+
+    dt = st%dt
+    half = 0.5_wp * dt
+    dbc = dbc_step_due(cfg, st)
+    call half_step(cfg, st, mo, wk, dbc, ddt_p, ierr, errmsg)
+    if (ierr /= err_ok) return
 
     call evaluate(cfg, st, wk, ierr, errmsg)
     if (ierr /= err_ok) return
@@ -247,24 +268,8 @@ contains
     dt = st%dt
     half = 0.5_wp * dt
     dbc = dbc_step_due(cfg, st)
-    call save_start(st)
-    call evaluate(cfg, st, wk, ierr, errmsg)
+    call half_step(cfg, st, mo, wk, dbc, ddt_p, ierr, errmsg)
     if (ierr /= err_ok) return
-    ddt_p = st%dt_new
-    !$omp parallel do schedule(static)
-    do i = st%nb + 1, st%np
-       if (st%iflag(i) == 0) cycle
-       st%rho(i) = st%rhoo(i) + half * st%drhodt(i)
-       st%te(i) = st%teo(i) + half * st%dtedt(i)
-       st%x(i) = st%xo(i) + half * (st%uo(i) + st%xcor(i))
-       st%z(i) = st%zo(i) + half * (st%wo(i) + st%zcor(i))
-       st%u(i) = st%uo(i) + half * st%dudt(i)
-       st%w(i) = st%wo(i) + half * st%dwdt(i)
-    end do
-    !$omp end parallel do
-    if (dbc) call dbc_integrate_density(cfg, st, half, .false.)
-    call eos_update(cfg, st, 1, st%np)
-    call place_boundaries(cfg, st, mo, st%time + half)
 
     call evaluate(cfg, st, wk, ierr, errmsg)
     if (ierr /= err_ok) return
