@@ -217,6 +217,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except FileNotFoundError as exc:
         print(f"sphdrive: {exc.filename or exc}: no such file or directory", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # e.g. `sphdrive check CASE | head`: the reader went away
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 141
     except KeyboardInterrupt:
         print("sphdrive: interrupted; the outputs written so far are valid", file=sys.stderr)
         return 130
