@@ -114,14 +114,14 @@ contains
     if (mo%paddle_type /= paddle_none) then
        do j = max(mo%paddle_first, 1), min(mo%paddle_last, st%nb)
           call paddle_motion(mo, t, st%zb0(j), dxp, up)
-          st%x(j) = st%xb0(j) + dxp
+          st%x(j) = wrap_x(st, st%xb0(j) + dxp)
           st%u(j) = up
        end do
     end if
     if (mo%gate_first > 0) then
        tg = max(t - mo%gate_t0, 0.0_wp)
        do j = mo%gate_first, min(mo%gate_last, st%nb)
-          st%x(j) = st%xb0(j) + mo%gate_vx * tg
+          st%x(j) = wrap_x(st, st%xb0(j) + mo%gate_vx * tg)
           st%z(j) = min(st%zb0(j) + mo%gate_vz * tg, max(mo%gate_zmax, st%zb0(j)))
           if (t >= mo%gate_t0) then
              st%u(j) = mo%gate_vx
@@ -134,4 +134,12 @@ contains
        end do
     end if
   end subroutine move_boundaries
+
+  !> x wrapped into the period [xmin, xmin + period) of an X-periodic domain.
+  pure real(wp) function wrap_x(st, x) result(xw)
+    type(sph_state), intent(in) :: st
+    real(wp), intent(in) :: x
+    xw = x
+    if (st%x_period > 0.0_wp) xw = st%xmin_container + modulo(x - st%xmin_container, st%x_period)
+  end function wrap_x
 end module sph_moving
