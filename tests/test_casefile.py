@@ -320,3 +320,29 @@ def test_random_edits_raise_only_case_file_errors(text: str) -> None:
         validate_case(case)
     except CaseFileError:
         pass
+
+
+@needs_legacy
+@settings(max_examples=40, deadline=None)
+@given(edited_case())
+def test_cli_on_random_edits_gives_one_line_and_no_traceback(text: str) -> None:
+    # `sphdrive check` (parse, validate, generate) on a randomly damaged demo case: either it
+    # succeeds, or it exits non-zero with exactly one line on stderr, and never reports an
+    # internal error (a bug) or a traceback.
+    import contextlib
+    import io
+    import tempfile
+
+    from pysph_driver.cli import main
+
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "fuzz.txt"
+        path.write_text(text)
+        out, err = io.StringIO(), io.StringIO()
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            code = main(["check", str(path)])
+    message = err.getvalue()
+    if code != 0:
+        assert message.count("\n") == 1, message
+        assert "internal error" not in message and "Traceback" not in message, message
+        assert message.startswith("sphdrive: ")
