@@ -51,3 +51,11 @@ def read_validation_csv(path: Path) -> np.ndarray:
     """A ``shared/validation_data`` table: '#' comment lines, one header line, then numbers."""
     lines = [ln for ln in path.read_text().splitlines() if ln.strip() and not ln.startswith("#")]
     return np.array([[float(v) for v in ln.split(",")] for ln in lines[1:]])
+
+
+@pytest.fixture(params=["case1_dambreak", "case3_flap_beach"])
+def case_dir(request: pytest.FixtureRequest) -> Path:
+    """Each of the two reference SPHysics run directories."""
+    if not LEGACY.is_dir():
+        pytest.skip("../shared/legacy_sphysics is not available")
+    return LEGACY / request.param

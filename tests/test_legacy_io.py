@@ -2,10 +2,8 @@
 
 from __future__ import annotations
 
-import math
 import os
 import shutil
-import time
 from dataclasses import replace
 from pathlib import Path
 
@@ -17,25 +15,10 @@ from hypothesis import strategies as st
 from pysph_driver.errors import LegacyFormatError
 from pysph_driver.legacy import (
     DtLog,
-    EnergyLog,
-    FloatingBodies,
-    FloatingBody,
-    Gate,
     Indat,
-    Matlabin,
-    Normals,
-    Obstacle,
-    RectObstacle,
-    Restart,
-    TsunamiLandslide,
-    WaveComponent,
-    Wavemaker,
     find_part_files,
     format_e,
-    format_es,
     format_indat,
-    parse_fortran_float,
-    parse_fortran_int,
     read_dt,
     read_energy,
     read_floating_bodies,
@@ -49,7 +32,6 @@ from pysph_driver.legacy import (
     read_restart,
     read_run_directory,
     read_tsunami_landslide,
-    read_vort,
     read_wavemaker,
     write_dt,
     write_energy,
@@ -62,205 +44,21 @@ from pysph_driver.legacy import (
     write_particle_file,
     write_restart,
     write_tsunami_landslide,
-    write_vort,
     write_wavemaker,
 )
-from pysph_driver.legacy.fortran_format import _format_e_scalar, list_int, list_real
 from pysph_driver.particles import ParticleSet
 
-
-def _shared_legacy() -> Path:
-    here = Path(__file__).resolve()
-    for cand in (here.parents[1].parent / "shared", here.parents[2] / "shared", Path("/work/shared")):
-        if (cand / "legacy_sphysics").is_dir():
-            return cand / "legacy_sphysics"
-    pytest.skip("shared/legacy_sphysics not available")
-
-
-LEGACY = _shared_legacy()
-CASES = ["case1_dambreak", "case3_flap_beach"]
-FIXED_FILES = ["IPART", "PART_0001", "PART_0002", "EPART", "ENERGY"]
-
-
-@pytest.fixture(params=CASES)
-def case_dir(request: pytest.FixtureRequest) -> Path:
-    return LEGACY / request.param
-
-
-def _copy_case(case: str, tmp_path: Path) -> Path:
-    dst = tmp_path / case
-    shutil.copytree(LEGACY / case, dst)
-    for p in dst.iterdir():
-        p.chmod(0o644)
-    dst.chmod(0o755)
-    return dst
-
-
-# ------------------------------------------------------------------------------------ fortran_format
-
-# produced by gfortran 12.2: write(*,'(8eW.D)') 1.5, -1.5, 0, 1d-120, -1d150, NaN, -Inf, 123.456
-GFORTRAN_E = {
-    (16, 8): "  0.15000000E+01 -0.15000000E+01  0.00000000E+00  0.10000000-119 -0.10000000+151"
-    "             NaN       -Infinity  0.12345600E+03",
-    (15, 8): " 0.15000000E+01-0.15000000E+01 0.00000000E+00 0.10000000-119-0.10000000+151"
-    "            NaN      -Infinity 0.12345600E+03",
-    (14, 8): "0.15000000E+01-.15000000E+010.00000000E+000.10000000-119-.10000000+151"
-    "           NaN     -Infinity0.12345600E+03",
-    (13, 8): ".15000000E+01*************.00000000E+00.10000000-119*************"
-    "          NaN    -Infinity.12345600E+03",
-    (10, 3): " 0.150E+01-0.150E+01 0.000E+00 0.100-119-0.100+151       NaN -Infinity 0.123E+03",
-    (6, 1): ".2E+01******.0E+00.1-119******   NaN  -Inf.1E+03",
-    (3, 1): "***************NaN******",
-    (
-        12,
-        4,
-    ): "  0.1500E+01 -0.1500E+01  0.0000E+00  0.1000-119 -0.1000+151         NaN   -Infinity  0.1235E+03",
-}
-E_VALUES = [1.5, -1.5, 0.0, 1e-120, -1e150, math.nan, -math.inf, 123.456]
-
-
-@pytest.mark.parametrize("wd", list(GFORTRAN_E))
-def test_format_e_matches_gfortran(wd: tuple[int, int]) -> None:
-    assert format_e(np.array(E_VALUES), *wd) == GFORTRAN_E[wd]
-
-
-@pytest.mark.parametrize(
-    ("value", "text"),
-    [
-        (3.75, "  0.37500000E+01"),
-        (-1.2345678e-4, " -0.12345678E-03"),
-        (0.0, "  0.00000000E+00"),
-        (-0.0, " -0.00000000E+00"),
-        (1e100, "  0.10000000+101"),
-        (1e-100, "  0.10000000E-99"),
-        (9.999999995, "  0.10000000E+02"),
-        (5e-324, "  0.49406565-323"),
-        (1.7976931348623157e308, "  0.17976931+309"),
-        (1.25e-5, "  0.12500000E-04"),
-        (math.inf, "        Infinity"),
-        (math.nan, "             NaN"),
-    ],
+from .legacy_common import (  # noqa: F401
+    CASES,
+    FIXED_FILES,
+    LEGACY,
+    _assert_same,
+    _copy_case,
+    _write_lines,
+    needs_legacy,
 )
-def test_format_e_scalars(value: float, text: str) -> None:
-    assert format_e(value) == text
-    assert format_e(np.array([[value]])) == text + "\n"
 
-
-def test_format_e_shapes() -> None:
-    assert format_e(np.array([1.0, 2.0])) == "  0.10000000E+01  0.20000000E+01"
-    assert format_e(np.empty((0, 7))) == ""
-    assert format_e(np.ones((2, 3))).count("\n") == 2
-    with pytest.raises(ValueError):
-        format_e(np.ones((2, 2, 2)))
-    with pytest.raises(ValueError):
-        format_e(1.0, 16, 0)
-
-
-def test_format_e_float32_exact_binary_value() -> None:
-    # gfortran writes REAL*4 0.45 from its exact binary value 0.449999988...
-    assert format_e(np.float32(0.45)) == "  0.44999999E+00"
-
-
-_floats = st.floats(allow_nan=True, allow_infinity=True, allow_subnormal=True)
-
-
-@settings(max_examples=300, deadline=None)
-@given(st.lists(_floats, min_size=1, max_size=30), st.integers(1, 30), st.integers(1, 20))
-def test_format_e_vectorised_equals_scalar(values: list[float], width: int, digits: int) -> None:
-    assert format_e(np.array(values), width, digits) == "".join(
-        _format_e_scalar(v, width, digits) for v in values
-    )
-
-
-@settings(max_examples=300, deadline=None)
-@given(st.floats(allow_nan=False, allow_infinity=False))
-def test_format_e_parse_roundtrip(x: float) -> None:
-    text = format_e(x)
-    assert len(text) == 16
-    y = parse_fortran_float(text)
-    assert y == pytest.approx(x, rel=5.0001e-8, abs=0.0) or abs(x) < 1e-300
-    assert format_e(y) == text
-
-
-def test_format_e_fast() -> None:
-    table = np.random.default_rng(1).normal(size=(20_000, 7)) * 1e3
-    start = time.perf_counter()
-    text = format_e(table)
-    elapsed = time.perf_counter() - start
-    assert len(text) == 20_000 * 113
-    assert elapsed < 0.5, f"format_e took {elapsed:.3f} s for 20000x7"
-
-
-def test_format_es() -> None:
-    assert format_es(1e-2) == "1.0000000E-02"
-    assert format_es(0.0) == "0.0000000E+00"
-    assert format_es(-1e-2) == "*************"
-    assert format_es(1e100) == "1.0000000+100"
-
-
-def test_list_directed_matches_gfortran() -> None:
-    f32 = [2.0, 0.5, 280285.719, 1e-6, 0.0, -1.0, 0.06, 999999999.0, 0.1, 0.09999999, 123456789.0]
-    expect = [
-        "   2.00000000    ",
-        "  0.500000000    ",
-        "   280285.719    ",
-        "   9.99999997E-07",
-        "   0.00000000    ",
-        "  -1.00000000    ",
-        "   5.99999987E-02",
-        "   1.00000000E+09",
-        "  0.100000001    ",
-        "   9.99999866E-02",
-        "   123456792.    ",
-    ]
-    assert [list_real(float(np.float32(v))) for v in f32] == expect
-    assert list_real(-0.0) == "  -0.00000000    "
-    f64 = "".join(list_real(v, double=True) for v in [0.2, 1e-2, 0.0, 123456.7, -1.0, 1e20])
-    assert f64 == (
-        "  0.20000000000000001        1.0000000000000000E-002   0.0000000000000000     "
-        "   123456.70000000000       -1.0000000000000000        1.0000000000000000E+020"
-    )
-    assert list_int(5) + list_int(-7) == "           5          -7"
-
-
-@pytest.mark.parametrize(
-    ("token", "value"),
-    [
-        ("1.", 1.0),
-        (".5", 0.5),
-        ("1.0d-6", 1e-6),
-        ("1.0D+02", 100.0),
-        ("1.0E-02", 0.01),
-        ("0.10000000+100", 1e99),
-        ("0.10000000-119", 1e-120),
-        ("-0.1E+01", -1.0),
-        ("  0.37500000E+01", 3.75),
-        ("+7", 7.0),
-        ("2q3", 2000.0),
-        ("1e5", 1e5),
-        ("-.5e1", -5.0),
-    ],
-)
-def test_parse_fortran_float(token: str, value: float) -> None:
-    assert parse_fortran_float(token) == value
-
-
-def test_parse_fortran_float_specials_and_errors() -> None:
-    assert math.isnan(parse_fortran_float("NaN"))
-    assert parse_fortran_float("-Infinity") == -math.inf
-    for bad in ["", ".", "1.0E", "E5", "1,0", "1_0", "0x10", "1.0E+0 1", "abc", "1..0", "--1"]:
-        with pytest.raises(ValueError):
-            parse_fortran_float(bad)
-
-
-def test_parse_fortran_int() -> None:
-    assert parse_fortran_int(" 5123") == 5123
-    assert parse_fortran_int("5123.") == 5123
-    assert parse_fortran_int("1.0E+03") == 1000
-    for bad in ["5123.5", "NaN", "x", ""]:
-        with pytest.raises(ValueError):
-            parse_fortran_int(bad)
-
+pytestmark = needs_legacy
 
 # ------------------------------------------------------------------------------- byte-identical files
 
@@ -306,16 +104,6 @@ def test_reference_files_write_read_back(case_dir: Path, tmp_path: Path, name: s
     # gfortran layout reproduced, so even the bytes agree
     assert (tmp_path / name).read_bytes() == src.read_bytes()
 
-
-def _assert_same(a: object, b: object) -> None:
-    if isinstance(a, np.ndarray):
-        np.testing.assert_array_equal(a, b)
-    elif hasattr(a, "__dataclass_fields__"):
-        assert type(a) is type(b)
-        for f in a.__dataclass_fields__:
-            _assert_same(getattr(a, f), getattr(b, f))
-    else:
-        assert a == b
 
 
 # --------------------------------------------------------------------------------------------- INDAT
@@ -414,10 +202,6 @@ def test_indat_round_trip(case_dir: Path, tmp_path: Path) -> None:
 def _indat_lines(case: str = "case3_flap_beach") -> list[str]:
     return (LEGACY / case / "INDAT").read_text().splitlines()
 
-
-def _write_lines(path: Path, lines: list[str]) -> Path:
-    path.write_text("\n".join(lines) + "\n")
-    return path
 
 
 def test_indat_missing_value(tmp_path: Path) -> None:
@@ -554,202 +338,6 @@ def test_write_particle_file_round_trip(tmp_path: Path) -> None:
     assert (tmp_path / "PART_0004").read_bytes() == (tmp_path / "PART_0003").read_bytes()
     with pytest.raises(ValueError):
         write_particle_file(tmp_path / "bad", np.ones((3, 6)))
-
-
-# -------------------------------------------------------------------------------- DT, ENERGY, RESTART
-
-
-def test_read_dt(case_dir: Path) -> None:
-    dt = read_dt(case_dir / "DT")
-    assert len(dt) == 3 and np.all(np.diff(dt.time) > 0) and np.all(dt.dt_new > 0)
-    if case_dir.name == "case3_flap_beach":
-        assert dt.time[0] == 5.02200574e-02 and dt.time[1] == 0.100208789 and dt.dt_new[0] == 1.14078517e-04
-
-
-def test_dt_errors(tmp_path: Path) -> None:
-    lines = (LEGACY / "case3_flap_beach" / "DT").read_text().splitlines()
-    with pytest.raises(LegacyFormatError, match="header") as exc:
-        read_dt(_write_lines(tmp_path / "DT", lines[1:]))
-    assert exc.value.row == 1
-    with pytest.raises(LegacyFormatError, match="4 values") as exc:
-        read_dt(_write_lines(tmp_path / "DT", lines[:2] + [lines[2].rsplit(maxsplit=1)[0]]))
-    assert exc.value.row == 3
-    with pytest.raises(LegacyFormatError, match="dt2") as exc:
-        read_dt(_write_lines(tmp_path / "DT", lines[:2] + ["  0.1  0.2  bad  0.3"]))
-    assert exc.value.row == 3
-
-
-def test_energy_and_restart(case_dir: Path) -> None:
-    e = read_energy(case_dir / "ENERGY")
-    assert len(e) == 3 and e.time[0] == 0.0 and np.all(e.Epo_p > 0)
-    r = read_restart(case_dir / "RESTART")
-    assert r.ngrab == 2
-    if case_dir.name == "case3_flap_beach":
-        assert r == Restart(882, 0.10020879, 2, 0.11420279e-03)
-
-
-def test_restart_errors(tmp_path: Path) -> None:
-    p = tmp_path / "RESTART"
-    p.write_text("     882  0.10020879E+00       2\n")
-    with pytest.raises(LegacyFormatError, match="48"):
-        read_restart(p)
-    p.write_text("     8x2  0.10020879E+00       2  0.11420279E-03\n")
-    with pytest.raises(LegacyFormatError, match="itime"):
-        read_restart(p)
-    p.write_text("")
-    with pytest.raises(LegacyFormatError, match="empty"):
-        read_restart(p)
-
-
-def test_text_output_round_trips(tmp_path: Path) -> None:
-    dt = DtLog([0.05, 0.1, 1e-9], [1e-3, 2e-3, 3.5], [4e-4, 5e-4, 6e-4], [1 / 3, 1e-4, 0.0])
-    write_dt(tmp_path / "DT", dt)
-    _assert_same(read_dt(tmp_path / "DT"), dt)
-    e = EnergyLog(*np.arange(21.0).reshape(7, 3) / 8.0)
-    write_energy(tmp_path / "ENERGY", e)
-    _assert_same(read_energy(tmp_path / "ENERGY"), e)
-    r = Restart(123456, 1.5, 42, 2.5e-5)
-    write_restart(tmp_path / "RESTART", r)
-    assert read_restart(tmp_path / "RESTART") == r
-    vort = np.array([0.0, -1.25, 3.5e-7, 12.0])
-    write_vort(tmp_path / "VORT_0001", vort)
-    np.testing.assert_array_equal(read_vort(tmp_path / "VORT_0001", 4), vort)
-    with pytest.raises(LegacyFormatError) as exc:
-        read_vort(tmp_path / "VORT_0001", 5)
-    assert exc.value.row == 5
-
-
-# ------------------------------------------------------------------------------------- object files
-
-
-def test_reference_objects() -> None:
-    wm = read_wavemaker(LEGACY / "case3_flap_beach" / "wavemaker")
-    assert (wm.iopt_wavemaker, wm.i_paddleType, wm.nwavemaker_ini, wm.nwavemaker_end) == (1, 2, 388, 418)
-    assert (wm.stroke, wm.paddle_fileName, wm.Nfreq, wm.components[0].Period) == (
-        0.242200002,
-        "noPaddleFileName",
-        1,
-        1.39999998,
-    )
-    assert read_wavemaker(LEGACY / "case1_dambreak" / "wavemaker") == Wavemaker(0)
-    for case in CASES:
-        d = LEGACY / case
-        assert read_gate(d / "gate") == Gate(0)
-        assert read_obstacle(d / "obstacle") == Obstacle(0)
-        assert read_tsunami_landslide(d / "Tsunami_Landslide.txt") == TsunamiLandslide(0)
-        indat = read_indat(d / "INDAT")
-        fb = read_floating_bodies(d / "Floating_Bodies.txt")
-        assert fb.iopt_FloatingBodies == 0 and fb.bodies == () and fb.nbfm == indat.nb
-        m = read_matlabin(d / "matlabin")
-        assert (m.np, m.vlx, m.vly, m.vlz, m.out, m.nb, m.nbf) == (
-            indat.np,
-            indat.vlx,
-            indat.vly,
-            indat.vlz,
-            indat.out,
-            indat.nb,
-            indat.nbf,
-        )
-
-
-def test_read_normals_case3() -> None:
-    n = read_normals(LEGACY / "case3_flap_beach" / "NORMALS.init", nb=418)
-    assert len(n) == 418 and n.iabs.dtype == np.int64
-    np.testing.assert_array_equal(n.iabs, np.arange(1, 419))
-    assert (n.xnb[0], n.znb[0], n.i_minus1[0], n.i_plus1[0], n.x[0], n.z[0]) == (-1.0, 0.0, 1, 2, 3.75, 0.2)
-    assert (n.xnb[387], n.i_minus1[387], n.i_plus1[387]) == (0.92006278, 389, 388)
-    with pytest.raises(LegacyFormatError, match="nb = 419") as exc:
-        read_normals(LEGACY / "case3_flap_beach" / "NORMALS.init", nb=419)
-    assert exc.value.row == 419
-
-
-def test_object_errors(tmp_path: Path) -> None:
-    lines = (LEGACY / "case3_flap_beach" / "wavemaker").read_text().splitlines()
-    with pytest.raises(LegacyFormatError, match="twinitial") as exc:
-        read_wavemaker(_write_lines(tmp_path / "wavemaker", lines[:-1]))
-    assert exc.value.row == 16
-    lines[3] = "41x"
-    with pytest.raises(LegacyFormatError, match="nwavemaker_end") as exc:
-        read_wavemaker(_write_lines(tmp_path / "wavemaker", lines))
-    assert exc.value.row == 4
-    with pytest.raises(LegacyFormatError, match="extra"):
-        read_gate(_write_lines(tmp_path / "gate", ["0", "5"]))
-    with pytest.raises(LegacyFormatError, match="8 values") as exc:
-        read_normals(_write_lines(tmp_path / "NORMALS.init", [" 1.0 0.0 1 0 1 2 3.0"]))
-    assert exc.value.row == 1
-    with pytest.raises(LegacyFormatError, match="i_plus1"):
-        read_normals(_write_lines(tmp_path / "NORMALS.init", [" 1.0 0.0 1 0 1 2.5 3.0 4.0"]))
-    with pytest.raises(LegacyFormatError, match="nbf"):
-        read_matlabin(_write_lines(tmp_path / "matlabin", ["10", "1.", "0.", "1.", "0.1", "5"]))
-
-
-def test_object_writers_round_trip(tmp_path: Path) -> None:
-    wm = Wavemaker(
-        1,
-        1,
-        388,
-        418,
-        0.13,
-        0.1211,
-        0.15,
-        0.1344,
-        0.2422,
-        0.5,
-        "FocusWavePaddle.dat",
-        (WaveComponent(0.01, 1.4, 0.0, 0.0), WaveComponent(0.02, 2.0 / 3.0, math.pi, 0.25)),
-    )
-    gate = Gate(1, 400, 430, 0.0, 1.5, 0.2, ("1", "431", "440", "   0.0 1.0", "0.3"))
-    obst = Obstacle(
-        1,
-        (
-            RectObstacle(1.0 / 3.0, 2.0, 0.0, 0.0, 0.0, 0.1 + 0.2, 0.5),
-            RectObstacle(2.5, 3.0, 0.0, 0.0, -0.1, 0.4, 0.0),
-        ),
-    )
-    body = FloatingBody(1, 12.5, 0.3, 0.2, 0.1, 800.0, 0.8, 0.1, 1.25, 0.35, 0.0, -0.01, 0.02, 450)
-    fbs = FloatingBodies(1, 418, (body, replace(body, i_num_FB=2, Box_XC=2.0, nb_FB=480)))
-    cases = [
-        (wm, read_wavemaker, write_wavemaker),
-        (Wavemaker(0), read_wavemaker, write_wavemaker),
-        (gate, read_gate, write_gate),
-        (Gate(0), read_gate, write_gate),
-        (obst, read_obstacle, write_obstacle),
-        (Obstacle(0), read_obstacle, write_obstacle),
-        (fbs, read_floating_bodies, write_floating_bodies),
-        (FloatingBodies(0, 9), read_floating_bodies, write_floating_bodies),
-        (TsunamiLandslide(1, math.tan(0.5)), read_tsunami_landslide, write_tsunami_landslide),
-        (TsunamiLandslide(0), read_tsunami_landslide, write_tsunami_landslide),
-        (Matlabin(4063, 3.75, 0.0, 0.3, 0.05, 418, 387), read_matlabin, write_matlabin),
-    ]
-    for k, (obj, reader, writer) in enumerate(cases):
-        path = tmp_path / f"obj{k}"
-        writer(path, obj)
-        assert reader(path) == obj, type(obj).__name__
-    assert "   1.0000000000000000E-002" not in (tmp_path / "obj4").read_text()
-    normals = Normals([-1.0, 0.6], [0.0, -0.8], [1, 2], [0, 0], [1, 1], [2, 2], [3.75, 1 / 3], [0.2, 0.0])
-    write_normals(tmp_path / "NORMALS.init", normals)
-    back = read_normals(tmp_path / "NORMALS.init", nb=2)
-    _assert_same(
-        back,
-        Normals(
-            normals.xnb,
-            normals.znb,
-            normals.iabs,
-            normals.irank,
-            normals.i_minus1,
-            normals.i_plus1,
-            [3.75, 0.33333333],
-            [0.2, 0.0],
-        ),
-    )
-    with pytest.raises(ValueError):
-        write_wavemaker(tmp_path / "w", replace(wm, paddle_fileName="two words"))
-
-
-def test_floating_bodies_pairs_split_over_lines(tmp_path: Path) -> None:
-    text = "1\n418\n1\n12.5\n0.3\n0.2\n0.1\n800\n0.8\n0.1\n1.25 0.35\n0.0\n-0.01 0.02\n450\n"
-    fb = read_floating_bodies(_write_lines(tmp_path / "Floating_Bodies.txt", text.splitlines()))
-    assert fb.bodies[0].bigU == 0.0 and fb.bodies[0].bigW == -0.01 and fb.bodies[0].nb_FB == 450
 
 
 # -------------------------------------------------------------------------------------- atomic writes

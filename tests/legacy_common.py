@@ -1,0 +1,48 @@
+"""Shared helpers of the legacy-file tests: the reference SPHysics files and small utilities."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+
+def _shared_legacy() -> Path:
+    here = Path(__file__).resolve()
+    for cand in (here.parents[1].parent / "shared", here.parents[2] / "shared", Path("/work/shared")):
+        if (cand / "legacy_sphysics").is_dir():
+            return cand / "legacy_sphysics"
+    return here.parents[1].parent / "shared" / "legacy_sphysics"
+
+
+LEGACY = _shared_legacy()
+CASES = ["case1_dambreak", "case3_flap_beach"]
+FIXED_FILES = ["IPART", "PART_0001", "PART_0002", "EPART", "ENERGY"]
+needs_legacy = pytest.mark.skipif(not LEGACY.is_dir(), reason="shared/legacy_sphysics not available")
+
+
+def _copy_case(case: str, tmp_path: Path) -> Path:
+    dst = tmp_path / case
+    shutil.copytree(LEGACY / case, dst)
+    for p in dst.iterdir():
+        p.chmod(0o644)
+    dst.chmod(0o755)
+    return dst
+
+
+def _write_lines(path: Path, lines: list[str]) -> Path:
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def _assert_same(a: object, b: object) -> None:
+    if isinstance(a, np.ndarray):
+        np.testing.assert_array_equal(a, b)
+    elif hasattr(a, "__dataclass_fields__"):
+        assert type(a) is type(b)
+        for f in a.__dataclass_fields__:
+            _assert_same(getattr(a, f), getattr(b, f))
+    else:
+        assert a == b
