@@ -8,6 +8,7 @@ zero-copy float64 views.
 
 from __future__ import annotations
 
+import os
 from dataclasses import asdict, dataclass
 from typing import TYPE_CHECKING
 
@@ -21,6 +22,12 @@ if TYPE_CHECKING:
     from .legacy.indat import Indat
     from .legacy.normals import Normals
     from .motion import GateMotion, PaddleMotion
+
+# OpenMP threads that spin while waiting steal the cores from any other busy process (a second
+# run, a test suite): with two 2-thread runs on 2 cores, each ran ~10x slower. Sleeping waiters
+# cost 1-3 % on an idle machine and keep the speed under contention (docs/benchmarks.md).
+# libgomp reads this when the extension is loaded; an explicit OMP_WAIT_POLICY wins.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 try:
     from . import _sphwrap as _wrap
