@@ -40,6 +40,9 @@ class CaseFileError(SphdriveError, ValueError):
         self.found = found
         super().__init__(f"{self.file}:{line}: expected {expected}, found '{found}'")
 
+    def __reduce__(self) -> tuple[type, tuple[object, ...]]:  # picklable (process pools)
+        return type(self), (self.file, self.line, self.expected, self.found)
+
 
 class UnsupportedOptionError(CaseFileError):
     """A valid SPHysics option that sphdrive's solver does not implement yet."""
@@ -50,6 +53,9 @@ class UnsupportedOptionError(CaseFileError):
         self.expected = "a supported option"
         self.found = what
         ValueError.__init__(self, f"{what} ({Path(self.file).name}:{line})")
+
+    def __reduce__(self) -> tuple[type, tuple[object, ...]]:
+        return type(self), (self.file, self.line, self.found)
 
 
 class LegacyFormatError(SphdriveError, ValueError):
@@ -70,7 +76,11 @@ class LegacyFormatError(SphdriveError, ValueError):
     def __init__(self, file: str | Path, row: int, message: str) -> None:
         self.file = str(file)
         self.row = row
+        self.message = message
         super().__init__(f"{self.file}:{row}: {message}")
+
+    def __reduce__(self) -> tuple[type, tuple[object, ...]]:
+        return type(self), (self.file, self.row, self.message)
 
 
 class RunDirectoryError(SphdriveError, FileExistsError):
@@ -87,6 +97,9 @@ class SolverError(SphdriveError, RuntimeError):
     def __init__(self, message: str, code: int = 1) -> None:
         self.code = code
         super().__init__(message)
+
+    def __reduce__(self) -> tuple[type, tuple[object, ...]]:
+        return type(self), (self.args[0], self.code)
 
 
 class NumericalInstability(SolverError):
@@ -106,3 +119,6 @@ class NumericalInstability(SolverError):
         self.step = step
         self.particle = particle
         super().__init__(message, code)
+
+    def __reduce__(self) -> tuple[type, tuple[object, ...]]:
+        return type(self), (self.args[0], self.time, self.step, self.particle, self.code)
