@@ -183,7 +183,8 @@ def main() -> None:
     defaults = parser.parse_args([])
     command = " ".join([f"--numerics {args.numerics}"] + [
         f"--{name.replace('_', '-')} {getattr(args, name):g}" for name in ("dx", "flat", "periods_after")
-        if getattr(args, name) != getattr(defaults, name)])
+        if getattr(args, name) != getattr(defaults, name)] + (
+        [] if args.periods == defaults.periods else ["--periods " + " ".join(f"{p:g}" for p in args.periods)]))
     text = f"""# Piston wavemaker vs Biesel: numerics `{tag}`
 
 Command: `python validation/wavemaker/run.py {command}`; sphdrive
