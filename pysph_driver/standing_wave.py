@@ -113,6 +113,12 @@ def dispersion(wavelength: float, depth: float) -> tuple[float, float]:
     return omega, float(cg)
 
 
+def _mode(k: float, x: NDArray[np.float64], z: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
+    """Velocity shapes (u_s, w_s, u_c, w_c) of the sin kx and cos kx phases of the mode."""
+    ch, sh, s_kx, c_kx = np.cosh(k * z), np.sinh(k * z), np.sin(k * x), np.cos(k * x)
+    return ch * s_kx, -sh * c_kx, ch * c_kx, sh * s_kx
+
+
 def run_standing_wave(case: StandingWaveCase, tmax: float, sample: float = 0.01) -> StandingWaveResult:
     """Generate, start and follow the standing wave of ``case`` to ``tmax`` seconds."""
     gen = generate_all(parse_case_text(case.case_text(), "<standing wave>"))
@@ -123,25 +129,24 @@ def run_standing_wave(case: StandingWaveCase, tmax: float, sample: float = 0.01)
     z_bed = float(parts.z[:nb].max())
     x, z = parts.x[nb:], parts.z[nb:] - z_bed
     speed = case.amplitude * G * k / (omega * np.cosh(k * case.depth))
-    parts.u[nb:] = speed * np.cosh(k * z) * np.sin(k * x)
-    parts.w[nb:] = -speed * np.sinh(k * z) * np.cos(k * x)
+    mode_u, mode_w, _, _ = _mode(k, x, z)
+    parts.u[nb:] = speed * mode_u
+    parts.w[nb:] = speed * mode_w
     config = SolverConfig.from_indat(gen.indat)
     config = dataclasses.replace(
         config, **{name: type(getattr(config, name))(value) for name, value in case.overrides.items()}
     )
     solver = Solver(config, parts, normals=gen.normals)
     mass = parts.mass[nb:]
-    mode_u, mode_w = np.cosh(k * z) * np.sin(k * x), np.sinh(k * z) * np.cos(k * x)
     norm = float(np.sum(mass * (mode_u**2 + mode_w**2)))
     times, amp = [0.0], [1.0]
     for i in range(1, int(round(tmax / sample)) + 1):
         solver.advance(i * sample)
         xs, zs = solver.view("x")[nb:], solver.view("z")[nb:] - z_bed
         u, w = solver.view("u")[nb:], solver.view("w")[nb:]
-        ch, sh = np.cosh(k * zs), np.sinh(k * zs)
-        s_kx, c_kx = np.sin(k * xs), np.cos(k * xs)
-        a_s = float(np.sum(mass * (u * ch * s_kx - w * sh * c_kx)))
-        a_c = float(np.sum(mass * (u * ch * c_kx + w * sh * s_kx)))
+        us, ws, uc, wc = _mode(k, xs, zs)
+        a_s = float(np.sum(mass * (u * us + w * ws)))
+        a_c = float(np.sum(mass * (u * uc + w * wc)))
         times.append(solver.time)
         amp.append(float(np.hypot(a_s, a_c)) / (speed * norm))
     t, a = np.array(times), np.array(amp)
