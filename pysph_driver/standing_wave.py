@@ -39,8 +39,10 @@ G = 9.81
 class StandingWaveCase:
     """Parameters of the periodic standing-wave channel.
 
-    ``overrides`` are `SolverConfig` fields replaced after generation (for options the
-    case file fixes at generation time they must be consistent, e.g. ``i_kernel``).
+    ``sound_coefficient`` is SPHysics' ``coef`` (c0 = coef sqrt(g h_SWL); the generator
+    derives the Tait B from it). ``overrides`` are `SolverConfig` fields replaced after
+    generation (for options the case file fixes at generation time they must be
+    consistent, e.g. ``i_kernel``).
     """
 
     wavelength: float = 2.48
@@ -53,6 +55,7 @@ class StandingWaveCase:
     filter_period: int = 30
     viscosity: int = 3
     boundary: int = 1
+    sound_coefficient: float = 10.0
     overrides: dict[str, float] = field(default_factory=dict)
 
     def case_text(self) -> str:
@@ -65,7 +68,8 @@ class StandingWaveCase:
             *([f"{self.filter_period}\t\t\tndt_FilterPerform"] if self.density_filter else []),
             "0\t\t\tKernel correction", f"{self.viscosity}\t\t\tViscosity treatment",
             "1.0e-6\t\t\tViscosity value", "0\t\t\tVorticity", "1\t\t\tTait",
-            f"{self.depth}\t\t\th_SWL", "10\t\t\tcoef", f"{self.boundary}\t\t\tBoundary conditions",
+            f"{self.depth}\t\t\th_SWL", f"{self.sound_coefficient:g}\t\t\tcoef",
+            f"{self.boundary}\t\t\tBoundary conditions",
             wall_line, "1\t\t\tBOX", "1\t\t\tSC", f"{length},{self.depth + 0.3}\t\tLX, LZ",
             f"{self.dx},{self.dx}\t\tdx, dz", "0\t\t\tbeta", "1,0,0\t\t\tPeriodic X",
             "0\t\t\tno wall", "0\t\t\tno obstacle", "0\t\t\tno wavemaker", "0\t\t\tno gate",

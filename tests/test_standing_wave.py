@@ -15,6 +15,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from pysph_driver.casefile import parse_case_text
+from pysph_driver.generator import generate_all
 from pysph_driver.standing_wave import StandingWaveCase, dispersion, run_standing_wave
 
 
@@ -33,6 +35,14 @@ def test_dispersion_relation() -> None:
 def test_case_is_one_wavelength_periodic_channel() -> None:
     text = StandingWaveCase(dx=0.04).case_text()
     assert "1,0,0" in text and "2.44,0.64" in text
+
+
+def test_sound_coefficient_sets_the_tait_b() -> None:
+    # B = coef^2 rho0 g h_SWL / gamma (generator): doubling coef multiplies B by 4.
+    cases = [StandingWaveCase(dx=0.04, sound_coefficient=c) for c in (10.0, 20.0)]
+    b = [generate_all(parse_case_text(case.case_text(), "sw")).indat.B for case in cases]
+    assert b[0] == pytest.approx(100 * 1000.0 * 9.81 * 0.34 / 7, rel=1e-12)
+    assert b[1] == pytest.approx(4 * b[0], rel=1e-12)
 
 
 def test_standing_wave_starts_as_the_mode(wendland) -> None:

@@ -52,7 +52,7 @@ VARIANTS: dict[str, tuple[str, StandingWaveCase]] = {
     "eps0": ("no XSPH (eps = 0)", StandingWaveCase(overrides={"eps": 0.0})),
     "symplectic": ("symplectic integrator", StandingWaveCase(overrides={"i_algorithm": 3})),
     "cfl0.1": ("CFL 0.1", StandingWaveCase(overrides={"cfl": 0.1})),
-    "c0x2": ("c0 = 20 sqrt(g h)", StandingWaveCase(overrides={"coef": 20.0, "b_tait": 4 * 47648.571428571428})),
+    "c0x2": ("c0 = 20 sqrt(g h)", StandingWaveCase(sound_coefficient=20.0)),
     "dynamic-bed": ("dynamic boundary bed", StandingWaveCase(boundary=2)),
     "kgc": ("kernel gradient correction", StandingWaveCase(overrides={"i_kernel_correction": 2})),
     "h1.3": ("h = 1.3 sqrt(2) dx", StandingWaveCase(h_coefficient=1.3)),
