@@ -12,13 +12,20 @@ H/S = 4 sinh^2 kh / (sinh 2kh + 2kh).
 Usage::
 
     python validation/wavemaker/run.py [--threads 2] [--periods 2.42 1.5] [--numerics wendland]
-        [--dx 0.02] [--flat 12] [--periods-after 8]
+        [--dx 0.02] [--flat 12] [--periods-after 8] [--amplitude-scale 1] [--no-beach] [--analyse-only]
+
+``--no-beach`` replaces the beach by 4 m more flat bed and a vertical wall (no beach water
+settling at the start; each gauge is measured before the wall's reflection is back);
+``--amplitude-scale`` scales the piston amplitudes. Besides the three gauges, the PART files
+are sampled every quarter wavelength to separate the generated height from the decay along
+the flume (`decay_along_flume`).
 
 ``--numerics sf2005`` uses the options of ``inputs/SF2005.txt`` (quadratic kernel,
 h = 0.92 sqrt(2) dx); ``--numerics wendland`` (default) the Wendland kernel with h = 1.3 sqrt(2) dx,
 the least dissipative SPHysics set found by ``validation/standing_wave``. Writes
-``results_<numerics>.md``, ``wavemaker_<numerics>.png`` and ``heights_<numerics>.csv`` next to this
-script; the runs go to ``--workdir`` (default ``runs/validation_wavemaker``).
+``results_<tag>.md``, ``wavemaker_<tag>.png`` and ``heights_<tag>.csv`` next to this script
+(the tag is the numerics plus the options that differ from the defaults, and the periods when
+not both are run); the runs go to ``--workdir`` (default ``runs/validation_wavemaker``).
 """
 
 from __future__ import annotations
@@ -27,6 +34,7 @@ import argparse
 import csv
 import json
 import os
+from collections.abc import Callable
 from pathlib import Path
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
@@ -39,6 +47,7 @@ import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 
 from pysph_driver.analysis import zero_upcrossing  # noqa: E402
+from pysph_driver.convert import convert_run  # noqa: E402
 from pysph_driver.runner import run_case  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
@@ -75,14 +84,15 @@ NUMERICS = {
 
 
 def case_text(period: float, amplitude: float, tmax: float, numerics: str = "sf2005",
-              dx: float = 0.02, flat: float = 12.0) -> str:
+              dx: float = 0.02, flat: float = 12.0, beach: bool = True) -> str:
     """The case file: inputs/SF2005.txt with the flume, wave, spacing and numerics replaced."""
     text = (REPO / "inputs" / "SF2005.txt").read_text().splitlines()
     values = {
         16: (f"{flat + 4.0:g},0.6", f"Box dimension LX, LZ: {flat + 4.0:g} m flume, 0.6 m high"),
         17: (f"{dx:g},{dx:g}", "Spacing dx, dz [m]"),
         18: (f"{flat:g}", "Length of the flat bed [m]"),
-        19: ("5.7106", "Slope of the absorbing beach: 1:10"),
+        19: ("5.7106", "Slope of the absorbing beach: 1:10") if beach else (
+            "0", "No beach: the bed stays flat to the end wall"),
         28: (f"{amplitude}", "Piston amplitude [m] (S/2)"),
         29: (f"{period}", "Period [s]"),
         37: (f"0, {flat:g}", "Water over the flat bed: XMin, XMax [m]"),
@@ -96,15 +106,16 @@ def case_text(period: float, amplitude: float, tmax: float, numerics: str = "sf2
     return "\n".join(out) + "\n"
 
 
-def measure(t: np.ndarray, eta: np.ndarray, start: float, period: float) -> dict[str, float]:
-    """Wave height and period of a regular train from ``start`` on, in whole periods.
+def measure(t: np.ndarray, eta: np.ndarray, start: float, period: float,
+            end: float = np.inf) -> dict[str, float]:
+    """Wave height and period of a regular train from ``start`` to ``end``, in whole periods.
 
     H is the mean crest-to-trough height per paddle period (robust to the secondary
     crests of a nonlinear train, which zero-crossing analysis counts as extra waves),
     H1 twice the first-harmonic amplitude (least squares over the same periods), T the
     mean zero-upcrossing period of the waves longer than T/2.
     """
-    n = int((t[-1] - start) // period)
+    n = int((min(t[-1], end) - start) // period)
     heights = [np.ptp(eta[(t >= start + i * period) & (t < start + (i + 1) * period)]) for i in range(n)]
     sel = (t >= start) & (t < start + n * period)
     omega = 2 * np.pi / period
@@ -117,6 +128,33 @@ def measure(t: np.ndarray, eta: np.ndarray, start: float, period: float) -> dict
                 T_sph=float(periods.mean()) if periods.size else float("nan"))
 
 
+def decay_along_flume(run_dir: Path, period: float, length: float, cg: float, h_theory: float,
+                      window_end: Callable[[float], float]) -> dict[str, object]:
+    """First-harmonic height every quarter wavelength from 0.25 to 2 L, and its spatial decay.
+
+    The PART files are sampled at the extra gauges offline (`convert_run`, the in-situ gauge
+    code). H1/Biesel at each gauge over the same window as `measure`; an exponential
+    H1 = H0 exp(-k_i x) fitted from 0.5 L on gives the loss per wavelength 1 - exp(-k_i L)
+    (to compare with validation/standing_wave) and H0/Biesel, the height the paddle made.
+    """
+    fractions = np.arange(1, 9) * 0.25
+    csv_path = run_dir / "decay_gauges.csv"
+    csv_path.write_text("name,x_from_paddle\n" + "".join(f"Q{f:g},{f * length:.4f}\n" for f in fractions))
+    out = run_dir / "decay.nc"
+    convert_run(run_dir, csv_path, out)
+    with xr.open_dataset(out, decode_times=False) as ds:
+        t, eta = ds.time.values, ds.eta.values
+    ratios = []
+    for j, f in enumerate(fractions):
+        x = f * length
+        ratios.append(measure(t, eta[:, j], x / cg + 2 * period, period, window_end(x))["H1_sph"] / h_theory)
+    ratios = np.array(ratios)
+    fit = (fractions >= 0.5) & np.isfinite(ratios) & (ratios > 0)
+    slope, intercept = np.polyfit(fractions[fit] * length, np.log(ratios[fit]), 1)
+    return dict(fractions=fractions, ratios=ratios, loss_per_L=float(1 - np.exp(slope * length)),
+                h0_ratio=float(np.exp(intercept)))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--threads", type=int, default=2)
@@ -126,28 +164,40 @@ def main() -> None:
                         help="SPHysics options: those of inputs/SF2005.txt or the Wendland set")
     parser.add_argument("--dx", type=float, default=0.02, help="particle spacing [m]")
     parser.add_argument("--flat", type=float, default=12.0, help="length of the flat bed [m]")
+    parser.add_argument("--amplitude-scale", type=float, default=1.0,
+                        help="factor on the piston amplitudes (1: the SF2005 heights; < 1: more linear waves)")
+    parser.add_argument("--no-beach", dest="beach", action="store_false",
+                        help="flat bed to a vertical end wall 4 m past --flat (no beach water that settles at "
+                        "the start); the heights are taken before the wall's reflection is back")
     parser.add_argument("--analyse-only", action="store_true",
                         help="reuse the finished runs in --workdir instead of running them again")
     parser.add_argument("--periods-after", type=float, default=8.0,
                         help="run length after the wave front reaches the last gauge [periods]")
     args = parser.parse_args()
-    tag = args.numerics + ("" if args.dx == 0.02 else f"_dx{args.dx:g}")
+    run_tag = args.numerics + ("" if args.dx == 0.02 else f"_dx{args.dx:g}") + (
+        "" if args.amplitude_scale == 1.0 else f"_a{args.amplitude_scale:g}") + ("" if args.beach else "_nobeach")
+    defaults = parser.parse_args([])
+    # the result files of a run of only some periods do not overwrite those of the others
+    tag = run_tag + ("" if args.periods == defaults.periods else "_T" + "_".join(f"{p:g}" for p in args.periods))
     args.workdir.mkdir(parents=True, exist_ok=True)
 
-    rows = []
+    rows, decays = [], []
     fig, axes = plt.subplots(len(args.periods), 1, figsize=(7, 2.6 * len(args.periods)), squeeze=False)
     for ax, period in zip(axes[:, 0], args.periods, strict=True):
-        amp = AMPLITUDES.get(period, 0.05)
+        amp = round(AMPLITUDES.get(period, 0.05) * args.amplitude_scale, 5)
         k = wavenumber(period)
         length = 2 * np.pi / k
         kh = k * DEPTH
         cg = 0.5 * (1 + 2 * kh / np.sinh(2 * kh)) * (2 * np.pi / period) / k
         h_theory = 2 * amp * biesel(kh)
         xs = [1.0 * length, 1.5 * length, 2.0 * length]
-        tmax = round(xs[-1] / cg + args.periods_after * period, 1)
-        name = f"{tag}_T{period:g}"
+        tmax = xs[-1] / cg + args.periods_after * period
+        if not args.beach:  # nothing to measure once the reflection is back at the first gauge
+            tmax = min(tmax, (2 * (args.flat + 4.0) - X_PADDLE - xs[0]) / cg)
+        tmax = round(tmax, 1)
+        name = f"{run_tag}_T{period:g}"
         case = args.workdir / f"{name}.txt"
-        case.write_text(case_text(period, amp, tmax, args.numerics, args.dx, args.flat))
+        case.write_text(case_text(period, amp, tmax, args.numerics, args.dx, args.flat, args.beach))
         gauges = args.workdir / f"{name}.gauges.csv"
         gauges.write_text("name,x_from_paddle\n" + "".join(f"L{f:g},{x:.4f}\n" for f, x in
                                                             zip((1.0, 1.5, 2.0), xs, strict=True)))
@@ -157,9 +207,15 @@ def main() -> None:
         n_particles, wall = summary["np"], summary["wall_time_s"]
         ds = xr.open_dataset(args.workdir / name / "gauges.nc", decode_times=False)
         t = ds.time.values
+
+        def window_end(x: float, cg: float = cg) -> float:
+            # without a beach the end wall reflects everything: stop before it is back
+            return np.inf if args.beach else (2 * (args.flat + 4.0) - X_PADDLE - x) / cg
+
+        decays.append((period, decay_along_flume(args.workdir / name, period, length, cg, h_theory, window_end)))
         for j, x in enumerate(xs):
             eta = ds.eta.values[:, j]
-            m = measure(t, eta, x / cg + 2 * period, period)
+            m = measure(t, eta, x / cg + 2 * period, period, window_end(x))
             rows.append(dict(period=period, x_from_paddle=round(x, 3), x_over_L=x / length, **m,
                              H_biesel=h_theory, ratio=m["H_sph"] / h_theory, ratio1=m["H1_sph"] / h_theory,
                              kh=kh, particles=n_particles, wall_s=wall))
@@ -180,22 +236,32 @@ def main() -> None:
     lines += [f"| {r['period']} | {r['kh']:.3f} | {r['x_over_L']:.1f} | {r['n_waves']} | {r['H_sph']:.4f} | "
               f"{r['H_biesel']:.4f} | {r['ratio']:.3f} | {r['ratio1']:.3f} | {r['T_sph']:.3f} |" for r in rows]
     worst = max(abs(r["ratio"] - 1) for r in rows)
-    defaults = parser.parse_args([])
+    fractions = decays[0][1]["fractions"]
+    decay_lines = ["| T [s] | " + " | ".join(f"{f:g} L" for f in fractions) + " | loss per L | H0 / Biesel |",
+                   "|---|" + "---|" * (len(fractions) + 2)]
+    decay_lines += [f"| {period} | " + " | ".join(f"{r:.3f}" for r in d["ratios"]) +
+                    f" | {d['loss_per_L']:.1%} | {d['h0_ratio']:.3f} |" for period, d in decays]
     command = " ".join([f"--numerics {args.numerics}"] + [
-        f"--{name.replace('_', '-')} {getattr(args, name):g}" for name in ("dx", "flat", "periods_after")
-        if getattr(args, name) != getattr(defaults, name)] + (
+        f"--{name.replace('_', '-')} {getattr(args, name):g}" for name in ("dx", "flat", "periods_after", "amplitude_scale")
+        if getattr(args, name) != getattr(defaults, name)] + ([] if args.beach else ["--no-beach"]) + (
         [] if args.periods == defaults.periods else ["--periods " + " ".join(f"{p:g}" for p in args.periods)]))
     text = f"""# Piston wavemaker vs Biesel: numerics `{tag}`
 
 Command: `python validation/wavemaker/run.py {command}`; sphdrive
 {__import__('pysph_driver').__version__}, {rows[0]['particles']} particles, dx = {args.dx:g} m, h = 0.34 m,
-flat bed {args.flat:g} m, then the 1:10 beach.
+flat bed {args.flat:g} m, then {"the 1:10 beach" if args.beach else "4 m more of flat bed and a vertical wall"}.
 
 {chr(10).join(lines)}
 
 H is the mean crest-to-trough height per period after the first two waves, H1 twice the
 first-harmonic amplitude. Largest deviation of H from Biesel's linear transfer function:
 {worst:.1%} (issue 4 asks for 10 % at one to two wavelengths from the paddle).
+
+H1 / Biesel every quarter wavelength (PART files sampled offline), with the exponential
+decay fitted from 0.5 L on: the loss per wavelength, and H0, the height it extrapolates to at
+the paddle.
+
+{chr(10).join(decay_lines)}
 
 ![eta](wavemaker_{tag}.png)
 """
