@@ -1,7 +1,7 @@
 """Piston wavemaker vs Biesel's transfer function, for two wave periods.
 
 A 16 m flume, still-water depth h = 0.34 m on a flat bed for 12 m, then a 1:10 beach that
-breaks the waves (little reflection in the measuring window), piston paddle at x = 0.12 m,
+breaks the waves (it still reflects a few per cent of the T = 2.42 s waves), piston paddle at x = 0.12 m,
 dx = 0.02 m, the laminar + SPS viscosity and repulsive boundaries of ``inputs/SF2005.txt``.
 Gauges at one, one and a half and two wavelengths from the paddle. The generated height is
 the mean crest-to-trough height per paddle period over the waves that pass a gauge after
