@@ -191,10 +191,13 @@ def main() -> None:
         cg = 0.5 * (1 + 2 * kh / np.sinh(2 * kh)) * (2 * np.pi / period) / k
         h_theory = 2 * amp * biesel(kh)
         xs = [1.0 * length, 1.5 * length, 2.0 * length]
-        tmax = xs[-1] / cg + args.periods_after * period
-        if not args.beach:  # nothing to measure once the reflection is back at the first gauge
-            tmax = min(tmax, (2 * (args.flat + 4.0) - X_PADDLE - xs[0]) / cg)
-        tmax = round(tmax, 1)
+
+        def window_end(x: float, cg: float = cg) -> float:
+            # without a beach the end wall reflects everything: stop before it is back
+            return np.inf if args.beach else (2 * (args.flat + 4.0) - X_PADDLE - x) / cg
+
+        # nothing to measure once the wall's reflection is back at the first gauge
+        tmax = round(min(xs[-1] / cg + args.periods_after * period, window_end(xs[0])), 1)
         name = f"{run_tag}_T{period:g}"
         case = args.workdir / f"{name}.txt"
         case.write_text(case_text(period, amp, tmax, args.numerics, args.dx, args.flat, args.beach))
@@ -207,11 +210,6 @@ def main() -> None:
         n_particles, wall = summary["np"], summary["wall_time_s"]
         ds = xr.open_dataset(args.workdir / name / "gauges.nc", decode_times=False)
         t = ds.time.values
-
-        def window_end(x: float, cg: float = cg) -> float:
-            # without a beach the end wall reflects everything: stop before it is back
-            return np.inf if args.beach else (2 * (args.flat + 4.0) - X_PADDLE - x) / cg
-
         decays.append((period, decay_along_flume(args.workdir / name, period, length, cg, h_theory, window_end)))
         for j, x in enumerate(xs):
             eta = ds.eta.values[:, j]
