@@ -24,6 +24,7 @@ kernel_src = files(
   'fortran/sph_kernel.f90',
   'fortran/sph_eos.f90',
   'fortran/sph_divide.f90',
+  'fortran/sph_neighbours.f90',
   'fortran/sph_boundary.f90',
   'fortran/sph_ac.f90',
   'fortran/sph_timestep.f90',
@@ -35,24 +36,25 @@ kernel_src = files(
   'fortran/sph_density_filter.f90',
   'fortran/sph_step.f90',
   'fortran/sph_ini.f90',
+  'fortran/sph_fields.f90',
+  'fortran/sph_solver.f90',
   'fortran/sph_api.f90',
 )
 
-# f90wrap wraps the API module and the two type modules it exposes (their
-# components become zero-copy numpy views). One f90wrap_<file>.f90 per input.
-wrap_src = files('fortran/sph_kinds.f90', 'fortran/sph_types.f90', 'fortran/sph_api.f90')
+# f90wrap wraps the flat API module only (and the kinds it names): no derived
+# type crosses the language boundary. One f90wrap_<file>.f90 per input.
+wrap_src = files('fortran/sph_kinds.f90', 'fortran/sph_api.f90')
 kind_map = files('fortran/kind_map')
 wrap = custom_target('f90wrap',
   input: wrap_src,
-  output: ['f90wrap_sph_kinds.f90', 'f90wrap_sph_types.f90', 'f90wrap_sph_api.f90',
-           '_sphwrap.py', '__sphwrap.c'],
+  output: ['f90wrap_sph_kinds.f90', 'f90wrap_sph_api.f90', '_sphwrap.py', '__sphwrap.c'],
   command: [py, files('fortran/run_f90wrap.py'), '@OUTDIR@', kind_map, '@INPUT@'],
   depend_files: kind_map,
   install: true,
-  install_dir: [false, false, false, py.get_install_dir() / 'pysph_driver', false])
+  install_dir: [false, false, py.get_install_dir() / 'pysph_driver', false])
 
 py.extension_module('_sph',
-  [kernel_src, wrap[0], wrap[1], wrap[2], wrap[4]],
+  [kernel_src, wrap[0], wrap[1], wrap[3]],
   dependencies: [np_dep, omp_dep],
   subdir: 'pysph_driver',
   install: true)

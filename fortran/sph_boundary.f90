@@ -11,7 +11,7 @@
 !> the continuity, pressure or XSPH sums.
 module sph_boundary
   use sph_kinds, only: wp, pi
-  use sph_types, only: sph_config, sph_state
+  use sph_types, only: sph_config, sph_state, kind_fluid
   implicit none
   private
 
@@ -30,7 +30,7 @@ contains
     dbc_step_due = (cfg%ibc == bc_dynamic) .and. (mod(st%itime + 1, max(cfg%ndt_dbc, 1)) == 0)
   end function dbc_step_due
 
-  !> rho_b = rhoo_b + fac * drho_b/dt for boundary particles 1..nb; with
+  !> rho_b = rhoo_b + fac * drho_b/dt for the boundary particles; with
   !> `clamp`, rho_b = max(rho_b, rho0) (Hughes & Graham correction).
   subroutine dbc_integrate_density(cfg, st, fac, clamp)
     type(sph_config), intent(in) :: cfg
@@ -38,10 +38,13 @@ contains
     real(wp), intent(in) :: fac
     logical, intent(in) :: clamp
     integer :: i
-    do i = 1, st%nb
+    !$omp parallel do schedule(static)
+    do i = 1, st%np
+       if (st%kind(i) == kind_fluid) cycle
        st%rho(i) = st%rhoo(i) + fac * st%drhodt(i)
        if (clamp) st%rho(i) = max(st%rho(i), cfg%rho0)
     end do
+    !$omp end parallel do
   end subroutine dbc_integrate_density
 
   !> Repulsive wall force per unit mass on fluid particle i from boundary
@@ -90,21 +93,22 @@ contains
     fz = f * nz
   end subroutine repulsive_force
 
-  !> Unit normals and neighbour spacings of boundary particles n1..n2 from
-  !> their NORMALS.init pointers (SPHysics updateNormals): n = (-dz, dx)/|d|
-  !> with d = (r_{i+1} - r_i) + (r_i - r_{i-1}); an end point, whose pointer
-  !> is itself, mirrors the other side.
+  !> Unit normals and neighbour spacings of boundary particles n1..n2
+  !> (original indices) from their NORMALS.init pointers (SPHysics
+  !> updateNormals): n = (-dz, dx)/|d| with d = (r_{i+1} - r_i) + (r_i - r_{i-1});
+  !> an end point, whose pointer is itself, mirrors the other side.
   subroutine update_normals(st, n1, n2)
     type(sph_state), intent(inout) :: st
     integer, intent(in) :: n1, n2
-    integer :: j, jm, jp
+    integer :: j, jm, jp, sj, sm, sp
     real(wp) :: ddx, ddz, dm, dp, d
     do j = n1, n2
        jm = st%bp_minus(j); jp = st%bp_plus(j)
        if (jm < 1 .or. jm > st%nb) jm = j
        if (jp < 1 .or. jp > st%nb) jp = j
-       ddx = st%x(jp) - st%x(jm)
-       ddz = st%z(jp) - st%z(jm)
+       sj = st%slot(j); sm = st%slot(jm); sp = st%slot(jp)
+       ddx = st%x(sp) - st%x(sm)
+       ddz = st%z(sp) - st%z(sm)
        d = sqrt(ddx * ddx + ddz * ddz)
        if (d > 0.0_wp) then
           st%bnx(j) = -ddz / d
@@ -113,8 +117,8 @@ contains
           st%bnx(j) = 0.0_wp
           st%bnz(j) = 0.0_wp
        end if
-       dm = sqrt((st%x(j) - st%x(jm))**2 + (st%z(j) - st%z(jm))**2)
-       dp = sqrt((st%x(jp) - st%x(j))**2 + (st%z(jp) - st%z(j))**2)
+       dm = sqrt((st%x(sj) - st%x(sm))**2 + (st%z(sj) - st%z(sm))**2)
+       dp = sqrt((st%x(sp) - st%x(sj))**2 + (st%z(sp) - st%z(sj))**2)
        if (jm == j) dm = dp
        if (jp == j) dp = dm
        st%bdb_minus(j) = dm

@@ -1,11 +1,11 @@
 !> Density filters (SPHysics densityFilter_*; sphysics_reference.md §2.9).
-!> Both act over fluid-fluid pairs only.
+!> Both act over fluid-fluid pairs only: the fluid part of the neighbour list.
 module sph_density_filter
   use sph_kinds, only: wp
-  use sph_types, only: sph_state
-  use sph_kernel, only: kernel_params, kernel_eval
-  use sph_divide, only: cell_list, neighbour_cells
-  use sph_ac, only: ac_work, neighbour_dx
+  use sph_types, only: sph_state, kind_fluid
+  use sph_kernel, only: kernel_params
+  use sph_neighbours, only: neighbour_list, pair_chunk, chunk, load_chunk
+  use sph_ac, only: ac_work
   implicit none
   private
 
@@ -19,42 +19,39 @@ contains
 
   !> Shepard filter, seed Eq. 13:
   !> rho_i = (sum_j m_j W_ij + W(0) m_i) / (sum_j (m_j/rho_j) W_ij + W(0) m_i/rho_i).
-  !> `cl` and `wk` must hold the current positions and fields (gather_sorted).
-  !> `rho_new` is a work array of at least cl%n entries.
-  subroutine shepard_filter(st, kp, cl, wk, rho_new)
+  !> `wk` must hold the volumes of the current state; `rho_new` is a work
+  !> array of at least np entries.
+  subroutine shepard_filter(st, kp, nl, wk, rho_new)
     type(sph_state), intent(inout) :: st
     type(kernel_params), intent(in) :: kp
-    type(cell_list), intent(in) :: cl
+    type(neighbour_list), intent(in) :: nl
     type(ac_work), intent(in) :: wk
     real(wp), intent(inout) :: rho_new(:)
-    integer :: si, sj, k, c, ncells, cells(9)
-    real(wp) :: four_h2, num, den, drx, drz, rr2, wab, frx, frz
+    type(pair_chunk) :: pc
+    integer :: i, k, k0, kend, m, j
+    real(wp) :: num, den
 
-    four_h2 = 4.0_wp * kp%h * kp%h
-    !$omp parallel do schedule(dynamic, 256) default(none) shared(cl, wk, kp, four_h2, rho_new) &
-    !$omp private(si, sj, k, c, ncells, cells, num, den, drx, drz, rr2, wab, frx, frz)
-    do si = 1, cl%n
-       if (wk%bnd(si)) cycle
-       num = kp%adh * wk%ms(si)
-       den = kp%adh * wk%vols(si)
-       call neighbour_cells(cl, si, cells, ncells)
-       do k = 1, ncells
-          c = cells(k)
-          do sj = cl%cell_start(c), cl%cell_start(c + 1) - 1
-             if (sj == si .or. wk%bnd(sj)) cycle
-             drx = neighbour_dx(cl, cl%xs(si) - cl%xs(sj))
-             drz = cl%zs(si) - cl%zs(sj)
-             rr2 = drx * drx + drz * drz
-             if (rr2 >= four_h2) cycle
-             call kernel_eval(kp, drx, drz, rr2, wab, frx, frz)
-             num = num + wk%ms(sj) * wab
-             den = den + wk%vols(sj) * wab
+    !$omp parallel do schedule(dynamic, 64) private(pc, k, k0, kend, m, j, num, den)
+    do i = 1, st%np
+       rho_new(i) = st%rho(i)
+       if (st%kind(i) /= kind_fluid .or. st%iflag(i) == 0) cycle
+       num = kp%adh * st%mass(i)
+       den = kp%adh * wk%vol(i)
+       kend = nl%first(i) + nl%nfl(i) - 1
+       do k0 = nl%first(i), kend, chunk
+          m = min(chunk, kend - k0 + 1)
+          call load_chunk(nl, kp, st%x, st%z, i, k0, m, pc)
+          !$omp simd private(j) reduction(+:num, den)
+          do k = 1, m
+             j = pc%j(k)
+             num = num + st%mass(j) * pc%w(k)
+             den = den + wk%vol(j) * pc%w(k)
           end do
        end do
-       rho_new(si) = num / den
+       rho_new(i) = num / den
     end do
     !$omp end parallel do
-    call scatter(st, cl, wk, rho_new)
+    st%rho(1:st%np) = rho_new(1:st%np)
   end subroutine shepard_filter
 
   !> First-order moving-least-squares filter (Colagrossi & Landrini 2003):
@@ -62,60 +59,56 @@ contains
   !> beta = A^-1 e1 (beta = (1/A11, 0, 0) if A is singular), and
   !> rho_i = sum_j m_j (beta0 + beta1 dx + beta2 dz) W_ij + beta0 W(0) m_i.
   !> Reproduces a linear density field exactly in the interior.
-  subroutine mls_filter(st, kp, cl, wk, rho_new)
+  subroutine mls_filter(st, kp, nl, wk, rho_new)
     type(sph_state), intent(inout) :: st
     type(kernel_params), intent(in) :: kp
-    type(cell_list), intent(in) :: cl
+    type(neighbour_list), intent(in) :: nl
     type(ac_work), intent(in) :: wk
     real(wp), intent(inout) :: rho_new(:)
-    integer :: si, sj, k, c, pass, ncells, cells(9)
-    real(wp) :: four_h2, drx, drz, rr2, wab, frx, frz, v, a(3, 3), beta(3), num
+    type(pair_chunk) :: pc
+    integer :: i, k, k0, kend, m, j, pass
+    real(wp) :: v, a(3, 3), beta(3), num, a11, a12, a13, a22, a23, a33
 
-    four_h2 = 4.0_wp * kp%h * kp%h
-    !$omp parallel do schedule(dynamic, 256) default(none) shared(cl, wk, kp, four_h2, rho_new) &
-    !$omp private(si, sj, k, c, pass, ncells, cells, drx, drz, rr2, wab, frx, frz, v, a, beta, num)
-    do si = 1, cl%n
-       if (wk%bnd(si)) cycle
-       a = 0.0_wp
-       a(1, 1) = kp%adh * wk%vols(si)
+    !$omp parallel do schedule(dynamic, 64) private(pc, k, k0, kend, m, j, pass, v, a, beta, num) &
+    !$omp private(a11, a12, a13, a22, a23, a33)
+    do i = 1, st%np
+       rho_new(i) = st%rho(i)
+       if (st%kind(i) /= kind_fluid .or. st%iflag(i) == 0) cycle
+       kend = nl%first(i) + nl%nfl(i) - 1
+       a11 = kp%adh * wk%vol(i); a12 = 0.0_wp; a13 = 0.0_wp; a22 = 0.0_wp; a23 = 0.0_wp; a33 = 0.0_wp
        num = 0.0_wp
        ! pass 1 assembles A, pass 2 sums the corrected kernel
        do pass = 1, 2
           if (pass == 2) then
+             a = reshape([a11, a12, a13, a12, a22, a23, a13, a23, a33], [3, 3])
              call first_column_of_inverse(a, beta)
-             num = beta(1) * kp%adh * wk%ms(si)
+             num = beta(1) * kp%adh * st%mass(i)
           end if
-          call neighbour_cells(cl, si, cells, ncells)
-          do k = 1, ncells
-             c = cells(k)
-             do sj = cl%cell_start(c), cl%cell_start(c + 1) - 1
-                if (sj == si .or. wk%bnd(sj)) cycle
-                drx = neighbour_dx(cl, cl%xs(si) - cl%xs(sj))
-                drz = cl%zs(si) - cl%zs(sj)
-                rr2 = drx * drx + drz * drz
-                if (rr2 >= four_h2) cycle
-                call kernel_eval(kp, drx, drz, rr2, wab, frx, frz)
-                if (pass == 1) then
-                   v = wk%vols(sj) * wab
-                   a(1, 1) = a(1, 1) + v
-                   a(1, 2) = a(1, 2) + v * drx
-                   a(1, 3) = a(1, 3) + v * drz
-                   a(2, 2) = a(2, 2) + v * drx * drx
-                   a(2, 3) = a(2, 3) + v * drx * drz
-                   a(3, 3) = a(3, 3) + v * drz * drz
-                else
-                   num = num + wk%ms(sj) * (beta(1) + beta(2) * drx + beta(3) * drz) * wab
-                end if
-             end do
+          do k0 = nl%first(i), kend, chunk
+             m = min(chunk, kend - k0 + 1)
+             call load_chunk(nl, kp, st%x, st%z, i, k0, m, pc)
+             if (pass == 1) then
+                do k = 1, m
+                   v = wk%vol(pc%j(k)) * pc%w(k)
+                   a11 = a11 + v
+                   a12 = a12 + v * pc%drx(k)
+                   a13 = a13 + v * pc%drz(k)
+                   a22 = a22 + v * pc%drx(k) * pc%drx(k)
+                   a23 = a23 + v * pc%drx(k) * pc%drz(k)
+                   a33 = a33 + v * pc%drz(k) * pc%drz(k)
+                end do
+             else
+                do k = 1, m
+                   j = pc%j(k)
+                   num = num + st%mass(j) * (beta(1) + beta(2) * pc%drx(k) + beta(3) * pc%drz(k)) * pc%w(k)
+                end do
+             end if
           end do
-          if (pass == 1) then
-             a(2, 1) = a(1, 2); a(3, 1) = a(1, 3); a(3, 2) = a(2, 3)
-          end if
        end do
-       rho_new(si) = num
+       rho_new(i) = num
     end do
     !$omp end parallel do
-    call scatter(st, cl, wk, rho_new)
+    st%rho(1:st%np) = rho_new(1:st%np)
   end subroutine mls_filter
 
   !> beta = A^-1 e1 for a symmetric 3x3 A (cofactors); (1/A11, 0, 0) if singular.
@@ -134,16 +127,4 @@ contains
        beta = [1.0_wp / a(1, 1), 0.0_wp, 0.0_wp]
     end if
   end subroutine first_column_of_inverse
-
-  subroutine scatter(st, cl, wk, rho_new)
-    type(sph_state), intent(inout) :: st
-    type(cell_list), intent(in) :: cl
-    type(ac_work), intent(in) :: wk
-    real(wp), intent(in) :: rho_new(:)
-    integer :: si
-    do si = 1, cl%n
-       if (.not. wk%bnd(si)) st%rho(cl%order(si)) = rho_new(si)
-    end do
-  end subroutine scatter
-
 end module sph_density_filter

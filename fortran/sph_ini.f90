@@ -2,7 +2,7 @@
 !> constants, and complete the particle state given its x, z, u, w, rho, mass.
 module sph_ini
   use sph_kinds, only: wp, err_ok, err_setup
-  use sph_types, only: sph_config, sph_state
+  use sph_types, only: sph_config, sph_state, kind_fixed, kind_moving, kind_floating, kind_fluid
   use sph_kernel, only: kernel_setup, kernel_is_valid
   use sph_eos, only: eos_is_supported, eos_cs0, eos_update, eos_ideal_gas
   use sph_ac, only: visc_artificial, visc_laminar_sps, kc_none, kc_gradient
@@ -21,6 +21,7 @@ contains
     integer, intent(in) :: np, nb, nbf, nbfm
     integer, intent(out) :: ierr
     character(len=*), intent(inout) :: errmsg
+    integer :: i
 
     ierr = err_ok
     if (np < 1 .or. nb < 0 .or. nbf < 0 .or. nbf > nbfm .or. nbfm > nb .or. nb > np) then
@@ -34,6 +35,21 @@ contains
     allocate (st%x(np), st%z(np), st%u(np), st%w(np), source=0.0_wp)
     allocate (st%rho(np), st%p(np), st%mass(np), st%cs(np), st%te(np), source=0.0_wp)
     allocate (st%iflag(np), source=1)
+    allocate (st%id(np), st%kind(np), st%slot(np), source=0)
+    ! Slots start in the original order; the first step sorts them into cells.
+    do i = 1, st%np
+       st%id(i) = i
+       st%slot(i) = i
+       if (i <= st%nbf) then
+          st%kind(i) = kind_fixed
+       else if (i <= st%nbfm) then
+          st%kind(i) = kind_moving
+       else if (i <= st%nb) then
+          st%kind(i) = kind_floating
+       else
+          st%kind(i) = kind_fluid
+       end if
+    end do
     allocate (st%dudt(np), st%dwdt(np), st%drhodt(np), st%dtedt(np), st%xcor(np), st%zcor(np), source=0.0_wp)
     allocate (st%xo(np), st%zo(np), st%uo(np), st%wo(np), st%rhoo(np), st%teo(np), source=0.0_wp)
     allocate (st%dudt_m(np), st%dwdt_m(np), st%drhodt_m(np), st%um(np), st%wm(np), st%rhom(np), source=0.0_wp)
@@ -59,6 +75,7 @@ contains
 
     call check_config(cfg, st, ierr, errmsg)
     if (ierr /= err_ok) return
+
 
     call kernel_setup(wk%kp, cfg%i_kernel, cfg%h)
     st%cs0 = eos_cs0(cfg)
@@ -134,6 +151,8 @@ contains
          (any(st%bp_minus < 1) .or. any(st%bp_plus < 1) .or. any(st%bp_minus > st%nb) &
          .or. any(st%bp_plus > st%nb))) then
        errmsg = 'the repulsive boundary needs the NORMALS.init neighbour pointers of every boundary particle'
+    else if (.not. (cfg%skin > 0.0_wp .and. cfg%skin <= 1.0_wp)) then
+       write (errmsg, '(a,es12.5)') 'the neighbour-list skin must lie in (0, 1] (a fraction of 2h), got ', cfg%skin
     else if (.not. (cfg%h > 0.0_wp)) then
        write (errmsg, '(a,es12.5)') 'smoothing length h must be positive, got ', cfg%h
     else if (.not. (cfg%dt > 0.0_wp)) then

@@ -108,28 +108,31 @@ contains
     type(sph_motion), intent(in) :: mo
     type(sph_state), intent(inout) :: st
     real(wp), intent(in) :: t
-    integer :: j
+    integer :: j, s
     real(wp) :: dxp, up, tg
 
+    ! j runs over original indices (the motion is defined on them), s is the slot.
     if (mo%paddle_type /= paddle_none) then
        do j = max(mo%paddle_first, 1), min(mo%paddle_last, st%nb)
+          s = st%slot(j)
           call paddle_motion(mo, t, st%zb0(j), dxp, up)
-          st%x(j) = wrap_x(st, st%xb0(j) + dxp)
-          st%u(j) = up
+          st%x(s) = wrap_x(st, st%xb0(j) + dxp)
+          st%u(s) = up
        end do
     end if
     if (mo%gate_first > 0) then
        tg = max(t - mo%gate_t0, 0.0_wp)
        do j = mo%gate_first, min(mo%gate_last, st%nb)
-          st%x(j) = wrap_x(st, st%xb0(j) + mo%gate_vx * tg)
-          st%z(j) = min(st%zb0(j) + mo%gate_vz * tg, max(mo%gate_zmax, st%zb0(j)))
+          s = st%slot(j)
+          st%x(s) = wrap_x(st, st%xb0(j) + mo%gate_vx * tg)
+          st%z(s) = min(st%zb0(j) + mo%gate_vz * tg, max(mo%gate_zmax, st%zb0(j)))
           if (t >= mo%gate_t0) then
-             st%u(j) = mo%gate_vx
-             st%w(j) = mo%gate_vz
-             if (st%z(j) >= mo%gate_zmax .and. mo%gate_vz > 0.0_wp) st%w(j) = 0.0_wp
+             st%u(s) = mo%gate_vx
+             st%w(s) = mo%gate_vz
+             if (st%z(s) >= mo%gate_zmax .and. mo%gate_vz > 0.0_wp) st%w(s) = 0.0_wp
           else
-             st%u(j) = 0.0_wp
-             st%w(j) = 0.0_wp
+             st%u(s) = 0.0_wp
+             st%w(s) = 0.0_wp
           end if
        end do
     end if

@@ -5,11 +5,12 @@
 !> times of the evaluations that follow (t + dt/2 and t + dt), their normals
 !> updated for the repulsive BC.
 module sph_step
-  use sph_kinds, only: wp, err_ok
-  use sph_types, only: sph_config, sph_state, sph_motion
+  use sph_kinds, only: wp, err_ok, err_capacity
+  use sph_types, only: sph_config, sph_state, sph_motion, kind_fluid
   use sph_kernel, only: kernel_params
-  use sph_divide, only: cell_list, divide
-  use sph_ac, only: ac_work, ac_rates, gather_sorted, kc_gradient, visc_laminar_sps
+  use sph_divide, only: cell_grid, bin_particles, reorder_state, ensure_real
+  use sph_neighbours, only: neighbour_list, build_list, list_is_stale, list_interaction
+  use sph_ac, only: ac_work, ac_rates, derived_fields, kc_gradient, visc_laminar_sps
   use sph_gradients, only: kgc_matrices
   use sph_viscosity, only: sps_stress
   use sph_eos, only: eos_update
@@ -25,52 +26,85 @@ module sph_step
   integer, parameter, public :: algo_symplectic = 3
   integer, parameter, public :: algo_beeman = 4
 
-  !> Work space of the solver: kernel constants, cell list, sorted copies.
+  !> Work space of the solver: kernel constants, cell grid, neighbour list,
+  !> derived fields and the integrators' scratch arrays (all in slot order).
   type, public :: sph_work
      type(kernel_params) :: kp
-     type(cell_list) :: cl
+     type(cell_grid) :: cg
+     type(neighbour_list) :: nl
      type(ac_work) :: ac
      real(wp), allocatable :: scratch(:)
      real(wp), allocatable :: au(:), aw(:), arho(:)   !< Beeman: rates at t^n
+     integer, allocatable :: perm(:), itmp(:)         !< reorder work arrays
+     real(wp), allocatable :: tmp(:)
+     integer :: reorders = 0                          !< in-place reorders so far
   end type sph_work
 
-  public :: evaluate, time_step, build_cells, place_boundaries
+  public :: evaluate, time_step, prepare_neighbours, place_boundaries
 
 contains
 
-  !> Rebuild the cell list and sorted copies for the current positions.
-  subroutine build_cells(st, wk, ierr, errmsg)
-    type(sph_state), intent(inout) :: st
-    type(sph_work), intent(inout) :: wk
-    integer, intent(out) :: ierr
-    character(len=*), intent(inout) :: errmsg
-    call divide(wk%cl, st%x, st%z, st%iflag, 2.0_wp * wk%kp%h, 0.1_wp * wk%kp%h, &
-         st%xmin_container, st%x_period, ierr, errmsg)
-    if (ierr /= err_ok) return
-    call gather_sorted(st, wk%cl, wk%ac)
-  end subroutine build_cells
-
-  !> One evaluation of the rates at the current state (SPHysics ac + correct).
-  subroutine evaluate(cfg, st, wk, ierr, errmsg)
+  !> Make the neighbour list valid for the current positions: rebuild it when
+  !> some particle has moved more than half the skin. With `reorder`, the
+  !> particles are first permuted in place into cell order (only at the start
+  !> of a step, when no integrator holds slot-indexed scratch values).
+  subroutine prepare_neighbours(cfg, st, wk, reorder, ierr, errmsg)
     type(sph_config), intent(in) :: cfg
     type(sph_state), intent(inout) :: st
     type(sph_work), intent(inout) :: wk
+    logical, intent(in) :: reorder
+    integer, intent(out) :: ierr
+    character(len=*), intent(inout) :: errmsg
+    real(wp) :: rc, support
+    ierr = err_ok
+    if (.not. list_is_stale(wk%nl, st)) return
+    support = 2.0_wp * wk%kp%h
+    rc = (1.0_wp + cfg%skin) * support
+    ! A short X-periodic domain needs three cell columns: the skin shrinks to fit.
+    if (st%x_period > 0.0_wp) rc = min(rc, (1.0_wp - 1.0e-9_wp) * st%x_period / 3.0_wp)
+    if (.not. (rc > support)) then
+       ierr = err_capacity
+       write (errmsg, '(a,es12.5,a,es12.5,a)') 'the X-periodic length ', st%x_period, &
+            ' m is not longer than three cells of ', support, ' m (= 2h): not supported'
+       return
+    end if
+    call bin_particles(wk%cg, st%x, st%z, st%iflag, rc, 0.1_wp * wk%kp%h, &
+         st%xmin_container, st%x_period, ierr, errmsg)
+    if (ierr /= err_ok) return
+    if (reorder) then
+       call reorder_state(st, wk%cg, wk%perm, wk%tmp, wk%itmp)
+       wk%reorders = wk%reorders + 1
+    end if
+    call build_list(wk%nl, wk%cg, st, list_interaction, cfg%ibc == bc_dynamic, rc, rc - support)
+  end subroutine prepare_neighbours
+
+  !> One evaluation of the rates at the current state (SPHysics ac + correct).
+  !> `reorder`: the particles may be permuted into cell order first.
+  subroutine evaluate(cfg, st, wk, reorder, ierr, errmsg)
+    type(sph_config), intent(in) :: cfg
+    type(sph_state), intent(inout) :: st
+    type(sph_work), intent(inout) :: wk
+    logical, intent(in) :: reorder
     integer, intent(out) :: ierr
     character(len=*), intent(inout) :: errmsg
     integer :: i
+    real(wp) :: vmax, csmax
 
     call check_limits(st)
-    call build_cells(st, wk, ierr, errmsg)
+    call prepare_neighbours(cfg, st, wk, reorder, ierr, errmsg)
     if (ierr /= err_ok) return
-    st%dudt = 0.0_wp; st%dwdt = 0.0_wp; st%drhodt = 0.0_wp; st%dtedt = 0.0_wp
-    st%xcor = 0.0_wp; st%zcor = 0.0_wp
-    if (cfg%i_kernel_correction == kc_gradient) call kgc_matrices(cfg, st, wk%kp, wk%cl, wk%ac)
-    call ac_rates(cfg, st, wk%kp, wk%cl, wk%ac)
+    call derived_fields(st, wk%ac)
+    if (cfg%i_kernel_correction == kc_gradient) call kgc_matrices(cfg, st, wk%kp, wk%nl, wk%ac)
+    call ac_rates(cfg, st, wk%kp, wk%nl, wk%ac, vmax, csmax)
+    st%visc_dt = vmax
     if (cfg%i_viscos == visc_laminar_sps) call sps_stress(cfg, st)
-    call variable_time_step(cfg, st)
-    do i = st%nb + 1, st%np
-       if (st%iflag(i) /= 0) st%dwdt(i) = st%dwdt(i) - cfg%g
+    call ensure_real(wk%scratch, st%np)
+    call variable_time_step(cfg, st, csmax, wk%scratch)
+    !$omp parallel do schedule(static)
+    do i = 1, st%np
+       if (st%kind(i) == kind_fluid .and. st%iflag(i) /= 0) st%dwdt(i) = st%dwdt(i) - cfg%g
     end do
+    !$omp end parallel do
   end subroutine evaluate
 
   !> Put the prescribed boundaries where they are at time t.
@@ -137,12 +171,12 @@ contains
     half = 0.5_wp * st%dt
     ddt_p = st%dt
     call save_start(st)
-    call evaluate(cfg, st, wk, ierr, errmsg)
+    call evaluate(cfg, st, wk, .true., ierr, errmsg)
     if (ierr /= err_ok) return
     ddt_p = st%dt_new
     !$omp parallel do schedule(static)
-    do i = st%nb + 1, st%np
-       if (st%iflag(i) == 0) cycle
+    do i = 1, st%np
+       if (st%kind(i) /= kind_fluid .or. st%iflag(i) == 0) cycle
        st%rho(i) = st%rhoo(i) + half * st%drhodt(i)
        st%te(i) = st%teo(i) + half * st%dtedt(i)
        st%x(i) = st%xo(i) + half * (st%uo(i) + st%xcor(i))
@@ -176,11 +210,11 @@ contains
     call half_step(cfg, st, mo, wk, dbc, ddt_p, ierr, errmsg)
     if (ierr /= err_ok) return
 
-    call evaluate(cfg, st, wk, ierr, errmsg)
+    call evaluate(cfg, st, wk, .false., ierr, errmsg)
     if (ierr /= err_ok) return
     !$omp parallel do schedule(static)
-    do i = st%nb + 1, st%np
-       if (st%iflag(i) == 0) cycle
+    do i = 1, st%np
+       if (st%kind(i) /= kind_fluid .or. st%iflag(i) == 0) cycle
        st%rho(i) = 2.0_wp * (st%rhoo(i) + half * st%drhodt(i)) - st%rhoo(i)
        st%te(i) = 2.0_wp * (st%teo(i) + half * st%dtedt(i)) - st%teo(i)
        st%x(i) = 2.0_wp * (st%xo(i) + half * (st%u(i) + st%xcor(i))) - st%xo(i)
@@ -211,12 +245,12 @@ contains
     logical :: euler
 
     dt = st%dt
-    call evaluate(cfg, st, wk, ierr, errmsg)
+    call evaluate(cfg, st, wk, .true., ierr, errmsg)
     if (ierr /= err_ok) return
     euler = (st%itime == 0) .or. (mod(st%itime + 1, max(cfg%ndt_verlet, 1)) == 0)
     !$omp parallel do schedule(static) private(un, wn, rn)
-    do i = st%nb + 1, st%np
-       if (st%iflag(i) == 0) cycle
+    do i = 1, st%np
+       if (st%kind(i) /= kind_fluid .or. st%iflag(i) == 0) cycle
        st%x(i) = st%x(i) + dt * (st%u(i) + st%xcor(i)) + 0.5_wp * dt * dt * st%dudt(i)
        st%z(i) = st%z(i) + dt * (st%w(i) + st%zcor(i)) + 0.5_wp * dt * dt * st%dwdt(i)
        if (euler) then
@@ -234,7 +268,8 @@ contains
     end do
     !$omp end parallel do
     if (cfg%ibc == bc_dynamic) then
-       do i = 1, st%nb
+       do i = 1, st%np
+          if (st%kind(i) == kind_fluid) cycle
           if (euler) then
              rn = st%rho(i) + dt * st%drhodt(i)
           else
@@ -261,7 +296,7 @@ contains
     type(sph_work), intent(inout) :: wk
     integer, intent(out) :: ierr
     character(len=*), intent(inout) :: errmsg
-    integer :: i, n1
+    integer :: i
     real(wp) :: dt, half, ddt_p, epsr
     logical :: dbc
 
@@ -271,16 +306,14 @@ contains
     call half_step(cfg, st, mo, wk, dbc, ddt_p, ierr, errmsg)
     if (ierr /= err_ok) return
 
-    call evaluate(cfg, st, wk, ierr, errmsg)
+    call evaluate(cfg, st, wk, .false., ierr, errmsg)
     if (ierr /= err_ok) return
-    n1 = st%nb + 1
-    if (dbc) n1 = 1
     !$omp parallel do schedule(static) private(epsr)
-    do i = n1, st%np
-       if (st%iflag(i) == 0) cycle
+    do i = 1, st%np
+       if (st%iflag(i) == 0 .or. (.not. dbc .and. st%kind(i) /= kind_fluid)) cycle
        epsr = -st%drhodt(i) / st%rho(i)
        st%rho(i) = st%rhoo(i) * (2.0_wp - epsr * dt) / (2.0_wp + epsr * dt)
-       if (i <= st%nb) then
+       if (st%kind(i) /= kind_fluid) then
           st%rho(i) = max(st%rho(i), cfg%rho0)
           cycle
        end if
@@ -307,7 +340,7 @@ contains
     type(sph_work), intent(inout) :: wk
     integer, intent(out) :: ierr
     character(len=*), intent(inout) :: errmsg
-    integer :: i, n1
+    integer :: i
     real(wp) :: dt, dt2, ddt_p
     logical :: dbc
 
@@ -319,20 +352,18 @@ contains
     end if
     if (.not. allocated(wk%au)) allocate (wk%au(st%np), wk%aw(st%np), wk%arho(st%np))
     call save_start(st)
-    call evaluate(cfg, st, wk, ierr, errmsg)
+    call evaluate(cfg, st, wk, .true., ierr, errmsg)
     if (ierr /= err_ok) return
     ddt_p = st%dt_new
     if (st%itime == 0) then
        st%dudt_m = st%dudt; st%dwdt_m = st%dwdt; st%drhodt_m = st%drhodt
     end if
     wk%au = st%dudt; wk%aw = st%dwdt; wk%arho = st%drhodt
-    n1 = st%nb + 1
-    if (dbc) n1 = 1
     !$omp parallel do schedule(static)
-    do i = n1, st%np
-       if (st%iflag(i) == 0) cycle
+    do i = 1, st%np
+       if (st%iflag(i) == 0 .or. (.not. dbc .and. st%kind(i) /= kind_fluid)) cycle
        st%rho(i) = st%rhoo(i) + dt * (1.5_wp * wk%arho(i) - 0.5_wp * st%drhodt_m(i))
-       if (i <= st%nb) cycle
+       if (st%kind(i) /= kind_fluid) cycle
        st%x(i) = st%xo(i) + dt * (st%uo(i) + st%xcor(i)) + dt2 * (4.0_wp * wk%au(i) - st%dudt_m(i)) / 6.0_wp
        st%z(i) = st%zo(i) + dt * (st%wo(i) + st%zcor(i)) + dt2 * (4.0_wp * wk%aw(i) - st%dwdt_m(i)) / 6.0_wp
        st%u(i) = st%uo(i) + dt * (1.5_wp * wk%au(i) - 0.5_wp * st%dudt_m(i))
@@ -343,13 +374,13 @@ contains
     call eos_update(cfg, st, 1, st%np)
     call place_boundaries(cfg, st, mo, st%time + dt)
 
-    call evaluate(cfg, st, wk, ierr, errmsg)
+    call evaluate(cfg, st, wk, .false., ierr, errmsg)
     if (ierr /= err_ok) return
     !$omp parallel do schedule(static)
-    do i = n1, st%np
-       if (st%iflag(i) == 0) cycle
+    do i = 1, st%np
+       if (st%iflag(i) == 0 .or. (.not. dbc .and. st%kind(i) /= kind_fluid)) cycle
        st%rho(i) = st%rhoo(i) + dt * (5.0_wp * st%drhodt(i) + 8.0_wp * wk%arho(i) - st%drhodt_m(i)) / 12.0_wp
-       if (i <= st%nb) then
+       if (st%kind(i) /= kind_fluid) then
           st%rho(i) = max(st%rho(i), cfg%rho0)
           cycle
        end if

@@ -43,10 +43,24 @@ module sph_types
      real(wp) :: rho_max_ratio = 2.0_wp   !< instability if rho > ratio*rho0
      real(wp) :: dt_min = 1.0e-10_wp      !< instability if the time step falls below [s]
      real(wp) :: max_lost_fraction = 0.5_wp !< instability if more fluid than this fraction left the domain
+     ! Neighbour list of sphdrive (not in SPHysics): radius (1 + skin) 2h, rebuilt when a
+     ! particle has moved more than half the skin since the last build.
+     real(wp) :: skin = 0.1_wp            !< skin as a fraction of the support 2h
   end type sph_config
 
-  !> Particle state in SPHysics index order: 1..nbf fixed boundary, ..nbfm
-  !> moving boundary, ..nb floating, nb+1..np fluid.
+  !> Particle classes (`sph_state%kind`), from the SPHysics index ranges of the
+  !> original order: 1..nbf fixed boundary, ..nbfm forced moving boundary,
+  !> ..nb floating, nb+1..np fluid.
+  integer, parameter, public :: kind_fixed = 1
+  integer, parameter, public :: kind_moving = 2
+  integer, parameter, public :: kind_floating = 3
+  integer, parameter, public :: kind_fluid = 4
+
+  !> Particle state. The per-particle arrays are indexed by *slot*: particles are
+  !> kept in cell order (sph_divide reorders them in place when the neighbour
+  !> list is rebuilt); `id(s)` is the particle's 1-based index in the original
+  !> (SPHysics) order, `slot(id)` the inverse, `kind(s)` its class. Arrays of
+  !> boundary data (bp_*, bn*, bdb_*, xb0, zb0) are indexed by id (1..nb).
   type, public :: sph_state
      integer :: np = 0
      integer :: nb = 0
@@ -74,6 +88,9 @@ module sph_types
      real(wp), allocatable :: x(:), z(:), u(:), w(:)
      real(wp), allocatable :: rho(:), p(:), mass(:), cs(:), te(:)
      integer, allocatable :: iflag(:)   !< 1 active, 0 left the domain
+     integer, allocatable :: id(:)      !< slot -> original 1-based index
+     integer, allocatable :: kind(:)    !< slot -> kind_fixed .. kind_fluid
+     integer, allocatable :: slot(:)    !< original index -> slot
      ! Rates of the last evaluation.
      real(wp), allocatable :: dudt(:), dwdt(:), drhodt(:), dtedt(:)
      real(wp), allocatable :: xcor(:), zcor(:)  !< XSPH velocity corrections (seed Eq. 7)

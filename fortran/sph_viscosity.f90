@@ -6,7 +6,7 @@
 !> evaluation into the SPS stress used by the next one.
 module sph_viscosity
   use sph_kinds, only: wp
-  use sph_types, only: sph_config, sph_state
+  use sph_types, only: sph_config, sph_state, kind_fluid
   implicit none
   private
 
@@ -28,10 +28,9 @@ contains
     real(wp) :: dl2, sxx, szz, sxz, smag, nut, div, blin
 
     dl2 = 0.25_wp * (cfg%dx**2 + cfg%dz**2)
-    st%sps_xx(1:st%nb) = 0.0_wp; st%sps_xz(1:st%nb) = 0.0_wp; st%sps_zz(1:st%nb) = 0.0_wp
     !$omp parallel do schedule(static) private(sxx, szz, sxz, smag, nut, div, blin)
-    do i = st%nb + 1, st%np
-       if (st%iflag(i) == 0) then
+    do i = 1, st%np
+       if (st%iflag(i) == 0 .or. st%kind(i) /= kind_fluid) then
           st%sps_xx(i) = 0.0_wp; st%sps_xz(i) = 0.0_wp; st%sps_zz(i) = 0.0_wp
           cycle
        end if

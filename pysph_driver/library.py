@@ -1,9 +1,11 @@
 """The compiled Fortran kernel: import guard, configuration and error translation.
 
-The Fortran module ``sph_api`` holds exactly one run per process. `Solver`
-is the only Python object that talks to it: it copies a `SolverConfig` and a
-`ParticleSet` in, drives ``advance`` and exposes the state arrays as
-zero-copy float64 views.
+The Fortran module ``sph_api`` holds a table of solver instances addressed by
+integer handles. `Solver` owns one instance: it copies a `SolverConfig` and a
+`ParticleSet` in, drives ``advance`` and copies fields out, always in the
+original (SPHysics) particle order. Inside, the kernel keeps the particles in
+cell order, so there are no zero-copy views; several solvers can live in one
+process.
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ from dataclasses import asdict, dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from .errors import NumericalInstability, SolverError
 from .particles import COLUMNS, ParticleSet
@@ -39,13 +41,35 @@ except ImportError as exc:  # pragma: no cover - depends on the installation
 
 _api = _wrap.sph_api
 
+
+def _names(table: int) -> dict[str, int]:
+    """Name -> code of one of the kernel's name tables (``sph_api::name_of``)."""
+    out = {}
+    for code in range(1, int(_api.name_count(table)) + 1):
+        raw = _api.name_of(table, code)
+        out[(raw.decode() if isinstance(raw, bytes) else str(raw)).strip()] = code
+    return out
+
+
+# The kernel is the one source of the names: fields and configuration components by code.
+_REAL_FIELDS = _names(1)
+_INT_FIELDS = _names(2)
+_CONFIG_INT = _names(3)
+_CONFIG_REAL = _names(4)
+
 STATE_ARRAYS: tuple[str, ...] = (
     "x", "z", "u", "w", "rho", "p", "mass", "cs", "te", "iflag",
     "dudt", "dwdt", "drhodt", "dtedt", "xcor", "zcor",
     "dudx", "dudz", "dwdx", "dwdz", "vort", "sps_xx", "sps_xz", "sps_zz",
     "l11", "l12", "l21", "l22",
 )
-"""Per-particle arrays of the Fortran state, readable as zero-copy views."""
+"""Per-particle arrays of the Fortran state (`Solver.field`, `Solver.set_field`)."""
+
+INT_ARRAYS: frozenset[str] = frozenset({"iflag"})
+
+_missing = [n for n in STATE_ARRAYS if n not in (_INT_FIELDS if n in INT_ARRAYS else _REAL_FIELDS)]
+if _missing:  # pragma: no cover - a build out of step with this module
+    raise ImportError(f"the compiled kernel does not know the state arrays {_missing}")
 
 
 @dataclass(frozen=True)
@@ -88,6 +112,7 @@ class SolverConfig:
     rho_max_ratio: float = 2.0
     dt_min: float = 1.0e-10
     max_lost_fraction: float = 0.5
+    skin: float = 0.1
 
     @classmethod
     def from_indat(cls, indat: Indat, **overrides: float) -> SolverConfig:
@@ -125,20 +150,32 @@ class SolverConfig:
         return cls(**values)
 
 
+def _status(handle: int) -> tuple[NDArray[np.float64], NDArray[np.int32]]:
+    """The state's scalars: see ``sph_api::get_status``."""
+    r = np.zeros(8)
+    i = np.zeros(8, dtype=np.int32)
+    _api.get_status(handle, r, i)
+    return r, i
+
+
 def _call(func, *args):  # noqa: ANN001, ANN202 - thin wrapper over generated code
-    """Call a wrapped Fortran routine and translate its error into an exception."""
+    """Call a wrapped Fortran routine and translate its error into an exception.
+
+    The first argument of every instance routine is its handle; the time, step
+    and particle of an instability are read from that instance.
+    """
     try:
         result = func(*args)
     except RuntimeError as exc:
         message = str(exc).strip()
-        st = _api.state
-        if message.startswith("numerical instability"):
-            particle = int(st.err_particle)
+        if message.startswith("numerical instability") and args and isinstance(args[0], int):
+            r, i = _status(args[0])
+            particle = int(i[5])
             raise NumericalInstability(
-                f"{message} (t = {st.err_time:.6g} s, step {st.err_step}"
+                f"{message} (t = {r[6]:.6g} s, step {int(i[4])}"
                 + (f", particle {particle})" if particle else ")"),
-                time=float(st.err_time),
-                step=int(st.err_step),
+                time=float(r[6]),
+                step=int(i[4]),
                 particle=particle,
             ) from None
         raise SolverError(message) from None
@@ -147,6 +184,20 @@ def _call(func, *args):  # noqa: ANN001, ANN202 - thin wrapper over generated co
         result = result[:-2]
         return result[0] if len(result) == 1 else (result or None)
     return result
+
+
+def kernel_defaults() -> dict[str, int | float]:
+    """The defaults of every configuration component of the Fortran ``sph_config``."""
+    handle = int(_api.api_create())
+    try:
+        out: dict[str, int | float] = {}
+        for name, code in _CONFIG_INT.items():
+            out[name] = int(_call(_api.get_config_int, handle, code))
+        for name, code in _CONFIG_REAL.items():
+            out[name] = float(_call(_api.get_config_real, handle, code))
+        return out
+    finally:
+        _api.api_destroy(handle)
 
 
 def set_num_threads(n: int) -> None:
@@ -173,7 +224,7 @@ def kernel_values(
 
 
 class Solver:
-    """The Fortran solver holding one run (one per process).
+    """One Fortran solver instance holding one run.
 
     Parameters
     ----------
@@ -197,33 +248,49 @@ class Solver:
         paddle: PaddleMotion | None = None,
         gate: GateMotion | None = None,
     ) -> None:
-        _api.api_reset()
-        cfg = _api.config
+        self._handle = 0
+        self._handle = int(_api.api_create())
+        h = self._handle
         for name, value in asdict(config).items():
-            setattr(cfg, name, value)
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise SolverError(f"configuration {name} = {value!r} is not a number")
+            if isinstance(value, int):
+                if name not in _CONFIG_INT:
+                    raise SolverError(f"the kernel has no integer configuration component {name!r}")
+                _call(_api.set_config_int, h, _CONFIG_INT[name], value)
+            else:
+                if name not in _CONFIG_REAL:
+                    raise SolverError(f"the kernel has no real configuration component {name!r}")
+                _call(_api.set_config_real, h, _CONFIG_REAL[name], float(value))
         self.config = config
-        _call(_api.api_allocate, particles.np, particles.nb, particles.nbf, particles.nbfm)
-        st = _api.state
+        _call(_api.api_allocate, h, particles.np, particles.nb, particles.nbf, particles.nbfm)
+        self.nb = particles.nb
+        self.nbf = particles.nbf
+        self.nbfm = particles.nbfm
+        self._np = particles.np
         for name in COLUMNS:
-            getattr(st, name)[:] = getattr(particles, name)
+            self.set_field(name, getattr(particles, name))
         if normals is not None and particles.nb > 0:
             if len(normals.i_minus1) != particles.nb:
                 raise SolverError(
                     f"NORMALS.init has {len(normals.i_minus1)} rows for {particles.nb} boundary particles"
                 )
-            st.bp_minus[:] = normals.i_minus1
-            st.bp_plus[:] = normals.i_plus1
-        _call(_api.api_initialise)
+            _call(_api.set_boundary_pointers, h, particles.nb,
+                  np.ascontiguousarray(normals.i_minus1, dtype=np.int32),
+                  np.ascontiguousarray(normals.i_plus1, dtype=np.int32))
+        _call(_api.api_initialise, h)
         if paddle is not None:
             self._set_paddle(paddle)
         if gate is not None:
-            _call(_api.set_gate, gate.first, gate.last, gate.vx, gate.vz, gate.t0, gate.zmax)
-        self.nb = particles.nb
-        self.nbf = particles.nbf
-        self.nbfm = particles.nbfm
+            _call(_api.set_gate, h, gate.first, gate.last, gate.vx, gate.vz, gate.t0, gate.zmax)
 
-    @staticmethod
-    def _set_paddle(paddle: PaddleMotion) -> None:
+    def __del__(self) -> None:
+        handle = getattr(self, "_handle", 0)
+        if handle and _api is not None:
+            _api.api_destroy(handle)
+            self._handle = 0
+
+    def _set_paddle(self, paddle: PaddleMotion) -> None:
         n = max(len(paddle.period), 1)
 
         def arr(values: tuple[float, ...]) -> NDArray[np.float64]:
@@ -231,118 +298,148 @@ class Solver:
             out[: len(values)] = values
             return out
 
-        _call(_api.set_paddle, paddle.paddle_type, paddle.first, paddle.last, paddle.paddle_swl,
+        _call(_api.set_paddle, self._handle, paddle.paddle_type, paddle.first, paddle.last, paddle.paddle_swl,
               paddle.flap_length, paddle.stroke, len(paddle.period) if paddle.paddle_type != 3 else n,
               arr(paddle.amplitude), arr(paddle.period) if paddle.paddle_type != 3 else np.ones(n),
               arr(paddle.twinitial))
         if paddle.paddle_type == 3 and paddle.table is not None:
             t = np.ascontiguousarray(paddle.table, dtype=np.float64)
-            _call(_api.set_paddle_table, len(t), t[:, 0].copy(), t[:, 1].copy(), t[:, 2].copy())
+            _call(_api.set_paddle_table, self._handle, len(t), t[:, 0].copy(), t[:, 1].copy(), t[:, 2].copy())
 
     # -- state -------------------------------------------------------------
-    def view(self, name: str) -> NDArray:
-        """Zero-copy view of a per-particle Fortran array (see `STATE_ARRAYS`).
+    def field(self, name: str) -> NDArray:
+        """A copy of a per-particle array (see `STATE_ARRAYS`) in the original particle order."""
+        if name not in STATE_ARRAYS:
+            raise KeyError(f"unknown state array {name!r}; known: {', '.join(STATE_ARRAYS)}")
+        if name in INT_ARRAYS:
+            out = np.zeros(self._np, dtype=np.int32)
+            _call(_api.get_int_field, self._handle, _INT_FIELDS[name], self._np, out)
+        else:
+            out = np.zeros(self._np)
+            _call(_api.get_field, self._handle, _REAL_FIELDS[name], self._np, out)
+        return out
 
-        The view is valid until the next `Solver` is created; do not keep it longer.
+    def set_field(self, name: str, values: ArrayLike) -> None:
+        """Set a per-particle array (see `STATE_ARRAYS`) from values in the original order.
+
+        A scalar is broadcast. Setting ``x``, ``z`` or ``iflag`` rebuilds the neighbour list
+        at the next evaluation.
         """
         if name not in STATE_ARRAYS:
             raise KeyError(f"unknown state array {name!r}; known: {', '.join(STATE_ARRAYS)}")
-        return getattr(_api.state, name)
+        dtype = np.int32 if name in INT_ARRAYS else np.float64
+        arr = np.ascontiguousarray(np.broadcast_to(np.asarray(values, dtype=dtype), (self._np,)))
+        if name in INT_ARRAYS:
+            _call(_api.set_int_field, self._handle, _INT_FIELDS[name], self._np, arr)
+        else:
+            _call(_api.set_field, self._handle, _REAL_FIELDS[name], self._np, arr)
 
     def particles(self) -> ParticleSet:
         """A copy of the current particles in SPHysics order."""
-        st = _api.state
         return ParticleSet(
-            *(np.array(getattr(st, c), dtype=np.float64) for c in COLUMNS),
+            *(self.field(c) for c in COLUMNS),
             nb=self.nb, nbf=self.nbf, nbfm=self.nbfm,
         )
+
+    def _status(self) -> tuple[NDArray[np.float64], NDArray[np.int32]]:
+        return _status(self._handle)
 
     @property
     def time(self) -> float:
         """Simulated time [s]."""
-        return float(_api.state.time)
+        return float(self._status()[0][0])
 
     @property
     def itime(self) -> int:
         """Steps taken."""
-        return int(_api.state.itime)
+        return int(self._status()[1][0])
 
     @property
     def dt(self) -> float:
         """The next time step [s]."""
-        return float(_api.state.dt)
+        return float(self._status()[0][1])
 
     @property
     def dt_record(self) -> tuple[float, float, float]:
         """(dt1, dt2, dt_new) of the last evaluation, the DT file's columns."""
-        st = _api.state
-        return float(st.dt1), float(st.dt2), float(st.dt_new)
+        r = self._status()[0]
+        return float(r[2]), float(r[3]), float(r[4])
 
     @property
     def nlost(self) -> int:
         """Fluid particles that have left the domain."""
-        return int(_api.state.nlost)
+        return int(self._status()[1][1])
 
     @property
     def np(self) -> int:
         """Number of particles."""
-        return int(_api.state.np)
+        return self._np
+
+    @property
+    def list_builds(self) -> int:
+        """Neighbour-list builds so far (diagnostics)."""
+        return int(self._status()[1][6])
+
+    @property
+    def reorders(self) -> int:
+        """In-place reorders of the particles into cell order so far (diagnostics)."""
+        return int(self._status()[1][7])
 
     # -- actions -----------------------------------------------------------
     def advance(self, t_end: float, max_steps: int = 2**31 - 1) -> int:
         """Take steps while ``time < t_end`` (at most ``max_steps``); return the steps taken."""
-        return int(_call(_api.advance, float(t_end), int(max_steps)))
+        return int(_call(_api.advance, self._handle, float(t_end), int(max_steps)))
 
     def step(self, n: int = 1) -> int:
         """Take exactly ``n`` steps."""
         return self.advance(np.inf, n)
 
     def evaluate_rates(self) -> None:
-        """Evaluate the rates at the current state (no step); see `view`."""
-        _call(_api.evaluate_rates)
+        """Evaluate the rates at the current state (no step); see `field`."""
+        _call(_api.evaluate_rates, self._handle)
 
     def compute_vorticity(self) -> NDArray[np.float64]:
         """Velocity gradients and vorticity dw/dx - du/dz (seed Eq. 14) at the current state.
 
-        Returns a copy of the vorticity (zero for boundary particles); the
-        gradients are in the views ``dudx``, ``dudz``, ``dwdx``, ``dwdz``.
+        Returns the vorticity (zero for boundary particles); the gradients are
+        the fields ``dudx``, ``dudz``, ``dwdx``, ``dwdz``.
         """
-        _call(_api.compute_vorticity)
-        return np.array(_api.state.vort, dtype=np.float64)
+        _call(_api.compute_vorticity, self._handle)
+        return self.field("vort")
 
     def place_boundaries_at(self, t: float) -> None:
         """Move the paddle and gate particles to where they are at time ``t``."""
-        _call(_api.place_boundaries_at, float(t))
+        _call(_api.place_boundaries_at, self._handle, float(t))
 
     def density_filter(self) -> None:
         """Apply the configured density filter once, now."""
-        _call(_api.density_filter)
+        _call(_api.density_filter, self._handle)
 
     def energy(self) -> NDArray[np.float64]:
         """``[time, Ek, Ep, TE]`` of the fluid then ``[Ek, Ep, TE]`` of the boundaries (ENERGY row)."""
         e = np.zeros(7)
-        _api.energy(e)
+        _call(_api.energy, self._handle, e)
         return e
 
-    def eos(self, rho: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    def eos(self, rho: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Pressure and sound speed of the configured EoS at densities ``rho``."""
         rho = np.ascontiguousarray(rho, dtype=np.float64).ravel()
         p = np.zeros_like(rho)
         cs = np.zeros_like(rho)
-        _call(_api.eos_values, rho.size, rho, p, cs)
+        _call(_api.eos_values, self._handle, rho.size, rho, p, cs)
         return p, cs
 
-    def eos_density(self, p: NDArray[np.float64]) -> NDArray[np.float64]:
+    def eos_density(self, p: ArrayLike) -> NDArray[np.float64]:
         """Density of the configured EoS at pressures ``p``."""
         p = np.ascontiguousarray(p, dtype=np.float64).ravel()
         rho = np.zeros_like(p)
-        _api.eos_density(p.size, p, rho)
+        _call(_api.eos_density, self._handle, p.size, p, rho)
         return rho
 
     def neighbour_pairs(self, max_pairs: int | None = None) -> NDArray[np.int64]:
-        """All pairs (i < j, 0-based) of active particles closer than 2h, from the cell list."""
+        """All pairs (i < j, 0-based) of active particles closer than 2h, from the cell grid."""
         cap = max_pairs or 64 * self.np
         pi = np.zeros(cap, dtype=np.int32)
         pj = np.zeros(cap, dtype=np.int32)
-        npairs = int(_call(_api.neighbour_pairs, cap, pi, pj)[0])
+        npairs = int(_call(_api.neighbour_pairs, self._handle, cap, pi, pj)[0])
         return np.column_stack([pi[:npairs], pj[:npairs]]).astype(np.int64) - 1

@@ -146,8 +146,8 @@ def run_standing_wave(case: StandingWaveCase, tmax: float, sample: float = 0.01)
     times, amp = [0.0], [1.0]
     for i in range(1, int(round(tmax / sample)) + 1):
         solver.advance(i * sample)
-        xs, zs = solver.view("x")[nb:], solver.view("z")[nb:] - z_bed
-        u, w = solver.view("u")[nb:], solver.view("w")[nb:]
+        xs, zs = solver.field("x")[nb:], solver.field("z")[nb:] - z_bed
+        u, w = solver.field("u")[nb:], solver.field("w")[nb:]
         us, ws, uc, wc = _mode(k, xs, zs)
         a_s = float(np.sum(mass * (u * us + w * ws)))
         a_c = float(np.sum(mass * (u * uc + w * wc)))

@@ -1,7 +1,8 @@
-"""The Python <-> Fortran interface: zero-copy float64 views, errors, threads."""
+"""The Python <-> Fortran interface: fields in the original order, solver instances, errors, threads."""
 
 from __future__ import annotations
 
+import dataclasses
 import re
 from pathlib import Path
 
@@ -20,29 +21,54 @@ def make_solver() -> Solver:
     return Solver(solver_config(), fluid_particles(x, np.zeros(3), 0.01))
 
 
-def test_state_arrays_are_float64_zero_copy_views() -> None:
+def test_fields_round_trip_in_the_original_order() -> None:
     s = make_solver()
     for name in STATE_ARRAYS:
-        v = s.view(name)
+        v = s.field(name)
         assert v.shape == (3,)
         assert v.dtype == (np.int32 if name == "iflag" else np.float64), name
-        assert not v.flags["OWNDATA"], name
-    # a write from Python is seen by Fortran: move a particle out of range of the others
-    s.view("x")[2] = 10.0
-    assert s.view("x")[2] == 10.0
+    # a field set from Python is seen by Fortran: move a particle out of range of the others
+    x = s.field("x")
+    x[2] = 10.0
+    s.set_field("x", x)
+    np.testing.assert_array_equal(s.field("x"), x)
     pairs = s.neighbour_pairs().tolist()
     assert [0, 2] not in pairs and [1, 2] not in pairs
-    # and a write by Fortran is seen through an existing view
-    x = s.view("x")
+    # the order seen from Python stays the original one after the kernel reorders its slots
     s.step(1)
-    assert s.itime == 1
-    assert x is not None and np.shares_memory(x, s.view("x"))
+    assert s.itime == 1 and s.reorders >= 1
+    np.testing.assert_array_equal(s.field("mass"), make_solver().field("mass"))
+
+
+def test_two_solvers_live_in_one_process() -> None:
+    a, b = make_solver(), make_solver()
+    b.set_field("u", 0.5)
+    a.step(3)
+    assert a.itime == 3 and b.itime == 0
+    np.testing.assert_array_equal(b.field("u"), 0.5)
+    del a
+    c = make_solver()
+    assert c.itime == 0 and b.itime == 0
 
 
 def test_configuration_reaches_fortran() -> None:
-    make_solver()
-    cfg = library._api.config
-    assert cfg.i_kernel == 5 and cfg.h == pytest.approx(0.92 * np.sqrt(2) * 0.01)
+    s = make_solver()
+    handle = s._handle
+    codes_int, codes_real = library._CONFIG_INT, library._CONFIG_REAL
+    assert library._call(library._api.get_config_int, handle, codes_int["i_kernel"]) == 5
+    h = library._call(library._api.get_config_real, handle, codes_real["h"])
+    assert h == pytest.approx(0.92 * np.sqrt(2) * 0.01)
+
+
+def test_python_defaults_match_the_fortran_ones() -> None:
+    # Every SolverConfig field is a Fortran sph_config component, and the defaults agree.
+    fortran = library.kernel_defaults()
+    fields = {f.name: f for f in dataclasses.fields(library.SolverConfig)}
+    assert set(fields) == set(fortran)
+    for name, f in fields.items():
+        if f.default is not dataclasses.MISSING:
+            assert f.default == fortran[name], name
+            assert isinstance(fortran[name], type(f.default)), name
 
 
 def test_bad_configuration_is_a_solver_error() -> None:

@@ -104,12 +104,12 @@ def test_still_tank_keeps_every_particle_inside_for_10_s(ibc: int, kernel: int) 
     closest = np.inf
     for t in np.arange(0.1, 10.0 + 1e-9, 0.1):
         s.advance(t)
-        x, z = s.view("x")[nb:], s.view("z")[nb:]
-        assert s.nlost == 0 and np.all(s.view("iflag")[nb:] == 1), f"particles lost by t = {t:.1f} s"
+        x, z = s.field("x")[nb:], s.field("z")[nb:]
+        assert s.nlost == 0 and np.all(s.field("iflag")[nb:] == 1), f"particles lost by t = {t:.1f} s"
         closest = min(closest, x.min(), lx - x.max(), z.min())
     assert s.time >= 10.0 and s.np - nb == n_fluid
     assert closest > 0.25 * dx, f"a particle came within {closest / dx:.2f} dx of a wall"
-    assert np.hypot(s.view("u")[nb:], s.view("w")[nb:]).max() < 0.1 * np.sqrt(G * 0.2)
+    assert np.hypot(s.field("u")[nb:], s.field("w")[nb:]).max() < 0.1 * np.sqrt(G * 0.2)
 
 
 def near_wall_rates(g: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -120,13 +120,13 @@ def near_wall_rates(g: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.nd
     parts.rho[:] = RHO0
     s = Solver(tank_config(1, b, i_kernel=2, g=g), parts, normals=normals)
     s.evaluate_rates()
-    x, z = s.view("x")[nb:], s.view("z")[nb:]
+    x, z = s.field("x")[nb:], s.field("z")[nb:]
     dx = 0.02
     left = np.isclose(x, dx) & (z > 3 * dx)
     right = np.isclose(x, 0.3 - dx) & (z > 3 * dx)
     bottom = np.isclose(z, dx) & (x > 3 * dx) & (x < 0.3 - 3 * dx)
     assert left.any() and right.any() and bottom.any()
-    return s.view("dudt")[nb:].copy(), s.view("dwdt")[nb:].copy() + g, left, right, bottom
+    return s.field("dudt")[nb:].copy(), s.field("dwdt")[nb:].copy() + g, left, right, bottom
 
 
 def test_repulsive_wall_normals_point_into_the_water() -> None:
@@ -202,9 +202,11 @@ def test_periodic_pair_loop_wraps_across_the_seam() -> None:
     # the middle (to round-off, 1e-12 relative).
     s, parts, rows = seam_slab()
     nb = parts.nb
-    s.view("u")[nb:] = 0.5 * s.view("z")[nb:]
+    u = s.field("u")
+    u[nb:] = 0.5 * s.field("z")[nb:]
+    s.set_field("u", u)
     s.compute_vorticity()
-    dudz = s.view("dudz")[nb:]
+    dudz = s.field("dudz")[nb:]
     for r in np.unique(rows):
         sel = dudz[rows == r]
         np.testing.assert_allclose(sel, sel.mean(), rtol=1e-12, err_msg=f"row {r}")
@@ -243,15 +245,15 @@ def test_periodic_slab_wraps_and_conserves_momentum_to_round_off(algorithm: int)
         parts,
     )
     nb = parts.nb
-    m = s.view("mass")[nb:].copy()
-    p0 = np.array([np.sum(m * s.view("u")[nb:]), np.sum(m * s.view("w")[nb:])])
-    scale = np.sum(m * np.hypot(s.view("u")[nb:], s.view("w")[nb:]))
+    m = s.field("mass")[nb:].copy()
+    p0 = np.array([np.sum(m * s.field("u")[nb:]), np.sum(m * s.field("w")[nb:])])
+    scale = np.sum(m * np.hypot(s.field("u")[nb:], s.field("w")[nb:]))
     period = nx * dx
-    x_start = s.view("x")[nb:].copy()
+    x_start = s.field("x")[nb:].copy()
     travelled = np.zeros(parts.n_fluid)
     while s.time < 0.18:
         s.step(20)
-        x = s.view("x")[nb:]
+        x = s.field("x")[nb:]
         assert x.min() > -0.5 * dx and x.max() < period + 0.5 * dx, (
             f"fluid x in [{x.min():.4f}, {x.max():.4f}] m after step {s.itime}: "
             f"not wrapped into [0, {period}) m"
@@ -261,9 +263,9 @@ def test_periodic_slab_wraps_and_conserves_momentum_to_round_off(algorithm: int)
         x_start = x.copy()
     assert travelled.min() > period  # every particle crossed the seam at least once
     assert s.nlost == 0
-    p1 = np.array([np.sum(m * s.view("u")[nb:]), np.sum(m * s.view("w")[nb:])])
+    p1 = np.array([np.sum(m * s.field("u")[nb:]), np.sum(m * s.field("w")[nb:])])
     assert np.all(np.abs(p1 - p0) < 1e-12 * scale), (p1 - p0) / scale
-    assert s.view("z")[nb:].min() > 2.6 * dx  # the slab never touched the bed
+    assert s.field("z")[nb:].min() > 2.6 * dx  # the slab never touched the bed
 
 
 @pytest.mark.parametrize("algorithm", [1, 2, 3, 4], ids=["pc", "verlet", "symplectic", "beeman"])
@@ -286,17 +288,17 @@ def test_periodic_channel_on_a_bed_keeps_its_particles_and_momentum(algorithm: i
         ),
         parts,
     )
-    m = s.view("mass").copy()
-    px0 = np.sum(m[nb:] * s.view("u")[nb:])
+    m = s.field("mass").copy()
+    px0 = np.sum(m[nb:] * s.field("u")[nb:])
     for t in np.arange(0.25, 1.5 + 1e-9, 0.25):
         s.advance(t)
-        x = s.view("x")[nb:]
+        x = s.field("x")[nb:]
         assert s.nlost == 0
         assert x.min() > -0.5 * dx and x.max() < nx * dx + 0.5 * dx, (
             f"t = {t}: fluid x in [{x.min():.4f}, {x.max():.4f}] m"
         )
-        assert s.view("z")[nb:].min() > 0.25 * dx
+        assert s.field("z")[nb:].min() > 0.25 * dx
     assert s.np == parts.np
-    np.testing.assert_array_equal(s.view("mass"), m)
-    px = np.sum(m[nb:] * s.view("u")[nb:])
+    np.testing.assert_array_equal(s.field("mass"), m)
+    px = np.sum(m[nb:] * s.field("u")[nb:])
     assert abs(px - px0) < 0.03 * px0, (px - px0) / px0

@@ -32,16 +32,16 @@ def test_free_patch_conserves_mass_and_momentum() -> None:
     parts.w[:] = w
     parts.rho[:] *= 1.0 + 0.002 * np.random.default_rng(3).standard_normal(parts.np)
     s = Solver(cfg, parts)
-    m = s.view("mass").copy()
-    p0 = np.array([np.sum(m * s.view("u")), np.sum(m * s.view("w"))])
-    scale = np.sum(m * np.hypot(s.view("u"), s.view("w")))
+    m = s.field("mass").copy()
+    p0 = np.array([np.sum(m * s.field("u")), np.sum(m * s.field("w"))])
+    scale = np.sum(m * np.hypot(s.field("u"), s.field("w")))
     s.step(200)
     assert s.nlost == 0
-    np.testing.assert_array_equal(s.view("mass"), m)  # mass is carried by particles: exact
-    p1 = np.array([np.sum(m * s.view("u")), np.sum(m * s.view("w"))])
+    np.testing.assert_array_equal(s.field("mass"), m)  # mass is carried by particles: exact
+    p1 = np.array([np.sum(m * s.field("u")), np.sum(m * s.field("w"))])
     assert np.all(np.abs(p1 - p0) < 1e-12 * scale), (p1 - p0) / scale
     # the run did something: velocities changed a lot
-    assert np.max(np.abs(s.view("u") - u)) > 0.05
+    assert np.max(np.abs(s.field("u") - u)) > 0.05
 
 
 def test_laminar_viscosity_conserves_momentum() -> None:
@@ -52,9 +52,9 @@ def test_laminar_viscosity_conserves_momentum() -> None:
     parts.u[:] = u
     parts.w[:] = w
     s = Solver(cfg, parts)
-    m = s.view("mass").copy()
+    m = s.field("mass").copy()
     p0 = np.array([np.sum(m * u), np.sum(m * w)])
     scale = np.sum(m * np.hypot(u, w))
     s.step(100)
-    p1 = np.array([np.sum(m * s.view("u")), np.sum(m * s.view("w"))])
+    p1 = np.array([np.sum(m * s.field("u")), np.sum(m * s.field("w"))])
     assert np.all(np.abs(p1 - p0) < 1e-12 * scale)

@@ -57,5 +57,7 @@ def test_inactive_particles_are_not_neighbours() -> None:
     x = np.array([0.0, 0.005, 0.5])
     z = np.zeros(3)
     s = Solver(cfg, fluid_particles(x, z, dx))
-    s.view("iflag")[1] = 0
+    iflag = s.field("iflag")
+    iflag[1] = 0
+    s.set_field("iflag", iflag)
     assert s.neighbour_pairs().tolist() == []

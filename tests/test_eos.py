@@ -46,6 +46,6 @@ def test_initialisation_recomputes_pressure_from_density() -> None:
     parts.rho[:] = [1000.0, 1005.0]
     parts.p[:] = [123.0, -7.0]  # ignored, as SPHysics ignores the p column of IPART
     s = Solver(cfg, parts)
-    p = s.view("p")
+    p = s.field("p")
     assert p[0] == 0.0
     assert p[1] == pytest.approx(cfg.b_tait * (1.005**7 - 1), rel=1e-12)

@@ -24,14 +24,14 @@ def settled() -> dict:
     nb = parts.nb
     top = parts.z[nb:].max()
     s = Solver(SolverConfig.from_indat(indat), parts)
-    mass0 = s.view("mass").copy()
+    mass0 = s.field("mass").copy()
     s.advance(1.5)
     z, p, speed = [], [], []
     for t in np.arange(1.5, 2.0, 0.01):  # time average over 0.5 s, about 7 acoustic periods
         s.advance(t)
-        z.append(s.view("z")[nb:].copy())
-        p.append(s.view("p")[nb:].copy())
-        speed.append(np.hypot(s.view("u")[nb:], s.view("w")[nb:]).max())
+        z.append(s.field("z")[nb:].copy())
+        p.append(s.field("p")[nb:].copy())
+        speed.append(np.hypot(s.field("u")[nb:], s.field("w")[nb:]).max())
     return dict(z=np.mean(z, axis=0), p=np.mean(p, axis=0), speed=np.array(speed), top=top,
                 dx=indat.dx, h=indat.h, solver=s, mass0=mass0, nlost=s.nlost)
 
@@ -63,6 +63,6 @@ def test_water_is_nearly_at_rest_and_nothing_is_lost(settled: dict) -> None:
     # tank with dynamic boundaries keeps a small acoustic jitter; 0.6 % is typical here).
     assert settled["speed"].max() < 0.02 * np.sqrt(G * settled["top"])
     assert settled["nlost"] == 0
-    np.testing.assert_array_equal(settled["solver"].view("mass"), settled["mass0"])
+    np.testing.assert_array_equal(settled["solver"].field("mass"), settled["mass0"])
     # the free surface stays where it was, within half a spacing
     assert abs(np.sort(settled["z"])[-10:].mean() - settled["top"]) < 0.5 * settled["dx"]

@@ -110,7 +110,7 @@ def test_the_integrators_are_different_schemes() -> None:
         s = vortex_solver(a, 1e-4)
         s.step(50)
         assert s.itime == 50 and s.time == pytest.approx(5e-3, rel=1e-12)
-        states[a] = (s.view("x").copy(), s.view("rho").copy())
+        states[a] = (s.field("x").copy(), s.field("rho").copy())
     for a in NAMES:
         for b in NAMES:
             if a < b:
@@ -126,14 +126,14 @@ def test_momentum_and_mass_are_conserved(algorithm: int) -> None:
     # Pairwise antisymmetric forces: momentum to round-off (1e-12 of sum m|v|) with every
     # integrator, mass exactly.
     s = vortex_solver(algorithm, 1e-4)
-    s.view("u")[:] += 0.05
-    m = s.view("mass").copy()
-    p0 = np.array([np.sum(m * s.view("u")), np.sum(m * s.view("w"))])
-    scale = np.sum(m * np.hypot(s.view("u"), s.view("w")))
+    s.field("u")[:] += 0.05
+    m = s.field("mass").copy()
+    p0 = np.array([np.sum(m * s.field("u")), np.sum(m * s.field("w"))])
+    scale = np.sum(m * np.hypot(s.field("u"), s.field("w")))
     s.step(100)
-    p1 = np.array([np.sum(m * s.view("u")), np.sum(m * s.view("w"))])
+    p1 = np.array([np.sum(m * s.field("u")), np.sum(m * s.field("w"))])
     assert np.all(np.abs(p1 - p0) < 1e-12 * scale), (p1 - p0) / scale
-    np.testing.assert_array_equal(s.view("mass"), m)
+    np.testing.assert_array_equal(s.field("mass"), m)
 
 
 @pytest.mark.parametrize("algorithm", [1, 2, 3, 4], ids=NAMES.values())

@@ -45,10 +45,10 @@ def state_at(s: Solver, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, n
     s.place_boundaries_at(t)
     sel = slice(0, NCOL)
     return (
-        s.view("x")[sel].copy(),
-        s.view("z")[sel].copy(),
-        s.view("u")[sel].copy(),
-        s.view("w")[sel].copy(),
+        s.field("x")[sel].copy(),
+        s.field("z")[sel].copy(),
+        s.field("u")[sel].copy(),
+        s.field("w")[sel].copy(),
     )
 
 
@@ -194,8 +194,8 @@ def test_boundaries_follow_the_formula_while_stepping(algorithm: int) -> None:
     for _ in range(5):
         s.step(7)
         xe, ue = piston_formula(s.time, a, period)
-        np.testing.assert_allclose(s.view("x")[:NCOL], xe, rtol=1e-12)
-        np.testing.assert_allclose(s.view("u")[:NCOL], ue, rtol=1e-12, atol=1e-14)
+        np.testing.assert_allclose(s.field("x")[:NCOL], xe, rtol=1e-12)
+        np.testing.assert_allclose(s.field("u")[:NCOL], ue, rtol=1e-12, atol=1e-14)
     assert s.time == pytest.approx(0.035, rel=1e-12)
 
 

@@ -61,29 +61,29 @@ def test_sps_stress_of_a_simple_shear(correction: int) -> None:
     s_rate = 40.0
     x, z, interior = patch()
     s = patch_solver(x, z, i_viscos=3, viscos_val=1e-6, i_kernel_correction=correction)
-    s.view("u")[:] = s_rate * z
+    s.set_field("u", s_rate * z)
     s.evaluate_rates()
-    rho = s.view("rho")[interior]
+    rho = s.field("rho")[interior]
     txz, txx = sps_expected(s_rate)
     rtol = 1e-9 if correction == 2 else 0.08
-    np.testing.assert_allclose(s.view("sps_xz")[interior] * rho, txz, rtol=rtol)
-    np.testing.assert_allclose(s.view("sps_xx")[interior] * rho, txx, rtol=rtol)
-    np.testing.assert_allclose(s.view("sps_zz")[interior] * rho, txx, rtol=rtol)
+    np.testing.assert_allclose(s.field("sps_xz")[interior] * rho, txz, rtol=rtol)
+    np.testing.assert_allclose(s.field("sps_xx")[interior] * rho, txx, rtol=rtol)
+    np.testing.assert_allclose(s.field("sps_zz")[interior] * rho, txx, rtol=rtol)
     # consistency with the stored gradient, for every particle
-    dudx, dudz, dwdx, dwdz = (s.view(n).copy() for n in ("dudx", "dudz", "dwdx", "dwdz"))
+    dudx, dudz, dwdx, dwdz = (s.field(n).copy() for n in ("dudx", "dudz", "dwdx", "dwdz"))
     sxz = 0.5 * (dudz + dwdx)
     smag = np.sqrt(2.0 * (dudx**2 + dwdz**2 + 2.0 * sxz**2))
     dl2 = 0.5 * DX**2
     nut = SPS_CS**2 * dl2 * smag
     div = dudx + dwdz
     blin = 2.0 / 3.0 * SPS_CI * dl2 * smag**2
-    rho = s.view("rho")
-    np.testing.assert_allclose(s.view("sps_xz") * rho, 2 * nut * sxz, rtol=1e-12, atol=1e-18)
+    rho = s.field("rho")
+    np.testing.assert_allclose(s.field("sps_xz") * rho, 2 * nut * sxz, rtol=1e-12, atol=1e-18)
     np.testing.assert_allclose(
-        s.view("sps_xx") * rho, 2 * nut * (dudx - div / 3) - blin, rtol=1e-12, atol=1e-18
+        s.field("sps_xx") * rho, 2 * nut * (dudx - div / 3) - blin, rtol=1e-12, atol=1e-18
     )
     np.testing.assert_allclose(
-        s.view("sps_zz") * rho, 2 * nut * (dwdz - div / 3) - blin, rtol=1e-12, atol=1e-18
+        s.field("sps_zz") * rho, 2 * nut * (dwdz - div / 3) - blin, rtol=1e-12, atol=1e-18
     )
 
 
@@ -99,20 +99,22 @@ def test_sps_adds_nothing_without_strain() -> None:
     rates = {}
     for visc in (2, 3):
         s = patch_solver(x, z, i_viscos=visc, viscos_val=1e-6)
-        s.view("rho")[:] = rho
-        s.view("p")[:], s.view("cs")[:] = s.eos(rho)
-        s.view("u")[:] = 40.0 * z
+        s.set_field("rho", rho)
+        p_new, cs_new = s.eos(rho)
+        s.set_field("p", p_new)
+        s.set_field("cs", cs_new)
+        s.set_field("u", 40.0 * z)
         s.evaluate_rates()
         s.evaluate_rates()  # now with the stress of the shear
-        sheared = s.view("dudt").copy()
-        s.view("u")[:] = 0.3
-        s.view("w")[:] = -0.2
+        sheared = s.field("dudt").copy()
+        s.set_field("u", 0.3)
+        s.set_field("w", -0.2)
         s.evaluate_rates()
         if visc == 3:
             for name in ("sps_xx", "sps_xz", "sps_zz", "dudx", "dudz", "dwdx", "dwdz"):
-                assert np.all(s.view(name) == 0.0), name
+                assert np.all(s.field(name) == 0.0), name
         s.evaluate_rates()
-        rates[visc] = (sheared, *(s.view(n).copy() for n in ("dudt", "dwdt", "drhodt", "dtedt")))
+        rates[visc] = (sheared, *(s.field(n).copy() for n in ("dudt", "dwdt", "drhodt", "dtedt")))
     assert np.max(np.abs(rates[3][0] - rates[2][0])) > 1e-6  # the SPS stress of the shear acted
     for a, b in zip(rates[2][1:], rates[3][1:], strict=True):
         np.testing.assert_array_equal(a, b)
@@ -124,12 +126,12 @@ def test_sps_of_a_rigid_rotation_is_negligible() -> None:
     # round-off and the SPS stress is < 1e-12 of that of a shear with S = W.
     x, z, interior = patch(jitter=0.1, seed=4)
     s = patch_solver(x, z, i_viscos=3, viscos_val=1e-6, i_kernel_correction=2)
-    s.view("u")[:] = -40.0 * z
-    s.view("w")[:] = 40.0 * x
+    s.set_field("u", -40.0 * z)
+    s.set_field("w", 40.0 * x)
     s.evaluate_rates()
     txz, _ = sps_expected(40.0)
     for name in ("sps_xx", "sps_xz", "sps_zz"):
-        assert np.max(np.abs(s.view(name)[interior] * RHO0)) < 1e-12 * txz, name
+        assert np.max(np.abs(s.field(name)[interior] * RHO0)) < 1e-12 * txz, name
 
 
 # -- vorticity and kernel corrections ----------------------------------------------------
@@ -143,12 +145,12 @@ def test_vorticity_of_a_simple_shear(kernel: int) -> None:
     # exactly (1e-10) with KGC.
     x, z, interior = patch()
     s = patch_solver(x, z, i_kernel=kernel)
-    s.view("u")[:] = 2.5 * z
+    s.set_field("u", 2.5 * z)
     vort = s.compute_vorticity()
     np.testing.assert_allclose(vort[interior], -2.5, rtol=0.10 if kernel == 1 else 0.06)
-    np.testing.assert_allclose(s.view("vort")[interior], vort[interior], rtol=0, atol=0)
+    np.testing.assert_allclose(s.field("vort")[interior], vort[interior], rtol=0, atol=0)
     s = patch_solver(x, z, i_kernel=kernel, i_kernel_correction=2)
-    s.view("u")[:] = 2.5 * z
+    s.set_field("u", 2.5 * z)
     np.testing.assert_allclose(s.compute_vorticity()[interior], -2.5, rtol=1e-10)
 
 
@@ -160,10 +162,10 @@ def linear_velocity(x: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, np.ndarra
 def gradient_error(x: np.ndarray, z: np.ndarray, interior: np.ndarray, correction: int) -> float:
     s = patch_solver(x, z, i_kernel_correction=correction)
     u, w, grad = linear_velocity(x, z)
-    s.view("u")[:] = u
-    s.view("w")[:] = w
+    s.set_field("u", u)
+    s.set_field("w", w)
     vort = s.compute_vorticity()
-    got = np.stack([[s.view("dudx"), s.view("dudz")], [s.view("dwdx"), s.view("dwdz")]])[..., interior]
+    got = np.stack([[s.field("dudx"), s.field("dudz")], [s.field("dwdx"), s.field("dwdz")]])[..., interior]
     np.testing.assert_allclose(vort[interior], got[1, 0] - got[0, 1], rtol=1e-13, atol=1e-13)
     return float(np.max(np.abs(got - grad[..., None])) / np.max(np.abs(grad)))
 
@@ -194,7 +196,7 @@ def test_kgc_matrices_are_the_inverse_of_the_moment_matrix() -> None:
     for b_idx, grad in enumerate((gx, gz)):
         for a_idx, r in enumerate((rx, rz)):
             np.add.at(g[:, b_idx, a_idx], i, -vol * r * grad)
-    lmat = np.stack([[s.view("l11"), s.view("l12")], [s.view("l21"), s.view("l22")]]).transpose(2, 0, 1)
+    lmat = np.stack([[s.field("l11"), s.field("l12")], [s.field("l21"), s.field("l22")]]).transpose(2, 0, 1)
     prod = np.einsum("nij,njk->nik", lmat[interior], g[interior])
     np.testing.assert_allclose(prod, np.broadcast_to(np.eye(2), prod.shape), atol=1e-10)
 
@@ -208,9 +210,9 @@ def test_kernel_correction_normalises_xsph() -> None:
     xcor = {}
     for kc in (0, 1):
         s = patch_solver(x, z, i_kernel_correction=kc, i_kernel=3)
-        s.view("u")[:] = u
+        s.set_field("u", u)
         s.evaluate_rates()
-        xcor[kc] = s.view("xcor").copy()
+        xcor[kc] = s.field("xcor").copy()
         pairs = s.neighbour_pairs()
     w, _, _ = kernel_values(3, H, x[pairs[:, 0]] - x[pairs[:, 1]], z[pairs[:, 0]] - z[pairs[:, 1]])
     w0, _, _ = kernel_values(3, H, np.zeros(1), np.zeros(1))
@@ -232,9 +234,9 @@ def filtered(x: np.ndarray, z: np.ndarray, rho: np.ndarray, i_filter: int, kerne
     parts.mass[:] = rho * DX * DX
     s = Solver(solver_config(dx=DX, g=0.0, i_density_filter=i_filter, i_kernel=kernel), parts)
     s.density_filter()
-    out = s.view("rho").copy()
+    out = s.field("rho").copy()
     # the filter also updates the pressure through the EoS
-    np.testing.assert_allclose(s.view("p"), s.eos(out)[0], rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(s.field("p"), s.eos(out)[0], rtol=1e-12, atol=1e-9)
     return out
 
 
@@ -278,7 +280,7 @@ def test_density_filter_runs_every_ndt_filter_steps() -> None:
         parts.rho[spike] = 1010.0
         s = Solver(solver_config(dx=DX, g=0.0, i_density_filter=1, ndt_filter=5, ivar_dt=0, dt=1e-6), parts)
         s.step(nsteps)
-        after[nsteps] = s.view("rho")[spike]
+        after[nsteps] = s.field("rho")[spike]
     assert after[4] > 1009.9  # 4 tiny steps barely change it
     assert after[6] < 1005.0  # the Shepard average with its ~20 neighbours at rho0 (1003.2)
 
@@ -298,9 +300,9 @@ def test_morris_equation_of_state() -> None:
     c0 = np.sqrt(cfg.gamma * cfg.b_tait / cfg.rho0)
     s = Solver(cfg, parts)
     for _ in range(2):
-        rho = s.view("rho")
-        np.testing.assert_allclose(s.view("p"), c0**2 * (rho - RHO0), rtol=1e-12, atol=1e-9)
-        np.testing.assert_allclose(s.view("cs"), c0, rtol=1e-14)
+        rho = s.field("rho")
+        np.testing.assert_allclose(s.field("p"), c0**2 * (rho - RHO0), rtol=1e-12, atol=1e-9)
+        np.testing.assert_allclose(s.field("cs"), c0, rtol=1e-14)
         s.step(10)
     dens = np.array([990.0, 1000.0, 1003.0, 1020.0])
     p, cs = s.eos(dens)
@@ -333,16 +335,16 @@ def test_ideal_gas_equation_of_state() -> None:
         rho_max_ratio=10.0,
     )
     s = Solver(cfg, parts)
-    np.testing.assert_array_equal(s.view("te"), te0)
+    np.testing.assert_array_equal(s.field("te"), te0)
     for k in range(2):
-        rho, te = s.view("rho"), s.view("te")
-        p = s.view("p")
+        rho, te = s.field("rho"), s.field("te")
+        p = s.field("p")
         np.testing.assert_allclose(p, rho * 0.4 * te, rtol=1e-12)
-        np.testing.assert_allclose(s.view("cs"), np.sqrt(1.4 * p / rho), rtol=1e-12)
+        np.testing.assert_allclose(s.field("cs"), np.sqrt(1.4 * p / rho), rtol=1e-12)
         if k == 0:
             np.testing.assert_allclose(p, 1e5 * rho, rtol=1e-12)
             s.step(5)
-    assert np.ptp(s.view("te")) > 0.0
+    assert np.ptp(s.field("te")) > 0.0
 
 
 # -- every option value runs; invalid codes are rejected --------------------------------
@@ -398,13 +400,13 @@ def test_every_option_runs_a_dam_break(options: dict) -> None:
     )
     viscos = 0.1 if options["i_viscos"] == 1 else 1e-6
     s = Solver(tank_config(ibc, b, viscos_val=viscos, ndt_filter=10, **options), parts, normals=normals)
-    z0 = s.view("z")[nb:].copy()
+    z0 = s.field("z")[nb:].copy()
     assert s.step(30) == 30
     for name in ("x", "z", "u", "w", "rho", "p"):
-        assert np.all(np.isfinite(s.view(name))), name
+        assert np.all(np.isfinite(s.field(name))), name
     assert s.nlost == 0
-    assert s.view("w")[nb:].min() < -0.01  # the column falls
-    assert np.all(s.view("z")[nb:] > 0.0) and np.max(np.abs(s.view("z")[nb:] - z0)) < 0.02
+    assert s.field("w")[nb:].min() < -0.01  # the column falls
+    assert np.all(s.field("z")[nb:] > 0.0) and np.max(np.abs(s.field("z")[nb:] - z0)) < 0.02
 
 
 @pytest.mark.parametrize(

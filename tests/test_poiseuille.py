@@ -109,7 +109,7 @@ def profiles() -> list[tuple[float, np.ndarray, np.ndarray, np.ndarray]]:
     out = []
     for frac in (0.25, 1.0, 4.0):
         s.advance(frac * TAU)
-        z, u = s.view("z")[nb:], s.view("u")[nb:]
+        z, u = s.field("z")[nb:], s.field("u")[nb:]
         rows = np.round(z / DX).astype(int)
         zr = np.array([z[rows == r].mean() for r in range(1, ROWS + 1)])
         ur = np.array([u[rows == r].mean() for r in range(1, ROWS + 1)])
