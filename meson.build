@@ -14,7 +14,10 @@ endif
 # inside the extension nothing needs symbol interposition, and only PyInit is exported.
 # The inline budget lets LTO inline the kernel functions into the pair loops.
 inline_args = ['-fno-semantic-interposition', '--param=max-inline-insns-auto=400']
-add_project_arguments('-fno-range-check', '-fvisibility=hidden', inline_args, language: 'fortran')
+# -fno-trapping-math: the pair loops compute masked terms (divisions included)
+# unconditionally, so that they vectorise; no floating-point trap is enabled.
+add_project_arguments('-fno-range-check', '-fvisibility=hidden', '-fno-trapping-math', inline_args,
+  language: 'fortran')
 add_project_link_arguments(inline_args, language: 'fortran')
 
 # The kernel, in dependency order (meson's scanner orders the .mod files).

@@ -13,7 +13,7 @@ module sph_ac
   use sph_kinds, only: wp
   use sph_types, only: sph_config, sph_state, kind_fluid
   use sph_kernel, only: kernel_params
-  use sph_neighbours, only: neighbour_list, pair_chunk, chunk, load_chunk
+  use sph_neighbours, only: neighbour_list, chunk, load_chunk
   use sph_boundary, only: bc_repulsive, repulsive_force
   implicit none
   private
@@ -83,7 +83,7 @@ contains
   !> evaluation), the tensile correction (Monaghan 2000) for the kernels that
   !> need it; XSPH (Eq. 7), with the Shepard normalisation for KC; thermal
   !> energy; the repulsive wall force for iBC = 1; and the velocity gradient
-  !> (with KGC if selected). Needs `derived_fields` and, for KGC, the L
+  !> (with KGC if selected; laminar and SPS only). Needs `derived_fields` and, for KGC, the L
   !> matrices of this state. Returns vmax = max r.v/(r^2 + eta^2) over the
   !> SPH pairs and csmax = max cs over the active fluid.
   subroutine ac_rates(cfg, st, kp, nl, wk, vmax, csmax)
@@ -94,7 +94,6 @@ contains
     type(ac_work), intent(in) :: wk
     real(wp), intent(out) :: vmax, csmax
     type(pair_options) :: op
-    type(pair_chunk) :: pc
     type(sums) :: sm
     integer :: i
     logical :: fluid
@@ -114,15 +113,15 @@ contains
 
     vmax = 0.0_wp
     csmax = 0.0_wp
-    !$omp parallel do schedule(dynamic, 64) private(pc, sm, fluid) reduction(max:vmax, csmax)
+    !$omp parallel do schedule(dynamic, 64) private(sm, fluid) reduction(max:vmax, csmax)
     do i = 1, st%np
        sm = sums()
        fluid = (st%kind(i) == kind_fluid)
        if (st%iflag(i) /= 0) then
           if (fluid) then
-             call fluid_sums(cfg, st, kp, nl, wk, op, i, pc, sm)
+             call fluid_sums(cfg, st, kp, nl, wk, op, i, sm)
           else
-             call boundary_sums(st, kp, nl, op%eta2, i, pc, sm)
+             call boundary_sums(st, kp, nl, op%eta2, i, sm)
           end if
        end if
        st%dudt(i) = sm%ax
@@ -131,7 +130,9 @@ contains
        st%dtedt(i) = sm%ate
        st%xcor(i) = op%eps * sm%uxs
        st%zcor(i) = op%eps * sm%wxs
-       st%dudx(i) = sm%gxx; st%dudz(i) = sm%gxz; st%dwdx(i) = sm%gzx; st%dwdz(i) = sm%gzz
+       if (op%laminar) then
+          st%dudx(i) = sm%gxx; st%dudz(i) = sm%gxz; st%dwdx(i) = sm%gzx; st%dwdz(i) = sm%gzz
+       end if
        vmax = max(vmax, sm%vmax)
        if (fluid .and. st%iflag(i) /= 0) csmax = max(csmax, st%cs(i))
     end do
@@ -140,7 +141,7 @@ contains
 
   !> The sums of fluid particle i over its SPH neighbours (fluid and, under
   !> DBC, boundary particles) and, under iBC = 1, its wall neighbours.
-  subroutine fluid_sums(cfg, st, kp, nl, wk, op, i, pc, sm)
+  subroutine fluid_sums(cfg, st, kp, nl, wk, op, i, sm)
     type(sph_config), intent(in) :: cfg
     type(sph_state), intent(in) :: st
     type(kernel_params), intent(in) :: kp
@@ -148,20 +149,23 @@ contains
     type(ac_work), intent(in) :: wk
     type(pair_options), intent(in) :: op
     integer, intent(in) :: i
-    type(pair_chunk), intent(inout) :: pc
     type(sums), intent(inout) :: sm
+    integer :: jn(chunk)
+    real(wp) :: drx(chunk), drz(chunk), rr2(chunk), pw(chunk), frx(chunk), frz(chunk), inr(chunk)
     integer :: k0, kend, m
 
     kend = nl%first(i + 1) - 1
     if (op%repulsive) kend = nl%first(i) + nl%nfl(i) - 1
     do k0 = nl%first(i), kend, chunk
        m = min(chunk, kend - k0 + 1)
-       call load_chunk(nl, kp, st%x, st%z, i, k0, m, pc)
-       if (op%kgc) call correct_gradients(st, i, pc)
+       call load_chunk(nl, kp, st%x, st%z, i, k0, m, jn, drx, drz, rr2, pw, frx, frz, inr)
+       if (op%kgc) call correct_gradients(st, i, m, frx, frz)
        if (op%laminar) then
-          call laminar_pairs(st, kp, wk, op, i, pc, sm)
+          call laminar_pairs(kp, op, i, m, jn, drx, drz, rr2, pw, frx, frz, inr, st%u, st%w, st%rho, &
+               st%mass, wk%vol, wk%prs, wk%rs, st%sps_xx, st%sps_xz, st%sps_zz, sm)
        else
-          call artificial_pairs(st, kp, wk, op, i, pc, sm)
+          call artificial_pairs(kp, op, i, m, jn, drx, drz, rr2, pw, frx, frz, inr, st%u, st%w, st%rho, st%cs, &
+               st%mass, wk%vol, wk%prs, wk%rs, sm)
        end if
     end do
     if (op%kc) then
@@ -175,39 +179,40 @@ contains
     if (op%repulsive) then
        do k0 = nl%first(i) + nl%nfl(i), nl%first(i + 1) - 1, chunk
           m = min(chunk, nl%first(i + 1) - k0)
-          call load_chunk(nl, kp, st%x, st%z, i, k0, m, pc)
-          call wall_pairs(cfg, st, wk, op, i, pc, sm)
+          call load_chunk(nl, kp, st%x, st%z, i, k0, m, jn, drx, drz, rr2, pw, frx, frz, inr)
+          call wall_pairs(cfg, st, wk, op, i, m, jn, drx, drz, rr2, frx, frz, inr, sm)
        end do
     end if
   end subroutine fluid_sums
 
   !> Boundary particle i (dynamic boundary): continuity over its fluid
   !> neighbours only (seed Eq. 4, no kernel correction for boundaries).
-  subroutine boundary_sums(st, kp, nl, eta2, i, pc, sm)
+  subroutine boundary_sums(st, kp, nl, eta2, i, sm)
     type(sph_state), intent(in) :: st
     type(kernel_params), intent(in) :: kp
     type(neighbour_list), intent(in) :: nl
     real(wp), intent(in) :: eta2
     integer, intent(in) :: i
-    type(pair_chunk), intent(inout) :: pc
     type(sums), intent(inout) :: sm
+    integer :: jn(chunk)
+    real(wp) :: drx(chunk), drz(chunk), rr2(chunk), pw(chunk), frx(chunk), frz(chunk), inr(chunk)
     integer :: k0, kend, m, k, j
     real(wp) :: dux, duz, dot, ar, vm, ui, wi
     kend = nl%first(i) + nl%nfl(i) - 1
     ui = st%u(i); wi = st%w(i)
     do k0 = nl%first(i), kend, chunk
        m = min(chunk, kend - k0 + 1)
-       call load_chunk(nl, kp, st%x, st%z, i, k0, m, pc)
+       call load_chunk(nl, kp, st%x, st%z, i, k0, m, jn, drx, drz, rr2, pw, frx, frz, inr)
        ar = 0.0_wp
        vm = -huge(1.0_wp)
        !$omp simd private(j, dux, duz, dot) reduction(+:ar) reduction(max:vm)
        do k = 1, m
-          j = pc%j(k)
+          j = jn(k)
           dux = ui - st%u(j)
           duz = wi - st%w(j)
-          dot = pc%drx(k) * dux + pc%drz(k) * duz
-          vm = max(vm, merge(dot * (1.0_wp / (pc%rr2(k) + eta2)), -huge(1.0_wp), pc%inr(k) > 0.0_wp))
-          ar = ar + st%mass(j) * (dux * pc%frx(k) + duz * pc%frz(k))
+          dot = drx(k) * dux + drz(k) * duz
+          vm = max(vm, merge(dot * (1.0_wp / (rr2(k) + eta2)), -huge(1.0_wp), inr(k) > 0.0_wp))
+          ar = ar + st%mass(j) * (dux * frx(k) + duz * frz(k))
        end do
        sm%ar = sm%ar + ar
        sm%vmax = max(sm%vmax, vm)
@@ -215,81 +220,77 @@ contains
   end subroutine boundary_sums
 
   !> KGC: grad W -> L_i grad W for the chunk (sphysics_reference.md §2.5).
-  pure subroutine correct_gradients(st, i, pc)
+  pure subroutine correct_gradients(st, i, m, frx, frz)
     type(sph_state), intent(in) :: st
-    integer, intent(in) :: i
-    type(pair_chunk), intent(inout) :: pc
+    integer, intent(in) :: i, m
+    real(wp), intent(inout) :: frx(chunk), frz(chunk)
     integer :: k
     real(wp) :: l11, l12, l21, l22, fx, fz
     l11 = st%l11(i); l12 = st%l12(i); l21 = st%l21(i); l22 = st%l22(i)
     !$omp simd private(fx, fz)
-    do k = 1, pc%m
-       fx = pc%frx(k); fz = pc%frz(k)
-       pc%frx(k) = l11 * fx + l12 * fz
-       pc%frz(k) = l21 * fx + l22 * fz
+    do k = 1, m
+       fx = frx(k); fz = frz(k)
+       frx(k) = l11 * fx + l12 * fz
+       frz(k) = l21 * fx + l22 * fz
     end do
   end subroutine correct_gradients
 
   !> Pair terms with artificial viscosity (seed Eq. 5-7): continuity, pressure,
   !> Pi_ij (approaching pairs), tensile term, thermal energy, XSPH, the Shepard
   !> sum of KC and the velocity gradient.
-  subroutine artificial_pairs(st, kp, wk, op, i, pc, sm)
-    type(sph_state), intent(in) :: st
+  !> The particle fields come as plain arrays (slot order): gfortran does not
+  !> vectorise gathers from derived-type components.
+  subroutine artificial_pairs(kp, op, i, m, jn, drx, drz, rr2, pw, frx, frz, inr, u, w, rho, cs, mass, vol, &
+       prs, rs, sm)
     type(kernel_params), intent(in) :: kp
-    type(ac_work), intent(in) :: wk
     type(pair_options), intent(in) :: op
+    real(wp), intent(in) :: u(*), w(*), rho(*), cs(*), mass(*), vol(*), prs(*), rs(*)
     integer, intent(in) :: i
-    type(pair_chunk), intent(in) :: pc
+    integer, intent(in) :: m, jn(chunk)
+    real(wp), intent(in) :: drx(chunk), drz(chunk), rr2(chunk), pw(chunk)
+    real(wp), intent(in) :: frx(chunk), frz(chunk), inr(chunk)
     type(sums), intent(inout) :: sm
     integer :: k, j
     real(wp) :: ui, wi, rhoi, csi, prsi, rsi, fix, fiz, dux, duz, dot, inv_r2e, mj, vj, rhoj
-    real(wp) :: pterm, pvisc, ften, mu, cf, xsph, rsum, tw, tfac, vf
-    real(wp) :: ax, az, ar, ate, uxs, wxs, wsum, gxx, gxz, gzx, gzz, vm
-    ui = st%u(i); wi = st%w(i); rhoi = st%rho(i); csi = st%cs(i); prsi = wk%prs(i); rsi = wk%rs(i)
-    tfac = 0.0_wp
-    if (op%tensile) tfac = 1.0_wp
-    ax = 0; az = 0; ar = 0; ate = 0; uxs = 0; wxs = 0; wsum = 0; gxx = 0; gxz = 0; gzx = 0; gzz = 0
+    real(wp) :: pterm, pvisc, mu, cf, xsph, rsum, vf
+    real(wp) :: ax, az, ar, ate, uxs, wxs, wsum, vm
+    ui = u(i); wi = w(i); rhoi = rho(i); csi = cs(i); prsi = prs(i); rsi = rs(i)
+    ax = 0; az = 0; ar = 0; ate = 0; uxs = 0; wxs = 0; wsum = 0
     vm = -huge(1.0_wp)
-    !$omp simd private(j, fix, fiz, dux, duz, dot, inv_r2e, mj, vj, rhoj, pterm, pvisc, ften, mu, cf, &
-    !$omp& xsph, rsum, tw, vf) reduction(+:ax, az, ar, ate, uxs, wxs, wsum, gxx, gxz, gzx, gzz) reduction(max:vm)
-    do k = 1, pc%m
-       j = pc%j(k)
-       fix = pc%frx(k); fiz = pc%frz(k)
-       dux = ui - st%u(j)
-       duz = wi - st%w(j)
-       inv_r2e = 1.0_wp / (pc%rr2(k) + op%eta2)
-       dot = pc%drx(k) * dux + pc%drz(k) * duz
-       vm = max(vm, merge(dot * inv_r2e, -huge(1.0_wp), pc%inr(k) > 0.0_wp))
-       mj = st%mass(j); vj = wk%vol(j); rhoj = st%rho(j)
+    !$omp simd private(j, fix, fiz, dux, duz, dot, inv_r2e, mj, vj, rhoj, pterm, pvisc, mu, cf, &
+    !$omp& xsph, rsum, vf) reduction(+:ax, az, ar, ate, uxs, wxs, wsum) reduction(max:vm)
+    do k = 1, m
+       j = jn(k)
+       fix = frx(k); fiz = frz(k)
+       dux = ui - u(j)
+       duz = wi - w(j)
+       inv_r2e = 1.0_wp / (rr2(k) + op%eta2)
+       dot = drx(k) * dux + drz(k) * duz
+       vm = max(vm, merge(dot * inv_r2e, -huge(1.0_wp), inr(k) > 0.0_wp))
+       mj = mass(j); vj = vol(j); rhoj = rho(j)
        vf = dux * fix + duz * fiz
        ! Continuity, seed Eq. 4: drho_i/dt = sum_j m_j (v_i - v_j).grad_i W_ij
        ar = ar + mj * vf
        ! Momentum, seed Eq. 5: pressure, artificial viscosity (Eq. 6), tensile term
-       pterm = prsi + wk%prs(j)
+       pterm = prsi + prs(j)
+       rsum = 1.0_wp / (rhoi + rhoj)
+       ! Pi_ij = -alpha c_ij mu_ij / rho_ij, mu_ij = h v.r/(r^2 + eta^2), approaching pairs only
        mu = op%h * dot * inv_r2e
-       pvisc = merge(-op%alpha * (csi + st%cs(j)) * mu / (rhoi + rhoj), 0.0_wp, dot < 0.0_wp)
-       tw = pc%w(k) * kp%inv_wdp
-       ften = tfac * ((rsi + wk%rs(j)) * tw**4)
-       cf = mj * (pterm + pvisc + ften)
+       pvisc = -op%alpha * (csi + cs(j)) * mu * rsum * merge(1.0_wp, 0.0_wp, dot < 0.0_wp)
+       cf = mj * (pterm + pvisc)
        ax = ax - cf * fix
        az = az - cf * fiz
        ! Thermal energy: de_i/dt = 1/2 sum_j m_j (P_i/rho_i^2 + P_j/rho_j^2 + Pi_ij) v_ij.grad W
        ate = ate + 0.5_wp * mj * (pterm + pvisc) * vf
        ! XSPH, seed Eq. 7 (rho_bar = (rho_i + rho_j)/2)
-       rsum = 1.0_wp / (rhoi + rhoj)
-       xsph = 2.0_wp * pc%w(k) * rsum
+       xsph = 2.0_wp * pw(k) * rsum
        uxs = uxs - mj * dux * xsph
        wxs = wxs - mj * duz * xsph
-       wsum = wsum + vj * pc%w(k)
-       ! Velocity gradient d u_a / d x_b = sum_j V_j (u_j - u_i)_a dW/dx_b
-       gxx = gxx - vj * dux * fix
-       gxz = gxz - vj * dux * fiz
-       gzx = gzx - vj * duz * fix
-       gzz = gzz - vj * duz * fiz
+       wsum = wsum + vj * pw(k)
     end do
+    if (op%tensile) call tensile_pairs(kp, m, jn, pw, frx, frz, mass, rsi, rs, ax, az)
     sm%ax = sm%ax + ax; sm%az = sm%az + az; sm%ar = sm%ar + ar; sm%ate = sm%ate + ate
     sm%uxs = sm%uxs + uxs; sm%wxs = sm%wxs + wxs; sm%wsum = sm%wsum + wsum
-    sm%gxx = sm%gxx + gxx; sm%gxz = sm%gxz + gxz; sm%gzx = sm%gzx + gzx; sm%gzz = sm%gzz + gzz
     sm%vmax = max(sm%vmax, vm)
   end subroutine artificial_pairs
 
@@ -297,93 +298,114 @@ contains
   !> and the SPS stress divergence sum_j m_j (tau_i/rho_i^2 + tau_j/rho_j^2).grad W
   !> (Eq. 10; the stresses are zero without SPS), plus the terms of
   !> `artificial_pairs` other than Pi_ij.
-  subroutine laminar_pairs(st, kp, wk, op, i, pc, sm)
-    type(sph_state), intent(in) :: st
+  subroutine laminar_pairs(kp, op, i, m, jn, drx, drz, rr2, pw, frx, frz, inr, u, w, rho, mass, vol, &
+       prs, rs, sxx, sxz, szz, sm)
     type(kernel_params), intent(in) :: kp
-    type(ac_work), intent(in) :: wk
     type(pair_options), intent(in) :: op
+    real(wp), intent(in) :: u(*), w(*), rho(*), mass(*), vol(*), prs(*), rs(*), sxx(*), sxz(*), szz(*)
     integer, intent(in) :: i
-    type(pair_chunk), intent(in) :: pc
+    integer, intent(in) :: m, jn(chunk)
+    real(wp), intent(in) :: drx(chunk), drz(chunk), rr2(chunk), pw(chunk)
+    real(wp), intent(in) :: frx(chunk), frz(chunk), inr(chunk)
     type(sums), intent(inout) :: sm
     integer :: k, j
     real(wp) :: ui, wi, rhoi, prsi, rsi, sxxi, sxzi, szzi, fix, fiz, dux, duz, dot, inv_r2e, mj, vj, rhoj
-    real(wp) :: pterm, ften, cf, xsph, rsum, tw, tfac, vf, lam, sx, sz, four_nu
+    real(wp) :: pterm, cf, xsph, rsum, vf, lam, sx, sz, four_nu
     real(wp) :: ax, az, ar, ate, uxs, wxs, wsum, gxx, gxz, gzx, gzz, vm
-    ui = st%u(i); wi = st%w(i); rhoi = st%rho(i); prsi = wk%prs(i); rsi = wk%rs(i)
-    sxxi = st%sps_xx(i); sxzi = st%sps_xz(i); szzi = st%sps_zz(i)
+    ui = u(i); wi = w(i); rhoi = rho(i); prsi = prs(i); rsi = rs(i)
+    sxxi = sxx(i); sxzi = sxz(i); szzi = szz(i)
     four_nu = 4.0_wp * op%nu
-    tfac = 0.0_wp
-    if (op%tensile) tfac = 1.0_wp
     ax = 0; az = 0; ar = 0; ate = 0; uxs = 0; wxs = 0; wsum = 0; gxx = 0; gxz = 0; gzx = 0; gzz = 0
     vm = -huge(1.0_wp)
-    !$omp simd private(j, fix, fiz, dux, duz, dot, inv_r2e, mj, vj, rhoj, pterm, ften, cf, xsph, rsum, &
-    !$omp& tw, vf, lam, sx, sz) reduction(+:ax, az, ar, ate, uxs, wxs, wsum, gxx, gxz, gzx, gzz) &
+    !$omp simd private(j, fix, fiz, dux, duz, dot, inv_r2e, mj, vj, rhoj, pterm, cf, xsph, rsum, &
+    !$omp& vf, lam, sx, sz) reduction(+:ax, az, ar, ate, uxs, wxs, wsum, gxx, gxz, gzx, gzz) &
     !$omp& reduction(max:vm)
-    do k = 1, pc%m
-       j = pc%j(k)
-       fix = pc%frx(k); fiz = pc%frz(k)
-       dux = ui - st%u(j)
-       duz = wi - st%w(j)
-       inv_r2e = 1.0_wp / (pc%rr2(k) + op%eta2)
-       dot = pc%drx(k) * dux + pc%drz(k) * duz
-       vm = max(vm, merge(dot * inv_r2e, -huge(1.0_wp), pc%inr(k) > 0.0_wp))
-       mj = st%mass(j); vj = wk%vol(j); rhoj = st%rho(j)
+    do k = 1, m
+       j = jn(k)
+       fix = frx(k); fiz = frz(k)
+       dux = ui - u(j)
+       duz = wi - w(j)
+       inv_r2e = 1.0_wp / (rr2(k) + op%eta2)
+       dot = drx(k) * dux + drz(k) * duz
+       vm = max(vm, merge(dot * inv_r2e, -huge(1.0_wp), inr(k) > 0.0_wp))
+       mj = mass(j); vj = vol(j); rhoj = rho(j)
        vf = dux * fix + duz * fiz
        ar = ar + mj * vf                                        ! seed Eq. 4
-       pterm = prsi + wk%prs(j)
-       tw = pc%w(k) * kp%inv_wdp
-       ften = tfac * ((rsi + wk%rs(j)) * tw**4)
-       cf = mj * (pterm + ften)
+       pterm = prsi + prs(j)
+       cf = mj * pterm
        ax = ax - cf * fix
        az = az - cf * fiz
        ate = ate + 0.5_wp * mj * pterm * vf
        rsum = 1.0_wp / (rhoi + rhoj)
        ! Laminar viscosity: m_j 4 nu r.grad W / ((rho_i + rho_j)(r^2 + eta^2)) v_ij
-       lam = mj * four_nu * rsum * (pc%drx(k) * fix + pc%drz(k) * fiz) * inv_r2e
+       lam = mj * four_nu * rsum * (drx(k) * fix + drz(k) * fiz) * inv_r2e
        ax = ax + lam * dux
        az = az + lam * duz
        ! SPS stress divergence (Eq. 10)
-       sx = (sxxi + st%sps_xx(j)) * fix + (sxzi + st%sps_xz(j)) * fiz
-       sz = (sxzi + st%sps_xz(j)) * fix + (szzi + st%sps_zz(j)) * fiz
+       sx = (sxxi + sxx(j)) * fix + (sxzi + sxz(j)) * fiz
+       sz = (sxzi + sxz(j)) * fix + (szzi + szz(j)) * fiz
        ax = ax + mj * sx
        az = az + mj * sz
-       xsph = 2.0_wp * pc%w(k) * rsum                           ! seed Eq. 7
+       xsph = 2.0_wp * pw(k) * rsum                           ! seed Eq. 7
        uxs = uxs - mj * dux * xsph
        wxs = wxs - mj * duz * xsph
-       wsum = wsum + vj * pc%w(k)
+       wsum = wsum + vj * pw(k)
        gxx = gxx - vj * dux * fix
        gxz = gxz - vj * dux * fiz
        gzx = gzx - vj * duz * fix
        gzz = gzz - vj * duz * fiz
     end do
+    if (op%tensile) call tensile_pairs(kp, m, jn, pw, frx, frz, mass, rsi, rs, ax, az)
     sm%ax = sm%ax + ax; sm%az = sm%az + az; sm%ar = sm%ar + ar; sm%ate = sm%ate + ate
     sm%uxs = sm%uxs + uxs; sm%wxs = sm%wxs + wxs; sm%wsum = sm%wsum + wsum
     sm%gxx = sm%gxx + gxx; sm%gxz = sm%gxz + gxz; sm%gzx = sm%gzx + gzx; sm%gzz = sm%gzz + gzz
     sm%vmax = max(sm%vmax, vm)
   end subroutine laminar_pairs
 
+  !> Tensile correction (Monaghan 2000; sphysics_reference.md §2.2) of the
+  !> Gaussian and cubic kernels: a_i -= sum_j m_j (R_i + R_j) (W_ij/W(dp))^4 grad_i W.
+  pure subroutine tensile_pairs(kp, m, jn, pw, frx, frz, mass, rsi, rs, ax, az)
+    type(kernel_params), intent(in) :: kp
+    integer, intent(in) :: m, jn(chunk)
+    real(wp), intent(in) :: pw(chunk), frx(chunk), frz(chunk), mass(*), rsi, rs(*)
+    real(wp), intent(inout) :: ax, az
+    integer :: k, j
+    real(wp) :: tw, cf, bx, bz
+    bx = 0.0_wp; bz = 0.0_wp
+    !$omp simd private(j, tw, cf) reduction(+:bx, bz)
+    do k = 1, m
+       j = jn(k)
+       tw = pw(k) * kp%inv_wdp
+       cf = mass(j) * ((rsi + rs(j)) * tw**4)
+       bx = bx - cf * frx(k)
+       bz = bz - cf * frz(k)
+    end do
+    ax = ax + bx
+    az = az + bz
+  end subroutine tensile_pairs
+
   !> Fluid particle i next to repulsive boundary particles: the wall force and
   !> the wall viscosity on the fluid particle only (sphysics_reference.md §2.10).
-  subroutine wall_pairs(cfg, st, wk, op, i, pc, sm)
+  subroutine wall_pairs(cfg, st, wk, op, i, m, jn, drx, drz, rr2, frx, frz, inr, sm)
     type(sph_config), intent(in) :: cfg
     type(sph_state), intent(in) :: st
     type(ac_work), intent(in) :: wk
     type(pair_options), intent(in) :: op
-    integer, intent(in) :: i
-    type(pair_chunk), intent(in) :: pc
+    integer, intent(in) :: i, m, jn(chunk)
+    real(wp), intent(in) :: drx(chunk), drz(chunk), rr2(chunk), frx(chunk), frz(chunk), inr(chunk)
     type(sums), intent(inout) :: sm
     integer :: k, j, jb
     real(wp) :: dux, duz, fx, fz, lam, inv_r2e
-    do k = 1, pc%m
-       if (pc%inr(k) < 0.5_wp) cycle
-       j = pc%j(k)
+    do k = 1, m
+       if (inr(k) < 0.5_wp) cycle
+       j = jn(k)
        jb = st%id(j)
        dux = st%u(i) - st%u(j)
        duz = st%w(i) - st%w(j)
-       inv_r2e = 1.0_wp / (pc%rr2(k) + op%eta2)
-       call repulsive_force(cfg, op%cs0, op%h, pc%drx(k), pc%drz(k), dux, duz, st%cs(i), st%z(i), st%bnx(jb), &
+       inv_r2e = 1.0_wp / (rr2(k) + op%eta2)
+       call repulsive_force(cfg, op%cs0, op%h, drx(k), drz(k), dux, duz, st%cs(i), st%z(i), st%bnx(jb), &
             st%bnz(jb), st%bdb_minus(jb), st%bdb_plus(jb), st%z(j), st%u(j), st%w(j), fx, fz)
-       lam = wk%vol(i) * op%visc_wall * (pc%drx(k) * pc%frx(k) + pc%drz(k) * pc%frz(k)) * inv_r2e
+       lam = wk%vol(i) * op%visc_wall * (drx(k) * frx(k) + drz(k) * frz(k)) * inv_r2e
        sm%ax = sm%ax + fx + lam * dux
        sm%az = sm%az + fz + lam * duz
     end do

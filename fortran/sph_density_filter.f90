@@ -4,7 +4,7 @@ module sph_density_filter
   use sph_kinds, only: wp
   use sph_types, only: sph_state, kind_fluid
   use sph_kernel, only: kernel_params
-  use sph_neighbours, only: neighbour_list, pair_chunk, chunk, load_chunk
+  use sph_neighbours, only: neighbour_list, chunk, load_chunk
   use sph_ac, only: ac_work
   implicit none
   private
@@ -27,11 +27,13 @@ contains
     type(neighbour_list), intent(in) :: nl
     type(ac_work), intent(in) :: wk
     real(wp), intent(inout) :: rho_new(:)
-    type(pair_chunk) :: pc
+    integer :: jn(chunk)
+    real(wp) :: drx(chunk), drz(chunk), rr2(chunk), pw(chunk), frx(chunk), frz(chunk), inr(chunk)
     integer :: i, k, k0, kend, m, j
     real(wp) :: num, den
 
-    !$omp parallel do schedule(dynamic, 64) private(pc, k, k0, kend, m, j, num, den)
+    !$omp parallel do schedule(dynamic, 64) private(jn, drx, drz, rr2, pw, frx, frz, inr) &
+    !$omp private(k, k0, kend, m, j, num, den)
     do i = 1, st%np
        rho_new(i) = st%rho(i)
        if (st%kind(i) /= kind_fluid .or. st%iflag(i) == 0) cycle
@@ -40,12 +42,12 @@ contains
        kend = nl%first(i) + nl%nfl(i) - 1
        do k0 = nl%first(i), kend, chunk
           m = min(chunk, kend - k0 + 1)
-          call load_chunk(nl, kp, st%x, st%z, i, k0, m, pc)
+          call load_chunk(nl, kp, st%x, st%z, i, k0, m, jn, drx, drz, rr2, pw, frx, frz, inr)
           !$omp simd private(j) reduction(+:num, den)
           do k = 1, m
-             j = pc%j(k)
-             num = num + st%mass(j) * pc%w(k)
-             den = den + wk%vol(j) * pc%w(k)
+             j = jn(k)
+             num = num + st%mass(j) * pw(k)
+             den = den + wk%vol(j) * pw(k)
           end do
        end do
        rho_new(i) = num / den
@@ -65,11 +67,13 @@ contains
     type(neighbour_list), intent(in) :: nl
     type(ac_work), intent(in) :: wk
     real(wp), intent(inout) :: rho_new(:)
-    type(pair_chunk) :: pc
+    integer :: jn(chunk)
+    real(wp) :: drx(chunk), drz(chunk), rr2(chunk), pw(chunk), frx(chunk), frz(chunk), inr(chunk)
     integer :: i, k, k0, kend, m, j, pass
     real(wp) :: v, a(3, 3), beta(3), num, a11, a12, a13, a22, a23, a33
 
-    !$omp parallel do schedule(dynamic, 64) private(pc, k, k0, kend, m, j, pass, v, a, beta, num) &
+    !$omp parallel do schedule(dynamic, 64) private(jn, drx, drz, rr2, pw, frx, frz, inr) &
+    !$omp private(k, k0, kend, m, j, pass, v, a, beta, num) &
     !$omp private(a11, a12, a13, a22, a23, a33)
     do i = 1, st%np
        rho_new(i) = st%rho(i)
@@ -86,21 +90,21 @@ contains
           end if
           do k0 = nl%first(i), kend, chunk
              m = min(chunk, kend - k0 + 1)
-             call load_chunk(nl, kp, st%x, st%z, i, k0, m, pc)
+             call load_chunk(nl, kp, st%x, st%z, i, k0, m, jn, drx, drz, rr2, pw, frx, frz, inr)
              if (pass == 1) then
                 do k = 1, m
-                   v = wk%vol(pc%j(k)) * pc%w(k)
+                   v = wk%vol(jn(k)) * pw(k)
                    a11 = a11 + v
-                   a12 = a12 + v * pc%drx(k)
-                   a13 = a13 + v * pc%drz(k)
-                   a22 = a22 + v * pc%drx(k) * pc%drx(k)
-                   a23 = a23 + v * pc%drx(k) * pc%drz(k)
-                   a33 = a33 + v * pc%drz(k) * pc%drz(k)
+                   a12 = a12 + v * drx(k)
+                   a13 = a13 + v * drz(k)
+                   a22 = a22 + v * drx(k) * drx(k)
+                   a23 = a23 + v * drx(k) * drz(k)
+                   a33 = a33 + v * drz(k) * drz(k)
                 end do
              else
                 do k = 1, m
-                   j = pc%j(k)
-                   num = num + st%mass(j) * (beta(1) + beta(2) * pc%drx(k) + beta(3) * pc%drz(k)) * pc%w(k)
+                   j = jn(k)
+                   num = num + st%mass(j) * (beta(1) + beta(2) * drx(k) + beta(3) * drz(k)) * pw(k)
                 end do
              end if
           end do

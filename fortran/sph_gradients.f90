@@ -6,7 +6,7 @@ module sph_gradients
   use sph_kinds, only: wp
   use sph_types, only: sph_config, sph_state, kind_fluid
   use sph_kernel, only: kernel_params
-  use sph_neighbours, only: neighbour_list, pair_chunk, chunk, load_chunk
+  use sph_neighbours, only: neighbour_list, chunk, load_chunk
   use sph_boundary, only: bc_repulsive
   use sph_ac, only: ac_work, kc_gradient
   implicit none
@@ -37,11 +37,13 @@ contains
     type(kernel_params), intent(in) :: kp
     type(neighbour_list), intent(in) :: nl
     type(ac_work), intent(in) :: wk
-    type(pair_chunk) :: pc
+    integer :: jn(chunk)
+    real(wp) :: drx(chunk), drz(chunk), rr2(chunk), pw(chunk), frx(chunk), frz(chunk), inr(chunk)
     integer :: i, k, k0, kend, m, j
     real(wp) :: vj, gxx, gxz, gzx, gzz, det
 
-    !$omp parallel do schedule(dynamic, 64) private(pc, k, k0, kend, m, j, vj, gxx, gxz, gzx, gzz, det)
+    !$omp parallel do schedule(dynamic, 64) private(jn, drx, drz, rr2, pw, frx, frz, inr) &
+    !$omp private(k, k0, kend, m, j, vj, gxx, gxz, gzx, gzz, det)
     do i = 1, st%np
        st%l11(i) = 1.0_wp; st%l12(i) = 0.0_wp; st%l21(i) = 0.0_wp; st%l22(i) = 1.0_wp
        if (st%kind(i) /= kind_fluid .or. st%iflag(i) == 0) cycle
@@ -49,16 +51,16 @@ contains
        kend = sph_end(cfg, nl, i)
        do k0 = nl%first(i), kend, chunk
           m = min(chunk, kend - k0 + 1)
-          call load_chunk(nl, kp, st%x, st%z, i, k0, m, pc)
+          call load_chunk(nl, kp, st%x, st%z, i, k0, m, jn, drx, drz, rr2, pw, frx, frz, inr)
           !$omp simd private(j, vj) reduction(+:gxx, gxz, gzx, gzz)
           do k = 1, m
-             j = pc%j(k)
+             j = jn(k)
              vj = wk%vol(j)
              ! G_ba = sum V_j (r_j - r_i)_a dW/dx_b, with r_j - r_i = -(drx, drz)
-             gxx = gxx - vj * pc%drx(k) * pc%frx(k)
-             gxz = gxz - vj * pc%drz(k) * pc%frx(k)      ! b = x, a = z
-             gzx = gzx - vj * pc%drx(k) * pc%frz(k)      ! b = z, a = x
-             gzz = gzz - vj * pc%drz(k) * pc%frz(k)
+             gxx = gxx - vj * drx(k) * frx(k)
+             gxz = gxz - vj * drz(k) * frx(k)      ! b = x, a = z
+             gzx = gzx - vj * drx(k) * frz(k)      ! b = z, a = x
+             gzz = gzz - vj * drz(k) * frz(k)
           end do
        end do
        det = gxx * gzz - gxz * gzx
@@ -81,13 +83,15 @@ contains
     type(kernel_params), intent(in) :: kp
     type(neighbour_list), intent(in) :: nl
     type(ac_work), intent(in) :: wk
-    type(pair_chunk) :: pc
+    integer :: jn(chunk)
+    real(wp) :: drx(chunk), drz(chunk), rr2(chunk), pw(chunk), frx(chunk), frz(chunk), inr(chunk)
     integer :: i, k, k0, kend, m, j
     real(wp) :: vj, dux, duz, fx, fz, gxx, gxz, gzx, gzz, l11, l12, l21, l22
     logical :: kgc
 
     kgc = (cfg%i_kernel_correction == kc_gradient)
-    !$omp parallel do schedule(dynamic, 64) private(pc, k, k0, kend, m, j, vj, dux, duz, fx, fz) &
+    !$omp parallel do schedule(dynamic, 64) private(jn, drx, drz, rr2, pw, frx, frz, inr) &
+    !$omp private(k, k0, kend, m, j, vj, dux, duz, fx, fz) &
     !$omp private(gxx, gxz, gzx, gzz, l11, l12, l21, l22)
     do i = 1, st%np
        gxx = 0.0_wp; gxz = 0.0_wp; gzx = 0.0_wp; gzz = 0.0_wp
@@ -99,12 +103,12 @@ contains
           kend = sph_end(cfg, nl, i)
           do k0 = nl%first(i), kend, chunk
              m = min(chunk, kend - k0 + 1)
-             call load_chunk(nl, kp, st%x, st%z, i, k0, m, pc)
+             call load_chunk(nl, kp, st%x, st%z, i, k0, m, jn, drx, drz, rr2, pw, frx, frz, inr)
              !$omp simd private(j, vj, dux, duz, fx, fz) reduction(+:gxx, gxz, gzx, gzz)
              do k = 1, m
-                j = pc%j(k)
-                fx = l11 * pc%frx(k) + l12 * pc%frz(k)
-                fz = l21 * pc%frx(k) + l22 * pc%frz(k)
+                j = jn(k)
+                fx = l11 * frx(k) + l12 * frz(k)
+                fz = l21 * frx(k) + l22 * frz(k)
                 vj = wk%vol(j)
                 dux = st%u(j) - st%u(i)
                 duz = st%w(j) - st%w(i)

@@ -23,7 +23,8 @@ module sph_kernel
      real(wp) :: inv_wdp = 0.0_wp  !< 1/W(dp) of the tensile correction
   end type kernel_params
 
-  public :: kernel_setup, kernel_eval, kernel_is_valid, kernel_chunk
+  public :: kernel_setup, kernel_eval, kernel_is_valid
+  public :: wendland_pair, quadratic_pair, cubic_pair, gaussian_pair
 
 contains
 
@@ -119,83 +120,71 @@ contains
        frx = 0.0_wp; frz = 0.0_wp
     end if
   end subroutine kernel_eval
-  !> W and the gradient factor F = (dW/dr)/r (grad_i W = F r_ij) of m pairs with
-  !> squared distances rr2, one loop per kernel (the choice is made once per call,
-  !> not per pair). Pairs outside the support (q >= 2) or coincident
-  !> (rr2 < 1e-18 m2) get W = F = 0 and inr = 0 (inr = 1 otherwise), so that the
-  !> sums over a neighbour list with a skin add exact zeros (the support test
-  !> is SPHysics' r^2 < 4h^2 and q < 2). The arithmetic of
-  !> each kernel is that of `kernel_eval`, operation for operation.
-  pure subroutine kernel_chunk(kp, m, rr2, w, fac, inr)
-    type(kernel_params), intent(in) :: kp
-    integer, intent(in) :: m
-    real(wp), intent(in) :: rr2(:)
-    real(wp), intent(out) :: w(:), fac(:), inr(:)
-    integer :: k
-    real(wp) :: r, q, dwdr, t, ww, qq, a, ih, four_h2
+  !> W and the gradient factor F = (dW/dr)/r (grad_i W = F r_ij) of one pair
+  !> with squared distance rr2, for each kernel (inlined into the pair loops of
+  !> sph_neighbours, one loop per kernel). Pairs outside the support (r^2 >= 4h^2
+  !> or q >= 2) or coincident (rr2 < 1e-18 m2) get W = F = 0 and inr = 0
+  !> (inr = 1 otherwise), so that the sums over a neighbour list with a skin add
+  !> exact zeros. F is written without 1/r where the kernel allows
+  !> (q/r = 1/h); the result differs from `kernel_eval` by round-off only.
+  !> a = alpha_D, ih = 1/h, four_h2 = 4h^2.
+  elemental subroutine wendland_pair(rr2, a, ih, four_h2, w, fac, inr)
+    real(wp), intent(in) :: rr2, a, ih, four_h2
+    real(wp), intent(out) :: w, fac, inr
+    real(wp) :: q, t, t3
+    ! Wendland (1995) C2: W = Awen (1 - q/2)^4 (2q + 1), dW/dq = -5 q (1 - q/2)^3
+    q = min(sqrt(rr2) * ih, 2.0_wp)
+    inr = merge(1.0_wp, 0.0_wp, q < 2.0_wp .and. rr2 < four_h2 .and. rr2 >= 1.0e-18_wp)
+    t = 1.0_wp - 0.5_wp * q
+    t3 = t * t * t
+    w = a * t3 * t * (2.0_wp * q + 1.0_wp) * inr
+    fac = -5.0_wp * a * ih * ih * t3 * inr
+  end subroutine wendland_pair
 
-    a = kp%a
-    ih = kp%inv_h
-    four_h2 = 4.0_wp * kp%h * kp%h
-    select case (kp%kind)
-    case (kernel_gaussian)
-       !$omp simd private(r, q, ww, dwdr, qq)
-       do k = 1, m
-          r = sqrt(rr2(k))
-          q = r * ih
-          inr(k) = merge(1.0_wp, 0.0_wp, q < 2.0_wp .and. rr2(k) < four_h2 .and. rr2(k) >= 1.0e-18_wp)
-          qq = min(q, 2.0_wp)
-          ww = a * exp(-qq * qq)
-          dwdr = -2.0_wp * qq * ih * ww
-          w(k) = ww * inr(k)
-          fac(k) = dwdr / max(r, tiny(1.0_wp)) * inr(k)
-       end do
-    case (kernel_quadratic)
-       ! seed Eq. 3: W = alpha_D (q^2/4 - q + 1)
-       !$omp simd private(r, q, dwdr, qq)
-       do k = 1, m
-          r = sqrt(rr2(k))
-          q = r * ih
-          inr(k) = merge(1.0_wp, 0.0_wp, q < 2.0_wp .and. rr2(k) < four_h2 .and. rr2(k) >= 1.0e-18_wp)
-          qq = min(q, 2.0_wp)
-          w(k) = a * (0.25_wp * qq * qq - qq + 1.0_wp) * inr(k)
-          dwdr = a * (0.5_wp * qq - 1.0_wp) * ih
-          fac(k) = dwdr / max(r, tiny(1.0_wp)) * inr(k)
-       end do
-    case (kernel_cubic)
-       ! Monaghan & Lattanzio (1985) B-spline
-       !$omp simd private(r, q, dwdr, t, ww, qq)
-       do k = 1, m
-          r = sqrt(rr2(k))
-          q = r * ih
-          inr(k) = merge(1.0_wp, 0.0_wp, q < 2.0_wp .and. rr2(k) < four_h2 .and. rr2(k) >= 1.0e-18_wp)
-          qq = min(q, 2.0_wp)
-          if (qq <= 1.0_wp) then
-             ww = a * (1.0_wp - 1.5_wp * qq * qq + 0.75_wp * qq**3)
-             dwdr = a * (-3.0_wp * qq + 2.25_wp * qq * qq) * ih
-          else
-             t = 2.0_wp - qq
-             ww = 0.25_wp * a * t**3
-             dwdr = -0.75_wp * a * t * t * ih
-          end if
-          w(k) = ww * inr(k)
-          fac(k) = dwdr / max(r, tiny(1.0_wp)) * inr(k)
-       end do
-    case (kernel_wendland)
-       ! Wendland (1995) C2: W = Awen (1 - q/2)^4 (2q + 1), dW/dq = -5 q (1 - q/2)^3
-       !$omp simd private(r, q, dwdr, t, qq)
-       do k = 1, m
-          r = sqrt(rr2(k))
-          q = r * ih
-          inr(k) = merge(1.0_wp, 0.0_wp, q < 2.0_wp .and. rr2(k) < four_h2 .and. rr2(k) >= 1.0e-18_wp)
-          qq = min(q, 2.0_wp)
-          t = 1.0_wp - 0.5_wp * qq
-          w(k) = a * t**4 * (2.0_wp * qq + 1.0_wp) * inr(k)
-          dwdr = -5.0_wp * a * qq * t**3 * ih
-          fac(k) = dwdr / max(r, tiny(1.0_wp)) * inr(k)
-       end do
-    case default
-       w(1:m) = 0.0_wp; fac(1:m) = 0.0_wp; inr(1:m) = 0.0_wp
-    end select
-  end subroutine kernel_chunk
+  !> See `wendland_pair`. Quadratic kernel, seed Eq. 3: W = alpha_D (q^2/4 - q + 1).
+  elemental subroutine quadratic_pair(rr2, a, ih, four_h2, w, fac, inr)
+    real(wp), intent(in) :: rr2, a, ih, four_h2
+    real(wp), intent(out) :: w, fac, inr
+    real(wp) :: r, q
+    r = sqrt(rr2)
+    q = min(r * ih, 2.0_wp)
+    inr = merge(1.0_wp, 0.0_wp, q < 2.0_wp .and. rr2 < four_h2 .and. rr2 >= 1.0e-18_wp)
+    w = a * (0.25_wp * q * q - q + 1.0_wp) * inr
+    ! dW/dr / r = alpha_D (q/2 - 1) / (h r) = alpha_D (1/(2h^2) - 1/(h r))
+    fac = a * ih * (0.5_wp * ih - 1.0_wp / max(r, 1.0e-9_wp)) * inr
+  end subroutine quadratic_pair
+
+  !> See `wendland_pair`. Cubic B-spline (Monaghan & Lattanzio 1985).
+  elemental subroutine cubic_pair(rr2, a, ih, four_h2, w, fac, inr)
+    real(wp), intent(in) :: rr2, a, ih, four_h2
+    real(wp), intent(out) :: w, fac, inr
+    real(wp) :: r, q, t, ir
+    r = sqrt(rr2)
+    ir = 1.0_wp / max(r, 1.0e-9_wp)
+    q = min(r * ih, 2.0_wp)
+    inr = merge(1.0_wp, 0.0_wp, q < 2.0_wp .and. rr2 < four_h2 .and. rr2 >= 1.0e-18_wp)
+    t = 2.0_wp - q
+    if (q <= 1.0_wp) then
+       w = a * (1.0_wp - 1.5_wp * q * q + 0.75_wp * q * q * q)
+       fac = a * ih * ih * (-3.0_wp + 2.25_wp * q)
+    else
+       w = 0.25_wp * a * t * t * t
+       fac = -0.75_wp * a * t * t * ih * ir
+    end if
+    w = w * inr
+    fac = fac * inr
+  end subroutine cubic_pair
+
+  !> See `wendland_pair`. Gaussian W = a exp(-q^2), truncated at q = 2.
+  elemental subroutine gaussian_pair(rr2, a, ih, four_h2, w, fac, inr)
+    real(wp), intent(in) :: rr2, a, ih, four_h2
+    real(wp), intent(out) :: w, fac, inr
+    real(wp) :: q, ww
+    q = min(sqrt(rr2) * ih, 2.0_wp)
+    inr = merge(1.0_wp, 0.0_wp, q < 2.0_wp .and. rr2 < four_h2 .and. rr2 >= 1.0e-18_wp)
+    ww = a * exp(-q * q)
+    w = ww * inr
+    ! dW/dr / r = -2 q/h W / r = -2 W / h^2
+    fac = -2.0_wp * ih * ih * ww * inr
+  end subroutine gaussian_pair
 end module sph_kernel

@@ -20,7 +20,8 @@
 module sph_neighbours
   use sph_kinds, only: wp
   use sph_types, only: sph_state, kind_fluid
-  use sph_kernel, only: kernel_params, kernel_chunk
+  use sph_kernel, only: kernel_params, kernel_gaussian, kernel_quadratic, kernel_cubic, kernel_wendland, &
+       wendland_pair, quadratic_pair, cubic_pair, gaussian_pair
   use sph_divide, only: cell_grid, cell_column, ensure_int, ensure_real
   implicit none
   private
@@ -37,7 +38,7 @@ module sph_neighbours
      real(wp) :: rc = 0.0_wp          !< list radius [m]
      real(wp) :: half_skin2 = 0.0_wp  !< (skin/2)^2: rebuild when a particle moved farther [m2]
      real(wp) :: lx = 0.0_wp          !< period (0: not periodic) [m]
-     real(wp) :: inv_lx = 0.0_wp      !< 1/period, 0 when not periodic
+     real(wp) :: half_lx = huge(1.0_wp) !< period/2, huge when not periodic
      integer :: builds = 0            !< list builds so far (diagnostics)
      integer, allocatable :: first(:) !< size n+1
      integer, allocatable :: nfl(:)   !< fluid neighbours of each particle
@@ -45,24 +46,22 @@ module sph_neighbours
      real(wp), allocatable :: xref(:), zref(:)  !< positions at the build
   end type neighbour_list
 
-  !> Pair data of up to `chunk` neighbours j of one particle i:
-  !> r_ij = r_i - r_j (minimum image), W_ij, grad_i W_ij = fac r_ij, inr = 1
-  !> inside the support (0 for skin entries, whose W and gradient are 0).
-  type, public :: pair_chunk
-     integer :: m = 0
-     integer :: j(chunk) = 0
-     real(wp) :: drx(chunk) = 0.0_wp, drz(chunk) = 0.0_wp, rr2(chunk) = 0.0_wp
-     real(wp) :: w(chunk) = 0.0_wp, frx(chunk) = 0.0_wp, frz(chunk) = 0.0_wp, inr(chunk) = 0.0_wp
-  end type pair_chunk
+  !> The pair data of up to `chunk` neighbours j of one particle i live in
+  !> plain local arrays of the consumer (a derived-type buffer defeats gfortran's
+  !> vectoriser once inlined): jn (slots), r_ij = r_i - r_j (minimum image) as
+  !> drx, drz, rr2; W_ij as w; grad_i W_ij = (frx, frz); inr = 1 inside the
+  !> support, 0 for skin entries (whose W and gradient are 0).
 
   public :: build_list, list_is_stale, load_chunk, min_image
 
 contains
 
-  !> Minimum-image x separation (exact identity when inv_lx = 0).
-  elemental real(wp) function min_image(dx, lx, inv_lx) result(d)
-    real(wp), intent(in) :: dx, lx, inv_lx
-    d = dx - lx * anint(dx * inv_lx)
+  !> Minimum-image x separation on a period lx (SPHysics' periodic celij):
+  !> dx - lx if dx > lx/2, dx + lx if dx < -lx/2. Branch-free, and the exact
+  !> identity when not periodic (lx = 0, half_lx = huge).
+  elemental real(wp) function min_image(dx, lx, half_lx) result(d)
+    real(wp), intent(in) :: dx, lx, half_lx
+    d = dx - merge(lx, 0.0_wp, dx > half_lx) + merge(lx, 0.0_wp, dx < -half_lx)
   end function min_image
 
   !> True when the list must be rebuilt: never built, or some particle has
@@ -77,7 +76,7 @@ contains
     d2max = 0.0_wp
     !$omp parallel do schedule(static) private(ddx, ddz) reduction(max:d2max)
     do s = 1, st%np
-       ddx = min_image(st%x(s) - nl%xref(s), nl%lx, nl%inv_lx)
+       ddx = min_image(st%x(s) - nl%xref(s), nl%lx, nl%half_lx)
        ddz = st%z(s) - nl%zref(s)
        d2max = max(d2max, ddx * ddx + ddz * ddz)
     end do
@@ -103,8 +102,8 @@ contains
     nl%rc = rc
     nl%half_skin2 = (0.5_wp * skin)**2
     nl%lx = cg%lx
-    nl%inv_lx = 0.0_wp
-    if (cg%periodic) nl%inv_lx = 1.0_wp / cg%lx
+    nl%half_lx = huge(1.0_wp)
+    if (cg%periodic) nl%half_lx = 0.5_wp * cg%lx
     call ensure_int(nl%first, np + 1)
     call ensure_int(nl%nfl, np)
     call ensure_real(nl%xref, np)
@@ -172,7 +171,7 @@ contains
             if (jj == i) cycle
             jfluid = (st%kind(jj) == kind_fluid)
             if (mode == list_interaction .and. .not. ifluid .and. .not. jfluid) cycle
-            ddx = min_image(xi - st%x(jj), nl%lx, nl%inv_lx)
+            ddx = min_image(xi - st%x(jj), nl%lx, nl%half_lx)
             ddz = zi - st%z(jj)
             if (ddx * ddx + ddz * ddz >= rc2) cycle
             if (jfluid) then
@@ -191,32 +190,66 @@ contains
     end subroutine scan
   end subroutine build_list
 
-  !> Pair data of list entries k0 .. k0+m-1 (m <= chunk) of particle i.
-  subroutine load_chunk(nl, kp, x, z, i, k0, m, pc)
+  !> Pair data of list entries k0 .. k0+m-1 (m <= chunk) of particle i: one
+  !> loop per kernel (the choice is made once per call, not per pair).
+  subroutine load_chunk(nl, kp, x, z, i, k0, m, jn, drx, drz, rr2, w, frx, frz, inr)
     type(neighbour_list), intent(in) :: nl
     type(kernel_params), intent(in) :: kp
-    real(wp), intent(in) :: x(:), z(:)
+    real(wp), intent(in) :: x(*), z(*)
     integer, intent(in) :: i, k0, m
-    type(pair_chunk), intent(inout) :: pc
+    integer, intent(out) :: jn(chunk)
+    real(wp), intent(out) :: drx(chunk), drz(chunk), rr2(chunk), w(chunk), frx(chunk), frz(chunk), inr(chunk)
     integer :: k, jj
-    real(wp) :: xi, zi, ddx, ddz, fac(chunk)
+    real(wp) :: xi, zi, ddx, ddz, d2, fac, a, ih, four_h2, lx, half_lx
     xi = x(i); zi = z(i)
-    pc%m = m
-    !$omp simd private(jj, ddx, ddz)
-    do k = 1, m
-       jj = nl%j(k0 + k - 1)
-       pc%j(k) = jj
-       ddx = min_image(xi - x(jj), nl%lx, nl%inv_lx)
-       ddz = zi - z(jj)
-       pc%drx(k) = ddx
-       pc%drz(k) = ddz
-       pc%rr2(k) = ddx * ddx + ddz * ddz
-    end do
-    call kernel_chunk(kp, m, pc%rr2, pc%w, fac, pc%inr)
-    !$omp simd
-    do k = 1, m
-       pc%frx(k) = fac(k) * pc%drx(k)
-       pc%frz(k) = fac(k) * pc%drz(k)
-    end do
+    a = kp%a; ih = kp%inv_h; four_h2 = 4.0_wp * kp%h * kp%h
+    lx = nl%lx; half_lx = nl%half_lx
+    jn(1:m) = nl%j(k0:k0 + m - 1)
+    select case (kp%kind)
+    case (kernel_wendland)
+       !$omp simd private(jj, ddx, ddz, d2, fac)
+       do k = 1, m
+          jj = jn(k)
+          ddx = min_image(xi - x(jj), lx, half_lx)
+          ddz = zi - z(jj)
+          d2 = ddx * ddx + ddz * ddz
+          call wendland_pair(d2, a, ih, four_h2, w(k), fac, inr(k))
+          drx(k) = ddx; drz(k) = ddz; rr2(k) = d2
+          frx(k) = fac * ddx; frz(k) = fac * ddz
+       end do
+    case (kernel_quadratic)
+       !$omp simd private(jj, ddx, ddz, d2, fac)
+       do k = 1, m
+          jj = jn(k)
+          ddx = min_image(xi - x(jj), lx, half_lx)
+          ddz = zi - z(jj)
+          d2 = ddx * ddx + ddz * ddz
+          call quadratic_pair(d2, a, ih, four_h2, w(k), fac, inr(k))
+          drx(k) = ddx; drz(k) = ddz; rr2(k) = d2
+          frx(k) = fac * ddx; frz(k) = fac * ddz
+       end do
+    case (kernel_cubic)
+       !$omp simd private(jj, ddx, ddz, d2, fac)
+       do k = 1, m
+          jj = jn(k)
+          ddx = min_image(xi - x(jj), lx, half_lx)
+          ddz = zi - z(jj)
+          d2 = ddx * ddx + ddz * ddz
+          call cubic_pair(d2, a, ih, four_h2, w(k), fac, inr(k))
+          drx(k) = ddx; drz(k) = ddz; rr2(k) = d2
+          frx(k) = fac * ddx; frz(k) = fac * ddz
+       end do
+    case default
+       !$omp simd private(jj, ddx, ddz, d2, fac)
+       do k = 1, m
+          jj = jn(k)
+          ddx = min_image(xi - x(jj), lx, half_lx)
+          ddz = zi - z(jj)
+          d2 = ddx * ddx + ddz * ddz
+          call gaussian_pair(d2, a, ih, four_h2, w(k), fac, inr(k))
+          drx(k) = ddx; drz(k) = ddz; rr2(k) = d2
+          frx(k) = fac * ddx; frz(k) = fac * ddz
+       end do
+    end select
   end subroutine load_chunk
 end module sph_neighbours

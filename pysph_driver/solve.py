@@ -50,6 +50,8 @@ class RunSummary:
     wall_time_s: float = 0.0
     particle_steps_per_s: float = 0.0
     wall_s_per_sim_s: float = 0.0
+    kernel_time_s: float = 0.0
+    python_share: float = 0.0
     version: str = __version__
     completed: bool = False
     error: str = ""
@@ -68,7 +70,8 @@ class RunSummary:
             f"simulated     : {self.sim_time:.4f} s in {self.steps} steps, {self.n_part_files} PART files\n"
             f"wall time     : {self.wall_time_s:.2f} s "
             f"({self.particle_steps_per_s / 1e6:.3f} M particle-steps/s, "
-            f"{self.wall_s_per_sim_s:.1f} s per simulated s)\n"
+            f"{self.wall_s_per_sim_s:.1f} s per simulated s; "
+            f"{100 * self.python_share:.1f} % outside the kernel)\n"
             f"particles lost: {self.particles_lost}"
         )
 
@@ -135,6 +138,14 @@ def solve(
     recorder = setup.gauge_recorder
     bar = Progress(tmax, enabled=progress)
     wall0 = _time.perf_counter()
+    kernel = [0.0]  # wall time inside the Fortran time loop
+
+    def timed_advance(t_end: float, max_steps: int = 2**31 - 1) -> None:
+        t0 = _time.perf_counter()
+        try:
+            solver.advance(t_end, max_steps)
+        finally:
+            kernel[0] += _time.perf_counter() - t0
 
     def record(name: str, ngrab: int) -> None:
         frame = solver.particles()
@@ -155,14 +166,14 @@ def solve(
         while solver.time < tmax:
             t_part = indat.trec_ini + (ngrab + 1) * indat.out
             t_energy_next = t_energy + indat.out
-            solver.advance(min(t_part, np.nextafter(t_energy_next, np.inf), tmax))
+            timed_advance(min(t_part, np.nextafter(t_energy_next, np.inf), tmax))
             bar.update(solver.time, solver.itime)
             if solver.time >= tmax:
                 break  # the last step started before the next output time: no output
             # The step that starts at or after an output time is that output's step.
             part_due = solver.time >= t_part
             energy_due = solver.time > t_energy_next
-            solver.step(1)
+            timed_advance(np.inf, 1)
             if part_due:
                 ngrab += 1
                 record(f"PART_{ngrab:04d}", ngrab)
@@ -185,8 +196,10 @@ def solve(
         summary.steps = solver.itime
         summary.particles_lost = solver.nlost
         summary.wall_time_s = _time.perf_counter() - wall0
+        summary.kernel_time_s = kernel[0]
         if summary.wall_time_s > 0:
             summary.particle_steps_per_s = solver.np * solver.itime / summary.wall_time_s
+            summary.python_share = max(summary.wall_time_s - kernel[0], 0.0) / summary.wall_time_s
         if solver.time > 0:
             summary.wall_s_per_sim_s = summary.wall_time_s / solver.time
         summary.write(run_dir / "run.json")
