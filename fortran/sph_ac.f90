@@ -15,6 +15,7 @@ module sph_ac
   use sph_kernel, only: kernel_params
   use sph_neighbours, only: neighbour_list, chunk, load_chunk
   use sph_boundary, only: bc_repulsive, repulsive_force
+  !$ use omp_lib, only: omp_get_max_threads, omp_get_thread_num
   implicit none
   private
 
@@ -84,19 +85,26 @@ contains
   !> need it; XSPH (Eq. 7), with the Shepard normalisation for KC; thermal
   !> energy; the repulsive wall force for iBC = 1; and the velocity gradient
   !> (with KGC if selected; laminar and SPS only). Needs `derived_fields` and, for KGC, the L
-  !> matrices of this state. Returns vmax = max r.v/(r^2 + eta^2) over the
-  !> SPH pairs and csmax = max cs over the active fluid.
-  subroutine ac_rates(cfg, st, kp, nl, wk, vmax, csmax)
+  !> matrices of this state. Gravity is added to the fluid's dw/dt. Returns
+  !> the reductions of the time step (sphysics_reference.md §2.8): vmax =
+  !> max r.v/(r^2 + eta^2) over the SPH pairs, csmax = max cs and fmax = max |a|^2
+  !> of the pair forces (gravity excluded) over the active fluid, and imax, the
+  !> original index of the particle of fmax (the smallest of equal ones).
+  subroutine ac_rates(cfg, st, kp, nl, wk, vmax, csmax, fmax, imax)
     type(sph_config), intent(in) :: cfg
     type(sph_state), intent(inout) :: st
     type(kernel_params), intent(in) :: kp
     type(neighbour_list), intent(in) :: nl
     type(ac_work), intent(in) :: wk
-    real(wp), intent(out) :: vmax, csmax
+    real(wp), intent(out) :: vmax, csmax, fmax
+    integer, intent(out) :: imax
     type(pair_options) :: op
     type(sums) :: sm
-    integer :: i
+    integer :: i, nth, me, best_id
     logical :: fluid
+    real(wp) :: f2, best_f
+    real(wp), allocatable :: tf(:)
+    integer, allocatable :: tid(:)
 
     op%h = kp%h
     op%eta2 = 0.01_wp * kp%h * kp%h              ! eta^2 = 0.01 h^2 (seed Eq. 6)
@@ -113,7 +121,19 @@ contains
 
     vmax = 0.0_wp
     csmax = 0.0_wp
-    !$omp parallel do schedule(dynamic, 64) private(sm, fluid) reduction(max:vmax, csmax)
+    nth = 1
+    !$ nth = omp_get_max_threads()
+    allocate (tf(nth), tid(nth))   ! (two words per thread)
+    tf = -1.0_wp
+    tid = huge(1)
+    ! The largest force: each thread keeps its own (|a|^2, id) maximum, combined below
+    ! in a fixed order, so that the result does not depend on the schedule.
+    !$omp parallel private(sm, fluid, f2, me, best_f, best_id)
+    me = 1
+    !$ me = omp_get_thread_num() + 1
+    best_f = -1.0_wp
+    best_id = huge(1)
+    !$omp do schedule(dynamic, 64) reduction(max:vmax, csmax)
     do i = 1, st%np
        sm = sums()
        fluid = (st%kind(i) == kind_fluid)
@@ -126,6 +146,15 @@ contains
        end if
        st%dudt(i) = sm%ax
        st%dwdt(i) = sm%az
+       if (fluid .and. st%iflag(i) /= 0) then
+          f2 = sm%ax * sm%ax + sm%az * sm%az
+          if (f2 > best_f .or. (f2 == best_f .and. st%id(i) < best_id)) then
+             best_f = f2
+             best_id = st%id(i)
+          end if
+          csmax = max(csmax, st%cs(i))
+          st%dwdt(i) = sm%az - cfg%g
+       end if
        st%drhodt(i) = sm%ar
        st%dtedt(i) = sm%ate
        st%xcor(i) = op%eps * sm%uxs
@@ -134,9 +163,13 @@ contains
           st%dudx(i) = sm%gxx; st%dudz(i) = sm%gxz; st%dwdx(i) = sm%gzx; st%dwdz(i) = sm%gzz
        end if
        vmax = max(vmax, sm%vmax)
-       if (fluid .and. st%iflag(i) /= 0) csmax = max(csmax, st%cs(i))
     end do
-    !$omp end parallel do
+    !$omp end do
+    tf(me) = best_f
+    tid(me) = best_id
+    !$omp end parallel
+    fmax = maxval(tf)
+    imax = minval(tid, mask=(tf == fmax))
   end subroutine ac_rates
 
   !> The sums of fluid particle i over its SPH neighbours (fluid and, under

@@ -11,14 +11,14 @@
 !> the continuity, pressure or XSPH sums.
 module sph_boundary
   use sph_kinds, only: wp, pi
-  use sph_types, only: sph_config, sph_state, kind_fluid
+  use sph_types, only: sph_config, sph_state
   implicit none
   private
 
   integer, parameter, public :: bc_repulsive = 1
   integer, parameter, public :: bc_dynamic = 2
 
-  public :: dbc_step_due, dbc_integrate_density, repulsive_force, update_normals
+  public :: dbc_step_due, repulsive_force, update_normals
 
 contains
 
@@ -29,23 +29,6 @@ contains
     type(sph_state), intent(in) :: st
     dbc_step_due = (cfg%ibc == bc_dynamic) .and. (mod(st%itime + 1, max(cfg%ndt_dbc, 1)) == 0)
   end function dbc_step_due
-
-  !> rho_b = rhoo_b + fac * drho_b/dt for the boundary particles; with
-  !> `clamp`, rho_b = max(rho_b, rho0) (Hughes & Graham correction).
-  subroutine dbc_integrate_density(cfg, st, fac, clamp)
-    type(sph_config), intent(in) :: cfg
-    type(sph_state), intent(inout) :: st
-    real(wp), intent(in) :: fac
-    logical, intent(in) :: clamp
-    integer :: i
-    !$omp parallel do schedule(static)
-    do i = 1, st%np
-       if (st%kind(i) == kind_fluid) cycle
-       st%rho(i) = st%rhoo(i) + fac * st%drhodt(i)
-       if (clamp) st%rho(i) = max(st%rho(i), cfg%rho0)
-    end do
-    !$omp end parallel do
-  end subroutine dbc_integrate_density
 
   !> Repulsive wall force per unit mass on fluid particle i from boundary
   !> particle j (sphysics_reference.md §2.10, SPHysics monaghanBC):

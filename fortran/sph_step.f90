@@ -13,10 +13,10 @@ module sph_step
   use sph_ac, only: ac_work, ac_rates, derived_fields, kc_gradient, visc_laminar_sps
   use sph_gradients, only: kgc_matrices
   use sph_viscosity, only: sps_stress
-  use sph_eos, only: eos_update
+  use sph_eos, only: eos_update, eos_point
   use sph_limits, only: check_limits
   use sph_timestep, only: variable_time_step
-  use sph_boundary, only: dbc_step_due, dbc_integrate_density, update_normals, bc_repulsive, bc_dynamic
+  use sph_boundary, only: dbc_step_due, update_normals, bc_repulsive, bc_dynamic
   use sph_moving, only: move_boundaries, has_motion
   implicit none
   private
@@ -87,24 +87,18 @@ contains
     logical, intent(in) :: reorder
     integer, intent(out) :: ierr
     character(len=*), intent(inout) :: errmsg
-    integer :: i
-    real(wp) :: vmax, csmax
+    real(wp) :: vmax, csmax, fmax
+    integer :: imax
 
     call check_limits(st)
     call prepare_neighbours(cfg, st, wk, reorder, ierr, errmsg)
     if (ierr /= err_ok) return
     call derived_fields(st, wk%ac)
     if (cfg%i_kernel_correction == kc_gradient) call kgc_matrices(cfg, st, wk%kp, wk%nl, wk%ac)
-    call ac_rates(cfg, st, wk%kp, wk%nl, wk%ac, vmax, csmax)
+    call ac_rates(cfg, st, wk%kp, wk%nl, wk%ac, vmax, csmax, fmax, imax)
     st%visc_dt = vmax
     if (cfg%i_viscos == visc_laminar_sps) call sps_stress(cfg, st)
-    call ensure_real(wk%scratch, st%np)
-    call variable_time_step(cfg, st, csmax, wk%scratch)
-    !$omp parallel do schedule(static)
-    do i = 1, st%np
-       if (st%kind(i) == kind_fluid .and. st%iflag(i) /= 0) st%dwdt(i) = st%dwdt(i) - cfg%g
-    end do
-    !$omp end parallel do
+    call variable_time_step(cfg, st, csmax, imax)
   end subroutine evaluate
 
   !> Put the prescribed boundaries where they are at time t.
@@ -170,23 +164,30 @@ contains
 
     half = 0.5_wp * st%dt
     ddt_p = st%dt
-    call save_start(st)
     call evaluate(cfg, st, wk, .true., ierr, errmsg)
     if (ierr /= err_ok) return
     ddt_p = st%dt_new
+    ! One pass: the state at t^n is saved (after the evaluation, whose particle
+    ! bookkeeping only wraps or parks particles), the fluid and, on DBC steps, the
+    ! boundary densities move to t^n + dt/2, and the EoS follows.
     !$omp parallel do schedule(static)
     do i = 1, st%np
-       if (st%kind(i) /= kind_fluid .or. st%iflag(i) == 0) cycle
-       st%rho(i) = st%rhoo(i) + half * st%drhodt(i)
-       st%te(i) = st%teo(i) + half * st%dtedt(i)
-       st%x(i) = st%xo(i) + half * (st%uo(i) + st%xcor(i))
-       st%z(i) = st%zo(i) + half * (st%wo(i) + st%zcor(i))
-       st%u(i) = st%uo(i) + half * st%dudt(i)
-       st%w(i) = st%wo(i) + half * st%dwdt(i)
+       st%xo(i) = st%x(i); st%zo(i) = st%z(i); st%uo(i) = st%u(i); st%wo(i) = st%w(i)
+       st%rhoo(i) = st%rho(i); st%teo(i) = st%te(i)
+       if (st%iflag(i) == 0) cycle
+       if (st%kind(i) == kind_fluid) then
+          st%rho(i) = st%rhoo(i) + half * st%drhodt(i)
+          st%te(i) = st%teo(i) + half * st%dtedt(i)
+          st%x(i) = st%xo(i) + half * (st%uo(i) + st%xcor(i))
+          st%z(i) = st%zo(i) + half * (st%wo(i) + st%zcor(i))
+          st%u(i) = st%uo(i) + half * st%dudt(i)
+          st%w(i) = st%wo(i) + half * st%dwdt(i)
+       else if (dbc) then
+          st%rho(i) = st%rhoo(i) + half * st%drhodt(i)
+       end if
+       call eos_point(cfg%i_eos, st%rho(i), st%te(i), cfg%b_tait, cfg%rho0, cfg%gamma, st%cs0, st%p(i), st%cs(i))
     end do
     !$omp end parallel do
-    if (dbc) call dbc_integrate_density(cfg, st, half, .false.)
-    call eos_update(cfg, st, 1, st%np)
     call place_boundaries(cfg, st, mo, st%time + half)
   end subroutine half_step
 
@@ -214,17 +215,21 @@ contains
     if (ierr /= err_ok) return
     !$omp parallel do schedule(static)
     do i = 1, st%np
-       if (st%kind(i) /= kind_fluid .or. st%iflag(i) == 0) cycle
-       st%rho(i) = 2.0_wp * (st%rhoo(i) + half * st%drhodt(i)) - st%rhoo(i)
-       st%te(i) = 2.0_wp * (st%teo(i) + half * st%dtedt(i)) - st%teo(i)
-       st%x(i) = 2.0_wp * (st%xo(i) + half * (st%u(i) + st%xcor(i))) - st%xo(i)
-       st%z(i) = 2.0_wp * (st%zo(i) + half * (st%w(i) + st%zcor(i))) - st%zo(i)
-       st%u(i) = 2.0_wp * (st%uo(i) + half * st%dudt(i)) - st%uo(i)
-       st%w(i) = 2.0_wp * (st%wo(i) + half * st%dwdt(i)) - st%wo(i)
+       if (st%iflag(i) == 0) cycle
+       if (st%kind(i) == kind_fluid) then
+          st%rho(i) = 2.0_wp * (st%rhoo(i) + half * st%drhodt(i)) - st%rhoo(i)
+          st%te(i) = 2.0_wp * (st%teo(i) + half * st%dtedt(i)) - st%teo(i)
+          st%x(i) = 2.0_wp * (st%xo(i) + half * (st%u(i) + st%xcor(i))) - st%xo(i)
+          st%z(i) = 2.0_wp * (st%zo(i) + half * (st%w(i) + st%zcor(i))) - st%zo(i)
+          st%u(i) = 2.0_wp * (st%uo(i) + half * st%dudt(i)) - st%uo(i)
+          st%w(i) = 2.0_wp * (st%wo(i) + half * st%dwdt(i)) - st%wo(i)
+       else if (dbc) then
+          ! DBC density with the Hughes & Graham clamp at rho0
+          st%rho(i) = max(st%rhoo(i) + dt * st%drhodt(i), cfg%rho0)
+       end if
+       call eos_point(cfg%i_eos, st%rho(i), st%te(i), cfg%b_tait, cfg%rho0, cfg%gamma, st%cs0, st%p(i), st%cs(i))
     end do
     !$omp end parallel do
-    if (dbc) call dbc_integrate_density(cfg, st, dt, .true.)
-    call eos_update(cfg, st, 1, st%np)
     call place_boundaries(cfg, st, mo, st%time + dt)
     call finish_step(cfg, st, dt, min(ddt_p, st%dt_new))
   end subroutine step_predictor_corrector

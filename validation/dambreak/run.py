@@ -78,9 +78,9 @@ def main() -> None:
     wall0 = time.perf_counter()
     for tk in np.arange(0.05, args.tmax_T + 1e-9, 0.05):
         solver.advance(tk * t_unit)
-        active = solver.view("iflag")[parts.nb:] == 1
+        active = solver.field("iflag")[parts.nb:] == 1
         times.append(solver.time / t_unit)
-        fronts.append(solver.view("x")[parts.nb:][active].max() / A)
+        fronts.append(solver.field("x")[parts.nb:][active].max() / A)
     wall = time.perf_counter() - wall0
     t, z = np.array(times), np.array(fronts)
     np.savetxt(HERE / "front.csv", np.column_stack([t, z]), delimiter=",", fmt="%.5f",
