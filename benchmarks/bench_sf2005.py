@@ -92,8 +92,8 @@ def main() -> None:
     args = parser.parse_args()
 
     rows = []
-    print(f"# sphdrive SF2005 benchmark on {machine()}, OMP_WAIT_POLICY="
-          f"{os.environ.get('OMP_WAIT_POLICY', '(package default)')}")
+    waits = {k: os.environ[k] for k in ("OMP_WAIT_POLICY", "GOMP_SPINCOUNT") if k in os.environ}
+    print(f"# sphdrive SF2005 benchmark on {machine()}, waiting threads: {waits}")
     print(f"{'particles':>9} {'threads':>7} {'steps':>6} {'Mpart-steps/s':>13} {'wall/sim s':>10} "
           f"{'python %':>8} {'wall s':>7}")
     for threads in args.threads:

@@ -25,11 +25,16 @@ if TYPE_CHECKING:
     from .legacy.normals import Normals
     from .motion import GateMotion, PaddleMotion
 
-# OpenMP threads that spin while waiting steal the cores from any other busy process (a second
-# run, a test suite): with two 2-thread runs on 2 cores, each ran ~10x slower. Sleeping waiters
-# cost 1-3 % on an idle machine and keep the speed under contention (docs/benchmarks.md).
-# libgomp reads this when the extension is loaded; an explicit OMP_WAIT_POLICY wins.
-os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+# How OpenMP threads wait between the kernel's parallel loops (docs/benchmarks.md, "Waiting
+# threads"). libgomp's default spins for ~300k iterations, which steals the cores from any
+# other busy process (two 2-thread runs on 2 cores ran ~10x slower); OMP_WAIT_POLICY=PASSIVE
+# sleeps at once, but waking a sleeping thread costs ~45 us per parallel loop on these
+# machines, far more than a loop over 5 k particles. A short spin (GOMP_SPINCOUNT=1000, a few
+# microseconds) costs ~3.5 us per loop on an idle machine and stays within 2-3x of PASSIVE
+# when the cores are shared. libgomp reads this when the extension is loaded; an explicit
+# OMP_WAIT_POLICY or GOMP_SPINCOUNT wins (other OpenMP runtimes ignore GOMP_SPINCOUNT).
+if "OMP_WAIT_POLICY" not in os.environ:
+    os.environ.setdefault("GOMP_SPINCOUNT", "1000")
 
 try:
     from . import _sphwrap as _wrap
