@@ -9,13 +9,18 @@ t = 0 and then, as in SPHysics, at the end of the first step that starts more
 than ``out`` after the previous row (a clock of its own, not aligned with PART).
 The density filter of a step runs after that step's outputs. Every file is
 written atomically, so an interrupted or failed run leaves valid outputs;
-gauge NetCDF files are appended and synced per record.
+gauge NetCDF files are appended and synced per record. The files of an output
+are written by one background thread from copies taken at the output step,
+while the kernel (which releases the GIL) computes the next interval; a run
+ends, normally or not, only after every submitted file is written.
 """
 
 from __future__ import annotations
 
 import json
 import time as _time
+from collections.abc import Callable
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -74,6 +79,37 @@ class RunSummary:
             f"{100 * self.python_share:.1f} % outside the kernel)\n"
             f"particles lost: {self.particles_lost}"
         )
+
+
+class OutputWriter:
+    """One background thread that writes the output files in submission order.
+
+    The kernel releases the GIL while it advances, so the files of one output
+    are written while the next interval is computed. At most one task waits: a
+    submit first waits for the previous task, and re-raises its error here.
+    """
+
+    def __init__(self) -> None:
+        self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="sphdrive-output")
+        self._pending: Future[None] | None = None
+
+    def submit(self, task: Callable[[], None]) -> None:
+        """Write ``task``'s files after those submitted before."""
+        self.wait()
+        self._pending = self._pool.submit(task)
+
+    def wait(self) -> None:
+        """Block until everything submitted is written; re-raise a writing error."""
+        pending, self._pending = self._pending, None
+        if pending is not None:
+            pending.result()
+
+    def close(self) -> None:
+        """Finish the submitted writes and stop the thread."""
+        try:
+            self.wait()
+        finally:
+            self._pool.shutdown(wait=True)
 
 
 @dataclass
@@ -137,6 +173,7 @@ def solve(
     write_energy(run_dir / "ENERGY", EnergyLog(*np.array(energy_rows).T))
     recorder = setup.gauge_recorder
     bar = Progress(tmax, enabled=progress)
+    writer = OutputWriter()
     wall0 = _time.perf_counter()
     kernel = [0.0]  # wall time inside the Fortran time loop
 
@@ -148,16 +185,27 @@ def solve(
             kernel[0] += _time.perf_counter() - t0
 
     def record(name: str, ngrab: int) -> None:
+        # Copies of everything the files need are taken now (the kernel goes on
+        # meanwhile); the files are written by the writer thread, in order.
         frame = solver.particles()
-        write_particle_file(run_dir / name, frame)
-        dt_rows.append((solver.time, *solver.dt_record))
-        write_dt(run_dir / "DT", DtLog(*np.array(dt_rows).T))
-        write_restart(run_dir / "RESTART", Restart(solver.itime, solver.time, ngrab, solver.dt))
-        summary.files.append(name)
+        time_now, itime, dt_next = solver.time, solver.itime, solver.dt
+        dt_rows.append((time_now, *solver.dt_record))
+        dt_log = DtLog(*np.array(dt_rows).T)
+        vort = None
         if indat.i_vort == 1 and name.startswith("PART_"):
-            write_vort(run_dir / f"VORT_{ngrab:04d}", solver.compute_vorticity())
-        if recorder is not None and name.startswith("PART_"):
-            recorder.record(solver.time, frame)
+            vort = solver.compute_vorticity()
+        summary.files.append(name)
+
+        def write() -> None:
+            write_particle_file(run_dir / name, frame)
+            write_dt(run_dir / "DT", dt_log)
+            write_restart(run_dir / "RESTART", Restart(itime, time_now, ngrab, dt_next))
+            if vort is not None:
+                write_vort(run_dir / f"VORT_{ngrab:04d}", vort)
+            if recorder is not None and name.startswith("PART_"):
+                recorder.record(time_now, frame)
+
+        writer.submit(write)
 
     ngrab = 0
     t_energy = 0.0  # time of the last ENERGY row
@@ -181,26 +229,31 @@ def solve(
             if energy_due:
                 t_energy = solver.time
                 energy_rows.append(solver.energy())
-                write_energy(run_dir / "ENERGY", EnergyLog(*np.array(energy_rows).T))
+                energy_log = EnergyLog(*np.array(energy_rows).T)
+                writer.submit(lambda log=energy_log: write_energy(run_dir / "ENERGY", log))
             bar.update(solver.time, solver.itime)
         record("EPART", ngrab)
+        writer.wait()
         summary.completed = True
     except BaseException as exc:
         summary.error = str(exc) or type(exc).__name__
         raise
     finally:
         bar.close()
-        if recorder is not None:
-            recorder.close()
-        summary.sim_time = solver.time
-        summary.steps = solver.itime
-        summary.particles_lost = solver.nlost
-        summary.wall_time_s = _time.perf_counter() - wall0
-        summary.kernel_time_s = kernel[0]
-        if summary.wall_time_s > 0:
-            summary.particle_steps_per_s = solver.np * solver.itime / summary.wall_time_s
-            summary.python_share = max(summary.wall_time_s - kernel[0], 0.0) / summary.wall_time_s
-        if solver.time > 0:
-            summary.wall_s_per_sim_s = summary.wall_time_s / solver.time
-        summary.write(run_dir / "run.json")
+        try:
+            writer.close()  # every file submitted so far is written, even after an error
+        finally:
+            if recorder is not None:
+                recorder.close()
+            summary.sim_time = solver.time
+            summary.steps = solver.itime
+            summary.particles_lost = solver.nlost
+            summary.wall_time_s = _time.perf_counter() - wall0
+            summary.kernel_time_s = kernel[0]
+            if summary.wall_time_s > 0:
+                summary.particle_steps_per_s = solver.np * solver.itime / summary.wall_time_s
+                summary.python_share = max(summary.wall_time_s - kernel[0], 0.0) / summary.wall_time_s
+            if solver.time > 0:
+                summary.wall_s_per_sim_s = summary.wall_time_s / solver.time
+            summary.write(run_dir / "run.json")
     return summary
