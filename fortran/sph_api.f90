@@ -24,9 +24,12 @@ module sph_api
   implicit none
   private
 
+  !> One entry of the handle table. The instance is allocated on its own, so
+  !> that growing the table never moves a run that is advancing (advance
+  !> releases the GIL: another Python thread may create a solver meanwhile).
   type :: solver_slot
      logical :: used = .false.
-     type(solver_t) :: s
+     type(solver_t), pointer :: s => null()
   end type solver_slot
 
   type(solver_slot), allocatable, target, save :: table(:)
@@ -49,7 +52,7 @@ contains
     do k = 1, size(table)
        if (.not. table(k)%used) then
           table(k)%used = .true.
-          table(k)%s = solver_t()
+          allocate (table(k)%s)
           handle = k
           return
        end if
@@ -59,7 +62,7 @@ contains
     call move_alloc(grown, table)
     handle = size(table) / 2 + 1
     table(handle)%used = .true.
-    table(handle)%s = solver_t()
+    allocate (table(handle)%s)
   end subroutine api_create
 
   !> Free the instance `handle` (its memory is released).
@@ -67,7 +70,8 @@ contains
     integer, intent(in) :: handle
     if (.not. allocated(table)) return
     if (handle < 1 .or. handle > size(table)) return
-    table(handle)%s = solver_t()
+    if (.not. table(handle)%used) return
+    deallocate (table(handle)%s)
     table(handle)%used = .false.
   end subroutine api_destroy
 

@@ -51,6 +51,17 @@ def test_two_solvers_live_in_one_process() -> None:
     assert c.itime == 0 and b.itime == 0
 
 
+def test_many_solvers_grow_the_handle_table_without_moving_a_run() -> None:
+    runs = [make_solver() for _ in range(10)]  # the table starts with 4 entries
+    for k, run in enumerate(runs):
+        run.set_field("u", 0.01 * k)
+    runs[0].step(2)
+    assert runs[0].itime == 2
+    for k, run in enumerate(runs[1:], start=1):
+        np.testing.assert_array_equal(run.field("u"), 0.01 * k)
+        assert run.itime == 0
+
+
 def test_configuration_reaches_fortran() -> None:
     s = make_solver()
     handle = s._handle
