@@ -285,28 +285,31 @@ contains
     type(sums), intent(inout) :: sm
     integer :: k, j
     real(wp) :: ui, wi, rhoi, csi, prsi, rsi, fix, fiz, dux, duz, dot, inv_r2e, mj, vj, rhoj
-    real(wp) :: pterm, pvisc, mu, cf, xsph, rsum, vf
+    real(wp) :: pterm, pvisc, mu, cf, xsph, rsum, vf, rinv
     real(wp) :: ax, az, ar, ate, uxs, wxs, wsum, vm
     ui = u(i); wi = w(i); rhoi = rho(i); csi = cs(i); prsi = prs(i); rsi = rs(i)
     ax = 0; az = 0; ar = 0; ate = 0; uxs = 0; wxs = 0; wsum = 0
     vm = -huge(1.0_wp)
     !$omp simd private(j, fix, fiz, dux, duz, dot, inv_r2e, mj, vj, rhoj, pterm, pvisc, mu, cf, &
-    !$omp& xsph, rsum, vf) reduction(+:ax, az, ar, ate, uxs, wxs, wsum) reduction(max:vm)
+    !$omp& xsph, rsum, vf, rinv) reduction(+:ax, az, ar, ate, uxs, wxs, wsum) reduction(max:vm)
     do k = 1, m
        j = jn(k)
        fix = frx(k); fiz = frz(k)
        dux = ui - u(j)
        duz = wi - w(j)
-       inv_r2e = 1.0_wp / (rr2(k) + op%eta2)
+       rhoj = rho(j)
+       ! one division for 1/(r^2 + eta^2) and 1/(rho_i + rho_j)
+       rinv = 1.0_wp / ((rr2(k) + op%eta2) * (rhoi + rhoj))
+       inv_r2e = rinv * (rhoi + rhoj)
+       rsum = rinv * (rr2(k) + op%eta2)
        dot = drx(k) * dux + drz(k) * duz
        vm = max(vm, merge(dot * inv_r2e, -huge(1.0_wp), inr(k) > 0.0_wp))
-       mj = mass(j); vj = vol(j); rhoj = rho(j)
+       mj = mass(j); vj = vol(j)
        vf = dux * fix + duz * fiz
        ! Continuity, seed Eq. 4: drho_i/dt = sum_j m_j (v_i - v_j).grad_i W_ij
        ar = ar + mj * vf
        ! Momentum, seed Eq. 5: pressure, artificial viscosity (Eq. 6), tensile term
        pterm = prsi + prs(j)
-       rsum = 1.0_wp / (rhoi + rhoj)
        ! Pi_ij = -alpha c_ij mu_ij / rho_ij, mu_ij = h v.r/(r^2 + eta^2), approaching pairs only
        mu = op%h * dot * inv_r2e
        pvisc = -op%alpha * (csi + cs(j)) * mu * rsum * merge(1.0_wp, 0.0_wp, dot < 0.0_wp)
@@ -343,7 +346,7 @@ contains
     type(sums), intent(inout) :: sm
     integer :: k, j
     real(wp) :: ui, wi, rhoi, prsi, rsi, sxxi, sxzi, szzi, fix, fiz, dux, duz, dot, inv_r2e, mj, vj, rhoj
-    real(wp) :: pterm, cf, xsph, rsum, vf, lam, sx, sz, four_nu
+    real(wp) :: pterm, cf, xsph, rsum, vf, lam, sx, sz, four_nu, rinv
     real(wp) :: ax, az, ar, ate, uxs, wxs, wsum, gxx, gxz, gzx, gzz, vm
     ui = u(i); wi = w(i); rhoi = rho(i); prsi = prs(i); rsi = rs(i)
     sxxi = sxx(i); sxzi = sxz(i); szzi = szz(i)
@@ -351,17 +354,21 @@ contains
     ax = 0; az = 0; ar = 0; ate = 0; uxs = 0; wxs = 0; wsum = 0; gxx = 0; gxz = 0; gzx = 0; gzz = 0
     vm = -huge(1.0_wp)
     !$omp simd private(j, fix, fiz, dux, duz, dot, inv_r2e, mj, vj, rhoj, pterm, cf, xsph, rsum, &
-    !$omp& vf, lam, sx, sz) reduction(+:ax, az, ar, ate, uxs, wxs, wsum, gxx, gxz, gzx, gzz) &
+    !$omp& vf, lam, sx, sz, rinv) reduction(+:ax, az, ar, ate, uxs, wxs, wsum, gxx, gxz, gzx, gzz) &
     !$omp& reduction(max:vm)
     do k = 1, m
        j = jn(k)
        fix = frx(k); fiz = frz(k)
        dux = ui - u(j)
        duz = wi - w(j)
-       inv_r2e = 1.0_wp / (rr2(k) + op%eta2)
+       rhoj = rho(j)
+       ! one division for 1/(r^2 + eta^2) and 1/(rho_i + rho_j)
+       rinv = 1.0_wp / ((rr2(k) + op%eta2) * (rhoi + rhoj))
+       inv_r2e = rinv * (rhoi + rhoj)
+       rsum = rinv * (rr2(k) + op%eta2)
        dot = drx(k) * dux + drz(k) * duz
        vm = max(vm, merge(dot * inv_r2e, -huge(1.0_wp), inr(k) > 0.0_wp))
-       mj = mass(j); vj = vol(j); rhoj = rho(j)
+       mj = mass(j); vj = vol(j)
        vf = dux * fix + duz * fiz
        ar = ar + mj * vf                                        ! seed Eq. 4
        pterm = prsi + prs(j)
@@ -369,7 +376,6 @@ contains
        ax = ax - cf * fix
        az = az - cf * fiz
        ate = ate + 0.5_wp * mj * pterm * vf
-       rsum = 1.0_wp / (rhoi + rhoj)
        ! Laminar viscosity: m_j 4 nu r.grad W / ((rho_i + rho_j)(r^2 + eta^2)) v_ij
        lam = mj * four_nu * rsum * (drx(k) * fix + drz(k) * fiz) * inv_r2e
        ax = ax + lam * dux
