@@ -112,6 +112,17 @@ def test_fortran_library_code_has_no_stop_common_or_io() -> None:
         assert re.search(r"^\s*private\s*$", text, re.IGNORECASE | re.MULTILINE), f"{path.name} not private"
 
 
+def test_fortran_has_no_module_state_but_the_handle_table() -> None:
+    # A run is a solver instance (sph_solver); the only module variable is sph_api's table.
+    module_var = re.compile(r"^\s*(real|integer|logical|type\s*\(|character)[^!]*\bsave\b", re.IGNORECASE)
+    for path in sorted((REPO / "fortran").glob("*.f90")):
+        hits = [n for n, line in enumerate(path.read_text().splitlines(), 1) if module_var.match(line)]
+        if path.name == "sph_api.f90":
+            assert len(hits) == 1, f"sph_api.f90: expected only the handle table, found lines {hits}"
+        else:
+            assert not hits, f"{path.name}: module state at lines {hits}"
+
+
 def test_version_is_exposed() -> None:
     import pysph_driver
 
