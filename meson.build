@@ -41,23 +41,26 @@ kernel_src = files(
   'fortran/sph_ini.f90',
   'fortran/sph_fields.f90',
   'fortran/sph_solver.f90',
+  'fortran/sph_handles.f90',
   'fortran/sph_api.f90',
+  'fortran/sph_api_data.f90',
 )
 
-# f90wrap wraps the flat API module only (and the kinds it names): no derived
-# type crosses the language boundary. One f90wrap_<file>.f90 per input.
-wrap_src = files('fortran/sph_kinds.f90', 'fortran/sph_api.f90')
+# f90wrap wraps the two flat API modules only (and the kinds they name): no
+# derived type crosses the language boundary. One f90wrap_<file>.f90 per input.
+wrap_src = files('fortran/sph_kinds.f90', 'fortran/sph_api.f90', 'fortran/sph_api_data.f90')
 kind_map = files('fortran/kind_map')
 wrap = custom_target('f90wrap',
   input: wrap_src,
-  output: ['f90wrap_sph_kinds.f90', 'f90wrap_sph_api.f90', '_sphwrap.py', '__sphwrap.c'],
+  output: ['f90wrap_sph_kinds.f90', 'f90wrap_sph_api.f90', 'f90wrap_sph_api_data.f90', '_sphwrap.py',
+           '__sphwrap.c'],
   command: [py, files('fortran/run_f90wrap.py'), '@OUTDIR@', kind_map, '@INPUT@'],
   depend_files: kind_map,
   install: true,
-  install_dir: [false, false, py.get_install_dir() / 'pysph_driver', false])
+  install_dir: [false, false, false, py.get_install_dir() / 'pysph_driver', false])
 
 py.extension_module('_sph',
-  [kernel_src, wrap[0], wrap[1], wrap[3]],
+  [kernel_src, wrap[0], wrap[1], wrap[2], wrap[4]],
   dependencies: [np_dep, omp_dep],
   subdir: 'pysph_driver',
   install: true)

@@ -44,14 +44,15 @@ except ImportError as exc:  # pragma: no cover - depends on the installation
         "install the package with `pip install .` (needs gfortran): " + str(exc)
     ) from exc
 
-_api = _wrap.sph_api
+_api = _wrap.sph_api        # life cycle, time loop, motion
+_data = _wrap.sph_api_data  # configuration, fields, status, utilities
 
 
 def _names(table: int) -> dict[str, int]:
     """Name -> code of one of the kernel's name tables (``sph_api::name_of``)."""
     out = {}
-    for code in range(1, int(_api.name_count(table)) + 1):
-        raw = _api.name_of(table, code)
+    for code in range(1, int(_data.name_count(table)) + 1):
+        raw = _data.name_of(table, code)
         out[(raw.decode() if isinstance(raw, bytes) else str(raw)).strip()] = code
     return out
 
@@ -159,7 +160,7 @@ def _status(handle: int) -> tuple[NDArray[np.float64], NDArray[np.int32]]:
     """The state's scalars: see ``sph_api::get_status``."""
     r = np.zeros(8)
     i = np.zeros(8, dtype=np.int32)
-    _api.get_status(handle, r, i)
+    _data.get_status(handle, r, i)
     return r, i
 
 
@@ -197,9 +198,9 @@ def kernel_defaults() -> dict[str, int | float]:
     try:
         out: dict[str, int | float] = {}
         for name, code in _CONFIG_INT.items():
-            out[name] = int(_call(_api.get_config_int, handle, code))
+            out[name] = int(_call(_data.get_config_int, handle, code))
         for name, code in _CONFIG_REAL.items():
-            out[name] = float(_call(_api.get_config_real, handle, code))
+            out[name] = float(_call(_data.get_config_real, handle, code))
         return out
     finally:
         _api.api_destroy(handle)
@@ -224,7 +225,7 @@ def kernel_values(
     w = np.zeros_like(rx)
     gx = np.zeros_like(rx)
     gz = np.zeros_like(rx)
-    _call(_api.kernel_values, int(i_kernel), float(h), rx.size, rx, rz, w, gx, gz)
+    _call(_data.kernel_values, int(i_kernel), float(h), rx.size, rx, rz, w, gx, gz)
     return w, gx, gz
 
 
@@ -262,11 +263,11 @@ class Solver:
             if isinstance(value, int):
                 if name not in _CONFIG_INT:
                     raise SolverError(f"the kernel has no integer configuration component {name!r}")
-                _call(_api.set_config_int, h, _CONFIG_INT[name], value)
+                _call(_data.set_config_int, h, _CONFIG_INT[name], value)
             else:
                 if name not in _CONFIG_REAL:
                     raise SolverError(f"the kernel has no real configuration component {name!r}")
-                _call(_api.set_config_real, h, _CONFIG_REAL[name], float(value))
+                _call(_data.set_config_real, h, _CONFIG_REAL[name], float(value))
         self.config = config
         _call(_api.api_allocate, h, particles.np, particles.nb, particles.nbf, particles.nbfm)
         self.nb = particles.nb
@@ -280,7 +281,7 @@ class Solver:
                 raise SolverError(
                     f"NORMALS.init has {len(normals.i_minus1)} rows for {particles.nb} boundary particles"
                 )
-            _call(_api.set_boundary_pointers, h, particles.nb,
+            _call(_data.set_boundary_pointers, h, particles.nb,
                   np.ascontiguousarray(normals.i_minus1, dtype=np.int32),
                   np.ascontiguousarray(normals.i_plus1, dtype=np.int32))
         _call(_api.api_initialise, h)
@@ -318,10 +319,10 @@ class Solver:
             raise KeyError(f"unknown state array {name!r}; known: {', '.join(STATE_ARRAYS)}")
         if name in INT_ARRAYS:
             out = np.zeros(self._np, dtype=np.int32)
-            _call(_api.get_int_field, self._handle, _INT_FIELDS[name], self._np, out)
+            _call(_data.get_int_field, self._handle, _INT_FIELDS[name], self._np, out)
         else:
             out = np.zeros(self._np)
-            _call(_api.get_field, self._handle, _REAL_FIELDS[name], self._np, out)
+            _call(_data.get_field, self._handle, _REAL_FIELDS[name], self._np, out)
         return out
 
     def set_field(self, name: str, values: ArrayLike) -> None:
@@ -335,9 +336,9 @@ class Solver:
         dtype = np.int32 if name in INT_ARRAYS else np.float64
         arr = np.ascontiguousarray(np.broadcast_to(np.asarray(values, dtype=dtype), (self._np,)))
         if name in INT_ARRAYS:
-            _call(_api.set_int_field, self._handle, _INT_FIELDS[name], self._np, arr)
+            _call(_data.set_int_field, self._handle, _INT_FIELDS[name], self._np, arr)
         else:
-            _call(_api.set_field, self._handle, _REAL_FIELDS[name], self._np, arr)
+            _call(_data.set_field, self._handle, _REAL_FIELDS[name], self._np, arr)
 
     def particles(self) -> ParticleSet:
         """A copy of the current particles in SPHysics order."""
@@ -423,7 +424,7 @@ class Solver:
     def energy(self) -> NDArray[np.float64]:
         """``[time, Ek, Ep, TE]`` of the fluid then ``[Ek, Ep, TE]`` of the boundaries (ENERGY row)."""
         e = np.zeros(7)
-        _call(_api.energy, self._handle, e)
+        _call(_data.energy, self._handle, e)
         return e
 
     def eos(self, rho: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -431,14 +432,14 @@ class Solver:
         rho = np.ascontiguousarray(rho, dtype=np.float64).ravel()
         p = np.zeros_like(rho)
         cs = np.zeros_like(rho)
-        _call(_api.eos_values, self._handle, rho.size, rho, p, cs)
+        _call(_data.eos_values, self._handle, rho.size, rho, p, cs)
         return p, cs
 
     def eos_density(self, p: ArrayLike) -> NDArray[np.float64]:
         """Density of the configured EoS at pressures ``p``."""
         p = np.ascontiguousarray(p, dtype=np.float64).ravel()
         rho = np.zeros_like(p)
-        _call(_api.eos_density, self._handle, p.size, p, rho)
+        _call(_data.eos_density, self._handle, p.size, p, rho)
         return rho
 
     def neighbour_pairs(self, max_pairs: int | None = None) -> NDArray[np.int64]:
@@ -446,5 +447,5 @@ class Solver:
         cap = max_pairs or 64 * self.np
         pi = np.zeros(cap, dtype=np.int32)
         pj = np.zeros(cap, dtype=np.int32)
-        npairs = int(_call(_api.neighbour_pairs, self._handle, cap, pi, pj)[0])
+        npairs = int(_call(_data.neighbour_pairs, self._handle, cap, pi, pj)[0])
         return np.column_stack([pi[:npairs], pj[:npairs]]).astype(np.int64) - 1

@@ -66,8 +66,8 @@ def test_configuration_reaches_fortran() -> None:
     s = make_solver()
     handle = s._handle
     codes_int, codes_real = library._CONFIG_INT, library._CONFIG_REAL
-    assert library._call(library._api.get_config_int, handle, codes_int["i_kernel"]) == 5
-    h = library._call(library._api.get_config_real, handle, codes_real["h"])
+    assert library._call(library._data.get_config_int, handle, codes_int["i_kernel"]) == 5
+    h = library._call(library._data.get_config_real, handle, codes_real["h"])
     assert h == pytest.approx(0.92 * np.sqrt(2) * 0.01)
 
 
@@ -113,12 +113,12 @@ def test_fortran_library_code_has_no_stop_common_or_io() -> None:
 
 
 def test_fortran_has_no_module_state_but_the_handle_table() -> None:
-    # A run is a solver instance (sph_solver); the only module variable is sph_api's table.
+    # A run is a solver instance (sph_solver); the only module variable is sph_handles' table.
     module_var = re.compile(r"^\s*(real|integer|logical|type\s*\(|character)[^!]*\bsave\b", re.IGNORECASE)
     for path in sorted((REPO / "fortran").glob("*.f90")):
         hits = [n for n, line in enumerate(path.read_text().splitlines(), 1) if module_var.match(line)]
-        if path.name == "sph_api.f90":
-            assert len(hits) == 1, f"sph_api.f90: expected only the handle table, found lines {hits}"
+        if path.name == "sph_handles.f90":
+            assert len(hits) == 1, f"sph_handles.f90: expected only the handle table, found lines {hits}"
         else:
             assert not hits, f"{path.name}: module state at lines {hits}"
 

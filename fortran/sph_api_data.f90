@@ -1,0 +1,380 @@
+!> The data half of the Python API (f90wrap wraps it beside sph_api): the
+!> configuration by component code, the particle fields in the original order,
+!> the state's scalars, energy, and the kernel/EoS/neighbour utilities for tests
+!> and post-processing. Codes and names come from sph_fields (name_of).
+module sph_api_data
+  use sph_kinds, only: wp, err_ok, err_setup, err_capacity
+  use sph_kernel, only: kernel_params, kernel_setup, kernel_eval, kernel_is_valid
+  use sph_eos, only: eos_point, eos_density_from_pressure, eos_cs0, eos_morris, eos_ideal_gas
+  use sph_solver, only: solver_invalidate
+  use sph_energy, only: energy_sums
+  use sph_fields, only: real_field, int_field, config_set_int, config_set_real, config_get_int, config_get_real, &
+       real_field_names, int_field_names, config_int_names, config_real_names
+  use sph_divide, only: cell_grid, bin_particles
+  use sph_neighbours, only: neighbour_list, build_list, list_all
+  use sph_handles, only: table, valid_handle, ready, sized, unknown
+  implicit none
+  private
+
+  public :: set_config_int, set_config_real, get_config_int, get_config_real
+  public :: set_field, get_field, set_int_field, get_int_field, set_boundary_pointers, get_status
+  public :: energy, kernel_values, eos_values, eos_density, neighbour_pairs, name_count, name_of
+
+contains
+
+  !> Set the integer configuration component with code `code` (see name_of) (before api_initialise).
+  subroutine set_config_int(handle, code, value, ierr, errmsg)
+    integer, intent(in) :: handle
+    integer, intent(in) :: code
+    integer, intent(in) :: value
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    logical :: ok
+    errmsg = ''
+    if (.not. valid_handle(handle, ierr, errmsg)) return
+    call config_set_int(table(handle)%s%cfg, code, value, ok)
+    if (.not. ok) call unknown('integer configuration component', code, ierr, errmsg)
+  end subroutine set_config_int
+
+  !> Set the real configuration component with code `code` (see name_of) (before api_initialise).
+  subroutine set_config_real(handle, code, value, ierr, errmsg)
+    integer, intent(in) :: handle
+    integer, intent(in) :: code
+    real(wp), intent(in) :: value
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    logical :: ok
+    errmsg = ''
+    if (.not. valid_handle(handle, ierr, errmsg)) return
+    call config_set_real(table(handle)%s%cfg, code, value, ok)
+    if (.not. ok) call unknown('real configuration component', code, ierr, errmsg)
+  end subroutine set_config_real
+
+  !> The integer configuration component with code `code` (see name_of) (the Fortran default on a new instance).
+  subroutine get_config_int(handle, code, value, ierr, errmsg)
+    integer, intent(in) :: handle
+    integer, intent(in) :: code
+    integer, intent(out) :: value
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    logical :: ok
+    errmsg = ''
+    value = 0
+    if (.not. valid_handle(handle, ierr, errmsg)) return
+    call config_get_int(table(handle)%s%cfg, code, value, ok)
+    if (.not. ok) call unknown('integer configuration component', code, ierr, errmsg)
+  end subroutine get_config_int
+
+  !> The real configuration component with code `code` (see name_of) (the Fortran default on a new instance).
+  subroutine get_config_real(handle, code, value, ierr, errmsg)
+    integer, intent(in) :: handle
+    integer, intent(in) :: code
+    real(wp), intent(out) :: value
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    logical :: ok
+    errmsg = ''
+    value = 0.0_wp
+    if (.not. valid_handle(handle, ierr, errmsg)) return
+    call config_get_real(table(handle)%s%cfg, code, value, ok)
+    if (.not. ok) call unknown('real configuration component', code, ierr, errmsg)
+  end subroutine get_config_real
+
+  !> Set the per-particle real field with code `code` from `values` in the original order.
+  !> Setting positions invalidates the neighbour list.
+  subroutine set_field(handle, code, n, values, ierr, errmsg)
+    integer, intent(in) :: handle
+    integer, intent(in) :: code
+    integer, intent(in) :: n
+    real(wp), intent(in) :: values(n)
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    real(wp), pointer :: f(:)
+    integer :: s
+    errmsg = ''
+    if (.not. sized(handle, n, ierr, errmsg)) return
+    associate (st => table(handle)%s%st)
+      f => real_field(st, code)
+      if (.not. associated(f)) then
+         call unknown('particle field', code, ierr, errmsg)
+         return
+      end if
+      do s = 1, st%np
+         f(s) = values(st%id(s))
+      end do
+    end associate
+    if (any(trim(real_field_names(code)) == ['x', 'z'])) call solver_invalidate(table(handle)%s)
+  end subroutine set_field
+
+  !> The per-particle real field with code `code` in the original order.
+  subroutine get_field(handle, code, n, values, ierr, errmsg)
+    integer, intent(in) :: handle
+    integer, intent(in) :: code
+    integer, intent(in) :: n
+    real(wp), intent(out) :: values(n)
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    real(wp), pointer :: f(:)
+    integer :: s
+    errmsg = ''
+    values = 0.0_wp
+    if (.not. sized(handle, n, ierr, errmsg)) return
+    associate (st => table(handle)%s%st)
+      f => real_field(st, code)
+      if (.not. associated(f)) then
+         call unknown('particle field', code, ierr, errmsg)
+         return
+      end if
+      do s = 1, st%np
+         values(st%id(s)) = f(s)
+      end do
+    end associate
+  end subroutine get_field
+
+  !> Set the per-particle integer field with code `code` ('iflag') in the original order.
+  subroutine set_int_field(handle, code, n, values, ierr, errmsg)
+    integer, intent(in) :: handle
+    integer, intent(in) :: code
+    integer, intent(in) :: n
+    integer, intent(in) :: values(n)
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    integer, pointer :: f(:)
+    integer :: s
+    errmsg = ''
+    if (.not. sized(handle, n, ierr, errmsg)) return
+    if (code < 1 .or. code > size(int_field_names)) then
+       call unknown('integer particle field', code, ierr, errmsg)
+       return
+    end if
+    if (trim(int_field_names(code)) /= 'iflag') then
+       call unknown('settable integer particle field', code, ierr, errmsg)
+       return
+    end if
+    associate (st => table(handle)%s%st)
+      f => int_field(st, code)
+      do s = 1, st%np
+         f(s) = values(st%id(s))
+      end do
+    end associate
+    call solver_invalidate(table(handle)%s)
+  end subroutine set_int_field
+
+  !> The per-particle integer field with code `code` (iflag, kind, id) in the original order.
+  subroutine get_int_field(handle, code, n, values, ierr, errmsg)
+    integer, intent(in) :: handle
+    integer, intent(in) :: code
+    integer, intent(in) :: n
+    integer, intent(out) :: values(n)
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    integer, pointer :: f(:)
+    integer :: s
+    errmsg = ''
+    values = 0
+    if (.not. sized(handle, n, ierr, errmsg)) return
+    associate (st => table(handle)%s%st)
+      f => int_field(st, code)
+      if (.not. associated(f)) then
+         call unknown('integer particle field', code, ierr, errmsg)
+         return
+      end if
+      do s = 1, st%np
+         values(st%id(s)) = f(s)
+      end do
+    end associate
+  end subroutine get_int_field
+
+  !> The NORMALS.init neighbour pointers (original indices) of the nb boundary particles.
+  subroutine set_boundary_pointers(handle, nb, i_minus, i_plus, ierr, errmsg)
+    integer, intent(in) :: handle, nb
+    integer, intent(in) :: i_minus(nb), i_plus(nb)
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    errmsg = ''
+    if (.not. valid_handle(handle, ierr, errmsg)) return
+    associate (st => table(handle)%s%st)
+      if (nb /= st%nb .or. .not. allocated(st%bp_minus)) then
+         ierr = err_setup
+         write (errmsg, '(a,i0,a,i0,a)') 'NORMALS.init has ', nb, ' rows for ', st%nb, ' boundary particles'
+         return
+      end if
+      st%bp_minus = i_minus
+      st%bp_plus = i_plus
+    end associate
+  end subroutine set_boundary_pointers
+
+  !> Scalars of the state: r = [time, dt, dt1, dt2, dt_new, visc_dt, err_time, cs0],
+  !> i = [itime, nlost, np, nb, err_step, err_particle, list builds, reorders].
+  subroutine get_status(handle, r, i, ierr, errmsg)
+    integer, intent(in) :: handle
+    real(wp), intent(out) :: r(8)
+    integer, intent(out) :: i(8)
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    errmsg = ''
+    r = 0.0_wp; i = 0
+    if (.not. valid_handle(handle, ierr, errmsg)) return
+    associate (s => table(handle)%s)
+      r = [s%st%time, s%st%dt, s%st%dt1, s%st%dt2, s%st%dt_new, s%st%visc_dt, s%st%err_time, s%st%cs0]
+      i = [s%st%itime, s%st%nlost, s%st%np, s%st%nb, s%st%err_step, s%st%err_particle, s%wk%nl%builds, &
+           s%wk%reorders]
+    end associate
+  end subroutine get_status
+
+  !> e = [time, Ek, Ep, TE (fluid), Ek, Ep, TE (boundary)] (ENERGY row).
+  subroutine energy(handle, e, ierr, errmsg)
+    integer, intent(in) :: handle
+    real(wp), intent(out) :: e(7)
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    errmsg = ''
+    e = 0.0_wp
+    if (.not. valid_handle(handle, ierr, errmsg)) return
+    call energy_sums(table(handle)%s%cfg, table(handle)%s%st, e)
+  end subroutine energy
+
+  !> Kernel i_kernel with smoothing length h at n pair vectors (rx, rz):
+  !> w = W, (gx, gz) = grad_i W. For tests and post-processing.
+  subroutine kernel_values(i_kernel, h, n, rx, rz, w, gx, gz, ierr, errmsg)
+    integer, intent(in) :: i_kernel
+    real(wp), intent(in) :: h
+    integer, intent(in) :: n
+    real(wp), intent(in) :: rx(n), rz(n)
+    real(wp), intent(out) :: w(n), gx(n), gz(n)
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    type(kernel_params) :: kp
+    integer :: i
+    real(wp) :: rr2
+    ierr = err_ok
+    errmsg = ''
+    w = 0.0_wp; gx = 0.0_wp; gz = 0.0_wp
+    if (.not. kernel_is_valid(i_kernel) .or. .not. (h > 0.0_wp)) then
+       ierr = err_setup
+       write (errmsg, '(a,i0,a,es12.5)') 'invalid kernel ', i_kernel, ' or smoothing length ', h
+       return
+    end if
+    call kernel_setup(kp, i_kernel, h)
+    do i = 1, n
+       rr2 = rx(i)**2 + rz(i)**2
+       call kernel_eval(kp, rx(i), rz(i), rr2, w(i), gx(i), gz(i))
+    end do
+  end subroutine kernel_values
+
+  !> Pressure and sound speed of the configured EoS at n densities.
+  subroutine eos_values(handle, n, rho, p, cs, ierr, errmsg)
+    integer, intent(in) :: handle, n
+    real(wp), intent(in) :: rho(n)
+    real(wp), intent(out) :: p(n), cs(n)
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    errmsg = ''
+    p = 0.0_wp; cs = 0.0_wp
+    if (.not. valid_handle(handle, ierr, errmsg)) return
+    associate (config => table(handle)%s%cfg)
+    if (.not. (config%b_tait > 0.0_wp .and. config%rho0 > 0.0_wp)) then
+       ierr = err_setup
+       errmsg = 'EoS constants B and rho0 must be positive'
+       p = 0.0_wp; cs = 0.0_wp
+       return
+    end if
+    call eos_point(config%i_eos, rho, config%te0, config%b_tait, config%rho0, config%gamma, &
+         eos_cs0(config), p, cs)
+    end associate
+  end subroutine eos_values
+
+  !> Density of the configured EoS at n pressures (the ideal gas at e = TE0).
+  subroutine eos_density(handle, n, p, rho, ierr, errmsg)
+    integer, intent(in) :: handle, n
+    real(wp), intent(in) :: p(n)
+    real(wp), intent(out) :: rho(n)
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    errmsg = ''
+    rho = 0.0_wp
+    if (.not. valid_handle(handle, ierr, errmsg)) return
+    associate (config => table(handle)%s%cfg)
+    select case (config%i_eos)
+    case (eos_morris)
+       rho = config%rho0 + p / eos_cs0(config)**2
+    case (eos_ideal_gas)
+       rho = p / ((config%gamma - 1.0_wp) * config%te0)
+    case default
+       rho = eos_density_from_pressure(p, config%b_tait, config%rho0, config%gamma)
+    end select
+    end associate
+  end subroutine eos_density
+
+  !> Number of names in table t: 1 real particle fields, 2 integer particle
+  !> fields, 3 integer configuration components, 4 real ones.
+  subroutine name_count(t, n)
+    integer, intent(in) :: t
+    integer, intent(out) :: n
+    select case (t)
+    case (1); n = size(real_field_names)
+    case (2); n = size(int_field_names)
+    case (3); n = size(config_int_names)
+    case (4); n = size(config_real_names)
+    case default; n = 0
+    end select
+  end subroutine name_count
+
+  !> The name with code `code` in table t (see name_count); blank if none.
+  subroutine name_of(t, code, name)
+    integer, intent(in) :: t, code
+    character(len=32), intent(out) :: name
+    integer :: n
+    name = ''
+    call name_count(t, n)
+    if (code < 1 .or. code > n) return
+    select case (t)
+    case (1); name = real_field_names(code)
+    case (2); name = int_field_names(code)
+    case (3); name = config_int_names(code)
+    case (4); name = config_real_names(code)
+    end select
+  end subroutine name_of
+
+  !> All pairs (i < j, original 1-based indices) of active particles closer
+  !> than 2h, found by the solver's cell grid and list builder (in the mode
+  !> that lists every pair). npairs is the true count; if it exceeds
+  !> max_pairs only the first max_pairs are stored and ierr = err_capacity.
+  subroutine neighbour_pairs(handle, max_pairs, npairs, pair_i, pair_j, ierr, errmsg)
+    integer, intent(in) :: handle
+    integer, intent(in) :: max_pairs
+    integer, intent(out) :: npairs
+    integer, intent(out) :: pair_i(max_pairs), pair_j(max_pairs)
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    type(cell_grid) :: cg
+    type(neighbour_list) :: nl
+    integer :: s, k, i, j
+    real(wp) :: rc
+    errmsg = ''
+    npairs = 0
+    pair_i = 0; pair_j = 0
+    if (.not. ready(handle, ierr, errmsg)) return
+    associate (st => table(handle)%s%st)
+      rc = 2.0_wp * table(handle)%s%wk%kp%h
+      call bin_particles(cg, st%x, st%z, st%iflag, rc, 0.1_wp * rc, st%xmin_container, st%x_period, &
+           ierr, errmsg)
+      if (ierr /= err_ok) return
+      call build_list(nl, cg, st, list_all, .true., rc, 0.0_wp)
+      do s = 1, st%np
+         do k = nl%first(s), nl%first(s + 1) - 1
+            i = st%id(s); j = st%id(nl%j(k))
+            if (j <= i) cycle
+            npairs = npairs + 1
+            if (npairs <= max_pairs) then
+               pair_i(npairs) = i; pair_j(npairs) = j
+            end if
+         end do
+      end do
+    end associate
+    if (npairs > max_pairs) then
+       ierr = err_capacity
+       write (errmsg, '(a,i0,a,i0)') 'found ', npairs, ' pairs, more than max_pairs = ', max_pairs
+    end if
+  end subroutine neighbour_pairs
+end module sph_api_data
