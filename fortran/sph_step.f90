@@ -1,7 +1,9 @@
 !> Time integration (SPHysics step_*; sphysics_reference.md §2.7):
 !> predictor-corrector, Verlet, symplectic and Beeman, chosen by i_algorithm.
-!> Each evaluation runs check_limits, divide, the pair loop, the variable time
-!> step and gravity (`evaluate`). Prescribed boundaries are placed at the
+!> Each evaluation (`evaluate`) runs check_limits, the neighbour-list check (a
+!> rebuild, with the particles reordered into cell order at the start of a
+!> step, when a particle has moved half the skin), the pair sums with gravity,
+!> and the variable time step. Prescribed boundaries are placed at the
 !> times of the evaluations that follow (t + dt/2 and t + dt), their normals
 !> updated for the repulsive BC.
 module sph_step

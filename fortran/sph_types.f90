@@ -1,7 +1,7 @@
-!> The two derived types of a run: its configuration and its particle state.
-!>
-!> Both are structures of arrays sized at run time. `sph_api` owns one of
-!> each; f90wrap exposes their components to Python as zero-copy views.
+!> The derived types of a run: its configuration, its particle state and the
+!> prescribed motion. The state is a structure of arrays sized at run time; a
+!> solver instance (sph_solver) owns one of each. None of them crosses the
+!> Python boundary: sph_api_data copies components in and out by code.
 module sph_types
   use sph_kinds, only: wp
   implicit none
