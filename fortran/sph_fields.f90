@@ -1,6 +1,7 @@
-!> Access by name: the per-particle arrays of a state and the components of a
-!> configuration, for the Python layer (sph_api). Names are those of the
-!> derived-type components.
+!> Access by code: the per-particle arrays of a state and the components of a
+!> configuration, for the Python layer (sph_api_data). Code k of a table is
+!> its k-th name; the names are those of the derived-type components, and
+!> Python reads them from here (sph_api_data::name_of), so both sides agree.
 module sph_fields
   use sph_kinds, only: wp
   use sph_types, only: sph_config, sph_state
