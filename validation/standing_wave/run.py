@@ -21,7 +21,7 @@ from __future__ import annotations
 import argparse
 import os
 import time
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
@@ -64,7 +64,8 @@ VARIANTS: dict[str, tuple[str, StandingWaveCase]] = {
 
 
 def _run(name: str, tmax: float) -> tuple[str, StandingWaveResult, float]:
-    """One variant in a worker process (the kernel holds one run per process at a time)."""
+    """One variant, on one OpenMP thread (several run side by side as threads of this process:
+    each is its own solver instance, and the kernel releases the GIL while it advances)."""
     set_num_threads(1)
     wall0 = time.perf_counter()
     res = run_standing_wave(VARIANTS[name][1], tmax)
@@ -81,7 +82,7 @@ def main() -> None:
     names = args.only or [n for n in VARIANTS if not (args.quick and "dx0.01" in n)]
     # the slow fine-resolution variants first, so that the pool stays busy
     order = sorted(names, key=lambda n: "dx0.01" not in n)
-    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+    with ThreadPoolExecutor(max_workers=args.jobs) as pool:
         done = {name: (res, wall) for name, res, wall in pool.map(_run, order, [args.tmax] * len(order))}
     rows = []
     fig, ax = plt.subplots(figsize=(7, 4))
