@@ -11,9 +11,9 @@ from pysph_driver.library import SolverConfig
 from pysph_driver.particles import ParticleSet
 
 REPO = Path(__file__).resolve().parents[1]
-SHARED = REPO.parent / "shared"
-LEGACY = SHARED / "legacy_sphysics"
-VALIDATION_DATA = SHARED / "validation_data"
+DATA = REPO / "tests" / "data"  # copies of ../shared with their provenance (tests/data/README.md)
+LEGACY = DATA / "legacy_sphysics"
+VALIDATION_DATA = DATA / "validation_data"
 
 
 def solver_config(**overrides: float) -> SolverConfig:
@@ -42,13 +42,11 @@ def fluid_particles(x: np.ndarray, z: np.ndarray, dx: float, nb: int = 0) -> Par
 
 @pytest.fixture
 def legacy_dir() -> Path:
-    if not LEGACY.is_dir():
-        pytest.skip("../shared/legacy_sphysics is not available")
     return LEGACY
 
 
 def read_validation_csv(path: Path) -> np.ndarray:
-    """A ``shared/validation_data`` table: '#' comment lines, one header line, then numbers."""
+    """A ``tests/data/validation_data`` table: '#' comment lines, one header line, then numbers."""
     lines = [ln for ln in path.read_text().splitlines() if ln.strip() and not ln.startswith("#")]
     return np.array([[float(v) for v in ln.split(",")] for ln in lines[1:]])
 
@@ -56,6 +54,4 @@ def read_validation_csv(path: Path) -> np.ndarray:
 @pytest.fixture(params=["case1_dambreak", "case3_flap_beach"])
 def case_dir(request: pytest.FixtureRequest) -> Path:
     """Each of the two reference SPHysics run directories."""
-    if not LEGACY.is_dir():
-        pytest.skip("../shared/legacy_sphysics is not available")
     return LEGACY / request.param

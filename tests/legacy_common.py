@@ -6,21 +6,11 @@ import shutil
 from pathlib import Path
 
 import numpy as np
-import pytest
 
+from .conftest import LEGACY
 
-def _shared_legacy() -> Path:
-    here = Path(__file__).resolve()
-    for cand in (here.parents[1].parent / "shared", here.parents[2] / "shared", Path("/work/shared")):
-        if (cand / "legacy_sphysics").is_dir():
-            return cand / "legacy_sphysics"
-    return here.parents[1].parent / "shared" / "legacy_sphysics"
-
-
-LEGACY = _shared_legacy()
 CASES = ["case1_dambreak", "case3_flap_beach"]
 FIXED_FILES = ["IPART", "PART_0001", "PART_0002", "EPART", "ENERGY"]
-needs_legacy = pytest.mark.skipif(not LEGACY.is_dir(), reason="shared/legacy_sphysics not available")
 
 
 def _copy_case(case: str, tmp_path: Path) -> Path:

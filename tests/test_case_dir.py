@@ -21,19 +21,17 @@ from pysph_driver.legacy import (
     read_wavemaker,
 )
 
+from .conftest import LEGACY
+
 ROOT = Path(__file__).resolve().parents[1]
-_CANDIDATES = [ROOT / "shared" / "legacy_sphysics", ROOT.parent / "shared" / "legacy_sphysics"]
-LEGACY = next((p for p in _CANDIDATES if p.is_dir()), _CANDIDATES[-1])
 CASE1 = LEGACY / "case1_dambreak"
 CASE3 = LEGACY / "case3_flap_beach"
 DEMO = LEGACY / "demo_cases"
 DAMBREAK = ROOT / "inputs" / "dambreak.txt"
 
-needs_legacy = pytest.mark.skipif(not CASE3.is_dir(), reason="legacy SPHysics fixtures not available")
 OBJECT_FILES = {"wavemaker", "gate", "obstacle", "matlabin", "Floating_Bodies.txt", "Tsunami_Landslide.txt"}
 
 
-@needs_legacy
 def test_case1_directory_ipart_is_byte_identical(tmp_path: Path) -> None:
     gen = generate_case_directory(CASE1 / "Case1.txt", tmp_path / "run")
     names = {p.name for p in (tmp_path / "run").iterdir()}
@@ -42,7 +40,6 @@ def test_case1_directory_ipart_is_byte_identical(tmp_path: Path) -> None:
     assert read_indat(tmp_path / "run" / "INDAT") == gen.indat
 
 
-@needs_legacy
 def test_case3_directory(tmp_path: Path) -> None:
     out = tmp_path / "case3"
     gen = generate_case_directory(CASE3 / "Case3.txt", out)
@@ -60,7 +57,6 @@ def test_case3_directory(tmp_path: Path) -> None:
         assert (out / name).read_text() == (CASE3 / name).read_text(), name
 
 
-@needs_legacy
 def test_refuses_non_empty_directory(tmp_path: Path) -> None:
     out = tmp_path / "run"
     out.mkdir()
@@ -74,7 +70,6 @@ def test_refuses_non_empty_directory(tmp_path: Path) -> None:
         generate_case_directory(CASE1 / "Case1.txt", tmp_path / "file", overwrite=True)
 
 
-@needs_legacy
 def test_paddle_file_is_copied(tmp_path: Path) -> None:
     gen = generate_case_directory(DEMO / "Case7.txt", tmp_path / "c7")
     copied = tmp_path / "c7" / "FocusWavePaddle.dat"
@@ -102,7 +97,6 @@ def test_restart_file_for_checkpointing(tmp_path: Path) -> None:
     assert not any(p.name == "RESTART" for p in write_case_directory(plain, tmp_path / "plain"))
 
 
-@needs_legacy
 def test_describe_case3() -> None:
     case = parse_case_file(CASE3 / "Case3.txt")
     text = describe_case(case, generate_all(case))
@@ -125,7 +119,6 @@ def test_describe_case3() -> None:
         assert expected in text, expected
 
 
-@needs_legacy
 def test_describe_objects_and_warnings() -> None:
     text = describe_case(parse_case_file(DEMO / "Case2.txt"))
     assert "gate: x = 0.388 m, z 0..0.16 m, velocity (0, 1.5) m/s from t = 0 s" in text

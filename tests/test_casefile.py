@@ -22,14 +22,13 @@ from pysph_driver.casefile import (
 from pysph_driver.casefile.tokens import convert, split_values
 from pysph_driver.errors import CaseFileError
 
+from .conftest import LEGACY
+
 ROOT = Path(__file__).resolve().parents[1]
-_CANDIDATES = [ROOT / "shared" / "legacy_sphysics", ROOT.parent / "shared" / "legacy_sphysics"]
-LEGACY = next((p for p in _CANDIDATES if p.is_dir()), _CANDIDATES[-1])
 DEMO = LEGACY / "demo_cases"
 DEMO_NAMES = ["Case1", "Case2", "Case3", "Case4", "Case6", "Case7", "Case8"]
 DAMBREAK = ROOT / "inputs" / "dambreak.txt"
 
-needs_legacy = pytest.mark.skipif(not DEMO.is_dir(), reason="legacy SPHysics fixtures not available")
 
 
 def demo_path(name: str) -> Path:
@@ -49,7 +48,6 @@ def edit_line(name: str, line: int, text: str) -> str:
 # --- parsing and round trip -------------------------------------------------------------------------
 
 
-@needs_legacy
 @pytest.mark.parametrize("name", DEMO_NAMES)
 def test_demo_cases_parse_validate_and_round_trip(name: str) -> None:
     case = parse_case_file(demo_path(name))
@@ -75,7 +73,6 @@ def test_dambreak_input_parses_validates_and_round_trips() -> None:
     assert case.run.i_compile_opt == 1 and case.run.i_Precision == 2
 
 
-@needs_legacy
 def test_case1_values() -> None:
     case = parse_case_file(demo_path("Case1"))
     g = case.geometry
@@ -90,7 +87,6 @@ def test_case1_values() -> None:
     assert case.line_of("geometry.dx") == 18 and case.line_of("i_Precision") == 39
 
 
-@needs_legacy
 def test_case3_paddle() -> None:
     case = parse_case_file(demo_path("Case3"))
     g = case.geometry
@@ -106,7 +102,6 @@ def test_case3_paddle() -> None:
     assert case.numerics.visc_wall == 1.0e-5 and case.numerics.viscos_val == 1.0e-6
 
 
-@needs_legacy
 def test_other_demo_features() -> None:
     case2 = parse_case_file(demo_path("Case2"))
     assert isinstance(case2.geometry, BoxGeometry)
@@ -163,7 +158,6 @@ def test_tokens_and_number_styles() -> None:
         assert convert(bad, "int") is None
 
 
-@needs_legacy
 def test_crlf_lf_cr_tabs_and_blank_lines() -> None:
     raw = demo_path("Case1").read_bytes().decode()
     assert "\r\n" in raw and "\t" in raw
@@ -181,7 +175,6 @@ def test_crlf_lf_cr_tabs_and_blank_lines() -> None:
 # --- error messages ---------------------------------------------------------------------------------
 
 
-@needs_legacy
 def test_truncated_file_reports_end_of_file() -> None:
     text = "\n".join(demo_lines("Case1")[:20]) + "\n"
     with pytest.raises(CaseFileError) as info:
@@ -193,7 +186,6 @@ def test_truncated_file_reports_end_of_file() -> None:
     assert info.value.line == 20 and info.value.found == "end of file"
 
 
-@needs_legacy
 def test_garbled_integer() -> None:
     text = edit_line("Case1", 2, "5.0  \t\t\tKernel")
     with pytest.raises(CaseFileError) as info:
@@ -204,7 +196,6 @@ def test_garbled_integer() -> None:
     )
 
 
-@needs_legacy
 def test_missing_values() -> None:
     with pytest.raises(CaseFileError) as info:
         parse_case_text(edit_line("Case1", 18, "0.03"), "c.txt")
@@ -217,7 +208,6 @@ def test_missing_values() -> None:
     assert str(info.value) == "c.txt:34: expected ivar_dt (integer: variable time step: 1 yes), found 'Input'"
 
 
-@needs_legacy
 def test_out_of_grammar_codes_and_missing_file(tmp_path: Path) -> None:
     with pytest.raises(CaseFileError, match=r"c.txt:10: expected i_EoS .*found '4'"):
         parse_case_text(edit_line("Case1", 10, "4"), "c.txt")
@@ -230,7 +220,6 @@ def test_out_of_grammar_codes_and_missing_file(tmp_path: Path) -> None:
 # --- validation -------------------------------------------------------------------------------------
 
 
-@needs_legacy
 @pytest.mark.parametrize(
     ("name", "line", "text", "pattern"),
     [
@@ -253,7 +242,6 @@ def test_validation_errors(name: str, line: int, text: str, pattern: str) -> Non
         validate_case(case)
 
 
-@needs_legacy
 def test_validation_warnings() -> None:
     case = parse_case_text(edit_line("Case1", 12, "5"), "c.txt")
     warnings = validate_case(case)
@@ -275,7 +263,7 @@ def test_model_equality_ignores_lines_and_path() -> None:
 
 # --- fuzzing ----------------------------------------------------------------------------------------
 
-_EDIT_SOURCES = {name: demo_lines(name) for name in DEMO_NAMES} if DEMO.is_dir() else {}
+_EDIT_SOURCES = {name: demo_lines(name) for name in DEMO_NAMES}
 _GARBAGE = st.sampled_from(
     ["", "x", "1.", "-1", "0", "1", "2", "3", "1e999", ",", ",,", "/", "2*3", "1d0", "é"]
 )
@@ -306,7 +294,6 @@ def edited_case(draw: st.DrawFn) -> str:
     return "\r\n".join(lines)
 
 
-@needs_legacy
 @settings(max_examples=200, deadline=None)
 @given(edited_case())
 def test_random_edits_raise_only_case_file_errors(text: str) -> None:
@@ -322,7 +309,6 @@ def test_random_edits_raise_only_case_file_errors(text: str) -> None:
         pass
 
 
-@needs_legacy
 @settings(max_examples=40, deadline=None)
 @given(edited_case())
 def test_cli_on_random_edits_gives_one_line_and_no_traceback(text: str) -> None:

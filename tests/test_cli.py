@@ -80,8 +80,6 @@ def test_bad_case_file_is_one_line_exit_2(tmp_path: Path) -> None:
 
 def test_unsupported_option_names_its_line(tmp_path: Path) -> None:
     case6 = LEGACY / "demo_cases" / "Case6.txt"
-    if not case6.exists():
-        pytest.skip("../shared/legacy_sphysics is not available")
     res = run_cli("run", str(case6), "-o", str(tmp_path / "c6"))
     assert res.returncode == 2
     assert "floating bodies are not supported by the solver yet (Case6.txt:" in res.stderr

@@ -1,4 +1,4 @@
-"""convert_run on real SPHysics run directories (shared/legacy_sphysics)."""
+"""convert_run on real SPHysics run directories (tests/data/legacy_sphysics)."""
 
 from __future__ import annotations
 
@@ -14,13 +14,11 @@ from pysph_driver.gauges import Gauge, write_gauges
 from pysph_driver.legacy import INDAT_FIELDS, read_run_directory
 from tests.test_netcdf import assert_cf_compliant
 
-LEGACY = Path(__file__).resolve().parents[1].parent / "shared" / "legacy_sphysics"
-if not LEGACY.is_dir():
-    LEGACY = Path("/work/shared/legacy_sphysics")
+from .conftest import LEGACY
+
 CASE1 = LEGACY / "case1_dambreak"
 CASE3 = LEGACY / "case3_flap_beach"
 
-pytestmark = pytest.mark.skipif(not CASE3.is_dir(), reason="shared/legacy_sphysics not available")
 
 
 def test_profile_path_naming(tmp_path: Path) -> None:

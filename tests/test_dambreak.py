@@ -10,7 +10,6 @@ customary single time shift for the experiment's gate-opening delay: the shift d
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
 from pysph_driver.casefile import parse_case_file
 from pysph_driver.generator import generate
@@ -48,8 +47,6 @@ def best_shift(t: np.ndarray, z: np.ndarray, exp: np.ndarray) -> tuple[float, fl
 
 def test_surge_front_matches_martin_moyce() -> None:
     path = VALIDATION_DATA / "martin_moyce_1952_n2_2_a2.25in_table_surge.csv"
-    if not path.exists():
-        pytest.skip("../shared/validation_data is not available")
     exp = read_validation_csv(path)
     t, z = surge_front()
     shift, err = best_shift(t, z, exp)

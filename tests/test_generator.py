@@ -13,14 +13,13 @@ from pysph_driver.errors import CaseFileError, UnsupportedOptionError
 from pysph_driver.generator import check_overlap, generate
 from pysph_driver.legacy.indat import INDAT_FIELDS
 
+from .conftest import LEGACY
+
 ROOT = Path(__file__).resolve().parents[1]
-_CANDIDATES = [ROOT / "shared" / "legacy_sphysics", ROOT.parent / "shared" / "legacy_sphysics"]
-LEGACY = next((p for p in _CANDIDATES if p.is_dir()), _CANDIDATES[-1])
 CASE1 = LEGACY / "case1_dambreak"
 DEMO = LEGACY / "demo_cases"
 DAMBREAK = ROOT / "inputs" / "dambreak.txt"
 
-needs_legacy = pytest.mark.skipif(not CASE1.is_dir(), reason="legacy SPHysics fixtures not available")
 
 
 def read_ipart(path: Path) -> np.ndarray:
@@ -34,7 +33,6 @@ def edit(path: Path, line: int, text: str) -> str:
     return "\n".join(lines) + "\n"
 
 
-@needs_legacy
 def test_case1_reproduces_reference_ipart() -> None:
     indat, particles = generate(parse_case_file(CASE1 / "Case1.txt"))
     ref = read_ipart(CASE1 / "IPART")
@@ -47,7 +45,6 @@ def test_case1_reproduces_reference_ipart() -> None:
     np.testing.assert_allclose(table[:, :2], ref[:, :2], rtol=0, atol=1e-12)
 
 
-@needs_legacy
 def test_case1_indat_values() -> None:
     indat, _ = generate(parse_case_file(CASE1 / "Case1.txt"))
     ref = [float(v) for v in (CASE1 / "INDAT").read_text().split()]
@@ -59,7 +56,6 @@ def test_case1_indat_values() -> None:
     assert indat.ndt_DBCPerform == 15 and indat.visc_wall == 0.0 and indat.B == pytest.approx(280285.714285)
 
 
-@needs_legacy
 def test_case1_layout_order() -> None:
     _, p = generate(parse_case_file(CASE1 / "Case1.txt"))
     # left wall inner/outer, right wall inner/outer (134 each), floor inner (132) and outer (133).
@@ -140,7 +136,6 @@ def test_unsupported_options_name_the_line() -> None:
     assert str(info.value) == "a drop (initial = 3) is not supported by the generator yet (drop.txt:26)"
 
 
-@needs_legacy
 def test_floating_body_in_box() -> None:
     text = edit(CASE1 / "Case1.txt", 25, "1\nTODO")
     body = "\n".join(["1", "0.25, 0.25", "1.0", "3.5, 0.5", "0, 0", "0.1, 0", "0, 2.0", "0.2", "0"])
@@ -153,7 +148,6 @@ def test_floating_body_in_box() -> None:
     np.testing.assert_allclose(p.w[fb], 2.0 * (p.x[fb] - 3.625), atol=1e-12)
 
 
-@needs_legacy
 def test_overlapping_fill_is_an_error() -> None:
     case = parse_case_text(edit(CASE1 / "Case1.txt", 28, "0.03,4.0"), "c.txt")
     with pytest.raises(CaseFileError, match=r"c.txt:28: expected particles at least 0.1 dx and 0.1 dz apart"):

@@ -23,14 +23,13 @@ from pysph_driver.legacy import (
 )
 from pysph_driver.legacy.indat import INDAT_FIELDS
 
+from .conftest import LEGACY
+
 ROOT = Path(__file__).resolve().parents[1]
-_CANDIDATES = [ROOT / "shared" / "legacy_sphysics", ROOT.parent / "shared" / "legacy_sphysics"]
-LEGACY = next((p for p in _CANDIDATES if p.is_dir()), _CANDIDATES[-1])
 CASE1 = LEGACY / "case1_dambreak"
 CASE3 = LEGACY / "case3_flap_beach"
 DEMO = LEGACY / "demo_cases"
 
-pytestmark = pytest.mark.skipif(not CASE3.is_dir(), reason="legacy SPHysics fixtures not available")
 
 
 def same(a: object, b: object) -> bool:

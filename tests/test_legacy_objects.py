@@ -56,10 +56,7 @@ from .legacy_common import (  # noqa: F401
     _assert_same,
     _copy_case,
     _write_lines,
-    needs_legacy,
 )
-
-pytestmark = needs_legacy
 
 # -------------------------------------------------------------------------------- DT, ENERGY, RESTART
 

@@ -35,7 +35,7 @@ from pysph_driver.library import Solver, SolverConfig, get_num_threads, set_num_
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
-DATA = REPO.parent / "shared" / "validation_data"
+DATA = REPO / "tests" / "data" / "validation_data"  # copied from ../shared (tests/data/README.md)
 A, G = 0.1, 9.81
 
 
