@@ -31,6 +31,8 @@ module sph_ac
      real(wp), allocatable :: prs(:)   !< P/rho^2
      real(wp), allocatable :: vol(:)   !< m/rho
      real(wp), allocatable :: rs(:)    !< tensile-correction coefficient R
+     real(wp), allocatable :: best_f(:)  !< per thread: the largest |a|^2 ...
+     integer, allocatable :: best_id(:)  !< ... and its particle (original index)
   end type ac_work
 
   !> Loop-invariant constants of the pair sums.
@@ -87,24 +89,22 @@ contains
   !> (with KGC if selected; laminar and SPS only). Needs `derived_fields` and, for KGC, the L
   !> matrices of this state. Gravity is added to the fluid's dw/dt. Returns
   !> the reductions of the time step (sphysics_reference.md §2.8): vmax =
-  !> max r.v/(r^2 + eta^2) over the SPH pairs, csmax = max cs and fmax = max |a|^2
-  !> of the pair forces (gravity excluded) over the active fluid, and imax, the
-  !> original index of the particle of fmax (the smallest of equal ones).
-  subroutine ac_rates(cfg, st, kp, nl, wk, vmax, csmax, fmax, imax)
+  !> max r.v/(r^2 + eta^2) over the SPH pairs, csmax = max cs over the active
+  !> fluid, and imax, the original index of the fluid particle with the largest
+  !> pair force |a|^2 (gravity excluded; the smallest index of equal ones).
+  subroutine ac_rates(cfg, st, kp, nl, wk, vmax, csmax, imax)
     type(sph_config), intent(in) :: cfg
     type(sph_state), intent(inout) :: st
     type(kernel_params), intent(in) :: kp
     type(neighbour_list), intent(in) :: nl
-    type(ac_work), intent(in) :: wk
-    real(wp), intent(out) :: vmax, csmax, fmax
+    type(ac_work), intent(inout) :: wk
+    real(wp), intent(out) :: vmax, csmax
     integer, intent(out) :: imax
     type(pair_options) :: op
     type(sums) :: sm
     integer :: i, nth, me, best_id
     logical :: fluid
-    real(wp) :: f2, best_f
-    real(wp), allocatable :: tf(:)
-    integer, allocatable :: tid(:)
+    real(wp) :: f2, best_f, fmax
 
     op%h = kp%h
     op%eta2 = 0.01_wp * kp%h * kp%h              ! eta^2 = 0.01 h^2 (seed Eq. 6)
@@ -123,9 +123,12 @@ contains
     csmax = 0.0_wp
     nth = 1
     !$ nth = omp_get_max_threads()
-    allocate (tf(nth), tid(nth))   ! (two words per thread)
-    tf = -1.0_wp
-    tid = huge(1)
+    if (allocated(wk%best_f)) then
+       if (size(wk%best_f) < nth) deallocate (wk%best_f, wk%best_id)
+    end if
+    if (.not. allocated(wk%best_f)) allocate (wk%best_f(nth), wk%best_id(nth))
+    wk%best_f = -1.0_wp
+    wk%best_id = huge(1)
     ! The largest force: each thread keeps its own (|a|^2, id) maximum, combined below
     ! in a fixed order, so that the result does not depend on the schedule.
     !$omp parallel private(sm, fluid, f2, me, best_f, best_id)
@@ -165,11 +168,11 @@ contains
        vmax = max(vmax, sm%vmax)
     end do
     !$omp end do
-    tf(me) = best_f
-    tid(me) = best_id
+    wk%best_f(me) = best_f
+    wk%best_id(me) = best_id
     !$omp end parallel
-    fmax = maxval(tf)
-    imax = minval(tid, mask=(tf == fmax))
+    fmax = maxval(wk%best_f)
+    imax = minval(wk%best_id, mask=(wk%best_f == fmax))
   end subroutine ac_rates
 
   !> The sums of fluid particle i over its SPH neighbours (fluid and, under

@@ -8,7 +8,7 @@ module sph_api_data
   use sph_eos, only: eos_point, eos_density_from_pressure, eos_cs0, eos_morris, eos_ideal_gas
   use sph_solver, only: solver_invalidate
   use sph_energy, only: energy_sums
-  use sph_fields, only: real_field, int_field, config_set_int, config_set_real, config_get_int, config_get_real, &
+  use sph_fields, only: real_field, int_field, config_int, config_real, &
        real_field_names, int_field_names, config_int_names, config_real_names
   use sph_divide, only: cell_grid, bin_particles
   use sph_neighbours, only: neighbour_list, build_list, list_all
@@ -29,11 +29,15 @@ contains
     integer, intent(in) :: value
     integer, intent(out) :: ierr
     character(len=512), intent(out) :: errmsg
-    logical :: ok
+    integer, pointer :: c
     errmsg = ''
     if (.not. valid_handle(handle, ierr, errmsg)) return
-    call config_set_int(table(handle)%s%cfg, code, value, ok)
-    if (.not. ok) call unknown('integer configuration component', code, ierr, errmsg)
+    c => config_int(table(handle)%s%cfg, code)
+    if (.not. associated(c)) then
+       call unknown('integer configuration component', code, ierr, errmsg)
+       return
+    end if
+    c = value
   end subroutine set_config_int
 
   !> Set the real configuration component with code `code` (see name_of) (before api_initialise).
@@ -43,11 +47,15 @@ contains
     real(wp), intent(in) :: value
     integer, intent(out) :: ierr
     character(len=512), intent(out) :: errmsg
-    logical :: ok
+    real(wp), pointer :: c
     errmsg = ''
     if (.not. valid_handle(handle, ierr, errmsg)) return
-    call config_set_real(table(handle)%s%cfg, code, value, ok)
-    if (.not. ok) call unknown('real configuration component', code, ierr, errmsg)
+    c => config_real(table(handle)%s%cfg, code)
+    if (.not. associated(c)) then
+       call unknown('real configuration component', code, ierr, errmsg)
+       return
+    end if
+    c = value
   end subroutine set_config_real
 
   !> The integer configuration component with code `code` (see name_of) (the Fortran default on a new instance).
@@ -57,12 +65,16 @@ contains
     integer, intent(out) :: value
     integer, intent(out) :: ierr
     character(len=512), intent(out) :: errmsg
-    logical :: ok
+    integer, pointer :: c
     errmsg = ''
     value = 0
     if (.not. valid_handle(handle, ierr, errmsg)) return
-    call config_get_int(table(handle)%s%cfg, code, value, ok)
-    if (.not. ok) call unknown('integer configuration component', code, ierr, errmsg)
+    c => config_int(table(handle)%s%cfg, code)
+    if (.not. associated(c)) then
+       call unknown('integer configuration component', code, ierr, errmsg)
+       return
+    end if
+    value = c
   end subroutine get_config_int
 
   !> The real configuration component with code `code` (see name_of) (the Fortran default on a new instance).
@@ -72,12 +84,16 @@ contains
     real(wp), intent(out) :: value
     integer, intent(out) :: ierr
     character(len=512), intent(out) :: errmsg
-    logical :: ok
+    real(wp), pointer :: c
     errmsg = ''
     value = 0.0_wp
     if (.not. valid_handle(handle, ierr, errmsg)) return
-    call config_get_real(table(handle)%s%cfg, code, value, ok)
-    if (.not. ok) call unknown('real configuration component', code, ierr, errmsg)
+    c => config_real(table(handle)%s%cfg, code)
+    if (.not. associated(c)) then
+       call unknown('real configuration component', code, ierr, errmsg)
+       return
+    end if
+    value = c
   end subroutine get_config_real
 
   !> Set the per-particle real field with code `code` from `values` in the original order.

@@ -7,7 +7,7 @@ module sph_fields
   use sph_types, only: sph_config, sph_state
   implicit none
   private
-  public :: real_field, int_field, config_set_int, config_set_real, config_get_int, config_get_real
+  public :: real_field, int_field, config_int, config_real
 
   !> The names, in code order: code k of a table is its k-th name.
   character(len=20), parameter, public :: real_field_names(27) = [character(len=20) :: 'x', 'z', &
@@ -82,131 +82,62 @@ contains
     end select
   end function int_field
 
-  !> Set integer component with code `code` of `cfg`; ok = .false. if there is none.
-  subroutine config_set_int(cfg, code, v, ok)
-    type(sph_config), intent(inout) :: cfg
+  !> The integer configuration component with code `code` of `cfg`; null if none.
+  function config_int(cfg, code) result(p)
+    type(sph_config), intent(in), target :: cfg
     integer, intent(in) :: code
-    integer, intent(in) :: v
-    logical, intent(out) :: ok
-    character(len=20) :: name
-    ok = .true.
-    name = ''
-    if (code >= 1 .and. code <= size(config_int_names)) name = config_int_names(code)
-    select case (trim(name))
-    case ('i_kernel'); cfg%i_kernel = v
-    case ('i_algorithm'); cfg%i_algorithm = v
-    case ('i_density_filter'); cfg%i_density_filter = v
-    case ('ndt_filter'); cfg%ndt_filter = v
-    case ('i_kernel_correction'); cfg%i_kernel_correction = v
-    case ('i_viscos'); cfg%i_viscos = v
-    case ('i_eos'); cfg%i_eos = v
-    case ('ibc'); cfg%ibc = v
-    case ('ndt_dbc'); cfg%ndt_dbc = v
-    case ('lattice'); cfg%lattice = v
-    case ('ivar_dt'); cfg%ivar_dt = v
-    case ('i_periodic_x'); cfg%i_periodic_x = v
-    case ('ndt_verlet'); cfg%ndt_verlet = v
-    case default; ok = .false.
+    integer, pointer :: p
+    character(len=20) :: cname
+    p => null()
+    cname = ''
+    if (code >= 1 .and. code <= size(config_int_names)) cname = config_int_names(code)
+    select case (trim(cname))
+    case ('i_kernel'); p => cfg%i_kernel
+    case ('i_algorithm'); p => cfg%i_algorithm
+    case ('i_density_filter'); p => cfg%i_density_filter
+    case ('ndt_filter'); p => cfg%ndt_filter
+    case ('i_kernel_correction'); p => cfg%i_kernel_correction
+    case ('i_viscos'); p => cfg%i_viscos
+    case ('i_eos'); p => cfg%i_eos
+    case ('ibc'); p => cfg%ibc
+    case ('ndt_dbc'); p => cfg%ndt_dbc
+    case ('lattice'); p => cfg%lattice
+    case ('ivar_dt'); p => cfg%ivar_dt
+    case ('i_periodic_x'); p => cfg%i_periodic_x
+    case ('ndt_verlet'); p => cfg%ndt_verlet
     end select
-  end subroutine config_set_int
+  end function config_int
 
-  !> Integer component with code `code` of `cfg`; ok = .false. if there is none.
-  subroutine config_get_int(cfg, code, v, ok)
-    type(sph_config), intent(in) :: cfg
+  !> The real configuration component with code `code` of `cfg`; null if none.
+  function config_real(cfg, code) result(p)
+    type(sph_config), intent(in), target :: cfg
     integer, intent(in) :: code
-    integer, intent(out) :: v
-    logical, intent(out) :: ok
-    character(len=20) :: name
-    ok = .true.
-    v = 0
-    name = ''
-    if (code >= 1 .and. code <= size(config_int_names)) name = config_int_names(code)
-    select case (trim(name))
-    case ('i_kernel'); v = cfg%i_kernel
-    case ('i_algorithm'); v = cfg%i_algorithm
-    case ('i_density_filter'); v = cfg%i_density_filter
-    case ('ndt_filter'); v = cfg%ndt_filter
-    case ('i_kernel_correction'); v = cfg%i_kernel_correction
-    case ('i_viscos'); v = cfg%i_viscos
-    case ('i_eos'); v = cfg%i_eos
-    case ('ibc'); v = cfg%ibc
-    case ('ndt_dbc'); v = cfg%ndt_dbc
-    case ('lattice'); v = cfg%lattice
-    case ('ivar_dt'); v = cfg%ivar_dt
-    case ('i_periodic_x'); v = cfg%i_periodic_x
-    case ('ndt_verlet'); v = cfg%ndt_verlet
-    case default; ok = .false.
+    real(wp), pointer :: p
+    character(len=20) :: cname
+    p => null()
+    cname = ''
+    if (code >= 1 .and. code <= size(config_real_names)) cname = config_real_names(code)
+    select case (trim(cname))
+    case ('viscos_val'); p => cfg%viscos_val
+    case ('h_swl'); p => cfg%h_swl
+    case ('coef'); p => cfg%coef
+    case ('b_tait'); p => cfg%b_tait
+    case ('gamma'); p => cfg%gamma
+    case ('rho0'); p => cfg%rho0
+    case ('eps'); p => cfg%eps
+    case ('visc_wall'); p => cfg%visc_wall
+    case ('dx'); p => cfg%dx
+    case ('dz'); p => cfg%dz
+    case ('h'); p => cfg%h
+    case ('dt'); p => cfg%dt
+    case ('cfl'); p => cfg%cfl
+    case ('g'); p => cfg%g
+    case ('te0'); p => cfg%te0
+    case ('rho_min_ratio'); p => cfg%rho_min_ratio
+    case ('rho_max_ratio'); p => cfg%rho_max_ratio
+    case ('dt_min'); p => cfg%dt_min
+    case ('max_lost_fraction'); p => cfg%max_lost_fraction
+    case ('skin'); p => cfg%skin
     end select
-  end subroutine config_get_int
-
-  !> Set real component with code `code` of `cfg`; ok = .false. if there is none.
-  subroutine config_set_real(cfg, code, v, ok)
-    type(sph_config), intent(inout) :: cfg
-    integer, intent(in) :: code
-    real(wp), intent(in) :: v
-    logical, intent(out) :: ok
-    character(len=20) :: name
-    ok = .true.
-    name = ''
-    if (code >= 1 .and. code <= size(config_real_names)) name = config_real_names(code)
-    select case (trim(name))
-    case ('viscos_val'); cfg%viscos_val = v
-    case ('h_swl'); cfg%h_swl = v
-    case ('coef'); cfg%coef = v
-    case ('b_tait'); cfg%b_tait = v
-    case ('gamma'); cfg%gamma = v
-    case ('rho0'); cfg%rho0 = v
-    case ('eps'); cfg%eps = v
-    case ('visc_wall'); cfg%visc_wall = v
-    case ('dx'); cfg%dx = v
-    case ('dz'); cfg%dz = v
-    case ('h'); cfg%h = v
-    case ('dt'); cfg%dt = v
-    case ('cfl'); cfg%cfl = v
-    case ('g'); cfg%g = v
-    case ('te0'); cfg%te0 = v
-    case ('rho_min_ratio'); cfg%rho_min_ratio = v
-    case ('rho_max_ratio'); cfg%rho_max_ratio = v
-    case ('dt_min'); cfg%dt_min = v
-    case ('max_lost_fraction'); cfg%max_lost_fraction = v
-    case ('skin'); cfg%skin = v
-    case default; ok = .false.
-    end select
-  end subroutine config_set_real
-
-  !> Real component with code `code` of `cfg`; ok = .false. if there is none.
-  subroutine config_get_real(cfg, code, v, ok)
-    type(sph_config), intent(in) :: cfg
-    integer, intent(in) :: code
-    real(wp), intent(out) :: v
-    logical, intent(out) :: ok
-    character(len=20) :: name
-    ok = .true.
-    v = 0.0_wp
-    name = ''
-    if (code >= 1 .and. code <= size(config_real_names)) name = config_real_names(code)
-    select case (trim(name))
-    case ('viscos_val'); v = cfg%viscos_val
-    case ('h_swl'); v = cfg%h_swl
-    case ('coef'); v = cfg%coef
-    case ('b_tait'); v = cfg%b_tait
-    case ('gamma'); v = cfg%gamma
-    case ('rho0'); v = cfg%rho0
-    case ('eps'); v = cfg%eps
-    case ('visc_wall'); v = cfg%visc_wall
-    case ('dx'); v = cfg%dx
-    case ('dz'); v = cfg%dz
-    case ('h'); v = cfg%h
-    case ('dt'); v = cfg%dt
-    case ('cfl'); v = cfg%cfl
-    case ('g'); v = cfg%g
-    case ('te0'); v = cfg%te0
-    case ('rho_min_ratio'); v = cfg%rho_min_ratio
-    case ('rho_max_ratio'); v = cfg%rho_max_ratio
-    case ('dt_min'); v = cfg%dt_min
-    case ('max_lost_fraction'); v = cfg%max_lost_fraction
-    case ('skin'); v = cfg%skin
-    case default; ok = .false.
-    end select
-  end subroutine config_get_real
+  end function config_real
 end module sph_fields

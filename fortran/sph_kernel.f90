@@ -71,120 +71,139 @@ contains
     end if
   end subroutine kernel_setup
 
-  !> W(r) and grad_i W for r_ij = (drx, drz), rr2 = |r_ij|^2 < 4h^2.
-  !> The gradient is zero at r = 0.
+  !> W(r) and grad_i W for r_ij = (drx, drz), rr2 = |r_ij|^2 (zero from q = 2 on;
+  !> the gradient is zero at r = 0). The formulas are the kernel cores below,
+  !> shared with the pair loops.
   pure subroutine kernel_eval(kp, drx, drz, rr2, w, frx, frz)
     type(kernel_params), intent(in) :: kp
     real(wp), intent(in) :: drx, drz, rr2
     real(wp), intent(out) :: w, frx, frz
-    real(wp) :: r, q, dwdr, fac, t
+    real(wp) :: r, fac
 
     r = sqrt(rr2)
-    q = r * kp%inv_h
-    if (q >= 2.0_wp) then
-       w = 0.0_wp; frx = 0.0_wp; frz = 0.0_wp
-       return
+    w = 0.0_wp; fac = 0.0_wp
+    if (r * kp%inv_h < 2.0_wp) then
+       select case (kp%kind)
+       case (kernel_gaussian)
+          call gaussian_core(r, kp%a, kp%inv_h, w, fac)
+       case (kernel_quadratic)
+          call quadratic_core(r, kp%a, kp%inv_h, w, fac)
+       case (kernel_cubic)
+          call cubic_core(r, kp%a, kp%inv_h, w, fac)
+       case (kernel_wendland)
+          call wendland_core(r, kp%a, kp%inv_h, w, fac)
+       end select
     end if
-    select case (kp%kind)
-    case (kernel_gaussian)
-       ! W = a exp(-q^2), truncated at q = 2
-       w = kp%a * exp(-q * q)
-       dwdr = -2.0_wp * q * kp%inv_h * w
-    case (kernel_quadratic)
-       ! seed Eq. 3: W = alpha_D (q^2/4 - q + 1)
-       w = kp%a * (0.25_wp * q * q - q + 1.0_wp)
-       dwdr = kp%a * (0.5_wp * q - 1.0_wp) * kp%inv_h
-    case (kernel_cubic)
-       ! Monaghan & Lattanzio (1985) B-spline
-       if (q <= 1.0_wp) then
-          w = kp%a * (1.0_wp - 1.5_wp * q * q + 0.75_wp * q**3)
-          dwdr = kp%a * (-3.0_wp * q + 2.25_wp * q * q) * kp%inv_h
-       else
-          t = 2.0_wp - q
-          w = 0.25_wp * kp%a * t**3
-          dwdr = -0.75_wp * kp%a * t * t * kp%inv_h
-       end if
-    case (kernel_wendland)
-       ! Wendland (1995) C2: W = Awen (1 - q/2)^4 (2q + 1), dW/dq = -5 q (1 - q/2)^3
-       t = 1.0_wp - 0.5_wp * q
-       w = kp%a * t**4 * (2.0_wp * q + 1.0_wp)
-       dwdr = -5.0_wp * kp%a * q * t**3 * kp%inv_h
-    case default
-       w = 0.0_wp; dwdr = 0.0_wp
-    end select
-    if (r > 0.0_wp) then
-       fac = dwdr / r
-       frx = fac * drx
-       frz = fac * drz
-    else
-       frx = 0.0_wp; frz = 0.0_wp
-    end if
+    frx = fac * drx
+    frz = fac * drz
   end subroutine kernel_eval
-  !> W and the gradient factor F = (dW/dr)/r (grad_i W = F r_ij) of one pair
-  !> with squared distance rr2, for each kernel (inlined into the pair loops of
-  !> sph_neighbours, one loop per kernel). Pairs outside the support (r^2 >= 4h^2
-  !> or q >= 2) or coincident (rr2 < 1e-18 m2) get W = F = 0 and inr = 0
-  !> (inr = 1 otherwise), so that the sums over a neighbour list with a skin add
-  !> exact zeros. F is written without 1/r where the kernel allows
-  !> (q/r = 1/h); the result differs from `kernel_eval` by round-off only.
-  !> a = alpha_D, ih = 1/h, four_h2 = 4h^2.
-  elemental subroutine wendland_pair(rr2, a, ih, four_h2, w, fac, inr)
-    real(wp), intent(in) :: rr2, a, ih, four_h2
-    real(wp), intent(out) :: w, fac, inr
+
+  !> The kernels at distance r (q = r/h clamped at 2): W and the gradient
+  !> factor F = (dW/dr)/r, so that grad_i W = F r_ij. F is written without 1/r
+  !> where the kernel allows (q/r = 1/h) and stays finite at r = 0.
+  !> a = alpha_D, ih = 1/h.
+  elemental subroutine wendland_core(r, a, ih, w, fac)
+    real(wp), intent(in) :: r, a, ih
+    real(wp), intent(out) :: w, fac
     real(wp) :: q, t, t3
     ! Wendland (1995) C2: W = Awen (1 - q/2)^4 (2q + 1), dW/dq = -5 q (1 - q/2)^3
-    q = min(sqrt(rr2) * ih, 2.0_wp)
-    inr = merge(1.0_wp, 0.0_wp, q < 2.0_wp .and. rr2 < four_h2 .and. rr2 >= 1.0e-18_wp)
+    q = min(r * ih, 2.0_wp)
     t = 1.0_wp - 0.5_wp * q
     t3 = t * t * t
-    w = a * t3 * t * (2.0_wp * q + 1.0_wp) * inr
-    fac = -5.0_wp * a * ih * ih * t3 * inr
-  end subroutine wendland_pair
+    w = a * t3 * t * (2.0_wp * q + 1.0_wp)
+    fac = -5.0_wp * a * ih * ih * t3
+  end subroutine wendland_core
 
-  !> See `wendland_pair`. Quadratic kernel, seed Eq. 3: W = alpha_D (q^2/4 - q + 1).
-  elemental subroutine quadratic_pair(rr2, a, ih, four_h2, w, fac, inr)
-    real(wp), intent(in) :: rr2, a, ih, four_h2
-    real(wp), intent(out) :: w, fac, inr
-    real(wp) :: r, q
-    r = sqrt(rr2)
+  !> See `wendland_core`. Quadratic kernel, seed Eq. 3: W = alpha_D (q^2/4 - q + 1).
+  elemental subroutine quadratic_core(r, a, ih, w, fac)
+    real(wp), intent(in) :: r, a, ih
+    real(wp), intent(out) :: w, fac
+    real(wp) :: q
     q = min(r * ih, 2.0_wp)
-    inr = merge(1.0_wp, 0.0_wp, q < 2.0_wp .and. rr2 < four_h2 .and. rr2 >= 1.0e-18_wp)
-    w = a * (0.25_wp * q * q - q + 1.0_wp) * inr
+    w = a * (0.25_wp * q * q - q + 1.0_wp)
     ! dW/dr / r = alpha_D (q/2 - 1) / (h r) = alpha_D (1/(2h^2) - 1/(h r))
-    fac = a * ih * (0.5_wp * ih - 1.0_wp / max(r, 1.0e-9_wp)) * inr
-  end subroutine quadratic_pair
+    fac = a * ih * (0.5_wp * ih - 1.0_wp / max(r, 1.0e-9_wp))
+  end subroutine quadratic_core
 
-  !> See `wendland_pair`. Cubic B-spline (Monaghan & Lattanzio 1985).
-  elemental subroutine cubic_pair(rr2, a, ih, four_h2, w, fac, inr)
-    real(wp), intent(in) :: rr2, a, ih, four_h2
-    real(wp), intent(out) :: w, fac, inr
-    real(wp) :: r, q, t, ir
-    r = sqrt(rr2)
-    ir = 1.0_wp / max(r, 1.0e-9_wp)
+  !> See `wendland_core`. Cubic B-spline (Monaghan & Lattanzio 1985).
+  elemental subroutine cubic_core(r, a, ih, w, fac)
+    real(wp), intent(in) :: r, a, ih
+    real(wp), intent(out) :: w, fac
+    real(wp) :: q, t
     q = min(r * ih, 2.0_wp)
-    inr = merge(1.0_wp, 0.0_wp, q < 2.0_wp .and. rr2 < four_h2 .and. rr2 >= 1.0e-18_wp)
     t = 2.0_wp - q
     if (q <= 1.0_wp) then
        w = a * (1.0_wp - 1.5_wp * q * q + 0.75_wp * q * q * q)
        fac = a * ih * ih * (-3.0_wp + 2.25_wp * q)
     else
        w = 0.25_wp * a * t * t * t
-       fac = -0.75_wp * a * t * t * ih * ir
+       fac = -0.75_wp * a * t * t * ih / max(r, 1.0e-9_wp)
     end if
-    w = w * inr
-    fac = fac * inr
+  end subroutine cubic_core
+
+  !> See `wendland_core`. Gaussian W = a exp(-q^2), truncated at q = 2.
+  elemental subroutine gaussian_core(r, a, ih, w, fac)
+    real(wp), intent(in) :: r, a, ih
+    real(wp), intent(out) :: w, fac
+    real(wp) :: q
+    q = min(r * ih, 2.0_wp)
+    w = a * exp(-q * q)
+    ! dW/dr / r = -2 q/h W / r = -2 W / h^2
+    fac = -2.0_wp * ih * ih * w
+  end subroutine gaussian_core
+
+  !> One pair of a neighbour list with squared distance rr2: the kernel core,
+  !> masked. Pairs outside the support (r^2 >= 4h^2 or q >= 2) or coincident
+  !> (rr2 < 1e-18 m2) get W = F = 0 and inr = 0 (inr = 1 otherwise), so that
+  !> the sums over a list with a skin add exact zeros (the support test is
+  !> SPHysics' r^2 < 4h^2 and q < 2). four_h2 = 4h^2. One routine per kernel,
+  !> inlined into the pair loops of sph_neighbours (one loop per kernel).
+  elemental subroutine wendland_pair(rr2, a, ih, four_h2, w, fac, inr)
+    real(wp), intent(in) :: rr2, a, ih, four_h2
+    real(wp), intent(out) :: w, fac, inr
+    real(wp) :: r
+    r = sqrt(rr2)
+    inr = support_mask(r * ih, rr2, four_h2)
+    call wendland_core(r, a, ih, w, fac)
+    w = w * inr; fac = fac * inr
+  end subroutine wendland_pair
+
+  !> See `wendland_pair`.
+  elemental subroutine quadratic_pair(rr2, a, ih, four_h2, w, fac, inr)
+    real(wp), intent(in) :: rr2, a, ih, four_h2
+    real(wp), intent(out) :: w, fac, inr
+    real(wp) :: r
+    r = sqrt(rr2)
+    inr = support_mask(r * ih, rr2, four_h2)
+    call quadratic_core(r, a, ih, w, fac)
+    w = w * inr; fac = fac * inr
+  end subroutine quadratic_pair
+
+  !> See `wendland_pair`.
+  elemental subroutine cubic_pair(rr2, a, ih, four_h2, w, fac, inr)
+    real(wp), intent(in) :: rr2, a, ih, four_h2
+    real(wp), intent(out) :: w, fac, inr
+    real(wp) :: r
+    r = sqrt(rr2)
+    inr = support_mask(r * ih, rr2, four_h2)
+    call cubic_core(r, a, ih, w, fac)
+    w = w * inr; fac = fac * inr
   end subroutine cubic_pair
 
-  !> See `wendland_pair`. Gaussian W = a exp(-q^2), truncated at q = 2.
+  !> See `wendland_pair`.
   elemental subroutine gaussian_pair(rr2, a, ih, four_h2, w, fac, inr)
     real(wp), intent(in) :: rr2, a, ih, four_h2
     real(wp), intent(out) :: w, fac, inr
-    real(wp) :: q, ww
-    q = min(sqrt(rr2) * ih, 2.0_wp)
-    inr = merge(1.0_wp, 0.0_wp, q < 2.0_wp .and. rr2 < four_h2 .and. rr2 >= 1.0e-18_wp)
-    ww = a * exp(-q * q)
-    w = ww * inr
-    ! dW/dr / r = -2 q/h W / r = -2 W / h^2
-    fac = -2.0_wp * ih * ih * ww * inr
+    real(wp) :: r
+    r = sqrt(rr2)
+    inr = support_mask(r * ih, rr2, four_h2)
+    call gaussian_core(r, a, ih, w, fac)
+    w = w * inr; fac = fac * inr
   end subroutine gaussian_pair
+
+  !> 1 inside the support and not coincident, 0 otherwise.
+  elemental real(wp) function support_mask(q, rr2, four_h2) result(inr)
+    real(wp), intent(in) :: q, rr2, four_h2
+    inr = merge(1.0_wp, 0.0_wp, q < 2.0_wp .and. rr2 < four_h2 .and. rr2 >= 1.0e-18_wp)
+  end function support_mask
 end module sph_kernel

@@ -4,7 +4,7 @@
 module sph_solver
   use sph_kinds, only: wp, err_ok, err_setup
   use sph_types, only: sph_config, sph_state, sph_motion
-  use sph_step, only: sph_work, evaluate, time_step, prepare_neighbours, place_boundaries
+  use sph_step, only: sph_work, evaluate, time_step, prepare_neighbours
   use sph_ini, only: state_allocate, state_initialise
   use sph_limits, only: check_stability
   use sph_density_filter, only: filter_none, filter_mls, shepard_filter, mls_filter
@@ -113,9 +113,8 @@ contains
     type(solver_t), intent(inout) :: s
     integer, intent(out) :: ierr
     character(len=*), intent(inout) :: errmsg
-    call prepare_neighbours(s%cfg, s%st, s%wk, .false., ierr, errmsg)
+    call prepare_pair_sums(s, ierr, errmsg)
     if (ierr /= err_ok) return
-    call derived_fields(s%st, s%wk%ac)
     call ensure_real(s%wk%scratch, s%st%np)
     if (s%cfg%i_density_filter == filter_mls) then
        call mls_filter(s%st, s%wk%kp, s%wk%nl, s%wk%ac, s%wk%scratch)
@@ -130,9 +129,8 @@ contains
     type(solver_t), intent(inout) :: s
     integer, intent(out) :: ierr
     character(len=*), intent(inout) :: errmsg
-    call prepare_neighbours(s%cfg, s%st, s%wk, .false., ierr, errmsg)
+    call prepare_pair_sums(s, ierr, errmsg)
     if (ierr /= err_ok) return
-    call derived_fields(s%st, s%wk%ac)
     if (s%cfg%i_kernel_correction == kc_gradient) call kgc_matrices(s%cfg, s%st, s%wk%kp, s%wk%nl, s%wk%ac)
     call velocity_gradients(s%cfg, s%st, s%wk%kp, s%wk%nl, s%wk%ac)
   end subroutine solver_vorticity
@@ -144,6 +142,17 @@ contains
     character(len=*), intent(inout) :: errmsg
     call evaluate(s%cfg, s%st, s%wk, .false., ierr, errmsg)
   end subroutine solver_evaluate
+
+  !> A neighbour list for the current positions and the derived fields: what a
+  !> pair sum outside the time step (filter, vorticity) needs.
+  subroutine prepare_pair_sums(s, ierr, errmsg)
+    type(solver_t), intent(inout) :: s
+    integer, intent(out) :: ierr
+    character(len=*), intent(inout) :: errmsg
+    call prepare_neighbours(s%cfg, s%st, s%wk, .false., ierr, errmsg)
+    if (ierr /= err_ok) return
+    call derived_fields(s%st, s%wk%ac)
+  end subroutine prepare_pair_sums
 
   subroutine note_error(s)
     type(solver_t), intent(inout) :: s

@@ -89,7 +89,7 @@ contains
     logical, intent(in) :: reorder
     integer, intent(out) :: ierr
     character(len=*), intent(inout) :: errmsg
-    real(wp) :: vmax, csmax, fmax
+    real(wp) :: vmax, csmax
     integer :: imax
 
     call check_limits(st)
@@ -97,7 +97,7 @@ contains
     if (ierr /= err_ok) return
     call derived_fields(st, wk%ac)
     if (cfg%i_kernel_correction == kc_gradient) call kgc_matrices(cfg, st, wk%kp, wk%nl, wk%ac)
-    call ac_rates(cfg, st, wk%kp, wk%nl, wk%ac, vmax, csmax, fmax, imax)
+    call ac_rates(cfg, st, wk%kp, wk%nl, wk%ac, vmax, csmax, imax)
     st%visc_dt = vmax
     if (cfg%i_viscos == visc_laminar_sps) call sps_stress(cfg, st)
     call variable_time_step(cfg, st, csmax, imax)
