@@ -10,7 +10,7 @@ module sph_api
   use sph_kinds, only: wp, err_ok, err_setup
   use sph_step, only: place_boundaries
   use sph_solver, only: solver_allocate, solver_initialise, solver_advance, solver_filter, &
-       solver_vorticity, solver_evaluate
+       solver_vorticity, solver_evaluate, solver_request_stop
   use sph_moving, only: paddle_none, paddle_piston, paddle_flap, paddle_table
   use sph_handles, only: table, valid_handle, ready, handle_create, handle_destroy
   !$ use omp_lib, only: omp_set_num_threads, omp_get_max_threads
@@ -18,7 +18,7 @@ module sph_api
   private
 
   public :: api_create, api_destroy, api_allocate, api_initialise, advance, density_filter
-  public :: evaluate_rates, set_num_threads, get_num_threads
+  public :: evaluate_rates, set_num_threads, get_num_threads, request_stop
   public :: set_paddle, set_paddle_table, set_gate, place_boundaries_at, compute_vorticity
 
 contains
@@ -71,6 +71,18 @@ contains
     if (.not. ready(handle, ierr, errmsg)) return
     call solver_advance(table(handle)%s, t_end, max_steps, nsteps, ierr, errmsg)
   end subroutine advance
+
+  !> Ask a running `advance` of instance `handle` (in another thread) to return
+  !> before its next step (flag = 1), or clear that request (flag = 0). Safe to
+  !> call while `advance` runs: the flag is written and read atomically.
+  subroutine request_stop(handle, flag, ierr, errmsg)
+    integer, intent(in) :: handle, flag
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    errmsg = ''
+    if (.not. valid_handle(handle, ierr, errmsg)) return
+    call solver_request_stop(table(handle)%s, flag)
+  end subroutine request_stop
 
   !> Apply the configured density filter (Shepard, seed Eq. 13, or MLS) once, now.
   subroutine density_filter(handle, ierr, errmsg)

@@ -22,10 +22,13 @@ module sph_solver
      type(sph_work) :: wk
      logical :: ready = .false.
      logical :: filter_pending = .false.
+     !> Set (to nonzero) from another thread to end `solver_advance` before its
+     !> next step, e.g. by a signal handler; read and written with omp atomic.
+     integer :: stop_request = 0
   end type solver_t
 
   public :: solver_allocate, solver_initialise, solver_advance, solver_filter, solver_vorticity
-  public :: solver_evaluate, solver_require_ready, solver_invalidate
+  public :: solver_evaluate, solver_require_ready, solver_invalidate, solver_request_stop
 
 contains
 
@@ -69,9 +72,19 @@ contains
     end if
   end function solver_require_ready
 
-  !> The time loop: take steps while time < t_end, at most max_steps of them.
-  !> Applies the density filter every ndt_filter steps and checks for blow-up
-  !> after every step. nsteps returns the steps taken.
+  !> Ask a running `solver_advance` (in another thread) to return before its next
+  !> step (flag /= 0), or clear the request (flag = 0).
+  subroutine solver_request_stop(s, flag)
+    type(solver_t), intent(inout) :: s
+    integer, intent(in) :: flag
+    !$omp atomic write
+    s%stop_request = flag
+  end subroutine solver_request_stop
+
+  !> The time loop: take steps while time < t_end, at most max_steps of them,
+  !> and no further once a stop is requested (`solver_request_stop`; the request
+  !> stays set until cleared). Applies the density filter every ndt_filter steps
+  !> and checks for blow-up after every step. nsteps returns the steps taken.
   subroutine solver_advance(s, t_end, max_steps, nsteps, ierr, errmsg)
     type(solver_t), intent(inout) :: s
     real(wp), intent(in) :: t_end
@@ -79,9 +92,13 @@ contains
     integer, intent(out) :: nsteps
     integer, intent(out) :: ierr
     character(len=*), intent(inout) :: errmsg
+    integer :: stop_now
     nsteps = 0
     if (.not. solver_require_ready(s, ierr, errmsg)) return
     do while (s%st%time < t_end .and. nsteps < max_steps)
+       !$omp atomic read
+       stop_now = s%stop_request
+       if (stop_now /= 0) return
        ! SPHysics filters after the outputs of a step: a filter due after the last
        ! step is applied at the start of the next one, so that the outputs written
        ! between calls see the unfiltered state, as in the original.

@@ -1,18 +1,60 @@
 """Exception hierarchy of sphdrive.
 
 Every error a user can provoke with bad input or an unstable run is one of
-these; the CLI maps them to one-line messages and distinct exit codes.
+these; the CLI maps them to one-line messages and distinct exit codes
+(`EXIT_CODES`, printed by ``sphdrive --help`` and listed in the README).
+"internal error" (exit 70) is left for real bugs.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
+EXIT_CODES: dict[int, str] = {
+    0: "success",
+    2: "bad input: case file, gauge file, command line, or an input path that is missing or of the wrong kind",
+    3: "a legacy file (INDAT, IPART, PART_####, ...) is corrupt, truncated or inconsistent",
+    4: "output refused: the run directory exists, holds other files, or cannot be written",
+    5: "the solver refused its set-up",
+    6: "numerical instability (blow-up); the outputs written so far are valid",
+    7: "analysis or plot inputs that cannot be used as asked",
+    8: "the case is larger than the particle or memory limit (see --max-particles)",
+    70: "internal error: a bug in sphdrive, please report it",
+    130: "interrupted (SIGINT, Ctrl-C); a final consistent state was written",
+    141: "broken pipe (the reader of the output went away)",
+    143: "terminated (SIGTERM); a final consistent state was written",
+}
+"""Every exit status of ``sphdrive`` with its meaning."""
+
+
+def printable(text: str, limit: int = 60) -> str:
+    """``text`` with every non-printable or non-ASCII character escaped, cut to ``limit`` characters.
+
+    Used for input echoed into error messages, so that a byte-order mark, a
+    control character or binary junk is shown (``\\ufeff``, ``\\x00``) and
+    never written raw to the terminal.
+    """
+    out = "".join(c if c.isascii() and c.isprintable() else c.encode("unicode_escape").decode("ascii")
+                  for c in text)
+    return out if len(out) <= limit else out[: limit - 3] + "..."
+
 
 class SphdriveError(Exception):
     """Base class of every error raised deliberately by sphdrive."""
 
     exit_code = 1
+
+
+class InputPathError(SphdriveError, ValueError):
+    """An input path that does not exist or is of the wrong kind (a file where a directory is needed, ...)."""
+
+    exit_code = 2
+
+
+class CaseTooLargeError(SphdriveError, ValueError):
+    """A case whose estimated particle count or memory exceeds the configured limit."""
+
+    exit_code = 8
 
 
 class CaseFileError(SphdriveError, ValueError):
@@ -38,7 +80,7 @@ class CaseFileError(SphdriveError, ValueError):
         self.line = line
         self.expected = expected
         self.found = found
-        super().__init__(f"{self.file}:{line}: expected {expected}, found '{found}'")
+        super().__init__(f"{self.file}:{line}: expected {expected}, found '{printable(found)}'")
 
     def __reduce__(self) -> tuple[type, tuple[object, ...]]:  # picklable (process pools)
         return type(self), (self.file, self.line, self.expected, self.found)
@@ -84,9 +126,30 @@ class LegacyFormatError(SphdriveError, ValueError):
 
 
 class RunDirectoryError(SphdriveError, FileExistsError):
-    """The output directory exists and ``overwrite`` was not requested."""
+    """The output directory is refused: it exists (and ``overwrite`` was not requested or
+    is not safe), it holds files sphdrive did not write, or it cannot be created or written."""
 
     exit_code = 4
+
+
+class Interrupted(SphdriveError):
+    """The run was stopped by a signal; a final consistent state was written.
+
+    Attributes
+    ----------
+    signal_name : ``"SIGINT"`` or ``"SIGTERM"``
+    time, step : simulated time [s] and step at the stop
+    """
+
+    def __init__(self, signal_name: str, time: float, step: int) -> None:
+        self.signal_name = signal_name
+        self.time = time
+        self.step = step
+        self.exit_code = 143 if signal_name == "SIGTERM" else 130
+        super().__init__(f"stopped by {signal_name} at t = {time:.6g} s, step {step}")
+
+    def __reduce__(self) -> tuple[type, tuple[object, ...]]:
+        return type(self), (self.signal_name, self.time, self.step)
 
 
 class SolverError(SphdriveError, RuntimeError):

@@ -400,6 +400,15 @@ class Solver:
         """Take exactly ``n`` steps."""
         return self.advance(np.inf, n)
 
+    def request_stop(self, stop: bool = True) -> None:
+        """Ask an `advance` running in another thread to return before its next step.
+
+        The request stays set (later calls of `advance` take no step) until it is
+        cleared with ``request_stop(False)``. Safe to call while `advance` runs:
+        the kernel releases the GIL there and reads the flag atomically.
+        """
+        _call(_api.request_stop, self._handle, 1 if stop else 0)
+
     def evaluate_rates(self) -> None:
         """Evaluate the rates at the current state (no step); see `field`."""
         _call(_api.evaluate_rates, self._handle)
