@@ -12,6 +12,7 @@ from pathlib import Path
 from .casefile.model import Case
 from .errors import UnsupportedOptionError
 from .legacy.indat import Indat
+from .legacy.particles_io import check_particle_rows
 
 
 def check_case_supported(case: Case) -> None:
@@ -53,7 +54,19 @@ def check_indat_supported(indat: Indat, source: Path | str) -> None:
 
 
 def check_directory_supported(case_dir: Path, indat: Indat) -> None:
-    """Refuse floating bodies and the wedge declared by the object files of a legacy directory."""
+    """Check a legacy directory before any work: IPART against INDAT, then the options.
+
+    Raises
+    ------
+    LegacyFormatError
+        When IPART does not have the ``np`` rows of INDAT (a truncated or overlong file;
+        see :func:`~pysph_driver.legacy.particles_io.check_particle_rows`).
+    UnsupportedOptionError
+        For options, floating bodies or the wedge that the solver cannot run.
+    """
+    ipart = Path(case_dir) / "IPART"
+    if ipart.is_file():
+        check_particle_rows(ipart, indat.np, indat.nb, indat.nbf)
     check_indat_supported(indat, case_dir / "INDAT")
     from .legacy.objects import read_floating_bodies, read_tsunami_landslide
 

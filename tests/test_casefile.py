@@ -181,7 +181,7 @@ def test_truncated_file_reports_end_of_file() -> None:
         parse_case_text(text, "Case1.txt")
     assert (
         str(info.value)
-        == "Case1.txt:20: expected iopt_addwall (integer: add a wall: 1 yes), found 'end of file'"
+        == "Case1.txt:20: expected iopt_addwall (integer: add a wall: 0 no or 1 yes), found 'end of file'"
     )
     assert info.value.line == 20 and info.value.found == "end of file"
 
@@ -205,7 +205,9 @@ def test_missing_values() -> None:
     assert str(info.value) == "c.txt:18: expected dz (real: particle spacing in z [m]), found 'Spacing'"
     with pytest.raises(CaseFileError) as info:
         parse_case_text(edit_line("Case1", 34, "0.0001  \t\tInput dt"), "c.txt")
-    assert str(info.value) == "c.txt:34: expected ivar_dt (integer: variable time step: 1 yes), found 'Input'"
+    assert str(info.value) == (
+        "c.txt:34: expected ivar_dt (integer: variable time step: 0 no or 1 yes), found 'Input'"
+    )
 
 
 def test_out_of_grammar_codes_and_missing_file(tmp_path: Path) -> None:
@@ -213,6 +215,12 @@ def test_out_of_grammar_codes_and_missing_file(tmp_path: Path) -> None:
         parse_case_text(edit_line("Case1", 10, "4"), "c.txt")
     with pytest.raises(CaseFileError, match=r"c.txt:24: expected i_paddleType .*found '7'"):
         parse_case_text(edit_line("Case3", 24, "7"), "c.txt")
+    with pytest.raises(CaseFileError, match=r"c.txt:2: expected i_kernel \(integer: kernel: .* 5 Wendland\), "
+                       r"found '4'"):
+        parse_case_text(edit_line("Case1", 2, "4"), "c.txt")
+    lattice = r"c.txt:16: expected lattice \(integer: fluid lattice: 1 SC or 2 BCC\), found '3'"
+    with pytest.raises(CaseFileError, match=lattice):
+        parse_case_text(edit_line("Case3", 16, "3"), "c.txt")
     with pytest.raises(CaseFileError, match="a readable case file"):
         parse_case_file(tmp_path / "nope.txt")
 
@@ -223,7 +231,6 @@ def test_out_of_grammar_codes_and_missing_file(tmp_path: Path) -> None:
 @pytest.mark.parametrize(
     ("name", "line", "text", "pattern"),
     [
-        ("Case1", 2, "4", r"c.txt:2: expected i_kernel \(kernel: one of 1, 2, 3, 5\), found '4'"),
         ("Case1", 18, "0.0,0.03", r"c.txt:18: expected dx \(particle spacing in x\) > 0, found '0.0'"),
         ("Case1", 17, "4.0,-1", r"c.txt:17: expected vlz \(box height\) > 0, found '-1.0'"),
         ("Case1", 35, "1.5", r"c.txt:35: expected CFL_number \(CFL number\) in \(0, 1\], found '1.5'"),
@@ -233,7 +240,6 @@ def test_out_of_grammar_codes_and_missing_file(tmp_path: Path) -> None:
         ("Case1", 28, "0.03,4.5", r"c.txt:28: expected fill region XXmin, XXmax inside \[0.0, 4.0\]"),
         ("Case1", 29, "0.03,5.0", r"c.txt:29: expected fill region ZZmin, ZZmax inside"),
         ("Case3", 25, "5.0", r"c.txt:25: expected X_PaddleCentre \(paddle inside the domain"),
-        ("Case3", 16, "3", r"c.txt:16: expected lattice \(fluid lattice: one of 1, 2\)"),
     ],
 )
 def test_validation_errors(name: str, line: int, text: str, pattern: str) -> None:

@@ -11,6 +11,7 @@ from functools import partial
 from pathlib import Path
 from types import MappingProxyType
 
+from ..errors import CaseFileError
 from .model import BeachGeometry, BoxGeometry, Case, ExternalGeometry, Geometry, Numerics, RunControl
 from .objects import (
     read_drop,
@@ -31,46 +32,46 @@ G = "geometry."
 
 
 def _read_numerics(r: RecordReader) -> Numerics:
-    """Main items 1-12 with their conditional lines."""
-    restart, _ = r.integer(
-        "", "i_restartRun", "start: 0 new, 1 restart, 2 new+checkpoint, 3 restart+checkpoint"
+    """Main items 1-12 with their conditional lines (every option checked where it is read)."""
+    restart, _ = r.option(
+        "", "i_restartRun", "start: 0 new, 1 restart, 2 new+checkpoint or 3 restart+checkpoint", range(4)
     )
-    kernel, _ = r.integer("", "i_kernel", "kernel: 1 Gaussian, 2 quadratic, 3 cubic or 5 Wendland")
-    algorithm, _ = r.integer("", "i_algorithm", "time stepping: 1 PC, 2 Verlet, 3 symplectic or 4 Beeman")
+    kernel, _ = r.option(
+        "", "i_kernel", "kernel: 1 Gaussian, 2 quadratic, 3 cubic or 5 Wendland", (1, 2, 3, 5)
+    )
+    algorithm, _ = r.option(
+        "", "i_algorithm", "time stepping: 1 PC, 2 Verlet, 3 symplectic or 4 Beeman", (1, 2, 3, 4)
+    )
     ndt_verlet = 0
     if algorithm == 2:
-        ndt_verlet, _ = r.integer("", "ndt_VerletPerform", "Verlet mixing period in steps")
-    density_filter, _ = r.integer("", "i_densityFilter", "density filter: 0 none, 1 Shepard or 2 MLS")
+        ndt_verlet, _ = r.count("", "ndt_VerletPerform", "Verlet mixing period in steps", 1)
+    density_filter, _ = r.option(
+        "", "i_densityFilter", "density filter: 0 none, 1 Shepard or 2 MLS", (0, 1, 2)
+    )
     ndt_filter = 0
     if density_filter > 0:
-        ndt_filter, _ = r.integer("", "ndt_FilterPerform", "density filter period in steps")
-    kernel_corr, _ = r.integer("", "i_kernelcorrection", "kernel correction: 0 none, 1 KC or 2 KGC")
-    viscos, _ = r.integer("", "i_viscos", "viscosity: 1 artificial, 2 laminar or 3 laminar+SPS")
+        ndt_filter, _ = r.count("", "ndt_FilterPerform", "density filter period in steps", 1)
+    kernel_corr, _ = r.option("", "i_kernelcorrection", "kernel correction: 0 none, 1 KC or 2 KGC", (0, 1, 2))
+    viscos, _ = r.option("", "i_viscos", "viscosity: 1 artificial, 2 laminar or 3 laminar+SPS", (1, 2, 3))
     viscos_val, _ = r.real("", "viscos_val", "alpha or kinematic viscosity [m2/s]")
-    vort, _ = r.integer("", "i_vort", "vorticity output: 1 yes")
-    eos, eos_line = r.integer("", "i_EoS", "equation of state: 1 Tait, 2 ideal gas or 3 Morris")
-    if eos not in (1, 2, 3):
-        raise r.error(
-            eos_line, "i_EoS (integer: equation of state: 1 Tait, 2 ideal gas or 3 Morris)", str(eos)
-        )
+    vort, _ = r.flag("", "i_vort", "vorticity output: 0 no or 1 yes")
+    eos, _ = r.option("", "i_EoS", "equation of state: 1 Tait, 2 ideal gas or 3 Morris", (1, 2, 3))
     h_swl, _ = r.real("", "h_SWL", "maximum water depth for B [m]")
     coef = te0 = 0.0
     if eos == 2:
         te0, _ = r.real("", "TE0", "initial thermal energy")
     else:
         coef, _ = r.real("", "coef", "speed-of-sound coefficient")
-    ibc, _ = r.integer("", "iBC", "boundary conditions: 1 repulsive or 2 dynamic")
+    ibc, _ = r.option("", "iBC", "boundary conditions: 1 repulsive or 2 dynamic", (1, 2))
     visc_wall, ndt_dbc = 0.0, 0
     if ibc == 1:
         visc_wall, _ = r.real("", "visc_wall", "wall viscosity of the repulsive boundary")
     else:
-        ndt_dbc, _ = r.integer("", "ndt_DBCPerform", "dynamic boundary correction period in steps")
-    geometry, geo_line = r.integer("", "i_geometry", "geometry: 1 BOX, 2 BEACH or 3 external")
-    if geometry not in (1, 2, 3):
-        raise r.error(geo_line, "i_geometry (integer: geometry: 1 BOX, 2 BEACH or 3 external)", str(geometry))
+        ndt_dbc, _ = r.count("", "ndt_DBCPerform", "dynamic boundary correction period in steps", 0)
+    geometry, _ = r.option("", "i_geometry", "geometry: 1 BOX, 2 BEACH or 3 external", (1, 2, 3))
     lattice = 0
     if geometry != 3:
-        lattice, _ = r.integer("", "lattice", "fluid lattice: 1 SC or 2 BCC")
+        lattice, _ = r.option("", "lattice", "fluid lattice: 1 SC or 2 BCC", (1, 2))
     return Numerics(
         restart, kernel, algorithm, ndt_verlet, density_filter, ndt_filter, kernel_corr, viscos, viscos_val,
         vort, eos, h_swl, coef, te0, ibc, visc_wall, ndt_dbc, geometry, lattice,
@@ -84,19 +85,22 @@ def _read_domain(r: RecordReader) -> tuple[float, float, float, float, int]:
 
 
 def _read_periodic(r: RecordReader) -> tuple[int, int, int]:
-    values, _ = r.read(
-        G,
-        [Item(f"iper{a}", f"periodic in {a}: 1 yes", "int") for a in "XYZ"],
-    )
+    values, line = r.read(G, [Item(f"iper{a}", f"periodic in {a}: 0 no or 1 yes", "int") for a in "XYZ"])
+    for axis, value in zip("XYZ", values, strict=True):
+        if value not in (0, 1):
+            raise r.error(line, Item(f"iper{axis}", f"periodic in {axis}: 0 no or 1 yes", "int").expected,
+                          str(value))
     return int(values[0]), int(values[1]), int(values[2])
 
 
 def _read_obstacles(r: RecordReader) -> tuple:
-    return read_loop(r, G + "obstacles", "iopt_obst", "add an obstacle: 1 yes", partial(read_obstacle, r))
+    return read_loop(
+        r, G + "obstacles", "iopt_obst", "add an obstacle: 0 no or 1 yes", partial(read_obstacle, r)
+    )
 
 
 def _read_gates(r: RecordReader) -> tuple:
-    return read_loop(r, G + "gates", "iopt_gate", "add a gate: 1 yes", partial(read_gate, r))
+    return read_loop(r, G + "gates", "iopt_gate", "add a gate: 0 no or 1 yes", partial(read_gate, r))
 
 
 def _read_bodies(r: RecordReader) -> tuple:
@@ -104,7 +108,7 @@ def _read_bodies(r: RecordReader) -> tuple:
         r,
         G + "floating_bodies",
         "iopt_FloatingBodies",
-        "add a floating body: 1 yes",
+        "add a floating body: 0 no or 1 yes",
         partial(read_floating_body, r),
     )
 
@@ -114,24 +118,26 @@ def _read_box(r: RecordReader) -> BoxGeometry:
     vlx, vlz, dx, dz, line = _read_domain(r)
     beta, _ = r.real(G, "beta_deg", "floor inclination in x [deg]")
     periodic = _read_periodic(r)
-    walls = read_loop(r, G + "walls", "iopt_addwall", "add a wall: 1 yes", partial(read_wall, r))
+    walls = read_loop(r, G + "walls", "iopt_addwall", "add a wall: 0 no or 1 yes", partial(read_wall, r))
     obstacles = _read_obstacles(r)
     wavemakers = read_loop(
-        r, G + "wavemakers", "iopt_wavemaker", "add a wavemaker: 1 yes", partial(read_wavemaker, r)
+        r, G + "wavemakers", "iopt_wavemaker", "add a wavemaker: 0 no or 1 yes", partial(read_wavemaker, r)
     )
     gates = _read_gates(r)
     bodies = _read_bodies(r)
-    initial, _ = r.integer(G, "initial", "initial condition: 1 set of particles, 2 fill rectangles or 3 drop")
+    initial, _ = r.option(
+        G, "initial", "initial condition: 1 set of particles, 2 fill rectangles or 3 drop", (1, 2, 3)
+    )
     correct_pb, fills, plist, drop = 0, (), None, None
     if initial == 1:
         plist = read_particle_list(r, G + "particle_list.")
     elif initial == 2:
-        correct_pb, _ = r.integer(G, "i_correct_pb", "hydrostatic boundary densities: 1 yes")
+        correct_pb, _ = r.flag(G, "i_correct_pb", "hydrostatic boundary densities: 0 no or 1 yes")
         fills = read_loop(
             r,
             G + "fills",
             "iopt_fill_part",
-            "fill a new region: 1 yes",
+            "fill a new region: 0 no or 1 yes",
             partial(read_fill, r),
             first_body=True,
         )
@@ -149,7 +155,7 @@ def _read_beach(r: RecordReader, ibc: int) -> BeachGeometry:
     vlx1, _ = r.real(G, "vlx1", "length of the flat bed [m]")
     beta, _ = r.real(G, "beta_deg", "beach slope [deg]")
     periodic = _read_periodic(r)
-    iopt_wm, wm_line = r.integer(G, "iopt_wavemaker", "a wavemaker replaces the left wall: 1 yes")
+    iopt_wm, wm_line = r.flag(G, "iopt_wavemaker", "a wavemaker replaces the left wall: 0 no or 1 yes")
     obstacles = _read_obstacles(r)
     wavemakers: tuple = ()
     if iopt_wm == 1:
@@ -158,19 +164,19 @@ def _read_beach(r: RecordReader, ibc: int) -> BeachGeometry:
             r,
             G + "wavemakers",
             "iopt_wavemaker",
-            "add another wavemaker: 1 yes",
+            "add another wavemaker: 0 no or 1 yes",
             partial(read_wavemaker, r),
             first=first,
         )
     gates = _read_gates(r)
-    iopt_wedge, wedge_line = r.integer(G, "iopt_RaichlenWedge", "add the sliding Raichlen wedge: 1 yes")
+    iopt_wedge, wedge_line = r.flag(G, "iopt_RaichlenWedge", "add the sliding Raichlen wedge: 0 no or 1 yes")
     wedge = read_wedge(r, G + "wedge.", wedge_line, ibc) if iopt_wedge == 1 else None
     bodies = _read_bodies(r)
     fills = []
     for key, what in (("i_water", "flat"), ("i_water2", "inclined")):
-        flag, flag_line = r.integer(G, key, f"add water in the {what} region: 1 yes")
+        flag, flag_line = r.flag(G, key, f"add water in the {what} region: 0 no or 1 yes")
         fills.append(read_fill(r, f"{G}fill_{what}.", flag_line) if flag == 1 else None)
-    i_wave, wave_line = r.integer(G, "i_wave", "add a solitary wave: 1 yes")
+    i_wave, wave_line = r.flag(G, "i_wave", "add a solitary wave: 0 no or 1 yes")
     wave = read_solitary_wave(r, G + "solitary_wave.", wave_line) if i_wave == 1 else None
     return BeachGeometry(
         vlx, vlz, dx, dz, vlx1, beta, periodic, obstacles, wavemakers, gates, wedge, bodies,
@@ -188,23 +194,30 @@ def _read_run(r: RecordReader) -> RunControl:
         ("t_sta_det", "detailed output start [s]"),
         ("t_end_det", "detailed output end [s]"),
     )
-    values, _ = r.read(
-        "", [Item("dt", "initial time step [s]"), Item("ivar_dt", "variable time step: 1 yes", "int")]
-    )
+    dt_items = [
+        Item("dt", "initial time step [s]"),
+        Item("ivar_dt", "variable time step: 0 no or 1 yes", "int"),
+    ]
+    values, dt_line = r.read("", dt_items)
     dt, ivar_dt = float(values[0]), int(values[1])
+    if ivar_dt not in (0, 1):
+        raise r.error(dt_line, dt_items[1].expected, str(ivar_dt))
     cfl, _ = r.real("", "CFL_number", "CFL number")
     coefficient, _ = r.real("", "h_coefficient", "h = coefficient*sqrt(dx^2+dz^2)")
-    riemann, _ = r.integer(
-        "", "iRiemannSolver", "Riemann solver: 0 none, 1 conservative or 2 non-conservative"
+    riemann, _ = r.option(
+        "", "iRiemannSolver", "Riemann solver: 0 none, 1 conservative or 2 non-conservative", (0, 1, 2)
     )
     itvd, beta_lim = 0, 0.0
     if riemann > 0:
-        values, _ = r.read(
-            "", [Item("iTVD", "MUSCL/TVD: 1 yes", "int"), Item("beta_lim", "slope limiter beta")]
-        )
+        tvd_items = [Item("iTVD", "MUSCL/TVD: 0 no or 1 yes", "int"), Item("beta_lim", "slope limiter beta")]
+        values, tvd_line = r.read("", tvd_items)
         itvd, beta_lim = int(values[0]), float(values[1])
-    compiler, _ = r.integer("", "i_compile_opt", "compiler: 1 gfortran, 2 ifort, 3 win ifort or 4 FTN95")
-    precision, _ = r.integer("", "i_Precision", "precision of x, z: 1 single or 2 double")
+        if itvd not in (0, 1):
+            raise r.error(tvd_line, tvd_items[0].expected, str(itvd))
+    compiler, _ = r.option(
+        "", "i_compile_opt", "compiler: 1 gfortran, 2 ifort, 3 win ifort or 4 FTN95", (1, 2, 3, 4)
+    )
+    precision, _ = r.option("", "i_Precision", "precision of x, z: 1 single or 2 double", (1, 2))
     return RunControl(
         tmax, out, trec_ini, dtrec, t_sta, t_end, dt, ivar_dt, cfl, coefficient, riemann, itvd, beta_lim,
         compiler, precision,
@@ -217,7 +230,8 @@ def parse_case_text(text: str, filename: str | Path = "<string>") -> Case:
     Parameters
     ----------
     text
-        The case file contents (LF, CRLF or CR line ends; blank lines are skipped).
+        The case file contents (LF, CRLF or CR line ends; blank lines are skipped; a
+        leading byte-order mark is ignored).
     filename
         Used in error messages and stored as :attr:`Case.path`.
 
@@ -232,7 +246,7 @@ def parse_case_text(text: str, filename: str | Path = "<string>") -> Case:
         ``"file:line: expected <item> (<meaning>), found '<text>'"`` for a missing,
         garbled or out-of-grammar value, or ``found 'end of file'``.
     """
-    r = RecordReader(text, filename)
+    r = RecordReader(text.removeprefix("\ufeff"), filename)
     numerics = _read_numerics(r)
     geometry: Geometry
     if numerics.i_geometry == 1:
@@ -248,24 +262,46 @@ def parse_case_text(text: str, filename: str | Path = "<string>") -> Case:
 def parse_case_file(path: str | Path) -> Case:
     """Read and parse a case file; see :func:`parse_case_text`.
 
+    The file is decoded as UTF-8 (a leading byte-order mark is dropped, as editors on
+    Windows write one), else as Latin-1, so that comments in any 8-bit encoding pass.
+
     Raises
     ------
     CaseFileError
-        Also when the file cannot be read or is not text.
+        Also when the file cannot be read or is not text (a NUL byte, as in any binary
+        file, names its line and shows the line escaped).
     """
     path = Path(path)
     try:
         data = path.read_bytes()
     except OSError as exc:
         raise _io_error(path, exc.strerror or str(exc)) from exc
+    return parse_case_text(decode_case_bytes(data, path), path)
+
+
+def decode_case_bytes(data: bytes, path: str | Path = "<string>") -> str:
+    """The text of a case file's bytes (see :func:`parse_case_file`).
+
+    Raises
+    ------
+    CaseFileError
+        For data with a NUL byte (binary, or UTF-16 text), at the line of the first one.
+    """
+    if data.startswith(b"\xef\xbb\xbf"):
+        data = data[3:]
+    nul = data.find(b"\x00")
+    if nul >= 0:
+        start = data.rfind(b"\n", 0, nul) + 1
+        end = data.find(b"\n", nul)
+        line_no = data.count(b"\n", 0, nul) + 1
+        text = data[start : end if end >= 0 else len(data)].decode("latin-1")
+        expected = "a text case file (this line holds a NUL byte: binary data or UTF-16?)"
+        raise CaseFileError(path, line_no, expected, text)
     try:
-        text = data.decode("utf-8")
+        return data.decode("utf-8")
     except UnicodeDecodeError:
-        text = data.decode("latin-1")
-    return parse_case_text(text, path)
+        return data.decode("latin-1")
 
 
 def _io_error(path: Path, why: str) -> Exception:
-    from ..errors import CaseFileError
-
     return CaseFileError(path, 0, "a readable case file", why)

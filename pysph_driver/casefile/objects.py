@@ -50,7 +50,8 @@ def read_loop(
 
     ``body(prefix_of_item, line)`` reads one object; ``line`` is the flag line (0 for the
     unconditional first object). The loop goes on while the
-    flag is 1 (any other value ends it, as in SPHYSICSgen2D).
+    flag is 1. SPHYSICSgen2D ends the loop on any other value; here a flag must be 0 or
+    1, so that a missing or extra line is reported where it happens.
     """
     head, name = prefix.rsplit(".", 1) if "." in prefix else ("", prefix)
     head = f"{head}." if head else ""
@@ -58,7 +59,7 @@ def read_loop(
     if first_body:
         items.append(body(f"{prefix}[0].", 0))
     while True:
-        value, line = r.integer(head, flag, meaning, key=f"{head}{name}_flag[{len(items)}]")
+        value, line = r.flag(head, flag, meaning, key=f"{head}{name}_flag[{len(items)}]")
         if value != 1:
             return tuple(items)
         items.append(body(f"{prefix}[{len(items)}].", line))
@@ -80,19 +81,15 @@ def read_wall(r: RecordReader, p: str, line: int) -> Wall:
 
 def read_obstacle(r: RecordReader, p: str, line: int) -> Obstacle | Trapezoid:
     """``i_obstacleShape`` then OBSTACLE (1) or TRAPEZOID (2)."""
-    shape, shape_line = r.integer(p, "i_obstacleShape", "obstacle shape: 1 rectangle or 2 trapezoid")
+    shape, _ = r.option(p, "i_obstacleShape", "obstacle shape: 1 rectangle or 2 trapezoid", (1, 2))
     if shape == 2:
         pts = []
         for k, what in enumerate(("start", "top start", "top end", "end"), start=1):
             xz, _ = r.reals(p, (f"x{k}", f"trapezoid {what} x [m]"), (f"z{k}", f"trapezoid {what} z [m]"))
             pts.extend(xz)
         return Trapezoid(*pts, line=line)
-    if shape != 1:
-        raise r.error(
-            shape_line, "i_obstacleShape (integer: obstacle shape: 1 rectangle or 2 trapezoid)", str(shape)
-        )
-    kind, _ = r.integer(p, "iopt_kind", "obstacle kind: 1 solid or 2 solid walls")
-    ndens, _ = r.integer(p, "ndens", "obstacle point density (spacing = dx/ndens)")
+    kind, _ = r.option(p, "iopt_kind", "obstacle kind: 1 solid or 2 solid walls", (1, 2))
+    ndens, _ = r.count(p, "ndens", "obstacle point density (spacing = dx/ndens)", 1)
     (x0, x1), _ = r.reals(p, ("XXmin", "obstacle x min [m]"), ("XXmax", "obstacle x max [m]"))
     (z0, z1), _ = r.reals(p, ("ZZmin", "obstacle z min [m]"), ("ZZmax", "obstacle z max [m]"))
     slope, _ = r.real(p, "slope_deg", "obstacle face inclination [deg]")
@@ -101,13 +98,7 @@ def read_obstacle(r: RecordReader, p: str, line: int) -> Obstacle | Trapezoid:
 
 def read_wavemaker(r: RecordReader, p: str, line: int) -> Wavemaker:
     """WAVEMAKER with its ``Nfreq`` frequency blocks (§3.2, §6.1)."""
-    ptype, type_line = r.integer(p, "i_paddleType", "paddle type: 1 piston, 2 piston-flap or 3 prescribed")
-    if ptype not in (1, 2, 3):
-        raise r.error(
-            type_line,
-            "i_paddleType (integer: paddle type: 1 piston, 2 piston-flap or 3 prescribed)",
-            str(ptype),
-        )
+    ptype, _ = r.option(p, "i_paddleType", "paddle type: 1 piston, 2 piston-flap or 3 prescribed", (1, 2, 3))
     x_centre, _ = r.real(p, "X_PaddleCentre", "paddle centre x [m]")
     swl = flap = 0.0
     filename = ""
@@ -120,10 +111,10 @@ def read_wavemaker(r: RecordReader, p: str, line: int) -> Wavemaker:
         swl, _ = r.real(p, "paddle_SWL", "still water level at the paddle [m]")
     (z0, z1), _ = r.reals(p, ("ZZmin", "wavemaker z min [m]"), ("ZZmax", "wavemaker z max [m]"))
     twave, _ = r.real(p, "twavemaker", "start time of the wavemaker [s]")
-    nfreq, _ = r.integer(p, "Nfreq", "number of frequencies")
+    nfreq, _ = r.count(p, "Nfreq", "number of frequencies", 1)
     what = {1: "amplitude A [m]", 2: "stroke at the SWL [m]", 3: "stroke (enter 0) [m]"}[ptype]
     comps = []
-    for n in range(max(nfreq, 0)):
+    for n in range(nfreq):
         q = f"{p}components[{n}]."
         amp, _ = r.real(q, "A_wavemaker", f"frequency {n + 1}: {what}")
         period, _ = r.real(q, "Period", f"frequency {n + 1}: period [s]")
@@ -162,18 +153,16 @@ def read_wedge(r: RecordReader, p: str, line: int, ibc: int) -> Wedge:
 
 def read_floating_body(r: RecordReader, p: str, line: int) -> FloatingBody:
     """FLOATING_BODY: type line then 7 lines (§3.2)."""
-    btype, type_line = r.integer(p, "i_FB_type", "floating body type: 1 square or 2 antifer")
+    btype, _ = r.option(p, "i_FB_type", "floating body type: 1 square or 2 antifer", (1, 2))
     if btype == 1:
         dims, _ = r.reals(p, ("Xdim", "body x size [m]"), ("Zdim", "body z size [m]"))
-    elif btype == 2:
+    else:
         dims, _ = r.reals(
             p,
             ("bottom", "antifer bottom width [m]"),
             ("top", "antifer top width [m]"),
             ("height", "antifer height [m]"),
         )
-    else:
-        raise r.error(type_line, "i_FB_type (integer: floating body type: 1 square or 2 antifer)", str(btype))
     sw, _ = r.real(p, "FB_SpecificWeight", "specific weight of the body")
     (xb, zb), _ = r.reals(
         p, ("x_BottomLeft", "bottom-left corner x [m]"), ("z_BottomLeft", "bottom-left corner z [m]")
@@ -202,9 +191,9 @@ def read_solitary_wave(r: RecordReader, p: str, line: int) -> SolitaryWave:
 
 def read_particle_list(r: RecordReader, p: str) -> ParticleList:
     """``initial = 1``: ``number`` then per particle ``x, z`` and ``u, w`` lines."""
-    number, line = r.integer(p, "number", "number of particles")
+    number, line = r.count(p, "number", "number of particles", 1)
     parts = []
-    for n in range(max(number, 0)):
+    for n in range(number):
         q = f"{p}particles[{n}]."
         (x, z), _ = r.reals(q, ("x", f"particle {n + 1} x [m]"), ("z", f"particle {n + 1} z [m]"))
         (u, w), _ = r.reals(q, ("u", f"particle {n + 1} u [m/s]"), ("w", f"particle {n + 1} w [m/s]"))

@@ -176,6 +176,43 @@ class RecordReader:
         assert isinstance(value, int)
         return value, line
 
+    def option(
+        self, prefix: str, name: str, meaning: str, allowed: Sequence[int], key: str | None = None
+    ) -> tuple[int, int]:
+        """Read a one-integer record that must be one of ``allowed``; returns ``(value, line)``.
+
+        The value is checked where it is read, so that a missing or extra line is
+        reported at the first line whose value cannot belong to the grammar, not at a
+        later line that the wrong branch happens to trip over.
+
+        Raises
+        ------
+        CaseFileError
+            ``expected <name> (integer: <meaning>), found '<text>'`` naming this line.
+        """
+        value, line = self.integer(prefix, name, meaning, key)
+        if value not in allowed:
+            raise self.error(line, Item(name, meaning, "int").expected, self._token(line))
+        return value, line
+
+    def count(
+        self, prefix: str, name: str, meaning: str, minimum: int, key: str | None = None
+    ) -> tuple[int, int]:
+        """Read a one-integer record that must be at least ``minimum`` (a period or a count)."""
+        value, line = self.integer(prefix, name, meaning, key)
+        if value < minimum:
+            raise self.error(line, f"{Item(name, meaning, 'int').expected} >= {minimum}", self._token(line))
+        return value, line
+
+    def flag(self, prefix: str, name: str, meaning: str, key: str | None = None) -> tuple[int, int]:
+        """Read a yes/no flag: ``0`` or ``1``."""
+        return self.option(prefix, name, meaning, (0, 1), key)
+
+    def _token(self, line: int) -> str:
+        """The first value of ``line`` as written in the file."""
+        tokens = split_values(self._lines[line - 1])
+        return tokens[0] if tokens else ""
+
     def real(self, prefix: str, name: str, meaning: str) -> tuple[float, int]:
         """Read a one-real record; returns ``(value, line)``."""
         value, line = self.one(prefix, Item(name, meaning, "real"))

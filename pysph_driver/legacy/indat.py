@@ -10,6 +10,7 @@ import os
 from dataclasses import dataclass, fields
 from pathlib import Path
 
+from ..errors import LegacyFormatError
 from ._common import ListReader, atomic_write_text
 from .fortran_format import format_es, list_int, list_real_exact
 
@@ -137,15 +138,32 @@ def read_indat(path: str | os.PathLike[str]) -> Indat:
     LegacyFormatError
         Naming the file, the 1-based line and the field: a missing value (file
         too short), more than one value on a line, unparsable or non-integral
-        text for an integer, NaN/Infinity, or extra non-blank lines.
+        text for an integer, NaN/Infinity, or extra non-blank lines; particle counts that
+        cannot hold (``np < 1``, ``nb > np``, ``nbf > nb`` or a negative count).
     """
     reader = ListReader(path)
     values: dict[str, int | float] = {}
+    rows: dict[str, int] = {}
     for i, (name, kind) in enumerate(INDAT_FIELDS, start=1):
         label = f"INDAT value {i} ({name})"
         values[name] = reader.int(label) if kind is int else reader.real(label)
+        rows[name] = reader.pos
     reader.expect_end()
+    _check_counts(path, values, rows)
     return Indat(**values)  # type: ignore[arg-type]
+
+
+def _check_counts(path: str | os.PathLike[str], v: dict[str, int | float], rows: dict[str, int]) -> None:
+    """``np >= 1`` and ``0 <= nbf <= nb <= np``: the particle counts every other file is checked against."""
+    n, nb, nbf = int(v["np"]), int(v["nb"]), int(v["nbf"])
+    if n < 1:
+        raise LegacyFormatError(path, rows["np"], f"np = {n}: a case needs at least one particle")
+    if not 0 <= nb <= n:
+        raise LegacyFormatError(path, rows["nb"], f"nb = {nb} boundary particles: expected 0 <= nb <= "
+                                f"np = {n}")  # fmt: skip
+    if not 0 <= nbf <= nb:
+        raise LegacyFormatError(path, rows["nbf"], f"nbf = {nbf} fixed boundary particles: expected "
+                                f"0 <= nbf <= nb = {nb}")  # fmt: skip
 
 
 def format_indat(indat: Indat) -> str:

@@ -19,7 +19,78 @@ from ..particles import COLUMNS, ParticleSet
 from ._common import atomic_write_text, read_fixed_table
 from .fortran_format import format_e
 
-__all__ = ["format_particle_table", "read_particle_file", "read_particle_table", "write_particle_file"]
+__all__ = [
+    "check_particle_rows",
+    "count_rows",
+    "format_particle_table",
+    "read_particle_file",
+    "read_particle_table",
+    "write_particle_file",
+]
+
+_CHUNK = 1 << 20
+
+
+def count_rows(path: str | os.PathLike[str]) -> int:
+    """Number of rows of a particle file as :func:`read_particle_table` counts them, without parsing.
+
+    Blank lines at the end do not count (blank lines inside do, and the reader rejects
+    them). The file is read in 1 MiB chunks, so counting a large file costs no memory.
+    """
+    newlines = 0
+    rows = 0
+    with open(path, "rb") as fh:
+        while chunk := fh.read(_CHUNK):
+            content = chunk.rstrip()
+            if content:
+                rows = newlines + content.count(b"\n") + 1
+            newlines += chunk.count(b"\n")
+    return rows
+
+
+def _counts_text(n_particles: int, nb: int | None, nbf: int | None) -> str:
+    if nb is None:
+        return f"np = {n_particles}"
+    fixed = f": {nbf} fixed" if nbf is not None and nbf != nb else ""
+    return f"np = {n_particles} ({nb} boundary{fixed} + {n_particles - nb} fluid)"
+
+
+def check_particle_rows(
+    path: str | os.PathLike[str], n_particles: int, nb: int | None = None, nbf: int | None = None
+) -> int:
+    """Check that a particle file (IPART, PART_####, EPART) has exactly the ``np`` rows of INDAT.
+
+    Cheap (see :func:`count_rows`): meant to run before any work is done on a case directory.
+
+    Parameters
+    ----------
+    path
+        The file.
+    n_particles, nb, nbf
+        ``np``, ``nb`` and ``nbf`` from INDAT (the boundary counts only for the message).
+
+    Returns
+    -------
+    int
+        The number of rows (``n_particles``).
+
+    Raises
+    ------
+    LegacyFormatError
+        ``"<file>:<row>: <n> rows, but INDAT says np = ... (nb boundary + fluid): the file is
+        truncated"`` (row = the first missing row) or ``"...: <k> rows too many"`` (row =
+        the first extra row).
+    """
+    rows = count_rows(path)
+    name = Path(path).name
+    expected = _counts_text(n_particles, nb, nbf)
+    if rows < n_particles:
+        raise LegacyFormatError(path, rows + 1, f"{name} has {rows} rows, but INDAT says {expected}: "
+                                f"the file is truncated ({n_particles - rows} missing)")  # fmt: skip
+    if rows > n_particles:
+        raise LegacyFormatError(path, n_particles + 1, f"{name} has {rows} rows, but INDAT says {expected}: "
+                                f"{rows - n_particles} rows too many")  # fmt: skip
+    return rows
 
 
 def read_particle_table(path: str | os.PathLike[str], n_particles: int | None = None) -> NDArray[np.float64]:
@@ -79,7 +150,8 @@ def read_particle_file(
         both, a :class:`ParticleSet` is returned; with neither, the raw
         ``(np, 7)`` table in column order ``x z u w rho p mass``.
     n_particles
-        ``np`` from INDAT; when given, the file must have exactly that many rows.
+        ``np`` from INDAT; when given, the file must have exactly that many rows
+        (checked first, by :func:`check_particle_rows`).
     nbfm
         Last forced-moving boundary index (defaults to ``nbf``; see
         :class:`ParticleSet`).
@@ -94,6 +166,8 @@ def read_particle_file(
     """
     if (nb is None) != (nbf is None):
         raise TypeError("give both nb and nbf (for a ParticleSet) or neither (for the raw table)")
+    if n_particles is not None:
+        check_particle_rows(path, n_particles, nb, nbf)
     table = read_particle_table(path, n_particles)
     if nb is None or nbf is None:
         return table
