@@ -1,0 +1,313 @@
+"""Long-run stability: two still tanks and the SF2005 flume, each for 60 s of simulated time.
+
+Cases
+-----
+``still_tank_dynamic.txt`` and ``still_tank_repulsive.txt`` (next to this script): a 1 m wide
+tank with 0.5 m of water at rest, dx = 0.02 m (1225 fluid particles), Wendland kernel,
+predictor-corrector, Shepard filter every 30 steps, artificial viscosity alpha = 0.1, Tait with
+c0 = 10 sqrt(g h); dynamic boundaries (iBC = 2) and repulsive walls (iBC = 1). They run in one
+`Solver` each (the kernel takes the same steps as in ``sphdrive run``, whose output loop only
+decides when files are written), sampled every ``--sample`` seconds.
+
+``inputs/SF2005.txt`` (the headline flume, piston paddle, 5095 particles) runs through
+`run_case` with ``tmax = 60`` exactly as a user runs it; its PART files (every 0.05 s) are then
+read back, every ``--stride``-th one.
+
+Measured
+--------
+- particles lost (the kernel's count, and fluid particles found outside the domain box);
+- fluid volume V = sum(m / rho) over the fluid particles, relative to its initial value;
+- still tanks: the largest fluid speed over time, the free-surface level (mean height of the
+  top particle of each column + dz/2) and the pressure at the bed: the row-averaged pressure
+  of the rows at least 3h below the surface, time-averaged over the last 10 s, fitted with a
+  straight line and extrapolated to z = 0, against rho0 g H.
+
+Usage::
+
+    python validation/long_run/run_long.py --out runs/long [--threads 2] [--only tank_dynamic]
+    python validation/long_run/run_long.py --out runs/long --plot-only   # figures + JSON again
+
+Writes ``<out>/<case>/series.npz`` (time series and final snapshot) per case, then
+``results.json`` and the figures (``max_speed.png``, ``volume_drift.png``, ``snapshots.png``)
+next to this script.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from pathlib import Path
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import matplotlib  # noqa: E402
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from pysph_driver.casefile import parse_case_file  # noqa: E402
+from pysph_driver.generator import generate_all  # noqa: E402
+from pysph_driver.legacy import read_indat  # noqa: E402
+from pysph_driver.legacy.particles_io import read_particle_file  # noqa: E402
+from pysph_driver.library import Solver, SolverConfig, get_num_threads, set_num_threads  # noqa: E402
+from pysph_driver.runner import run_case  # noqa: E402
+
+HERE = Path(__file__).resolve().parent
+REPO = HERE.parents[1]
+G, RHO0 = 9.81, 1000.0
+TANKS = {"tank_dynamic": HERE / "still_tank_dynamic.txt", "tank_repulsive": HERE / "still_tank_repulsive.txt"}
+SF2005 = REPO / "inputs" / "SF2005.txt"
+CASES = (*TANKS, "sf2005")
+
+# Tolerances (justified in README.md).
+VOLUME_TOL = 0.005  # |V/V0 - 1|: the whole hydrostatic compression of the column, g H / (2 c0^2)
+SPEED_FRACTION = 0.02  # still tank: max |u| after T_SETTLE below 2 % of sqrt(g H)
+T_SETTLE = 1.0  # [s] start-up transient excluded from the speed bound
+PRESSURE_TOL = 0.03  # bed pressure vs rho0 g H: the CI hydrostatic tolerance (tests/test_hydrostatic.py)
+SURFACE_TOL = 0.5  # free-surface level drift, in units of dz
+
+
+def fluid_volume(mass: np.ndarray, rho: np.ndarray) -> float:
+    """V = sum(m / rho) [m^2 per unit width] over the given (fluid) particles."""
+    return float(np.sum(mass / rho))
+
+
+def surface_level(x: np.ndarray, z: np.ndarray, dx: float, dz: float) -> float:
+    """Mean over columns (width dx) of the top particle's height, plus dz/2 (the SPH free surface)."""
+    cols = np.round(x / dx).astype(int)
+    order = np.lexsort((z, cols))
+    c, zz = cols[order], z[order]
+    last = np.r_[c[1:] != c[:-1], True]
+    return float(zz[last].mean() + 0.5 * dz)
+
+
+def outside(x: np.ndarray, z: np.ndarray, lx: float, lz: float, margin: float) -> int:
+    """Fluid particles outside the domain box [0, lx] x [0, lz + margin], widened by ``margin`` sideways."""
+    return int(np.count_nonzero((x < -margin) | (x > lx + margin) | (z < -margin) | (z > lz + margin)))
+
+
+def run_tank(name: str, out: Path, tmax: float, sample: float) -> None:
+    """Run one still tank in a `Solver`, sampling it every ``sample`` s; write ``series.npz``."""
+    gen = generate_all(parse_case_file(TANKS[name]))
+    indat, parts = gen.indat, gen.particles
+    nb = parts.nb
+    solver = Solver(SolverConfig.from_indat(indat), parts, normals=gen.normals)
+    times = np.arange(0.0, tmax + 0.5 * sample, sample)
+    n = len(times)
+    vmax, vol, surf, lost, out_box = (np.zeros(n) for _ in range(5))
+    z_hist, p_hist = [], []
+    wall0 = time.perf_counter()
+    for k, t in enumerate(times):
+        if k:
+            solver.advance(t)
+        x, z = solver.field("x")[nb:], solver.field("z")[nb:]
+        u, w = solver.field("u")[nb:], solver.field("w")[nb:]
+        rho, mass = solver.field("rho")[nb:], solver.field("mass")[nb:]
+        vmax[k] = np.hypot(u, w).max()
+        vol[k] = fluid_volume(mass, rho)
+        surf[k] = surface_level(x, z, indat.dx, indat.dz)
+        lost[k] = solver.nlost
+        out_box[k] = outside(x, z, indat.vlx, indat.vlz, indat.dx)
+        if t >= tmax - 10.0 - 1e-9:  # the last 10 s: pressure field for the time average
+            z_hist.append(z.copy())
+            p_hist.append(solver.field("p")[nb:].copy())
+        if k % max(1, round(5.0 / sample)) == 0:
+            print(f"{name}: t = {solver.time:7.3f} s, step {solver.itime}, max |u| = {vmax[k]:.4f} m/s, "
+                  f"V/V0 - 1 = {vol[k] / vol[0] - 1:+.2e}", flush=True)
+    wall = time.perf_counter() - wall0
+    final = solver.particles()
+    (out / name).mkdir(parents=True, exist_ok=True)
+    np.savez_compressed(
+        out / name / "series.npz", t=times, vmax=vmax, vol=vol, surf=surf, lost=lost, out_box=out_box,
+        z_last=np.mean(z_hist, axis=0), p_last=np.mean(p_hist, axis=0), x_end=final.x, z_end=final.z,
+        speed_end=np.hypot(final.u, final.w), nb=nb, dx=indat.dx, dz=indat.dz, h=indat.h, lx=indat.vlx,
+        lz=indat.vlz, steps=solver.itime, sim_time=solver.time, wall_s=wall, threads=get_num_threads(),
+        np_total=parts.np, n_fluid=parts.n_fluid, c0=indat.coef * np.sqrt(G * indat.h_SWL),
+    )
+
+
+def run_sf2005(out: Path, tmax: float, stride: int) -> None:
+    """Run the SF2005 flume with `run_case` and read its PART files back; write ``series.npz``."""
+    run_dir = out / "sf2005" / "run"
+    summary = run_case(SF2005, run_dir, tmax=tmax, overwrite=run_dir.exists(), progress=False)
+    indat = read_indat(run_dir / "INDAT")
+    nb, nbf = indat.nb, indat.nbf
+    parts = sorted(run_dir.glob("PART_[0-9][0-9][0-9][0-9]"))
+    chosen = [run_dir / "IPART"] + parts[stride - 1::stride] + [run_dir / "EPART"]
+    # PART_k is written at the end of the first step starting at or after k*out; time ~ k*out
+    times = [0.0] + [indat.trec_ini + int(p.name[5:]) * indat.out for p in parts[stride - 1::stride]]
+    times.append(summary.sim_time)
+    n = len(chosen)
+    vmax, vol, out_box = np.zeros(n), np.zeros(n), np.zeros(n)
+    last = None
+    for k, path in enumerate(chosen):
+        tab = read_particle_file(path)
+        f = tab[nb:]
+        vmax[k] = np.hypot(f[:, 2], f[:, 3]).max()
+        vol[k] = fluid_volume(f[:, 6], f[:, 4])
+        out_box[k] = outside(f[:, 0], f[:, 1], indat.vlx, indat.vlz, indat.dx)
+        last = tab
+    assert last is not None
+    np.savez_compressed(
+        out / "sf2005" / "series.npz", t=np.array(times), vmax=vmax, vol=vol, out_box=out_box,
+        lost=np.full(n, np.nan), lost_final=summary.particles_lost, x_end=last[:, 0], z_end=last[:, 1],
+        speed_end=np.hypot(last[:, 2], last[:, 3]), nb=nb, nbf=nbf, dx=indat.dx, dz=indat.dz, lx=indat.vlx,
+        lz=indat.vlz, steps=summary.steps, sim_time=summary.sim_time, wall_s=summary.wall_time_s,
+        threads=summary.threads, np_total=summary.np, n_fluid=summary.n_fluid, completed=summary.completed,
+        c0=indat.coef * np.sqrt(G * indat.h_SWL),
+    )
+
+
+def bed_pressure(s: dict, surface: float) -> dict:
+    """Row-averaged, time-averaged pressure of the last 10 s; linear fit extrapolated to the bed z = 0."""
+    z, p, dx, h = s["z_last"], s["p_last"], float(s["dx"]), float(s["h"])
+    rows = np.round(z / dx).astype(int)
+    zr, pr = [], []
+    for r in np.unique(rows):
+        sel = rows == r
+        if sel.sum() < 5:
+            continue
+        zr.append(z[sel].mean())
+        pr.append(p[sel].mean())
+    zr, pr = np.array(zr), np.array(pr)
+    deep = surface - zr >= 3 * h
+    slope, intercept = np.polyfit(zr[deep], pr[deep], 1)
+    bottom = int(np.argmin(zr))
+    return {
+        "p_bed_fit_over_rho_g_H": float(intercept / (RHO0 * G * surface)),
+        "dp_dz_over_rho_g": float(-slope / (RHO0 * G)),
+        "p_lowest_row_over_hydrostatic": float(pr[bottom] / (RHO0 * G * (surface - zr[bottom]))),
+        "lowest_row_z_m": float(zr[bottom]),
+    }
+
+
+def summarise(out: Path) -> dict:
+    """The numbers of every case found under ``out``, with their pass/fail against the tolerances."""
+    results: dict = {"tolerances": {
+        "volume_rel": VOLUME_TOL, "speed_fraction_of_sqrt_gH": SPEED_FRACTION, "t_settle_s": T_SETTLE,
+        "bed_pressure_rel": PRESSURE_TOL, "surface_drift_dz": SURFACE_TOL}, "cases": {}}
+    for name in CASES:
+        path = out / name / "series.npz"
+        if not path.exists():
+            continue
+        s = dict(np.load(path))
+        vol_rel = s["vol"] / s["vol"][0] - 1.0
+        lost = int(s["lost_final"]) if "lost_final" in s else int(s["lost"][-1])
+        r = {
+            "sim_time_s": float(s["sim_time"]), "steps": int(s["steps"]), "wall_s": round(float(s["wall_s"]), 1),
+            "threads": int(s["threads"]), "particles": int(s["np_total"]), "fluid": int(s["n_fluid"]),
+            "samples": len(s["t"]), "particles_lost": lost, "fluid_outside_box_max": int(s["out_box"].max()),
+            "volume_drift_final": float(vol_rel[-1]), "volume_drift_max_abs": float(np.abs(vol_rel).max()),
+            "max_speed_m_s": float(s["vmax"].max()),
+        }
+        checks = {"no_particle_lost": lost == 0 and r["fluid_outside_box_max"] == 0,
+                  "volume": r["volume_drift_max_abs"] <= VOLUME_TOL}
+        if name in TANKS:
+            depth = float(s["surf"][0])
+            settled = s["t"] >= T_SETTLE
+            bound = SPEED_FRACTION * np.sqrt(G * depth)
+            r.update({
+                "depth_H_m": depth, "sqrt_gH_m_s": float(np.sqrt(G * depth)), "speed_bound_m_s": float(bound),
+                "max_speed_after_settle_m_s": float(s["vmax"][settled].max()),
+                "max_speed_last_10s_m_s": float(s["vmax"][s["t"] >= s["t"][-1] - 10.0].max()),
+                "max_speed_before_settle_m_s": float(s["vmax"][~settled].max()),
+                "surface_drift_m": float(s["surf"][-1] - depth),
+                "surface_drift_max_abs_m": float(np.abs(s["surf"] - depth).max()),
+            })
+            r.update(bed_pressure(s, float(s["surf"][-1])))
+            checks["speed_bounded"] = r["max_speed_after_settle_m_s"] <= bound
+            checks["surface"] = r["surface_drift_max_abs_m"] <= SURFACE_TOL * float(s["dz"])
+            checks["bed_pressure"] = abs(r["p_bed_fit_over_rho_g_H"] - 1.0) <= PRESSURE_TOL
+        else:
+            r["completed"] = bool(s["completed"])
+            checks["completed"] = r["completed"]
+        r["checks"] = {k: bool(v) for k, v in checks.items()}
+        r["pass"] = all(r["checks"].values())
+        results["cases"][name] = r
+    return results
+
+
+LABELS = {"tank_dynamic": "still tank, dynamic walls (iBC = 2)",
+          "tank_repulsive": "still tank, repulsive walls (iBC = 1)", "sf2005": "SF2005 flume (waves)"}
+
+
+def plot(out: Path, results: dict) -> None:
+    """``max_speed.png``, ``volume_drift.png`` and ``snapshots.png`` next to this script."""
+    series = {name: dict(np.load(out / name / "series.npz")) for name in results["cases"]}
+    fig, ax = plt.subplots(figsize=(7, 3.6))
+    for name in TANKS:
+        if name in series:
+            s = series[name]
+            ax.semilogy(s["t"], np.maximum(s["vmax"], 1e-6), lw=0.7, label=LABELS[name])
+            ax.axhline(results["cases"][name]["speed_bound_m_s"], color="k", ls="--", lw=0.8)
+    ax.text(0.99, 0.97, "dashed: bound 0.02 sqrt(g H) for t >= 1 s", ha="right", va="top", transform=ax.transAxes,
+            fontsize=8)
+    ax.set(xlabel="t [s]", ylabel="max fluid speed [m/s]", title="Still tanks: largest particle speed")
+    ax.legend(fontsize=8, loc="lower right")
+    fig.tight_layout()
+    fig.savefig(HERE / "max_speed.png", dpi=90)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(7, 3.6))
+    for name, s in series.items():
+        ax.plot(s["t"], 100 * (s["vol"] / s["vol"][0] - 1.0), lw=0.8, label=LABELS[name])
+    for sign in (-1, 1):
+        ax.axhline(sign * 100 * VOLUME_TOL, color="k", ls="--", lw=0.8)
+    ax.set(xlabel="t [s]", ylabel="V / V0 - 1 [%]", title="Fluid volume sum(m/rho) (dashed: tolerance)")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(HERE / "volume_drift.png", dpi=90)
+    plt.close(fig)
+
+    names = list(series)
+    fig, axes = plt.subplots(len(names), 1, figsize=(8, 2.3 * len(names)), squeeze=False,
+                             gridspec_kw={"height_ratios": [1.0 if n in TANKS else 0.8 for n in names]})
+    for ax, name in zip(axes[:, 0], names, strict=True):
+        s = series[name]
+        nb = int(s["nb"])
+        ax.scatter(s["x_end"][:nb], s["z_end"][:nb], s=1, c="0.4", marker="s", linewidths=0)
+        sc = ax.scatter(s["x_end"][nb:], s["z_end"][nb:], s=1.5, c=s["speed_end"][nb:], cmap="viridis",
+                        linewidths=0)
+        fig.colorbar(sc, ax=ax, label="|u| [m/s]", pad=0.01)
+        ax.set_aspect("equal" if name in TANKS else "auto")
+        ax.set(title=f"{LABELS[name]}, t = {float(s['sim_time']):.1f} s", xlabel="x [m]", ylabel="z [m]")
+    fig.tight_layout()
+    fig.savefig(HERE / "snapshots.png", dpi=90)
+    plt.close(fig)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--out", type=Path, default=REPO / "runs" / "long", help="run directory (default runs/long)")
+    ap.add_argument("--tmax", type=float, default=60.0, help="simulated time of every case [s]")
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--sample", type=float, default=0.01, help="still-tank sampling interval [s]")
+    ap.add_argument("--stride", type=int, default=2, help="read every N-th PART file of SF2005")
+    ap.add_argument("--only", action="append", choices=CASES, default=None, help="run only this case (repeatable)")
+    ap.add_argument("--plot-only", action="store_true", help="no runs: JSON and figures from <out>/*/series.npz")
+    ap.add_argument("--results", type=Path, default=HERE / "results.json")
+    args = ap.parse_args()
+    set_num_threads(args.threads)
+    if not args.plot_only:
+        for name in args.only or CASES:
+            t0 = time.perf_counter()
+            if name in TANKS:
+                run_tank(name, args.out, args.tmax, args.sample)
+            else:
+                run_sf2005(args.out, args.tmax, args.stride)
+            print(f"{name}: done in {time.perf_counter() - t0:.0f} s", flush=True)
+    results = summarise(args.out)
+    results["command"] = "python validation/long_run/run_long.py " + " ".join(
+        a for a in sys.argv[1:] if a != "--plot-only")
+    args.results.write_text(json.dumps(results, indent=2) + "\n")
+    plot(args.out, results)
+    for name, r in results["cases"].items():
+        print(f"{name}: {'PASS' if r['pass'] else 'FAIL'} {r['checks']}")
+
+
+if __name__ == "__main__":
+    main()
