@@ -14,7 +14,6 @@ import shutil
 from pathlib import Path
 
 from .casefile import parse_case_file
-from .errors import RunDirectoryError
 from .generator import Generated, generate_all
 from .legacy import (
     write_floating_bodies,
@@ -28,6 +27,7 @@ from .legacy import (
     write_wavemaker,
 )
 from .legacy.text_outputs import Restart, write_restart
+from .rundir import Manifest, prepare_output_dir
 
 __all__ = ["generate_case_directory", "write_case_directory"]
 
@@ -74,18 +74,20 @@ def write_case_directory(generated: Generated, out_dir: PathLike) -> list[Path]:
 def generate_case_directory(case_file: PathLike, out_dir: PathLike, overwrite: bool = False) -> Generated:
     """Parse, validate and generate ``case_file``, and write the case directory ``out_dir``.
 
+    ``overwrite`` follows `pysph_driver.rundir.prepare_output_dir`: only files
+    sphdrive wrote are removed, and a directory that holds anything else, the
+    current directory or the case file is refused. The files written are
+    listed in the directory's manifest.
+
     Raises
     ------
     RunDirectoryError
-        ``out_dir`` exists, is not empty and ``overwrite`` is false (or it is a file).
+        ``out_dir`` is refused (see above) or cannot be written.
     CaseFileError
         For an invalid case or a missing type-3 paddle file (looked for beside the case file).
     """
-    out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise RunDirectoryError(f"{out} exists and is not a directory")
-    if out.is_dir() and any(out.iterdir()) and not overwrite:
-        raise RunDirectoryError(f"{out} is not empty (use overwrite=True to replace its files)")
     generated = generate_all(parse_case_file(case_file))
-    write_case_directory(generated, out)
+    protect = [Path(case_file)] + ([Path(generated.paddle_file)] if generated.paddle_file else [])
+    out = prepare_output_dir(Path(out_dir), overwrite, protect=protect)
+    Manifest(out).add(write_case_directory(generated, out))
     return generated

@@ -8,11 +8,13 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
 from collections.abc import Sequence
 from pathlib import Path
 
 from . import __version__
+from .errors import EXIT_CODES
 
 
 def _positive_float(text: str) -> float:
@@ -34,6 +36,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="sphdrive",
         description="2-D SPH for near-shore wave breaking, compatible with SPHysics case files and outputs.",
+        epilog="exit status:\n" + "\n".join(f"  {code:>3}  {text}" for code, text in EXIT_CODES.items()),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--version", action="version", version=f"sphdrive {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -48,23 +52,33 @@ def build_parser() -> argparse.ArgumentParser:
                      help="simulated end time [s], overriding the case file")
     run.add_argument("--threads", type=_positive_int, default=None, metavar="N",
                      help="OpenMP threads (default: OMP_NUM_THREADS or all cores)")
-    run.add_argument("--overwrite", action="store_true", help="replace an existing run directory")
+    run.add_argument("--overwrite", action="store_true",
+                     help="replace an earlier run in RUNDIR (only files sphdrive wrote are removed; a "
+                          "directory holding other files, the case file or the current directory is refused)")
+    _size_option(run)
     _gauge_options(run, "default: <case>.gauges.csv next to the case file, if present")
     run.add_argument("-q", "--quiet", action="store_true", help="no progress output")
 
     check = sub.add_parser("check", help="parse and validate a case file and print a readable summary")
     check.add_argument("case", type=Path, help="SPHysics case file")
+    _size_option(check)
 
     gen = sub.add_parser("generate", help="write the legacy input files of a case (SPHYSICSgen2D)")
     gen.add_argument("case", type=Path, help="SPHysics case file")
     gen.add_argument("-o", "--output", type=Path, required=True, metavar="DIR", help="case directory")
-    gen.add_argument("--overwrite", action="store_true", help="replace an existing directory")
+    gen.add_argument("--overwrite", action="store_true",
+                     help="replace the files of an earlier generate/run in DIR (as for run --overwrite)")
+    _size_option(gen)
 
     solve = sub.add_parser("solve", help="run the solver in an existing legacy case directory",
                            description="Run the solver on INDAT, IPART (and NORMALS.init, wavemaker, gate) "
                                        "in DIR, e.g. as written by the original SPHYSICSgen2D; the outputs "
-                                       "go into DIR.")
+                                       "go into DIR (as the original solver does) or into RUNDIR with -o.")
     solve.add_argument("directory", type=Path, help="directory with INDAT and IPART")
+    solve.add_argument("-o", "--output", type=Path, default=None, metavar="RUNDIR",
+                       help="a new run directory for the outputs (the inputs are copied into it)")
+    solve.add_argument("--overwrite", action="store_true",
+                       help="replace the outputs of an earlier run (PART_####, DT, ...; never the inputs)")
     solve.add_argument("--tmax", type=_positive_float, default=None, metavar="T")
     solve.add_argument("--threads", type=_positive_int, default=None, metavar="N")
     _gauge_options(solve, "default: none")
@@ -109,6 +123,12 @@ def build_parser() -> argparse.ArgumentParser:
     pl.add_argument("--gauge", action="append", dest="names", default=None, metavar="NAME",
                     help="gauge to show (repeatable; default: the paper's)")
     return parser
+
+
+def _size_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--max-particles", type=_positive_int, default=None, metavar="N",
+                        help="refuse a case estimated to need more particles than N (default: "
+                             "pysph_driver.estimate.DEFAULT_MAX_PARTICLES and half the machine's memory)")
 
 
 def _gauge_options(parser: argparse.ArgumentParser, default: str) -> None:
@@ -156,14 +176,20 @@ def _solve(args: argparse.Namespace) -> int:
 
     summary = solve_directory(args.directory, tmax=args.tmax, threads=args.threads, gauges=args.gauges,
                               still_water_level=args.still_water_level,
-                              progress=False if args.quiet else None)
+                              progress=False if args.quiet else None, output=args.output,
+                              overwrite=args.overwrite)
     print(summary.describe())
     return 0
 
 
 def _convert(args: argparse.Namespace) -> int:
     from .convert import convert_run
+    from .errors import RunDirectoryError
 
+    folder = args.output.parent
+    if not folder.is_dir():
+        what = "is a file" if folder.exists() else "does not exist"
+        raise RunDirectoryError(f"cannot write {args.output}: the folder {folder} {what}")
     eta, profiles = convert_run(args.directory, args.gauges, args.output,
                                 still_water_level=args.still_water_level)
     print(f"wrote {eta} and {profiles}")
@@ -204,19 +230,36 @@ def main(argv: Sequence[str] | None = None) -> int:
     # threads; this must be set before numpy is first imported.
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     args = build_parser().parse_args(argv)
-    from .errors import NumericalInstability, SphdriveError
+    from .errors import Interrupted, NumericalInstability, SphdriveError, printable
 
+    def terminate(signum: int, frame: object) -> None:  # SIGTERM outside a solve: unwind cleanly
+        raise Interrupted("SIGTERM")
+
+    previous = signal.signal(signal.SIGTERM, terminate) if _main_thread() else None
     try:
         return COMMANDS[args.command](args)
     except NumericalInstability as exc:
         print(f"sphdrive: {exc}; the outputs written so far are valid", file=sys.stderr)
         return exc.exit_code
+    except Interrupted as exc:
+        print(f"sphdrive: {exc}; the outputs written so far are valid", file=sys.stderr)
+        return exc.exit_code
     except SphdriveError as exc:
-        print(f"sphdrive: {exc}", file=sys.stderr)
+        print(f"sphdrive: {printable(str(exc), limit=400)}", file=sys.stderr)
         return exc.exit_code
     except FileNotFoundError as exc:
-        print(f"sphdrive: {exc.filename or exc}: no such file or directory", file=sys.stderr)
+        print(f"sphdrive: {printable(str(exc.filename or exc), 400)}: no such file or directory",
+              file=sys.stderr)
         return 2
+    except (IsADirectoryError, NotADirectoryError) as exc:
+        print(f"sphdrive: {printable(str(exc.filename or exc), 400)}: {exc.strerror}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        if exc.filename is None or exc.strerror is None:
+            return _internal_error(exc)
+        # e.g. a full disk or a permission change during the run: the output cannot be written
+        print(f"sphdrive: {printable(str(exc.filename), 400)}: {exc.strerror}", file=sys.stderr)
+        return 4
     except BrokenPipeError:  # e.g. `sphdrive check CASE | head`: the reader went away
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
@@ -225,11 +268,26 @@ def main(argv: Sequence[str] | None = None) -> int:
         print("sphdrive: interrupted; the outputs written so far are valid", file=sys.stderr)
         return 130
     except Exception as exc:  # a bug, not bad input: say so, keep the traceback on request
-        if os.environ.get("SPHDRIVE_DEBUG"):
-            raise
-        print(f"sphdrive: internal error: {type(exc).__name__}: {exc} "
-              "(set SPHDRIVE_DEBUG=1 for the traceback and please report it)", file=sys.stderr)
-        return 70
+        return _internal_error(exc)
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _main_thread() -> bool:
+    import threading
+
+    return threading.current_thread() is threading.main_thread()
+
+
+def _internal_error(exc: BaseException) -> int:
+    from .errors import printable
+
+    if os.environ.get("SPHDRIVE_DEBUG"):
+        raise exc
+    print(f"sphdrive: internal error: {type(exc).__name__}: {printable(str(exc), 400)} "
+          "(set SPHDRIVE_DEBUG=1 for the traceback and please report it)", file=sys.stderr)
+    return 70
 
 
 if __name__ == "__main__":

@@ -12,7 +12,7 @@ from pathlib import Path
 
 EXIT_CODES: dict[int, str] = {
     0: "success",
-    2: "bad input: case file, gauge file, command line, or an input path that is missing or of the wrong kind",
+    2: "bad input: case file, gauge file, command line, or an input path missing or of the wrong kind",
     3: "a legacy file (INDAT, IPART, PART_####, ...) is corrupt, truncated or inconsistent",
     4: "output refused: the run directory exists, holds other files, or cannot be written",
     5: "the solver refused its set-up",
@@ -47,6 +47,12 @@ class SphdriveError(Exception):
 
 class InputPathError(SphdriveError, ValueError):
     """An input path that does not exist or is of the wrong kind (a file where a directory is needed, ...)."""
+
+    exit_code = 2
+
+
+class GaugeError(SphdriveError, ValueError):
+    """Gauges that cannot be placed in the run (outside the flume, duplicate names)."""
 
     exit_code = 2
 
@@ -138,15 +144,16 @@ class Interrupted(SphdriveError):
     Attributes
     ----------
     signal_name : ``"SIGINT"`` or ``"SIGTERM"``
-    time, step : simulated time [s] and step at the stop
+    time, step : simulated time [s] and step at the stop (``None`` before the solver started)
     """
 
-    def __init__(self, signal_name: str, time: float, step: int) -> None:
+    def __init__(self, signal_name: str, time: float | None = None, step: int | None = None) -> None:
         self.signal_name = signal_name
         self.time = time
         self.step = step
         self.exit_code = 143 if signal_name == "SIGTERM" else 130
-        super().__init__(f"stopped by {signal_name} at t = {time:.6g} s, step {step}")
+        where = "" if time is None else f" at t = {time:.6g} s, step {step}"
+        super().__init__(f"stopped by {signal_name}{where}")
 
     def __reduce__(self) -> tuple[type, tuple[object, ...]]:
         return type(self), (self.signal_name, self.time, self.step)

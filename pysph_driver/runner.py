@@ -5,30 +5,32 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
-from .errors import RunDirectoryError
+from .errors import InputPathError
 from .legacy.indat import Indat, read_indat
 from .legacy.normals import read_normals
 from .legacy.objects import read_gate, read_wavemaker
 from .legacy.particles_io import read_particle_file
 from .motion import gate_from_record, paddle_from_wavemaker, paddle_mean_x
 from .particles import ParticleSet
+from .rundir import Manifest, prepare_output_dir, remove_outputs, require_input_dir
 from .solve import RunSetup, RunSummary, solve
 
 GAUGE_SUFFIX = ".gauges.csv"
 
+# The legacy inputs of a case directory that `solve -o` copies into the new run directory.
+_CASE_INPUTS = ("INDAT", "IPART", "NORMALS.init", "wavemaker", "gate", "obstacle", "matlabin",
+                "Floating_Bodies.txt", "Tsunami_Landslide.txt")
 
-def prepare_run_dir(run_dir: Path, overwrite: bool) -> Path:
-    """Create an empty run directory; refuse to touch an existing one unless ``overwrite``."""
-    run_dir = Path(run_dir)
-    if run_dir.exists():
-        if not overwrite:
-            raise RunDirectoryError(f"{run_dir} exists; choose another directory or pass --overwrite")
-        if run_dir.is_dir():
-            shutil.rmtree(run_dir)
-        else:
-            run_dir.unlink()
-    run_dir.mkdir(parents=True)
-    return run_dir
+
+def _copy_into(source: Path, run_dir: Path, manifest: Manifest) -> Path:
+    """Copy ``source`` into ``run_dir`` (atomically) and record it in the manifest."""
+    target = run_dir / source.name
+    tmp = target.with_name(f".{target.name}.copy.tmp")
+    with open(source, "rb") as src, open(tmp, "wb") as dst:  # also from a pipe (<(...))
+        shutil.copyfileobj(src, dst)
+    tmp.replace(target)
+    manifest.add([target.name])
+    return target
 
 
 def default_gauges(case_file: Path) -> Path | None:
@@ -37,16 +39,21 @@ def default_gauges(case_file: Path) -> Path | None:
     return candidate if candidate.exists() else None
 
 
-def gauge_recorder(
-    gauges_path: Path, indat: Indat, particles: ParticleSet, run_dir: Path,
+def gauge_sampler(
+    gauges_path: Path, indat: Indat, particles: ParticleSet, paddle_x: float | None,
     still_water_level: float | None = None,
 ) -> object:
-    """An in-situ `GaugeRecorder` writing ``gauges.nc`` and ``gauges_profiles.nc`` in ``run_dir``."""
+    """The `GaugeSampler` of a gauge file; raises `GaugeError` for gauges outside the flume."""
     from .gauges import GaugeSampler, read_gauges
+
+    gauges = read_gauges(gauges_path, paddle_x=paddle_x)
+    return GaugeSampler(gauges, indat, particles, still_water_level=still_water_level)
+
+
+def gauge_recorder(sampler: object, indat: Indat, run_dir: Path) -> object:
+    """An in-situ `GaugeRecorder` writing ``gauges.nc`` and ``gauges_profiles.nc`` in ``run_dir``."""
     from .netcdf_out import GaugeRecorder, metadata_from
 
-    gauges = read_gauges(gauges_path, paddle_x=paddle_mean_x(run_dir))
-    sampler = GaugeSampler(gauges, indat, particles, still_water_level=still_water_level)
     return GaugeRecorder(run_dir / "gauges.nc", run_dir / "gauges_profiles.nc", sampler, metadata_from(indat))
 
 
@@ -68,17 +75,45 @@ def solve_directory(
     gauges: Path | str | None = None,
     still_water_level: float | None = None,
     progress: bool | None = None,
+    output: Path | str | None = None,
+    overwrite: bool = False,
 ) -> RunSummary:
     """Run the solver in an existing legacy case directory.
 
     The directory holds INDAT and IPART (and NORMALS.init for iBC = 1,
     wavemaker, gate and a paddle file if the case has them), e.g. as written
     by the original SPHYSICSgen2D or by ``sphdrive generate``. The outputs are
-    written into the same directory, as the original solver does.
+    written into the same directory, as the original solver does, or into
+    ``output``.
+
+    Parameters
+    ----------
+    output
+        A new run directory for the outputs (the inputs are copied into it);
+        the same rules as for `run_case` apply.
+    overwrite
+        In place: remove the outputs of an earlier run first (without it, a
+        directory holding PART_####, DT, ... of an earlier run is refused, so
+        that no stale output survives). With ``output``: replace that directory's
+        sphdrive files.
     """
     from .support import check_directory_supported
 
-    case_dir = Path(case_dir)
+    case_dir = require_input_dir(case_dir, ("INDAT", "IPART"))
+    if output is not None:
+        run_dir = prepare_output_dir(Path(output), overwrite, protect=[case_dir / "INDAT"])
+        manifest = Manifest(run_dir)
+        for name in _CASE_INPUTS:
+            if (case_dir / name).is_file():
+                _copy_into(case_dir / name, run_dir, manifest)
+        wavemaker = case_dir / "wavemaker"
+        if wavemaker.is_file():  # a type-3 paddle's motion file travels with its case
+            record = read_wavemaker(wavemaker)
+            if record.iopt_wavemaker == 1 and record.i_paddleType == 3:
+                _copy_into(case_dir / record.paddle_fileName, run_dir, manifest)
+        case_dir = run_dir
+    else:
+        remove_outputs(case_dir, overwrite)
     indat = read_indat(case_dir / "INDAT")
     check_directory_supported(case_dir, indat)
     nbfm = indat.nbf
@@ -89,7 +124,8 @@ def solve_directory(
     particles = read_particle_file(case_dir / "IPART", nb=indat.nb, nbf=indat.nbf, nbfm=max(nbfm, indat.nbf))
     setup = _setup_for_directory(case_dir, indat, zmax=indat.vlz)
     if gauges is not None:
-        setup.gauge_recorder = gauge_recorder(Path(gauges), indat, particles, case_dir, still_water_level)
+        sampler = gauge_sampler(Path(gauges), indat, particles, paddle_mean_x(case_dir), still_water_level)
+        setup.gauge_recorder = gauge_recorder(sampler, indat, case_dir)
     return solve(indat, particles, case_dir, setup, tmax=tmax, threads=threads, progress=progress)
 
 
@@ -111,13 +147,15 @@ def run_case(
     case_file
         An SPHysics case file (SPHYSICSgen2D input).
     run_dir
-        Output directory; default ``runs/<case name>``. It must not exist unless ``overwrite``.
+        Output directory; default ``runs/<case name>``. It must be missing or empty, unless
+        ``overwrite`` (see `pysph_driver.rundir.prepare_output_dir` for what that may remove).
     tmax
         Override the case's end time [s] (e.g. a short run).
     threads
         OpenMP threads.
     overwrite
-        Replace an existing run directory.
+        Replace an existing run directory: only files sphdrive wrote there are removed, and a
+        directory holding anything else, the current directory or the case file is refused.
     gauges
         Gauge CSV (``name,x``) for in-situ NetCDF gauges; default ``<case>.gauges.csv``
         next to the case file if it exists.
@@ -136,13 +174,24 @@ def run_case(
     check_case_supported(case)
     generated = generate_all(case)
     gauges_path = Path(gauges) if gauges is not None else default_gauges(case_file)
-    run_dir = prepare_run_dir(Path(run_dir) if run_dir else Path("runs") / case_file.stem, overwrite)
-    shutil.copyfile(case_file, run_dir / case_file.name)
-    write_case_directory(generated, run_dir)
+    if gauges_path is not None and not gauges_path.is_file():
+        what = "is not a regular file" if gauges_path.exists() else "no such gauge file"
+        raise InputPathError(f"{gauges_path}: {what}")
+    sampler = None
+    if gauges_path is not None:  # checked before anything is written
+        wm = generated.wavemaker
+        paddle_x = wm.X_PaddleCentre if wm.iopt_wavemaker == 1 else None
+        sampler = gauge_sampler(gauges_path, generated.indat, generated.particles, paddle_x,
+                                still_water_level)
+    protect = [p for p in (case_file, gauges_path, generated.paddle_file) if p is not None]
+    run_dir = prepare_output_dir(Path(run_dir) if run_dir else Path("runs") / case_file.stem, overwrite,
+                                 protect=protect)
+    manifest = Manifest(run_dir)
+    _copy_into(case_file, run_dir, manifest)
+    manifest.add(write_case_directory(generated, run_dir))
     setup = _setup_for_directory(run_dir, generated.indat, zmax=generated.indat.vlz)
     if gauges_path is not None:
-        shutil.copyfile(gauges_path, run_dir / gauges_path.name)
-        setup.gauge_recorder = gauge_recorder(gauges_path, generated.indat, generated.particles, run_dir,
-                                              still_water_level)
+        _copy_into(gauges_path, run_dir, manifest)
+        setup.gauge_recorder = gauge_recorder(sampler, generated.indat, run_dir)
     return solve(generated.indat, generated.particles, run_dir, setup, tmax=tmax, threads=threads,
                  progress=progress)

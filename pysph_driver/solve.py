@@ -13,20 +13,34 @@ gauge NetCDF files are appended and synced per record. The files of an output
 are written by one background thread from copies taken at the output step,
 while the kernel (which releases the GIL) computes the next interval; a run
 ends, normally or not, only after every submitted file is written.
+
+The time loop runs in a kernel thread of its own, so that the main thread
+stays free for signals: SIGINT and SIGTERM ask the kernel to stop before its
+next step (`Solver.request_stop`), the state at the stop time is written as
+at the end of a run (EPART, a DT row, RESTART), the NetCDF files are closed,
+``run.json`` says ``"status": "interrupted"`` with the reason, and
+`Interrupted` is raised (exit 130 or 143 in the CLI). A second signal leaves
+at once. ``run.json`` is written when the run starts and after every output
+(``"status": "running"``), so that even after SIGKILL it says how far the run
+got; every other file is written atomically or synced per record.
 """
 
 from __future__ import annotations
 
 import json
+import signal
+import threading
 import time as _time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from concurrent.futures import Future, ThreadPoolExecutor
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from . import __version__
+from .errors import Interrupted
 from .legacy._common import atomic_write_text
 from .legacy.indat import Indat
 from .legacy.normals import Normals
@@ -36,6 +50,7 @@ from .library import Solver, SolverConfig, get_num_threads, set_num_threads
 from .motion import GateMotion, PaddleMotion
 from .particles import ParticleSet
 from .progress import Progress
+from .rundir import Manifest
 
 
 @dataclass
@@ -58,13 +73,16 @@ class RunSummary:
     kernel_time_s: float = 0.0
     python_share: float = 0.0
     version: str = __version__
+    status: str = "running"  # running | completed | interrupted | failed
     completed: bool = False
     error: str = ""
+    last_output: str = ""
+    last_output_time: float = 0.0
     files: list[str] = field(default_factory=list)
 
     def write(self, path: Path) -> None:
         """Write the summary as JSON, atomically."""
-        atomic_write_text(path, json.dumps(asdict(self), indent=2) + "\n")
+        write_summary(path, asdict(self))
 
     def describe(self) -> str:
         """A few human-readable lines."""
@@ -80,6 +98,63 @@ class RunSummary:
             f"particles lost: {self.particles_lost}"
         )
 
+
+def write_summary(path: Path, data: dict) -> None:
+    """Write a `RunSummary` (as a dict) to ``path`` as JSON, atomically."""
+    atomic_write_text(path, json.dumps(data, indent=2) + "\n")
+
+
+class KernelThread:
+    """The one thread in which a run's time loop executes.
+
+    OpenMP's thread count is a per-thread setting, so it is set in this thread
+    before the first call. The main thread waits for each call in a way that
+    lets Python's signal handlers run meanwhile.
+    """
+
+    def __init__(self, threads: int) -> None:
+        self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="sphdrive-kernel")
+        self.call(set_num_threads, threads)
+
+    def call(self, func: Callable[..., int], *args: object) -> int:
+        """``func(*args)`` in the kernel thread; its result or its exception."""
+        return self._pool.submit(func, *args).result()
+
+    def close(self) -> None:
+        """Stop the thread (after the call in progress, if any)."""
+        self._pool.shutdown(wait=True)
+
+
+class StopSignals:
+    """SIGINT and SIGTERM, while installed, ask the solver to stop before its next step.
+
+    ``signal_name`` is set by the first signal; a second one raises
+    `KeyboardInterrupt` at once. Outside the main thread nothing is installed
+    (Python delivers signals to the main thread only).
+    """
+
+    def __init__(self, request_stop: Callable[[], None]) -> None:
+        self.signal_name: str | None = None
+        self._request_stop = request_stop
+
+    def _handle(self, signum: int, frame: object) -> None:
+        if self.signal_name is not None:
+            raise KeyboardInterrupt
+        self.signal_name = signal.Signals(signum).name
+        self._request_stop()
+
+    @contextmanager
+    def installed(self) -> Iterator[StopSignals]:
+        """Install the handlers for the duration of the ``with`` block, then restore the old ones."""
+        if threading.current_thread() is not threading.main_thread():
+            yield self
+            return
+        old = {sig: signal.signal(sig, self._handle) for sig in (signal.SIGINT, signal.SIGTERM)}
+        try:
+            yield self
+        finally:
+            for sig, handler in old.items():
+                signal.signal(sig, handler)
 
 class OutputWriter:
     """One background thread that writes the output files in submission order.
@@ -155,7 +230,16 @@ def solve(
     Returns
     -------
     RunSummary
-        Also written to ``run.json``, including when the run fails (``error``).
+        Also written to ``run.json``, including when the run fails (``error``); ``run.json``
+        is also written at the start and after every output, with ``"status": "running"``.
+
+    Raises
+    ------
+    Interrupted
+        SIGINT or SIGTERM stopped the run; the state at the stop time was written
+        (EPART, DT, RESTART) and ``run.json`` says ``"status": "interrupted"``.
+    NumericalInstability
+        The run blew up; the outputs written so far are valid.
     """
     setup = setup or RunSetup()
     run_dir = Path(run_dir)
@@ -168,19 +252,24 @@ def solve(
         run_dir=str(run_dir), np=particles.np, nb=particles.nb, n_fluid=particles.n_fluid,
         threads=get_num_threads(), tmax=tmax,
     )
+    manifest = Manifest(run_dir)
+    manifest.add(["run.json", "ENERGY"])
+    summary.write(run_dir / "run.json")
     dt_rows: list[tuple[float, float, float, float]] = []
     energy_rows: list[np.ndarray] = [solver.energy()]
     write_energy(run_dir / "ENERGY", EnergyLog(*np.array(energy_rows).T))
     recorder = setup.gauge_recorder
     bar = Progress(tmax, enabled=progress)
     writer = OutputWriter()
+    kernel_thread = KernelThread(summary.threads)
+    stop = StopSignals(solver.request_stop)
     wall0 = _time.perf_counter()
     kernel = [0.0]  # wall time inside the Fortran time loop
 
-    def timed_advance(t_end: float, max_steps: int = 2**31 - 1) -> None:
+    def timed_advance(t_end: float, max_steps: int = 2**31 - 1) -> int:
         t0 = _time.perf_counter()
         try:
-            solver.advance(t_end, max_steps)
+            return kernel_thread.call(solver.advance, t_end, max_steps)
         finally:
             kernel[0] += _time.perf_counter() - t0
 
@@ -195,8 +284,12 @@ def solve(
         if indat.i_vort == 1 and name.startswith("PART_"):
             vort = solver.compute_vorticity()
         summary.files.append(name)
+        summary.sim_time, summary.steps, summary.particles_lost = time_now, itime, solver.nlost
+        summary.last_output, summary.last_output_time = name, time_now
+        progress_record = asdict(summary)
 
         def write() -> None:
+            manifest.add([name, "DT", "RESTART"] + ([f"VORT_{ngrab:04d}"] if vort is not None else []))
             write_particle_file(run_dir / name, frame)
             write_dt(run_dir / "DT", dt_log)
             write_restart(run_dir / "RESTART", Restart(itime, time_now, ngrab, dt_next))
@@ -204,6 +297,7 @@ def solve(
                 write_vort(run_dir / f"VORT_{ngrab:04d}", vort)
             if recorder is not None and name.startswith("PART_"):
                 recorder.record(time_now, frame)
+            write_summary(run_dir / "run.json", progress_record)
 
         writer.submit(write)
 
@@ -211,32 +305,40 @@ def solve(
     t_energy = 0.0  # time of the last ENERGY row
 
     try:
-        while solver.time < tmax:
-            t_part = indat.trec_ini + (ngrab + 1) * indat.out
-            t_energy_next = t_energy + indat.out
-            timed_advance(min(t_part, np.nextafter(t_energy_next, np.inf), tmax))
-            bar.update(solver.time, solver.itime)
-            if solver.time >= tmax:
-                break  # the last step started before the next output time: no output
-            # The step that starts at or after an output time is that output's step.
-            part_due = solver.time >= t_part
-            energy_due = solver.time > t_energy_next
-            timed_advance(np.inf, 1)
-            if part_due:
-                ngrab += 1
-                record(f"PART_{ngrab:04d}", ngrab)
-                summary.n_part_files = ngrab
-            if energy_due:
-                t_energy = solver.time
-                energy_rows.append(solver.energy())
-                energy_log = EnergyLog(*np.array(energy_rows).T)
-                writer.submit(lambda log=energy_log: write_energy(run_dir / "ENERGY", log))
-            bar.update(solver.time, solver.itime)
-        record("EPART", ngrab)
-        writer.wait()
-        summary.completed = True
+        with stop.installed():
+            try:
+                while solver.time < tmax:
+                    t_part = indat.trec_ini + (ngrab + 1) * indat.out
+                    t_energy_next = t_energy + indat.out
+                    timed_advance(min(t_part, np.nextafter(t_energy_next, np.inf), tmax))
+                    bar.update(solver.time, solver.itime)
+                    if solver.time >= tmax or stop.signal_name:
+                        break  # the last step started before the next output time: no output
+                    # The step that starts at or after an output time is that output's step.
+                    part_due = solver.time >= t_part
+                    energy_due = solver.time > t_energy_next
+                    if timed_advance(np.inf, 1) == 0:
+                        break  # stopped before that step: the stop state is written below
+                    if part_due:
+                        ngrab += 1
+                        record(f"PART_{ngrab:04d}", ngrab)
+                        summary.n_part_files = ngrab
+                    if energy_due:
+                        t_energy = solver.time
+                        energy_rows.append(solver.energy())
+                        energy_log = EnergyLog(*np.array(energy_rows).T)
+                        writer.submit(lambda log=energy_log: write_energy(run_dir / "ENERGY", log))
+                    bar.update(solver.time, solver.itime)
+                record("EPART", ngrab)  # the end state, or the state at a stop
+                writer.wait()
+            finally:
+                kernel_thread.close()
+        if stop.signal_name:
+            raise Interrupted(stop.signal_name, solver.time, solver.itime)
+        summary.status, summary.completed = "completed", True
     except BaseException as exc:
         summary.error = str(exc) or type(exc).__name__
+        summary.status = "interrupted" if isinstance(exc, Interrupted | KeyboardInterrupt) else "failed"
         raise
     finally:
         bar.close()

@@ -20,6 +20,7 @@ from pysph_driver.legacy import (
     read_restart,
     read_wavemaker,
 )
+from pysph_driver.rundir import MANIFEST
 
 from .conftest import LEGACY
 
@@ -35,7 +36,7 @@ OBJECT_FILES = {"wavemaker", "gate", "obstacle", "matlabin", "Floating_Bodies.tx
 def test_case1_directory_ipart_is_byte_identical(tmp_path: Path) -> None:
     gen = generate_case_directory(CASE1 / "Case1.txt", tmp_path / "run")
     names = {p.name for p in (tmp_path / "run").iterdir()}
-    assert names == {"INDAT", "IPART"} | OBJECT_FILES  # no NORMALS.init for iBC = 2
+    assert names == {"INDAT", "IPART", MANIFEST} | OBJECT_FILES  # no NORMALS.init for iBC = 2
     assert (tmp_path / "run" / "IPART").read_bytes() == (CASE1 / "IPART").read_bytes()
     assert read_indat(tmp_path / "run" / "INDAT") == gen.indat
 
@@ -43,7 +44,7 @@ def test_case1_directory_ipart_is_byte_identical(tmp_path: Path) -> None:
 def test_case3_directory(tmp_path: Path) -> None:
     out = tmp_path / "case3"
     gen = generate_case_directory(CASE3 / "Case3.txt", out)
-    assert {p.name for p in out.iterdir()} == {"INDAT", "IPART", "NORMALS.init"} | OBJECT_FILES
+    assert {p.name for p in out.iterdir()} == {"INDAT", "IPART", "NORMALS.init", MANIFEST} | OBJECT_FILES
     table = read_particle_table(out / "IPART", 4063)
     np.testing.assert_allclose(table, gen.particles.as_table(), rtol=1e-7)
     normals = read_normals(out / "NORMALS.init", nb=418)
@@ -61,10 +62,16 @@ def test_refuses_non_empty_directory(tmp_path: Path) -> None:
     out = tmp_path / "run"
     out.mkdir()
     (out / "old").write_text("x")
-    with pytest.raises(RunDirectoryError):
+    with pytest.raises(RunDirectoryError, match="not empty"):
         generate_case_directory(CASE1 / "Case1.txt", out)
-    generate_case_directory(CASE1 / "Case1.txt", out, overwrite=True)
-    assert (out / "IPART").is_file() and (out / "old").is_file()
+    # --overwrite never touches a file sphdrive did not write: refused, nothing deleted
+    with pytest.raises(RunDirectoryError, match=r"did not write \(old\)"):
+        generate_case_directory(CASE1 / "Case1.txt", out, overwrite=True)
+    assert sorted(p.name for p in out.iterdir()) == ["old"]
+    (out / "old").unlink()
+    generate_case_directory(CASE1 / "Case1.txt", out)
+    generate_case_directory(CASE1 / "Case1.txt", out, overwrite=True)  # its own files: replaced
+    assert (out / "IPART").is_file() and (out / "sphdrive-manifest.json").is_file()
     (tmp_path / "file").write_text("x")
     with pytest.raises(RunDirectoryError):
         generate_case_directory(CASE1 / "Case1.txt", tmp_path / "file", overwrite=True)

@@ -12,6 +12,7 @@ import xarray as xr
 from numpy.typing import NDArray
 
 from .. import __version__, cf
+from ..errors import InputPathError
 from .attributes import VARIABLES
 from .profiles import (
     depth_averaged_velocity,
@@ -265,6 +266,27 @@ def _global_attributes(source: dict[str, Any], win: Window, cfg: AnalysisConfig)
     return attrs
 
 
+def _require_gauge_file(path: Path) -> Path:
+    """``path`` if it is a surface-elevation gauge file; else a clear `InputPathError`/`AnalysisError`."""
+    if path.is_dir():
+        hint = f"; give its gauge file: {path / 'gauges.nc'}" if (path / "gauges.nc").is_file() else ""
+        raise InputPathError(f"{path} is a directory, not a gauge file (gauges.nc){hint}")
+    if not path.exists():
+        raise InputPathError(f"{path}: no such gauge file")
+    try:
+        with xr.open_dataset(path, decode_times=False) as ds:
+            feature = str(ds.attrs.get("featureType", ""))
+            has_eta = "eta" in ds.variables
+    except (OSError, ValueError) as exc:
+        raise AnalysisError(f"{path} is not a NetCDF gauge file ({type(exc).__name__})") from None
+    if not has_eta:
+        if feature == "timeSeriesProfile":
+            raise AnalysisError(f"{path} is a profiles file; give the surface-elevation gauge file "
+                                "(gauges.nc): its _profiles.nc companion is read with it")
+        raise AnalysisError(f"{path} has no surface elevation 'eta': not a sphdrive gauge file")
+    return path
+
+
 def profiles_path_for(gauges_nc: str | os.PathLike[str]) -> Path:
     """The profile companion of a gauge file: ``<stem>_profiles.nc`` next to it."""
     p = Path(gauges_nc)
@@ -312,7 +334,7 @@ def analyze_files(
     """
     from .output import write_analysis
 
-    gauges_nc = Path(gauges_nc)
+    gauges_nc = _require_gauge_file(Path(gauges_nc))
     prof_path = profiles_path_for(gauges_nc)
     source = None
     if period is None and (period := wavemaker_period(gauges_nc.parent)) is not None:

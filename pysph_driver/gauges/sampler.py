@@ -43,6 +43,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ..errors import GaugeError
 from ..particles import ParticleSet
 from .bed import bed_elevation
 from .definitions import Gauge
@@ -169,14 +170,19 @@ class GaugeSampler:
         self.gauges = list(gauges)
         self.names = [g.name for g in self.gauges]
         if len(set(self.names)) != len(self.names):
-            raise ValueError(f"duplicate gauge names in {self.names}")
+            dup = sorted({n for n in self.names if self.names.count(n) > 1})
+            raise GaugeError(f"duplicate gauge names: {', '.join(dup)}")
         self.x = np.array([g.x for g in self.gauges], dtype=np.float64)
         self.threshold = float(threshold)
         self.still_water_level = float(p.h_SWL if still_water_level is None else still_water_level)
         self.bed = bed_elevation(reference, self.x, p.dx, p.h)
         missing = [n for n, b in zip(self.names, self.bed, strict=True) if not np.isfinite(b)]
         if missing:
-            raise ValueError(f"no boundary particles under gauge(s) {missing}: are they inside the flume?")
+            xb = reference.x[: reference.nb] if reference.nb else reference.x
+            where = ", ".join(f"{n} (x = {g.x:g} m)" for n, g in zip(self.names, self.gauges, strict=True)
+                              if n in missing)
+            raise GaugeError(f"gauge(s) outside the flume, with no bed below: {where}; the boundary "
+                             f"particles span x = {float(xb.min()):g} .. {float(xb.max()):g} m")
         self.still_water_depth = self.still_water_level - self.bed
         top = max(p.vlz, self.still_water_level + max(float(self.still_water_depth.max()), 0.0))
         self.z_top = float(top if z_top is None else z_top)

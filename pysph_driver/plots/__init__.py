@@ -90,10 +90,13 @@ def plot_all(
         ``fig4_velocity_snapshot``, ``fig5_phase_velocity``, ``fig6_mean_velocity``,
         ``fig7_mean_profiles``, ``turbulence_profiles``, ``gauge_timeseries`` (each format).
     """
+    ds = load(analysis)
+    if "setup" not in ds or "H_mean" not in ds:
+        raise MissingDataError(f"{analysis if not isinstance(analysis, xr.Dataset) else 'the dataset'} is "
+                               "not an analysis (no H_mean and setup): make one with sphdrive analyze")
+    eta = load(gauges_nc) if gauges_nc is not None else None
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    ds = load(analysis)
-    eta = load(gauges_nc) if gauges_nc is not None else None
     g = list(gauges) if gauges is not None else None
     kw = {"formats": formats}
     paths = plot_height_setup(ds, out / "fig2_height_setup", **kw)

@@ -11,6 +11,7 @@ import xarray as xr
 from matplotlib.figure import Figure
 
 from ..analysis.window import AnalysisError
+from ..errors import InputPathError
 
 __all__ = [
     "MissingDataError",
@@ -59,8 +60,16 @@ def load(obj: xr.Dataset | str | os.PathLike[str], *, decode_times: bool = False
     """A dataset as given, or read from a file into memory (the file is closed)."""
     if isinstance(obj, xr.Dataset):
         return obj
-    with xr.open_dataset(obj, decode_times=decode_times) as ds:
-        return ds.load()
+    path = Path(obj)
+    if path.is_dir():
+        raise InputPathError(f"{path} is a directory, not a NetCDF file")
+    if not path.exists():
+        raise InputPathError(f"{path}: no such file")
+    try:
+        with xr.open_dataset(path, decode_times=decode_times) as ds:
+            return ds.load()
+    except (OSError, ValueError) as exc:
+        raise AnalysisError(f"{path} is not a readable NetCDF file ({type(exc).__name__})") from None
 
 
 def gauge_names(ds: xr.Dataset) -> list[str]:
