@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 from .casefile.model import BeachGeometry, BoxGeometry, Case, Obstacle
 from .casefile.validate import validate_case
+from .estimate import CaseEstimate, format_bytes
 from .generator import Generated
 
 __all__ = ["describe_case"]
@@ -129,11 +131,28 @@ def _objects(case: Case) -> list[str]:
     return out
 
 
-def describe_case(case: Case, generated: Generated | None = None) -> str:
-    """A multi-line, human-readable summary of ``case`` (and its particle counts when generated).
+def describe_case(
+    case: Case,
+    generated: Generated | None = None,
+    *,
+    estimate: CaseEstimate | None = None,
+    warnings: Sequence[str] | None = None,
+) -> str:
+    """A multi-line, human-readable summary of ``case``.
 
-    The warnings of :func:`~pysph_driver.casefile.validate_case` come last; a case
-    that fails validation is described without them (the error is not raised here).
+    Parameters
+    ----------
+    case
+        The parsed case.
+    generated
+        Its generated particles, for their counts.
+    estimate
+        Counts estimated from the geometry (:func:`~pysph_driver.estimate.estimate_case`),
+        used when ``generated`` is not given; the memory estimate is shown too.
+    warnings
+        The warnings to list last; by default those of ``generated``, else of
+        :func:`~pysph_driver.casefile.validate_case` (a case that fails validation is
+        described with ``invalid: ...``, the error is not raised here).
     """
     lines = [f"case file: {case.path}", *_geometry(case)]
     if generated is not None:
@@ -141,11 +160,17 @@ def describe_case(case: Case, generated: Generated | None = None) -> str:
         nbfm = p.nbfm if p.nbfm is not None else p.nbf
         lines.append(f"particles: {p.np} ({p.n_fluid} fluid, {p.nb} boundary: {p.nbf} fixed, "
                      f"{nbfm - p.nbf} moving, {p.nb - nbfm} floating)")  # fmt: skip
+    elif estimate is not None:
+        how = "counted from the geometry" if estimate.exact else "estimated from the geometry"
+        lines.append(f"particles: {estimate.describe()} ({how}, not generated)")
+        gen, solve = format_bytes(estimate.generation_bytes), format_bytes(estimate.solve_bytes)
+        lines.append(f"memory: about {format_bytes(estimate.memory_bytes)} (generation {gen}, solve {solve})")
     lines += _options(case)
     lines += _objects(case)
-    try:
-        warnings = list(generated.warnings) if generated is not None else validate_case(case)
-    except Exception as exc:  # noqa: BLE001 - describe even an invalid case
-        warnings = [f"invalid: {exc}"]
+    if warnings is None:
+        try:
+            warnings = list(generated.warnings) if generated is not None else validate_case(case)
+        except Exception as exc:  # noqa: BLE001 - describe even an invalid case
+            warnings = [f"invalid: {exc}"]
     lines += [f"warning: {w}" for w in warnings]
     return "\n".join(lines) + "\n"

@@ -71,6 +71,11 @@ def _check_supported(case: Case) -> BoxGeometry | BeachGeometry:
     return g
 
 
+def check_generator_supported(case: Case) -> None:
+    """Raise the generator's `UnsupportedOptionError` for a case it cannot build (see `generate_all`)."""
+    _check_supported(case)
+
+
 def check_overlap(
     x: NDArray[np.float64], z: NDArray[np.float64], dx: float, dz: float, nb: int = 0
 ) -> int | None:
@@ -265,4 +270,4 @@ def generate(case: Case, *, legacy_precision: bool = True) -> tuple[Indat, Parti
     return gen.indat, gen.particles
 
 
-__all__ = ["Generated", "check_overlap", "generate", "generate_all"]
+__all__ = ["Generated", "check_generator_supported", "check_overlap", "generate", "generate_all"]

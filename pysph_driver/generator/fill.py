@@ -17,6 +17,7 @@ and 32 BCC columns); with iBC = 2 they skip the bed test.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
@@ -28,6 +29,80 @@ from .lattice import nint, tan_deg
 def fill_top(f: Fill, dz: float, h_swl: float) -> float:
     """Free-surface height Zt of a fill region: ``min(nint(ZZmax/dz) dz, h_SWL)``."""
     return min(nint(f.z_max / dz) * dz, h_swl)
+
+
+@dataclass(frozen=True)
+class FillLattice:
+    """The candidate lattice of one fill region and its tests (module docstring).
+
+    Column ``i`` lies at ``x = XXmin + i dx`` (BCC: ``+ dx/2``), row ``k`` at ``z = k dz``
+    (BCC: ``+ dz/2``), ``0 <= i < ni``, ``0 <= k < nk``. The generator
+    (:func:`fill_points`) and the particle-count estimate
+    (:mod:`pysph_driver.generator.counting`) use these same expressions, so that the
+    count matches the generated particles exactly.
+    """
+
+    fill: Fill
+    dx: float
+    dz: float
+    z_top: float
+    tanb: float
+    n_ini: int
+    x_hi: float
+    ni: int
+    nk: int
+    lattice: int
+    ibc: int
+
+    @classmethod
+    def of(
+        cls, f: Fill, dx: float, dz: float, h_swl: float, beta_deg: float, lattice: int, ibc: int
+    ) -> FillLattice:
+        """The lattice of fill ``f`` (arguments as for :func:`fill_points`)."""
+        z_top = fill_top(f, dz, h_swl)
+        x_hi = 0.999 * f.x_max + 0.5 * dx
+        ni = max(math.ceil((x_hi - f.x_min) / dx) + 1, 0)
+        nk = max(math.ceil(1.001 * z_top / dz) + 2, 0)
+        return cls(f, dx, dz, z_top, tan_deg(beta_deg), nint(f.x_min / dx), x_hi, ni, nk, lattice, ibc)
+
+    @property
+    def sublattices(self) -> tuple[int, ...]:
+        """``(0,)`` for SC, ``(0, 1)`` for BCC (1: the points shifted by half a spacing)."""
+        return (0, 1) if self.lattice == 2 else (0,)
+
+    def x(self, i: NDArray[np.float64], sub: int) -> NDArray[np.float64]:
+        """x of columns ``i`` (float array) of sublattice ``sub``."""
+        x0 = self.fill.x_min + i * self.dx
+        return x0 + 0.5 * self.dx if sub else x0
+
+    def z(self, k: NDArray[np.float64], sub: int) -> NDArray[np.float64]:
+        """z of rows ``k`` (float array) of sublattice ``sub``."""
+        z0 = k * self.dz
+        return z0 + 0.5 * self.dz if sub else z0
+
+    def column_ok(self, x: NDArray[np.float64], sub: int) -> NDArray[np.bool_]:
+        """The x tests: ``x > 0.999 XXmin`` and ``x < 0.999 XXmax (+ dx/2 for SC)``."""
+        limit = 0.999 * self.fill.x_max if sub else self.x_hi
+        return (x > 0.999 * self.fill.x_min) & (x < limit)
+
+    def top_ok(self, z: NDArray[np.float64]) -> NDArray[np.bool_]:
+        """The free-surface test ``z < 1.001 Zt`` (true for the lower rows)."""
+        return z < 1.001 * self.z_top
+
+    def has_bed_test(self, sub: int) -> bool:
+        """BCC points skip the bed test for iBC = 2."""
+        return sub == 0 or self.ibc == 1
+
+    def bed_ok(self, x: NDArray[np.float64], z: NDArray[np.float64]) -> NDArray[np.bool_]:
+        """The bed test ``z > 1.001 hk + 0.25 dz`` (true for the upper rows)."""
+        return z > 1.001 * (x - self.n_ini * self.dx) * self.tanb + 0.25 * self.dz
+
+    def keep(self, x: NDArray[np.float64], z: NDArray[np.float64], sub: int) -> NDArray[np.bool_]:
+        """All tests of a candidate point of sublattice ``sub``."""
+        ok = self.top_ok(z) & self.column_ok(x, sub)
+        if self.has_bed_test(sub):
+            ok &= self.bed_ok(x, z)
+        return ok
 
 
 def fill_points(
@@ -54,29 +129,17 @@ def fill_points(
     -------
     x, z : arrays
     """
-    tanb = tan_deg(beta_deg)
-    z_top = fill_top(f, dz, h_swl)
-    x_hi = 0.999 * f.x_max + 0.5 * dx
-    ni = max(math.ceil((x_hi - f.x_min) / dx) + 1, 0)
-    nk = max(math.ceil(1.001 * z_top / dz) + 2, 0)
-    i = np.arange(ni, dtype=np.float64)[:, None]
-    k = np.arange(nk, dtype=np.float64)[None, :]
-    x0 = f.x_min + i * dx + 0.0 * k
-    z0 = k * dz + 0.0 * i
-    n_ini = nint(f.x_min / dx)
-
-    def keep(x: NDArray[np.float64], z: NDArray[np.float64], x_limit: float, bed: bool) -> NDArray[np.bool_]:
-        ok = (z < 1.001 * z_top) & (x > 0.999 * f.x_min) & (x < x_limit)
-        if bed:
-            ok &= z > 1.001 * (x - n_ini * dx) * tanb + 0.25 * dz
-        return ok
-
-    xs, zs, masks = [x0], [z0], [keep(x0, z0, x_hi, True)]
-    if lattice == 2:
-        x1, z1 = x0 + 0.5 * dx, z0 + 0.5 * dz
-        xs.append(x1)
-        zs.append(z1)
-        masks.append(keep(x1, z1, 0.999 * f.x_max, ibc == 1))
+    lat = FillLattice.of(f, dx, dz, h_swl, beta_deg, lattice, ibc)
+    shape = (lat.ni, lat.nk)
+    i = np.arange(lat.ni, dtype=np.float64)[:, None]
+    k = np.arange(lat.nk, dtype=np.float64)[None, :]
+    xs, zs, masks = [], [], []
+    for sub in lat.sublattices:
+        x = np.broadcast_to(lat.x(i, sub), shape)
+        z = np.broadcast_to(lat.z(k, sub), shape)
+        xs.append(x)
+        zs.append(z)
+        masks.append(lat.keep(x, z, sub))
     x = np.stack(xs, axis=-1).ravel()
     z = np.stack(zs, axis=-1).ravel()
     m = np.stack(masks, axis=-1).ravel()

@@ -79,16 +79,28 @@ def obstacle_particles(ob: Obstacle | Trapezoid, ibc: int, dx: float, dz: float,
         return
     sx, sz = dx / ob.ndens, dz / ob.ndens
     if ob.kind == 1:
-        ni, nk = nint((ob.x_max - ob.x_min) / sx), nint((ob.z_max - ob.z_min) / sz)
-        i, k = np.meshgrid(np.arange(ni + 1), np.arange(nk + 1), indexing="ij")
+        ni, nk = solid_lattice(ob, dx, dz)
+        i, k = np.meshgrid(np.arange(ni), np.arange(nk), indexing="ij")
         x, z = ob.x_min + i.ravel() * sx, ob.z_min + k.ravel() * sz
-        lean = 1.0 / math.tan(math.radians(ob.slope_deg)) if abs(ob.slope_deg - 90.0) > 1e-12 else 0.0
-        keep = (x >= ob.x_min + (z - ob.z_min) * lean - 1e-9) & (x <= ob.x_max - (z - ob.z_min) * lean + 1e-9)
+        keep = solid_keep(ob, x, z)
         b.add((x[keep], z[keep]))
         return
     b.add(_polyline(_rect_corners(ob), sx, sz, closed=True), chain=ibc == 1, closed=True)
     if ibc != 1:
         b.add(_polyline(_rect_corners(ob, 0.5 * sx, 0.5 * sz), sx, sz, closed=True))
+
+
+def solid_lattice(ob: Obstacle, dx: float, dz: float) -> tuple[int, int]:
+    """Columns and rows of the lattice of a solid obstacle (``iopt_kind = 1``):
+    ``(XXmin + i dxi, ZZmin + k dzi)`` for ``0 <= i < ni``, ``0 <= k < nk``."""
+    sx, sz = dx / ob.ndens, dz / ob.ndens
+    return nint((ob.x_max - ob.x_min) / sx) + 1, nint((ob.z_max - ob.z_min) / sz) + 1
+
+
+def solid_keep(ob: Obstacle, x: NDArray[np.float64], z: NDArray[np.float64]) -> NDArray[np.bool_]:
+    """Lattice points of a solid obstacle inside its (leaning) side faces."""
+    lean = 1.0 / math.tan(math.radians(ob.slope_deg)) if abs(ob.slope_deg - 90.0) > 1e-12 else 0.0
+    return (x >= ob.x_min + (z - ob.z_min) * lean - 1e-9) & (x <= ob.x_max - (z - ob.z_min) * lean + 1e-9)
 
 
 def trapezoid_keep(ob: Obstacle | Trapezoid, dz: float):  # noqa: ANN201 - returns a KeepMask or None
