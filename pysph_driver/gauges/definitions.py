@@ -9,6 +9,8 @@ Format
     WG1, 1.00
     WG2, 1.75
 
+* UTF-8 (a leading byte-order mark is ignored) or Latin-1 text; non-printable text is
+  shown escaped in error messages.
 * Lines starting with ``#`` (after optional blanks) and blank lines are ignored.
 * An optional header row ``name,x`` may precede the data. The header
   ``name,x_from_paddle`` instead says that x is measured from the mean position
@@ -27,7 +29,7 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..errors import CaseFileError
+from ..errors import CaseFileError, printable
 
 __all__ = ["Gauge", "GaugeFileError", "read_gauges", "write_gauges"]
 
@@ -46,9 +48,10 @@ class Gauge:
     def __post_init__(self) -> None:
         name = self.name
         if not name or not name.isascii() or not name.isprintable() or name != name.strip():
-            raise ValueError(f"gauge name {name!r} must be non-empty printable ASCII without edge blanks")
+            raise ValueError(f"gauge name '{printable(name)}' must be non-empty printable ASCII without edge "
+                             "blanks")  # fmt: skip
         if not math.isfinite(self.x):
-            raise ValueError(f"gauge {self.name!r}: x = {self.x} is not finite")
+            raise ValueError(f"gauge '{printable(self.name)}': x = {self.x} is not finite")
 
 
 def read_gauges(path: str | os.PathLike[str], paddle_x: float | None = None) -> list[Gauge]:
@@ -73,7 +76,7 @@ def read_gauges(path: str | os.PathLike[str], paddle_x: float | None = None) -> 
     seen: dict[str, int] = {}
     first_data = True
     origin = 0.0
-    text = path.read_text(encoding="utf-8", errors="replace")
+    text = _read_text(path)
     for lineno, raw in enumerate(text.splitlines(), start=1):
         stripped = raw.strip()
         if not stripped or stripped.startswith("#"):
@@ -108,6 +111,24 @@ def read_gauges(path: str | os.PathLike[str], paddle_x: float | None = None) -> 
     if not gauges:
         raise GaugeFileError(path, 0, "at least one 'name,x' row", "end of file")
     return gauges
+
+
+def _read_text(path: Path) -> str:
+    """The file's text: UTF-8 (a leading byte-order mark dropped), else Latin-1; binary data refused."""
+    data = path.read_bytes()
+    if data.startswith(b"\xef\xbb\xbf"):
+        data = data[3:]
+    nul = data.find(b"\x00")
+    if nul >= 0:
+        line = data.count(b"\n", 0, nul) + 1
+        start = data.rfind(b"\n", 0, nul) + 1
+        end = data.find(b"\n", nul)
+        raise GaugeFileError(path, line, "a text gauge file 'name,x' (this line holds a NUL byte)",
+                             data[start : end if end >= 0 else len(data)].decode("latin-1"))  # fmt: skip
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError:
+        return data.decode("latin-1")
 
 
 def write_gauges(gauges: list[Gauge], path: str | os.PathLike[str]) -> Path:
