@@ -7,6 +7,7 @@ from collections.abc import Sequence
 
 from .casefile.model import BeachGeometry, BoxGeometry, Case, Obstacle
 from .casefile.validate import validate_case
+from .errors import printable
 from .estimate import CaseEstimate, format_bytes
 from .generator import Generated
 
@@ -96,7 +97,7 @@ def _objects(case: Case) -> list[str]:
         kind = PADDLES.get(m.paddle_type, str(m.paddle_type))
         text = f"wavemaker: {kind} at x = {_g(m.x_centre)} m, z {_g(m.z_min)}..{_g(m.z_max)} m"
         if m.paddle_type == 3:
-            text += f", motion from {m.filename}"
+            text += f", motion from {printable(m.filename)}"
         for c in m.components:
             if m.paddle_type == 1:
                 text += f"; period {_g(c.period)} s, amplitude {_g(c.amplitude)} m"

@@ -329,3 +329,13 @@ def test_other_inconsistent_settings_warn() -> None:
     dry = parse_case_text(with_line(dry_lines, 29, "0.0,0.01"), "c.txt")  # below the first row above the bed
     warnings = case_warnings(dry, estimate_case(dry))
     assert any(w.startswith("c.txt:28: no fluid particle") for w in warnings)
+
+
+def test_summary_escapes_the_paddle_file_name() -> None:
+    from pysph_driver.describe import describe_case
+
+    lines = demo_lines("Case7")
+    line = next(i for i, text in enumerate(lines, start=1) if text.startswith("FocusWavePaddle.dat"))
+    case = parse_case_text(with_line(lines, line, "Focus\x1b[2JWave.dat\t\tfile"), "c.txt")
+    text = describe_case(case, warnings=[])
+    assert "motion from Focus\\x1b[2JWave.dat" in text and "\x1b" not in text
