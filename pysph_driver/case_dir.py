@@ -71,9 +71,12 @@ def write_case_directory(generated: Generated, out_dir: PathLike) -> list[Path]:
     return files
 
 
-def generate_case_directory(case_file: PathLike, out_dir: PathLike, overwrite: bool = False) -> Generated:
+def generate_case_directory(
+    case_file: PathLike, out_dir: PathLike, overwrite: bool = False, max_particles: int | None = None
+) -> Generated:
     """Parse, validate and generate ``case_file``, and write the case directory ``out_dir``.
 
+    ``max_particles`` is the size limit of `pysph_driver.runner.run_case`.
     ``overwrite`` follows `pysph_driver.rundir.prepare_output_dir`: only files
     sphdrive wrote are removed, and a directory that holds anything else, the
     current directory or the case file is refused. The files written are
@@ -86,7 +89,11 @@ def generate_case_directory(case_file: PathLike, out_dir: PathLike, overwrite: b
     CaseFileError
         For an invalid case or a missing type-3 paddle file (looked for beside the case file).
     """
-    generated = generate_all(parse_case_file(case_file))
+    from .runner import check_case_size
+
+    case = parse_case_file(case_file)
+    check_case_size(case, max_particles)
+    generated = generate_all(case)
     protect = [Path(case_file)] + ([Path(generated.paddle_file)] if generated.paddle_file else [])
     out = prepare_output_dir(Path(out_dir), overwrite, protect=protect)
     Manifest(out).add(write_case_directory(generated, out))

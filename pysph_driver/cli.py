@@ -10,6 +10,7 @@ import argparse
 import os
 import signal
 import sys
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -127,8 +128,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _size_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--max-particles", type=_positive_int, default=None, metavar="N",
-                        help="refuse a case estimated to need more particles than N (default: "
-                             "pysph_driver.estimate.DEFAULT_MAX_PARTICLES and half the machine's memory)")
+                        help="refuse a case estimated (from its geometry, before anything is built) to "
+                             "need more than N particles; default 5,000,000 and half the machine's memory, "
+                             "an explicit N lifts the memory limit")
 
 
 def _gauge_options(parser: argparse.ArgumentParser, default: str) -> None:
@@ -142,22 +144,21 @@ def _run(args: argparse.Namespace) -> int:
     from .runner import run_case
 
     summary = run_case(args.case, args.output, tmax=args.tmax, threads=args.threads,
-                       overwrite=args.overwrite, gauges=args.gauges,
+                       overwrite=args.overwrite, gauges=args.gauges, max_particles=args.max_particles,
                        still_water_level=args.still_water_level, progress=False if args.quiet else None)
     print(summary.describe())
     return 0
 
 
 def _check(args: argparse.Namespace) -> int:
-    from .casefile import parse_case_file
-    from .describe import describe_case
-    from .generator import generate_all
+    from .check import check_case_file
     from .support import check_case_supported
 
-    case = parse_case_file(args.case)
-    generated = generate_all(case)
-    print(describe_case(case, generated))
-    check_case_supported(case)
+    limits = {} if args.max_particles is None else {"max_particles": args.max_particles,
+                                                    "max_memory_bytes": None}
+    result = check_case_file(args.case, **limits)  # counts from the geometry: nothing is generated
+    print(result.text)
+    check_case_supported(result.case)
     print("solver: every option of this case is supported")
     return 0
 
@@ -165,7 +166,8 @@ def _check(args: argparse.Namespace) -> int:
 def _generate(args: argparse.Namespace) -> int:
     from .case_dir import generate_case_directory
 
-    generated = generate_case_directory(args.case, args.output, overwrite=args.overwrite)
+    generated = generate_case_directory(args.case, args.output, overwrite=args.overwrite,
+                                        max_particles=args.max_particles)
     p = generated.particles
     print(f"wrote {args.output}: {p.np} particles ({p.nb} boundary, {p.n_fluid} fluid)")
     return 0
@@ -235,6 +237,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     def terminate(signum: int, frame: object) -> None:  # SIGTERM outside a solve: unwind cleanly
         raise Interrupted("SIGTERM")
 
+    def show_warning(message: Warning | str, category: type[Warning], *rest: object, **kw: object) -> None:
+        print(f"sphdrive: warning: {printable(str(message), 400)}", file=sys.stderr)
+
+    warnings.showwarning = show_warning
     previous = signal.signal(signal.SIGTERM, terminate) if _main_thread() else None
     try:
         return COMMANDS[args.command](args)
@@ -242,7 +248,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"sphdrive: {exc}; the outputs written so far are valid", file=sys.stderr)
         return exc.exit_code
     except Interrupted as exc:
-        print(f"sphdrive: {exc}; the outputs written so far are valid", file=sys.stderr)
+        final = "; the state at the stop is in EPART" if exc.time is not None else ""
+        print(f"sphdrive: {exc}{final}; the outputs written so far are valid", file=sys.stderr)
         return exc.exit_code
     except SphdriveError as exc:
         print(f"sphdrive: {printable(str(exc), limit=400)}", file=sys.stderr)

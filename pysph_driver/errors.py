@@ -39,6 +39,10 @@ def printable(text: str, limit: int = 60) -> str:
     return out if len(out) <= limit else out[: limit - 3] + "..."
 
 
+class SphdriveWarning(UserWarning):
+    """A setting that runs but is probably not what the user meant (the CLI prints it on one line)."""
+
+
 class SphdriveError(Exception):
     """Base class of every error raised deliberately by sphdrive."""
 
@@ -125,7 +129,7 @@ class LegacyFormatError(SphdriveError, ValueError):
         self.file = str(file)
         self.row = row
         self.message = message
-        super().__init__(f"{self.file}:{row}: {message}")
+        super().__init__(f"{self.file}:{row}: {printable(message, 400)}")
 
     def __reduce__(self) -> tuple[type, tuple[object, ...]]:
         return type(self), (self.file, self.row, self.message)

@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import shutil
+import warnings
 from pathlib import Path
 
-from .errors import InputPathError
+from .check import case_warnings
+from .errors import InputPathError, SphdriveWarning
 from .legacy.indat import Indat, read_indat
 from .legacy.normals import read_normals
 from .legacy.objects import read_gate, read_wavemaker
@@ -31,6 +33,13 @@ def _copy_into(source: Path, run_dir: Path, manifest: Manifest) -> Path:
     tmp.replace(target)
     manifest.add([target.name])
     return target
+
+
+def check_case_size(case: object, max_particles: int | None = None) -> object:
+    """The `CaseEstimate` of ``case``, or `CaseTooLargeError` above the limits (see `run_case`)."""
+    from .estimate import check_size
+
+    return check_size(case) if max_particles is None else check_size(case, max_particles, None)
 
 
 def default_gauges(case_file: Path) -> Path | None:
@@ -121,7 +130,8 @@ def solve_directory(
         from .legacy.objects import read_floating_bodies
 
         nbfm = read_floating_bodies(case_dir / "Floating_Bodies.txt").nbfm or indat.nbf
-    particles = read_particle_file(case_dir / "IPART", nb=indat.nb, nbf=indat.nbf, nbfm=max(nbfm, indat.nbf))
+    particles = read_particle_file(case_dir / "IPART", nb=indat.nb, nbf=indat.nbf, nbfm=max(nbfm, indat.nbf),
+                                   n_particles=indat.np)
     setup = _setup_for_directory(case_dir, indat, zmax=indat.vlz)
     if gauges is not None:
         sampler = gauge_sampler(Path(gauges), indat, particles, paddle_mean_x(case_dir), still_water_level)
@@ -139,6 +149,7 @@ def run_case(
     gauges: Path | str | None = None,
     still_water_level: float | None = None,
     progress: bool | None = None,
+    max_particles: int | None = None,
 ) -> RunSummary:
     """Parse and generate a case file, write the legacy inputs, solve, write the outputs.
 
@@ -163,6 +174,15 @@ def run_case(
         Still-water level for the gauges [m]; default h_SWL.
     progress
         See `solve`.
+    max_particles
+        Refuse a case estimated to need more particles (`CaseTooLargeError`, before anything
+        is built); default `pysph_driver.estimate.DEFAULT_MAX_PARTICLES` and half the
+        machine's memory; a value given here lifts the memory limit.
+
+    Warns
+    -----
+    SphdriveWarning
+        For settings that run but look inconsistent (`pysph_driver.check.case_warnings`).
     """
     from .case_dir import write_case_directory
     from .casefile import parse_case_file
@@ -172,6 +192,9 @@ def run_case(
     case_file = Path(case_file)
     case = parse_case_file(case_file)
     check_case_supported(case)
+    estimate = check_case_size(case, max_particles)
+    for text in case_warnings(case, estimate):
+        warnings.warn(text, SphdriveWarning, stacklevel=2)
     generated = generate_all(case)
     gauges_path = Path(gauges) if gauges is not None else default_gauges(case_file)
     if gauges_path is not None and not gauges_path.is_file():

@@ -117,7 +117,10 @@ def test_solver_blow_up_reports_time_step_particle_and_keeps_outputs(tmp_path: P
     res = run_cli("run", str(case), "-o", str(out), "-q")
     assert res.returncode == 6, res.stderr
     assert "numerical instability" in res.stderr and "step" in res.stderr and "t = " in res.stderr
-    assert res.stderr.count("\n") == 1 and "Traceback" not in res.stderr
+    # one warning before the run (the fixed dt is above the CFL estimate), one line for the blow-up
+    warning, error = res.stderr.splitlines()
+    assert warning.startswith(f"sphdrive: warning: {case}:34: fixed time step dt") and "CFL" in warning
+    assert error.startswith("sphdrive: numerical instability") and "Traceback" not in res.stderr
     # what was written is valid
     assert read_indat(out / "INDAT").np > 0
     assert read_energy(out / "ENERGY").time[0] == 0.0

@@ -150,3 +150,45 @@ def test_every_error_class_has_a_documented_code() -> None:
         assert cls.exit_code in errors.EXIT_CODES and cls.exit_code not in (0, 70), cls
     assert errors.Interrupted("SIGINT").exit_code == 130
     assert errors.Interrupted("SIGTERM", 1.0, 10).exit_code == 143
+
+
+def test_a_case_too_large_is_refused_before_anything_is_built(
+    work: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    lines = (work / "dambreak.txt").read_text().splitlines()
+    assert lines[17].startswith("0.005,0.005")
+    lines[17] = "0.00002,0.00002 \t\tSpacing dx,dz [m]"  # ~5e7 particles, ~70 GB
+    (work / "huge.txt").write_text("\n".join(lines) + "\n")
+    for command in (["check", "huge.txt"], ["generate", "huge.txt", "-o", "g"],
+                    ["run", "huge.txt", "-o", "r", "-q"]):
+        code, err = cli(capsys, *command)
+        assert code == 8 and one_line(err), err
+        assert "47,622,717 particles" in err and "--max-particles" in err
+    assert not (work / "g").exists() and not (work / "r").exists()
+    code, err = cli(capsys, "run", "huge.txt", "-o", "r", "--max-particles", "1000", "-q")
+    assert code == 8 and "the limit is 1,000 particles" in err
+
+
+def test_check_counts_without_generating_and_warnings_are_one_line(
+    work: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import pysph_driver.generator as generator
+    import pysph_driver.generator.core as core
+
+    def refuse(*args: object) -> None:
+        raise AssertionError("check must not generate the particles")
+
+    with monkeypatch.context() as patch:
+        patch.setattr(generator, "generate_all", refuse)
+        patch.setattr(core, "generate_all", refuse)
+        assert main(["check", "dambreak.txt"]) == 0
+    out = capsys.readouterr().out
+    assert "particles: 1283" in out and "not generated" in out
+    lines = (work / "dambreak.txt").read_text().splitlines()
+    lines[10] = "0.3 \t\t\th_SWL"  # still-water level 0.3 m above the 0.2 m column
+    (work / "high.txt").write_text("\n".join(lines) + "\n")
+    code, err = cli(capsys, "run", "high.txt", "-o", "r", "--tmax", "0.005", "-q")
+    assert code == 0
+    warning_lines = [line for line in err.splitlines() if "warning" in line]
+    assert warning_lines
+    assert all(line.startswith("sphdrive: warning: high.txt:11: h_SWL") for line in warning_lines)
