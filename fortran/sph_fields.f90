@@ -16,9 +16,9 @@ module sph_fields
        'l21', 'l22']
   character(len=20), parameter, public :: int_field_names(3) = [character(len=20) :: 'iflag', &
        'kind', 'id']
-  character(len=20), parameter, public :: config_int_names(13) = [character(len=20) :: 'i_kernel', &
+  character(len=20), parameter, public :: config_int_names(14) = [character(len=20) :: 'i_kernel', &
        'i_algorithm', 'i_density_filter', 'ndt_filter', 'i_kernel_correction', 'i_viscos', &
-       'i_eos', 'ibc', 'ndt_dbc', 'lattice', 'ivar_dt', 'i_periodic_x', 'ndt_verlet']
+       'i_eos', 'ibc', 'ndt_dbc', 'lattice', 'ivar_dt', 'i_periodic_x', 'ndt_verlet', 'i_compat']
   character(len=20), parameter, &
        public :: config_real_names(20) = [character(len=20) :: 'viscos_val', 'h_swl', 'coef', &
        'b_tait', 'gamma', 'rho0', 'eps', 'visc_wall', 'dx', 'dz', 'h', 'dt', 'cfl', 'g', 'te0', &
@@ -105,6 +105,7 @@ contains
     case ('ivar_dt'); p => cfg%ivar_dt
     case ('i_periodic_x'); p => cfg%i_periodic_x
     case ('ndt_verlet'); p => cfg%ndt_verlet
+    case ('i_compat'); p => cfg%i_compat
     end select
   end function config_int
 

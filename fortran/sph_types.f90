@@ -38,6 +38,9 @@ module sph_types
      integer :: i_periodic_x = 0        !< 1: X-periodic domain
      integer :: ndt_verlet = 40         !< Verlet: every n-th step is an Euler step
      real(wp) :: te0 = 0.0_wp           !< initial thermal energy (ideal gas) [J/kg]
+     !> 0: correct (sphdrive's default); 1: reproduce the original SPHysics' recorded
+     !> defects (sphysics_reference.md, "known defects"), for side-by-side comparisons.
+     integer :: i_compat = 0
      ! Safety limits of sphdrive (not in SPHysics).
      real(wp) :: rho_min_ratio = 0.5_wp   !< instability if rho < ratio*rho0
      real(wp) :: rho_max_ratio = 2.0_wp   !< instability if rho > ratio*rho0

@@ -57,6 +57,7 @@ def build_parser() -> argparse.ArgumentParser:
                      help="replace an earlier run in RUNDIR (only files sphdrive wrote are removed; a "
                           "directory holding other files, the case file or the current directory is refused)")
     _size_option(run)
+    _compat_option(run)
     _gauge_options(run, "default: <case>.gauges.csv next to the case file, if present")
     run.add_argument("-q", "--quiet", action="store_true", help="no progress output")
 
@@ -81,6 +82,7 @@ def build_parser() -> argparse.ArgumentParser:
     solve.add_argument("--overwrite", action="store_true",
                        help="replace the outputs of an earlier run (PART_####, DT, ...; never the inputs)")
     solve.add_argument("--tmax", type=_positive_float, default=None, metavar="T")
+    _compat_option(solve)
     solve.add_argument("--threads", type=_positive_int, default=None, metavar="N")
     _gauge_options(solve, "default: none")
     solve.add_argument("-q", "--quiet", action="store_true")
@@ -126,6 +128,12 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _compat_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--sphysics-compat", action="store_true",
+                        help="reproduce the original SPHysics' recorded defects (README: 'Where sphdrive "
+                             "differs from SPHysics'), for side-by-side comparisons")
+
+
 def _size_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--max-particles", type=_positive_int, default=None, metavar="N",
                         help="refuse a case estimated (from its geometry, before anything is built) to "
@@ -145,6 +153,7 @@ def _run(args: argparse.Namespace) -> int:
 
     summary = run_case(args.case, args.output, tmax=args.tmax, threads=args.threads,
                        overwrite=args.overwrite, gauges=args.gauges, max_particles=args.max_particles,
+                       sphysics_compat=args.sphysics_compat,
                        still_water_level=args.still_water_level, progress=False if args.quiet else None)
     print(summary.describe())
     return 0
@@ -179,7 +188,7 @@ def _solve(args: argparse.Namespace) -> int:
     summary = solve_directory(args.directory, tmax=args.tmax, threads=args.threads, gauges=args.gauges,
                               still_water_level=args.still_water_level,
                               progress=False if args.quiet else None, output=args.output,
-                              overwrite=args.overwrite)
+                              overwrite=args.overwrite, sphysics_compat=args.sphysics_compat)
     print(summary.describe())
     return 0
 

@@ -113,6 +113,7 @@ class SolverConfig:
     i_periodic_x: int = 0
     ndt_verlet: int = 40
     te0: float = 0.0
+    i_compat: int = 0  # 1: reproduce the original SPHysics' recorded defects (--sphysics-compat)
     g: float = 9.81
     rho_min_ratio: float = 0.5
     rho_max_ratio: float = 2.0

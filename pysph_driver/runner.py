@@ -86,6 +86,7 @@ def solve_directory(
     progress: bool | None = None,
     output: Path | str | None = None,
     overwrite: bool = False,
+    sphysics_compat: bool = False,
 ) -> RunSummary:
     """Run the solver in an existing legacy case directory.
 
@@ -105,6 +106,9 @@ def solve_directory(
         directory holding PART_####, DT, ... of an earlier run is refused, so
         that no stale output survives). With ``output``: replace that directory's
         sphdrive files.
+    sphysics_compat
+        Reproduce the original SPHysics' recorded defects (config ``i_compat = 1``), for
+        side-by-side comparisons; the default is the corrected behaviour.
     """
     from .support import check_directory_supported
 
@@ -133,6 +137,7 @@ def solve_directory(
     particles = read_particle_file(case_dir / "IPART", nb=indat.nb, nbf=indat.nbf, nbfm=max(nbfm, indat.nbf),
                                    n_particles=indat.np)
     setup = _setup_for_directory(case_dir, indat, zmax=indat.vlz)
+    setup.config_overrides["i_compat"] = int(sphysics_compat)
     if gauges is not None:
         sampler = gauge_sampler(Path(gauges), indat, particles, paddle_mean_x(case_dir), still_water_level)
         setup.gauge_recorder = gauge_recorder(sampler, indat, case_dir)
@@ -150,6 +155,7 @@ def run_case(
     still_water_level: float | None = None,
     progress: bool | None = None,
     max_particles: int | None = None,
+    sphysics_compat: bool = False,
 ) -> RunSummary:
     """Parse and generate a case file, write the legacy inputs, solve, write the outputs.
 
@@ -178,6 +184,8 @@ def run_case(
         Refuse a case estimated to need more particles (`CaseTooLargeError`, before anything
         is built); default `pysph_driver.estimate.DEFAULT_MAX_PARTICLES` and half the
         machine's memory; a value given here lifts the memory limit.
+    sphysics_compat
+        See `solve_directory`.
 
     Warns
     -----
@@ -213,6 +221,7 @@ def run_case(
     _copy_into(case_file, run_dir, manifest)
     manifest.add(write_case_directory(generated, run_dir))
     setup = _setup_for_directory(run_dir, generated.indat, zmax=generated.indat.vlz)
+    setup.config_overrides["i_compat"] = int(sphysics_compat)
     if gauges_path is not None:
         _copy_into(gauges_path, run_dir, manifest)
         setup.gauge_recorder = gauge_recorder(sampler, generated.indat, run_dir)
