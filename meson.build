@@ -41,6 +41,7 @@ kernel_src = files(
   'fortran/sph_ini.f90',
   'fortran/sph_fields.f90',
   'fortran/sph_solver.f90',
+  'fortran/sph_checkpoint.f90',
   'fortran/sph_handles.f90',
   'fortran/sph_api.f90',
   'fortran/sph_api_data.f90',

@@ -13,12 +13,14 @@ module sph_api_data
   use sph_divide, only: cell_grid, bin_particles
   use sph_neighbours, only: neighbour_list, build_list, list_all
   use sph_handles, only: table, valid_handle, ready, sized, unknown
+  use sph_checkpoint, only: checkpoint_sizes, checkpoint_pack, checkpoint_unpack
   implicit none
   private
 
   public :: set_config_int, set_config_real, get_config_int, get_config_real
   public :: set_field, get_field, set_int_field, get_int_field, set_boundary_pointers, get_status
   public :: energy, kernel_values, eos_values, eos_density, neighbour_pairs, name_count, name_of
+  public :: checkpoint_size, checkpoint_get, checkpoint_put
 
 contains
 
@@ -393,4 +395,50 @@ contains
        write (errmsg, '(a,i0,a,i0)') 'found ', npairs, ' pairs, more than max_pairs = ', max_pairs
     end if
   end subroutine neighbour_pairs
+  !> n = lengths of the two checkpoint buffers (reals, integers) of instance `handle`
+  !> (sph_checkpoint).
+  subroutine checkpoint_size(handle, n, ierr, errmsg)
+    integer, intent(in) :: handle
+    integer, intent(out) :: n(2)
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    errmsg = ''
+    n = 0
+    if (.not. ready(handle, ierr, errmsg)) return
+    call checkpoint_sizes(table(handle)%s, n(1), n(2))
+  end subroutine checkpoint_size
+
+  !> The complete run state of instance `handle` (between steps) as two buffers.
+  subroutine checkpoint_get(handle, nr, ni, r, iv, ierr, errmsg)
+    integer, intent(in) :: handle, nr, ni
+    real(wp), intent(out) :: r(nr)
+    integer, intent(out) :: iv(ni)
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    integer :: mr, mi
+    errmsg = ''
+    r = 0.0_wp; iv = 0
+    if (.not. ready(handle, ierr, errmsg)) return
+    call checkpoint_sizes(table(handle)%s, mr, mi)
+    if (mr /= nr .or. mi /= ni) then
+       ierr = err_capacity
+       errmsg = 'checkpoint_get: buffer lengths differ from checkpoint_size'
+       return
+    end if
+    call checkpoint_pack(table(handle)%s, r, iv)
+  end subroutine checkpoint_get
+
+  !> Replace the run state of instance `handle` (initialised with the same
+  !> configuration and particles) by a checkpoint from checkpoint_get.
+  subroutine checkpoint_put(handle, nr, ni, r, iv, ierr, errmsg)
+    integer, intent(in) :: handle, nr, ni
+    real(wp), intent(in) :: r(nr)
+    integer, intent(in) :: iv(ni)
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    errmsg = ''
+    if (.not. ready(handle, ierr, errmsg)) return
+    call checkpoint_unpack(table(handle)%s, r, iv, ierr, errmsg)
+  end subroutine checkpoint_put
+
 end module sph_api_data

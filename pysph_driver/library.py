@@ -401,6 +401,29 @@ class Solver:
         """Take exactly ``n`` steps."""
         return self.advance(np.inf, n)
 
+    def checkpoint(self) -> tuple[NDArray[np.float64], NDArray[np.int32]]:
+        """The complete run state (between steps) as two buffers, for `restore`.
+
+        Everything that carries information from one step to the next is in
+        them, in the kernel's internal (cell) order, the neighbour list
+        included, so that a run restored from them continues bit-identically.
+        The configuration and the prescribed motion are not: rebuild the
+        solver from the same inputs first.
+        """
+        n = np.zeros(2, dtype=np.int32)
+        _call(_data.checkpoint_size, self._handle, n)
+        nr, ni = int(n[0]), int(n[1])
+        r = np.zeros(nr, dtype=np.float64)
+        iv = np.zeros(ni, dtype=np.int32)
+        _call(_data.checkpoint_get, self._handle, nr, ni, r, iv)
+        return r, iv
+
+    def restore(self, r: ArrayLike, iv: ArrayLike) -> None:
+        """Replace the run state by a `checkpoint` of a solver with the same configuration and particles."""
+        r = np.ascontiguousarray(r, dtype=np.float64)
+        iv = np.ascontiguousarray(iv, dtype=np.int32)
+        _call(_data.checkpoint_put, self._handle, r.size, iv.size, r, iv)
+
     def request_stop(self, stop: bool = True) -> None:
         """Ask an `advance` running in another thread to return before its next step.
 
