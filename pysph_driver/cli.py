@@ -15,7 +15,11 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from . import __version__
-from .errors import EXIT_CODES
+from .errors import EXIT_CODES, InputPathError
+
+
+class UsageError(InputPathError):
+    """A combination of command-line arguments that does not make sense (exit 2)."""
 
 
 def _positive_float(text: str) -> float:
@@ -46,7 +50,11 @@ def build_parser() -> argparse.ArgumentParser:
     run = sub.add_parser("run", help="generate, solve and write the legacy outputs of a case file",
                          description="Generate the particles of an SPHysics case file, write INDAT and "
                                      "IPART, run the solver and write PART_####, EPART, DT, ENERGY, RESTART.")
-    run.add_argument("case", type=Path, help="SPHysics case file (SPHYSICSgen2D input)")
+    run.add_argument("case", type=Path, nargs="?", help="SPHysics case file (SPHYSICSgen2D input)")
+    run.add_argument("--resume", type=Path, default=None, metavar="RUNDIR",
+                     help="continue the interrupted or finished run in RUNDIR from its last checkpoint "
+                          "(bit-identical to an uninterrupted run) to --tmax; default: an interrupted "
+                          "run's own tmax, a finished run's case tmax (INDAT)")
     run.add_argument("-o", "--output", type=Path, default=None, metavar="RUNDIR",
                      help="run directory (default: runs/<case name>)")
     run.add_argument("--tmax", type=_positive_float, default=None, metavar="T",
@@ -84,6 +92,8 @@ def build_parser() -> argparse.ArgumentParser:
     solve.add_argument("--tmax", type=_positive_float, default=None, metavar="T")
     _compat_option(solve)
     solve.add_argument("--threads", type=_positive_int, default=None, metavar="N")
+    solve.add_argument("--resume", action="store_true",
+                       help="continue the run in DIR from its last checkpoint (see run --resume)")
     _gauge_options(solve, "default: none")
     solve.add_argument("-q", "--quiet", action="store_true")
 
@@ -149,8 +159,15 @@ def _gauge_options(parser: argparse.ArgumentParser, default: str) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from .runner import run_case
+    from .runner import resume_run, run_case
 
+    if (args.case is None) == (args.resume is None):
+        raise UsageError("run needs a CASE file, or --resume RUNDIR without one")
+    if args.resume is not None:
+        summary = resume_run(args.resume, tmax=args.tmax, threads=args.threads,
+                             progress=False if args.quiet else None)
+        print(summary.describe())
+        return 0
     summary = run_case(args.case, args.output, tmax=args.tmax, threads=args.threads,
                        overwrite=args.overwrite, gauges=args.gauges, max_particles=args.max_particles,
                        sphysics_compat=args.sphysics_compat,
@@ -183,7 +200,15 @@ def _generate(args: argparse.Namespace) -> int:
 
 
 def _solve(args: argparse.Namespace) -> int:
-    from .runner import solve_directory
+    from .runner import resume_run, solve_directory
+
+    if args.resume:
+        if args.output is not None or args.gauges is not None or args.overwrite:
+            raise UsageError("solve --resume continues DIR as it is: no -o, --gauges or --overwrite")
+        summary = resume_run(args.directory, tmax=args.tmax, threads=args.threads,
+                             progress=False if args.quiet else None)
+        print(summary.describe())
+        return 0
 
     summary = solve_directory(args.directory, tmax=args.tmax, threads=args.threads, gauges=args.gauges,
                               still_water_level=args.still_water_level,

@@ -62,6 +62,9 @@ class GaugeRecorder:
         ``case_<name>`` global attributes.
     history
         Text for the ``history`` attribute (e.g. the command line).
+    append_after
+        Open the existing files and append after their first ``append_after`` records (a
+        resumed run; records beyond are overwritten), instead of creating them.
 
     Examples
     --------
@@ -78,6 +81,7 @@ class GaugeRecorder:
         metadata: Mapping[str, Any] | Any = None,
         *,
         history: str | None = None,
+        append_after: int | None = None,
     ) -> None:
         self.sampler = sampler
         self.eta_path = Path(eta_path)
@@ -94,13 +98,27 @@ class GaugeRecorder:
         self._eta: netCDF4.Dataset | None = None
         self._prof: netCDF4.Dataset | None = None
         try:
-            self._eta = self._create(self.eta_path, "timeSeries", cf.ETA_VARIABLES, meta, extra, history)
-            self._prof = self._create(
-                self.profile_path, "timeSeriesProfile", cf.PROFILE_VARIABLES, meta, extra, history
-            )
+            if append_after is None:
+                self._eta = self._create(self.eta_path, "timeSeries", cf.ETA_VARIABLES, meta, extra, history)
+                self._prof = self._create(
+                    self.profile_path, "timeSeriesProfile", cf.PROFILE_VARIABLES, meta, extra, history
+                )
+            else:  # a resumed run: go on after record append_after - 1 (later ones are rewritten)
+                self._eta = self._reopen(self.eta_path, append_after)
+                self._prof = self._reopen(self.profile_path, append_after)
+                self._n = append_after
         except BaseException:
             self.close()
             raise
+
+    def _reopen(self, path: Path, n_records: int) -> netCDF4.Dataset:
+        ds = netCDF4.Dataset(path, "a")
+        raw = np.asarray(ds["gauge_name"][:])
+        names = [str(n) for n in (netCDF4.chartostring(raw) if raw.ndim == 2 else raw)]
+        if names != list(self.sampler.names) or ds.dimensions["time"].size < n_records:
+            ds.close()
+            raise ValueError(f"{path} does not hold the gauges and records of the checkpoint")
+        return ds
 
     # ------------------------------------------------------------------ set-up
 

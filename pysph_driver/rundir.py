@@ -46,7 +46,7 @@ MANIFEST = "sphdrive-manifest.json"
 
 OUTPUT_NAMES = re.compile(
     r"(PART_\d{4,}|EPART|DT|ENERGY|VORT_\d{4,}|DETPART_\d{4,}|run\.json|gauges(_profiles)?\.nc"
-    r"|MovingBodyHistory\.out|Floating_Bodies\.RESTART)"
+    r"|MovingBodyHistory\.out|Floating_Bodies\.RESTART|sphdrive-checkpoint\.npz)"
 )
 """Names of the files a solve writes (RESTART aside: in a legacy directory it may be an input)."""
 

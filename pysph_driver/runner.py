@@ -59,11 +59,23 @@ def gauge_sampler(
     return GaugeSampler(gauges, indat, particles, still_water_level=still_water_level)
 
 
-def gauge_recorder(sampler: object, indat: Indat, run_dir: Path) -> object:
+def gauge_recorder(sampler: object, indat: Indat, run_dir: Path, append_after: int | None = None) -> object:
     """An in-situ `GaugeRecorder` writing ``gauges.nc`` and ``gauges_profiles.nc`` in ``run_dir``."""
     from .netcdf_out import GaugeRecorder, metadata_from
 
-    return GaugeRecorder(run_dir / "gauges.nc", run_dir / "gauges_profiles.nc", sampler, metadata_from(indat))
+    return GaugeRecorder(run_dir / "gauges.nc", run_dir / "gauges_profiles.nc", sampler, metadata_from(indat),
+                         append_after=append_after)
+
+
+def _read_ipart(case_dir: Path, indat: Indat) -> ParticleSet:
+    """The IPART of a case directory, with the moving-boundary count of its Floating_Bodies.txt."""
+    nbfm = indat.nbf
+    if (case_dir / "Floating_Bodies.txt").exists():
+        from .legacy.objects import read_floating_bodies
+
+        nbfm = read_floating_bodies(case_dir / "Floating_Bodies.txt").nbfm or indat.nbf
+    return read_particle_file(case_dir / "IPART", nb=indat.nb, nbf=indat.nbf, nbfm=max(nbfm, indat.nbf),
+                              n_particles=indat.np)
 
 
 def _setup_for_directory(case_dir: Path, indat: Indat, zmax: float) -> RunSetup:
@@ -129,17 +141,14 @@ def solve_directory(
         remove_outputs(case_dir, overwrite)
     indat = read_indat(case_dir / "INDAT")
     check_directory_supported(case_dir, indat)
-    nbfm = indat.nbf
-    if (case_dir / "Floating_Bodies.txt").exists():
-        from .legacy.objects import read_floating_bodies
-
-        nbfm = read_floating_bodies(case_dir / "Floating_Bodies.txt").nbfm or indat.nbf
-    particles = read_particle_file(case_dir / "IPART", nb=indat.nb, nbf=indat.nbf, nbfm=max(nbfm, indat.nbf),
-                                   n_particles=indat.np)
+    particles = _read_ipart(case_dir, indat)
     setup = _setup_for_directory(case_dir, indat, zmax=indat.vlz)
     setup.config_overrides["i_compat"] = int(sphysics_compat)
     if gauges is not None:
         sampler = gauge_sampler(Path(gauges), indat, particles, paddle_mean_x(case_dir), still_water_level)
+        if Path(gauges).resolve() != (case_dir / Path(gauges).name).resolve():
+            _copy_into(Path(gauges), case_dir, Manifest(case_dir))  # kept with the run (for --resume)
+        setup.gauge_file, setup.still_water_level = Path(gauges).name, still_water_level
         setup.gauge_recorder = gauge_recorder(sampler, indat, case_dir)
     return solve(indat, particles, case_dir, setup, tmax=tmax, threads=threads, progress=progress)
 
@@ -224,6 +233,61 @@ def run_case(
     setup.config_overrides["i_compat"] = int(sphysics_compat)
     if gauges_path is not None:
         _copy_into(gauges_path, run_dir, manifest)
+        setup.gauge_file, setup.still_water_level = gauges_path.name, still_water_level
         setup.gauge_recorder = gauge_recorder(sampler, generated.indat, run_dir)
     return solve(generated.indat, generated.particles, run_dir, setup, tmax=tmax, threads=threads,
                  progress=progress)
+
+
+def resume_run(
+    run_dir: Path | str,
+    *,
+    tmax: float | None = None,
+    threads: int | None = None,
+    progress: bool | None = None,
+) -> RunSummary:
+    """Continue an interrupted or finished run from its checkpoint, bit-identically.
+
+    ``run_dir`` is a run directory of `run_case` or `solve_directory`: its last
+    checkpoint (``sphdrive-checkpoint.npz``, written after every PART file and at
+    the end or stop) is restored, and the run goes on to ``tmax`` (default: an
+    interrupted run's own tmax, or the case's tmax of INDAT for a run that
+    finished) exactly as if it had never stopped: the same steps, PART
+    files numbered on, DT, ENERGY and the NetCDF gauges appended without gaps or
+    duplicate times. Outputs written after the checkpoint (by a run killed
+    between two checkpoints) are replaced.
+
+    Raises
+    ------
+    InputPathError
+        ``run_dir`` is not a run directory or has no checkpoint.
+    RunDirectoryError
+        Its inputs changed since the checkpoint, or the run already reached ``tmax``.
+    """
+    from .checkpoint import CHECKPOINT, read_checkpoint
+    from .errors import RunDirectoryError
+    from .support import check_directory_supported
+
+    run_dir = require_input_dir(run_dir, ("INDAT", "IPART"))
+    cp = read_checkpoint(run_dir / CHECKPOINT)
+    indat = read_indat(run_dir / "INDAT")
+    if tmax is None:  # an interrupted run goes on to its own end, a finished one to the case's tmax
+        tmax = cp.tmax if cp.time < cp.tmax else indat.tmax
+    tmax = float(tmax)
+    if not tmax > cp.time:
+        raise RunDirectoryError(f"{run_dir}: the run already reached t = {cp.time:.6g} s "
+                                f"(tmax {cp.tmax:g} s); give a larger --tmax to continue it")
+    check_directory_supported(run_dir, indat)
+    particles = _read_ipart(run_dir, indat)
+    setup = _setup_for_directory(run_dir, indat, zmax=indat.vlz)
+    setup.config_overrides["i_compat"] = int(cp.config.get("i_compat", 0))
+    if cp.gauge_file is not None:
+        sampler = gauge_sampler(run_dir / cp.gauge_file, indat, particles, paddle_mean_x(run_dir),
+                                cp.still_water_level)
+        setup.gauge_file, setup.still_water_level = cp.gauge_file, cp.still_water_level
+        setup.gauge_recorder = gauge_recorder(sampler, indat, run_dir, append_after=cp.loop.gauge_records)
+    later = [p for p in run_dir.iterdir() if p.name == "EPART" or (
+        p.name[:5] in ("PART_", "VORT_") and p.name[5:].isdigit() and int(p.name[5:]) > cp.loop.ngrab)]
+    for path in later:  # outputs of the earlier run after its checkpoint
+        path.unlink()
+    return solve(indat, particles, run_dir, setup, tmax=tmax, threads=threads, progress=progress, resume=cp)

@@ -40,7 +40,8 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
-from .errors import Interrupted
+from .checkpoint import CHECKPOINT, Checkpoint, LoopState, write_checkpoint
+from .errors import Interrupted, RunDirectoryError
 from .legacy._common import atomic_write_text
 from .legacy.indat import Indat
 from .legacy.normals import Normals
@@ -73,6 +74,7 @@ class RunSummary:
     kernel_time_s: float = 0.0
     python_share: float = 0.0
     version: str = __version__
+    resumed_from: float | None = None  # the checkpoint time [s] of a resumed run
     status: str = "running"  # running | completed | interrupted | failed
     completed: bool = False
     error: str = ""
@@ -196,6 +198,8 @@ class RunSetup:
     gate: GateMotion | None = None
     gauge_recorder: object | None = None  # GaugeRecorder: .record(time, particles), .close()
     config_overrides: dict = field(default_factory=dict)
+    gauge_file: str | None = None  # name of the gauge CSV in the run directory (for --resume)
+    still_water_level: float | None = None
 
 
 def solve(
@@ -207,6 +211,7 @@ def solve(
     tmax: float | None = None,
     threads: int | None = None,
     progress: bool | None = None,
+    resume: Checkpoint | None = None,
 ) -> RunSummary:
     """Run the solver and write PART/EPART/DT/ENERGY/RESTART (and VORT) into ``run_dir``.
 
@@ -226,6 +231,10 @@ def solve(
         OpenMP threads; default: the OpenMP default (``OMP_NUM_THREADS``).
     progress
         Progress bar on a terminal, plain lines otherwise; ``False`` for silence.
+    resume
+        Continue from this checkpoint of an earlier run of the same inputs (written to
+        ``sphdrive-checkpoint.npz`` after every PART file and at the end or stop): the
+        run goes on bit-identically to the uninterrupted one, appending to its files.
 
     Returns
     -------
@@ -248,16 +257,28 @@ def solve(
     tmax = indat.tmax if tmax is None else float(tmax)
     config = SolverConfig.from_indat(indat, **setup.config_overrides)
     solver = Solver(config, particles, normals=setup.normals, paddle=setup.paddle, gate=setup.gate)
+    loop = LoopState()
+    if resume is not None:
+        if resume.config != asdict(config):
+            changed = sorted(k for k in resume.config if resume.config.get(k) != asdict(config).get(k))
+            raise RunDirectoryError(f"{run_dir}: the inputs differ from those of the checkpoint "
+                                    f"({', '.join(changed) or 'fields'}); it cannot be resumed")
+        solver.restore(resume.real, resume.integer)
+        loop = resume.loop
     summary = RunSummary(
         run_dir=str(run_dir), np=particles.np, nb=particles.nb, n_fluid=particles.n_fluid,
-        threads=get_num_threads(), tmax=tmax,
+        threads=get_num_threads(), tmax=tmax, resumed_from=resume.time if resume is not None else None,
     )
+    summary.files = list(loop.files)
+    summary.n_part_files = loop.ngrab
     manifest = Manifest(run_dir)
-    manifest.add(["run.json", "ENERGY"])
+    manifest.add(["run.json", "ENERGY", CHECKPOINT])
     summary.write(run_dir / "run.json")
-    dt_rows: list[tuple[float, float, float, float]] = []
-    energy_rows: list[np.ndarray] = [solver.energy()]
+    dt_rows: list[tuple[float, ...]] = [tuple(row) for row in loop.dt_rows]
+    energy_rows: list[np.ndarray] = [np.asarray(row) for row in loop.energy_rows] or [solver.energy()]
     write_energy(run_dir / "ENERGY", EnergyLog(*np.array(energy_rows).T))
+    if dt_rows:  # a resumed run: DT as at the checkpoint (a stop's EPART row is dropped)
+        write_dt(run_dir / "DT", DtLog(*np.array(dt_rows).T))
     recorder = setup.gauge_recorder
     bar = Progress(tmax, enabled=progress)
     writer = OutputWriter()
@@ -278,6 +299,9 @@ def solve(
         # meanwhile); the files are written by the writer thread, in order.
         frame = solver.particles()
         time_now, itime, dt_next = solver.time, solver.itime, solver.dt
+        state = solver.checkpoint()
+        energy_now = [list(map(float, row)) for row in energy_rows]
+        dt_before = [list(map(float, row)) for row in dt_rows]
         dt_rows.append((time_now, *solver.dt_record))
         dt_log = DtLog(*np.array(dt_rows).T)
         vort = None
@@ -287,6 +311,15 @@ def solve(
         summary.sim_time, summary.steps, summary.particles_lost = time_now, itime, solver.nlost
         summary.last_output, summary.last_output_time = name, time_now
         progress_record = asdict(summary)
+        part = name.startswith("PART_")
+        n_records = (recorder.n_records + 1 if part else recorder.n_records) if recorder is not None else 0
+        # The loop state after this output (an EPART row is not carried into a resumed run).
+        after = LoopState(ngrab=ngrab, t_energy=t_energy, dt_rows=[list(map(float, r)) for r in dt_rows]
+                          if part else dt_before, energy_rows=energy_now,
+                          files=[f for f in summary.files if f.startswith("PART_")], gauge_records=n_records)
+        checkpoint = Checkpoint(real=state[0], integer=state[1], loop=after, config=asdict(config),
+                                time=time_now, itime=itime, tmax=tmax, gauge_file=setup.gauge_file,
+                                still_water_level=setup.still_water_level)
 
         def write() -> None:
             manifest.add([name, "DT", "RESTART"] + ([f"VORT_{ngrab:04d}"] if vort is not None else []))
@@ -295,14 +328,15 @@ def solve(
             write_restart(run_dir / "RESTART", Restart(itime, time_now, ngrab, dt_next))
             if vort is not None:
                 write_vort(run_dir / f"VORT_{ngrab:04d}", vort)
-            if recorder is not None and name.startswith("PART_"):
+            if recorder is not None and part:
                 recorder.record(time_now, frame)
+            write_checkpoint(run_dir / CHECKPOINT, checkpoint)
             write_summary(run_dir / "run.json", progress_record)
 
         writer.submit(write)
 
-    ngrab = 0
-    t_energy = 0.0  # time of the last ENERGY row
+    ngrab = loop.ngrab
+    t_energy = loop.t_energy  # time of the last ENERGY row
 
     try:
         with stop.installed():
@@ -319,13 +353,14 @@ def solve(
                     energy_due = solver.time > t_energy_next
                     if timed_advance(np.inf, 1) == 0:
                         break  # stopped before that step: the stop state is written below
+                    if energy_due:  # first, so that a PART's checkpoint of this step holds the row
+                        t_energy = solver.time
+                        energy_rows.append(solver.energy())
                     if part_due:
                         ngrab += 1
                         record(f"PART_{ngrab:04d}", ngrab)
                         summary.n_part_files = ngrab
                     if energy_due:
-                        t_energy = solver.time
-                        energy_rows.append(solver.energy())
                         energy_log = EnergyLog(*np.array(energy_rows).T)
                         writer.submit(lambda log=energy_log: write_energy(run_dir / "ENERGY", log))
                     bar.update(solver.time, solver.itime)
@@ -352,10 +387,11 @@ def solve(
             summary.particles_lost = solver.nlost
             summary.wall_time_s = _time.perf_counter() - wall0
             summary.kernel_time_s = kernel[0]
-            if summary.wall_time_s > 0:
-                summary.particle_steps_per_s = solver.np * solver.itime / summary.wall_time_s
+            steps0, time0 = (resume.itime, resume.time) if resume is not None else (0, 0.0)
+            if summary.wall_time_s > 0:  # the rates of this session (after the checkpoint, if resumed)
+                summary.particle_steps_per_s = solver.np * (solver.itime - steps0) / summary.wall_time_s
                 summary.python_share = max(summary.wall_time_s - kernel[0], 0.0) / summary.wall_time_s
-            if solver.time > 0:
-                summary.wall_s_per_sim_s = summary.wall_time_s / solver.time
+            if solver.time > time0:
+                summary.wall_s_per_sim_s = summary.wall_time_s / (solver.time - time0)
             summary.write(run_dir / "run.json")
     return summary
