@@ -20,7 +20,7 @@ module sph_api_data
   public :: set_config_int, set_config_real, get_config_int, get_config_real
   public :: set_field, get_field, set_int_field, get_int_field, set_boundary_pointers, get_status
   public :: energy, kernel_values, eos_values, eos_density, neighbour_pairs, name_count, name_of
-  public :: checkpoint_size, checkpoint_get, checkpoint_put
+  public :: checkpoint_size, checkpoint_get, checkpoint_put, set_restart_clock
 
 contains
 
@@ -440,5 +440,34 @@ contains
     if (.not. ready(handle, ierr, errmsg)) return
     call checkpoint_unpack(table(handle)%s, r, iv, ierr, errmsg)
   end subroutine checkpoint_put
+
+  !> Continue instance `handle` (just initialised from the restart particles) as
+  !> SPHysics' restart does (sphysics_reference.md §5.5): the clock of RESTART (time,
+  !> steps taken, next time step), the Verlet previous-step values set to the current
+  !> ones; the Beeman histories stay zero, e and p, c were reset by api_initialise.
+  subroutine set_restart_clock(handle, time, itime, dt, ierr, errmsg)
+    integer, intent(in) :: handle
+    real(wp), intent(in) :: time
+    integer, intent(in) :: itime
+    real(wp), intent(in) :: dt
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    errmsg = ''
+    if (.not. ready(handle, ierr, errmsg)) return
+    if (itime < 0 .or. .not. (dt > 0.0_wp) .or. .not. (time >= 0.0_wp)) then
+       ierr = err_setup
+       write (errmsg, '(a,es14.6,a,i0,a,es14.6)') 'restart clock: time ', time, ', itime ', itime, &
+            ', dt ', dt
+       return
+    end if
+    associate (st => table(handle)%s%st)
+      st%time = time
+      st%itime = itime
+      st%dt = dt
+      st%um = st%u
+      st%wm = st%w
+      st%rhom = st%rho
+    end associate
+  end subroutine set_restart_clock
 
 end module sph_api_data

@@ -424,6 +424,10 @@ class Solver:
         iv = np.ascontiguousarray(iv, dtype=np.int32)
         _call(_data.checkpoint_put, self._handle, r.size, iv.size, r, iv)
 
+    def set_restart_clock(self, time: float, itime: int, dt: float) -> None:
+        """Continue as SPHysics' restart does (RESTART's time, steps and next dt; §5.5)."""
+        _call(_data.set_restart_clock, self._handle, float(time), int(itime), float(dt))
+
     def request_stop(self, stop: bool = True) -> None:
         """Ask an `advance` running in another thread to return before its next step.
 

@@ -7,11 +7,13 @@ import warnings
 from pathlib import Path
 
 from .check import case_warnings
-from .errors import InputPathError, SphdriveWarning
+from .errors import InputPathError, SphdriveWarning, UnsupportedOptionError
 from .legacy.indat import Indat, read_indat
 from .legacy.normals import read_normals
 from .legacy.objects import read_gate, read_wavemaker
 from .legacy.particles_io import read_particle_file
+from .legacy.text_outputs import Restart, write_restart
+from .legacy_restart import legacy_restart, restart_particles
 from .motion import gate_from_record, paddle_from_wavemaker, paddle_mean_x
 from .particles import ParticleSet
 from .rundir import Manifest, prepare_output_dir, remove_outputs, require_input_dir
@@ -137,20 +139,28 @@ def solve_directory(
             if record.iopt_wavemaker == 1 and record.i_paddleType == 3:
                 _copy_into(case_dir / record.paddle_fileName, run_dir, manifest)
         case_dir = run_dir
-    else:
-        remove_outputs(case_dir, overwrite)
     indat = read_indat(case_dir / "INDAT")
     check_directory_supported(case_dir, indat)
+    restart = legacy_restart(case_dir, indat, overwrite) if output is None else None
+    if output is None and restart is None:
+        remove_outputs(case_dir, overwrite)
+        if overwrite and indat.i_restartRun == 2:  # a new run with checkpointing: a zero RESTART
+            write_restart(case_dir / "RESTART", Restart(0, 0.0, 0, indat.dt))
     particles = _read_ipart(case_dir, indat)
     setup = _setup_for_directory(case_dir, indat, zmax=indat.vlz)
     setup.config_overrides["i_compat"] = int(sphysics_compat)
+    if restart is not None:
+        piston = setup.paddle is not None and setup.paddle.paddle_type == 1
+        particles = restart_particles(case_dir, indat, particles, restart,
+                                      compat_piston=sphysics_compat and piston)
     if gauges is not None:
         sampler = gauge_sampler(Path(gauges), indat, particles, paddle_mean_x(case_dir), still_water_level)
         if Path(gauges).resolve() != (case_dir / Path(gauges).name).resolve():
             _copy_into(Path(gauges), case_dir, Manifest(case_dir))  # kept with the run (for --resume)
         setup.gauge_file, setup.still_water_level = Path(gauges).name, still_water_level
         setup.gauge_recorder = gauge_recorder(sampler, indat, case_dir)
-    return solve(indat, particles, case_dir, setup, tmax=tmax, threads=threads, progress=progress)
+    return solve(indat, particles, case_dir, setup, tmax=tmax, threads=threads, progress=progress,
+                 legacy=restart)
 
 
 def run_case(
@@ -209,6 +219,10 @@ def run_case(
     case_file = Path(case_file)
     case = parse_case_file(case_file)
     check_case_supported(case)
+    if case.numerics.i_restartRun in (1, 3):
+        raise UnsupportedOptionError(case_file, case.line_of("i_restartRun"), (
+            f"i_restartRun = {case.numerics.i_restartRun} restarts an earlier run in its own directory: "
+            "set it in that run's INDAT and use `sphdrive solve RUNDIR` (or `sphdrive run --resume RUNDIR`)"))
     estimate = check_case_size(case, max_particles)
     for text in case_warnings(case, estimate):
         warnings.warn(text, SphdriveWarning, stacklevel=2)

@@ -17,7 +17,8 @@ ends, normally or not, only after every submitted file is written.
 The time loop runs in a kernel thread of its own, so that the main thread
 stays free for signals: SIGINT and SIGTERM ask the kernel to stop before its
 next step (`Solver.request_stop`), the state at the stop time is written as
-at the end of a run (EPART, a DT row, RESTART), the NetCDF files are closed,
+at the end of a run (EPART and its DT row; RESTART names the last PART file, as in
+SPHysics; the exact stop state is in the checkpoint), the NetCDF files are closed,
 ``run.json`` says ``"status": "interrupted"`` with the reason, and
 `Interrupted` is raised (exit 130 or 143 in the CLI). A second signal leaves
 at once. ``run.json`` is written when the run starts and after every output
@@ -47,6 +48,7 @@ from .legacy.indat import Indat
 from .legacy.normals import Normals
 from .legacy.particles_io import write_particle_file
 from .legacy.text_outputs import DtLog, EnergyLog, Restart, write_dt, write_energy, write_restart, write_vort
+from .legacy_restart import LegacyRestart
 from .library import Solver, SolverConfig, get_num_threads, set_num_threads
 from .motion import GateMotion, PaddleMotion
 from .particles import ParticleSet
@@ -212,6 +214,7 @@ def solve(
     threads: int | None = None,
     progress: bool | None = None,
     resume: Checkpoint | None = None,
+    legacy: LegacyRestart | None = None,
 ) -> RunSummary:
     """Run the solver and write PART/EPART/DT/ENERGY/RESTART (and VORT) into ``run_dir``.
 
@@ -235,6 +238,9 @@ def solve(
         Continue from this checkpoint of an earlier run of the same inputs (written to
         ``sphdrive-checkpoint.npz`` after every PART file and at the end or stop): the
         run goes on bit-identically to the uninterrupted one, appending to its files.
+    legacy
+        An SPHysics restart (``i_restartRun`` 1 or 3, `pysph_driver.legacy_restart`):
+        ``particles`` are then the restart particles, the clock comes from RESTART.
 
     Returns
     -------
@@ -246,7 +252,8 @@ def solve(
     ------
     Interrupted
         SIGINT or SIGTERM stopped the run; the state at the stop time was written
-        (EPART, DT, RESTART) and ``run.json`` says ``"status": "interrupted"``.
+        (EPART and its DT row, and the checkpoint that ``--resume`` continues from) and
+        ``run.json`` says ``"status": "interrupted"``.
     NumericalInstability
         The run blew up; the outputs written so far are valid.
     """
@@ -265,6 +272,12 @@ def solve(
                                     f"({', '.join(changed) or 'fields'}); it cannot be resumed")
         solver.restore(resume.real, resume.integer)
         loop = resume.loop
+    elif legacy is not None:
+        rec = legacy.record
+        solver.set_restart_clock(rec.time, rec.itime, rec.dt)
+        if setup.paddle is not None or setup.gate is not None:
+            solver.place_boundaries_at(rec.time)
+        loop = LoopState(ngrab=rec.ngrab, t_energy=rec.time, dt_rows=legacy.dt_rows)
     summary = RunSummary(
         run_dir=str(run_dir), np=particles.np, nb=particles.nb, n_fluid=particles.n_fluid,
         threads=get_num_threads(), tmax=tmax, resumed_from=resume.time if resume is not None else None,
@@ -322,10 +335,12 @@ def solve(
                                 still_water_level=setup.still_water_level)
 
         def write() -> None:
-            manifest.add([name, "DT", "RESTART"] + ([f"VORT_{ngrab:04d}"] if vort is not None else []))
+            vort_name = [f"VORT_{ngrab:04d}"] if vort is not None else []
+            manifest.add([name, "DT"] + (["RESTART"] if part else []) + vort_name)
             write_particle_file(run_dir / name, frame)
             write_dt(run_dir / "DT", dt_log)
-            write_restart(run_dir / "RESTART", Restart(itime, time_now, ngrab, dt_next))
+            if part:  # as in SPHysics, RESTART names the last PART file (never EPART)
+                write_restart(run_dir / "RESTART", Restart(itime, time_now, ngrab, dt_next))
             if vort is not None:
                 write_vort(run_dir / f"VORT_{ngrab:04d}", vort)
             if recorder is not None and part:

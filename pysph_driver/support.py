@@ -17,7 +17,7 @@ from .legacy.particles_io import check_particle_rows
 
 def check_case_supported(case: Case) -> None:
     """Raise `UnsupportedOptionError` for the first option the solver cannot run."""
-    num, run, geo = case.numerics, case.run, case.geometry
+    run, geo = case.run, case.geometry
     path = case.path or "<case>"
 
     def refuse(key: str, what: str, line: int | None = None) -> None:
@@ -29,8 +29,6 @@ def check_case_supported(case: Case) -> None:
     wedge = getattr(geo, "wedge", None)
     if wedge is not None:
         refuse("", "the sliding Raichlen wedge is not supported by the solver yet", wedge.line)
-    if num.i_restartRun in (1, 3):
-        refuse("i_restartRun", f"restarting a run (i_restartRun = {num.i_restartRun}) is not supported yet")
     if run.iRiemannSolver != 0:
         refuse("iRiemannSolver", f"Riemann solvers (iRiemannSolver = {run.iRiemannSolver}) are not supported "
                                  "by the solver yet")
@@ -45,8 +43,6 @@ def check_indat_supported(indat: Indat, source: Path | str) -> None:
     def refuse(name: str, what: str) -> None:
         raise UnsupportedOptionError(source, lines[name], what)
 
-    if indat.i_restartRun in (1, 3):
-        refuse("i_restartRun", f"restarting a run (i_restartRun = {indat.i_restartRun}) is not supported yet")
     if indat.iRiemannSolver != 0:
         refuse("iRiemannSolver", "Riemann solvers are not supported by the solver yet")
     if indat.t_sta_det <= indat.t_end_det:

@@ -86,8 +86,10 @@ def test_signal_stops_within_a_step_with_a_final_state(
     assert summary["last_output"] == "EPART"
     assert dt.time[-1] == pytest.approx(summary["sim_time"], rel=1e-12)
     assert dt.time[-2] < summary["sim_time"] < dt.time[-2] + 0.02 + 0.01  # not the next output time
+    # RESTART names the last PART file, as in SPHysics; the checkpoint holds the stop state
     restart = (run / "RESTART").read_text().split()
-    assert int(restart[0]) == summary["steps"]
+    assert int(restart[2]) == n_parts and float(restart[1]) == pytest.approx(dt.time[-2], rel=1e-7)
+    assert (run / "sphdrive-checkpoint.npz").is_file()
     assert read_particle_file(run / "EPART").shape[0] == read_indat(run / "INDAT").np
 
 
