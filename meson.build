@@ -36,6 +36,7 @@ kernel_src = files(
   'fortran/sph_viscosity.f90',
   'fortran/sph_gradients.f90',
   'fortran/sph_moving.f90',
+  'fortran/sph_floating.f90',
   'fortran/sph_density_filter.f90',
   'fortran/sph_step.f90',
   'fortran/sph_ini.f90',

@@ -10,8 +10,8 @@
 !> 10), evaluated from particle i's side; for j's side the operands swap
 !> (r_ji = -r_ij exactly), so the pair terms are exactly antisymmetric.
 module sph_ac
-  use sph_kinds, only: wp
-  use sph_types, only: sph_config, sph_state, kind_fluid
+  use sph_kinds, only: wp, pi
+  use sph_types, only: sph_config, sph_state, kind_fluid, kind_floating
   use sph_kernel, only: kernel_params
   use sph_neighbours, only: neighbour_list, chunk, load_chunk
   use sph_boundary, only: bc_repulsive, repulsive_force
@@ -143,6 +143,8 @@ contains
        if (st%iflag(i) /= 0) then
           if (fluid) then
              call fluid_sums(cfg, st, kp, nl, wk, op, i, sm)
+          else if (st%kind(i) == kind_floating) then
+             call floating_sums(cfg, st, kp, nl, wk, op, i, sm)
           else
              call boundary_sums(st, kp, nl, op%eta2, i, sm)
           end if
@@ -221,6 +223,165 @@ contains
     end if
   end subroutine fluid_sums
 
+  !> Floating-body particle i (sphysics_reference.md §2.13): the pair forces on it
+  !> (forces, not accelerations: dudt, dwdt of a floating particle hold the force
+  !> [N/m]; the body sums them, sph_floating), gathered from i's side only.
+  !> iBC = 2: F_i = -m_i sum_j m_j (P_i/rho_i^2 + P_j/rho_j^2 + Pi_ij + R f^4) grad_i W
+  !> (laminar: + m_i m_j 4 nu r.grad W/((rho_i+rho_j)(r^2+eta^2)) v_ij) over fluid, wall
+  !> and other bodies' particles; continuity (the DBC density) over the same neighbours.
+  !> Pairs within the body are skipped (their sum is zero for a rigid body); under
+  !> i_compat = 1 they are kept and the viscous term is added without the factor m_i,
+  !> as the original does (an acceleration added to a force).
+  !> iBC = 1: the reaction -m_j (f_j + a_v) of the repulsive force and wall viscosity
+  !> that fluid neighbour j receives from i (§2.10, the same arithmetic with the
+  !> operands swapped), and the boundary-boundary contact force of §2.13 with the
+  !> particles of walls and other bodies (no friction model, see sph_floating).
+  subroutine floating_sums(cfg, st, kp, nl, wk, op, i, sm)
+    type(sph_config), intent(in) :: cfg
+    type(sph_state), intent(in) :: st
+    type(kernel_params), intent(in) :: kp
+    type(neighbour_list), intent(in) :: nl
+    type(ac_work), intent(in) :: wk
+    type(pair_options), intent(in) :: op
+    integer, intent(in) :: i
+    type(sums), intent(inout) :: sm
+    integer :: jn(chunk)
+    real(wp) :: drx(chunk), drz(chunk), rr2(chunk), pw(chunk), frx(chunk), frz(chunk), inr(chunk)
+    integer :: k0, m, k, j, bi, bj, idi, idj
+    real(wp) :: mi, mj, vfac, fx, fz, ar, dux, duz, dot, pterm, pvisc, rsum, inv_r2e, lam, ffx, ffz
+    logical :: compat
+
+    compat = (cfg%i_compat == 1)
+    idi = st%id(i)
+    bi = body_of(st, idi)
+    mi = st%mass(i)
+    vfac = mi
+    if (compat) vfac = 1.0_wp
+    fx = 0.0_wp; fz = 0.0_wp; ar = 0.0_wp
+    do k0 = nl%first(i), nl%first(i + 1) - 1, chunk
+       m = min(chunk, nl%first(i + 1) - k0)
+       call load_chunk(nl, kp, st%x, st%z, i, k0, m, jn, drx, drz, rr2, pw, frx, frz, inr)
+       do k = 1, m
+          if (inr(k) < 0.5_wp) cycle
+          j = jn(k)
+          idj = st%id(j)
+          bj = 0
+          if (st%kind(j) == kind_floating) bj = body_of(st, idj)
+          dux = st%u(i) - st%u(j)
+          duz = st%w(i) - st%w(j)
+          inv_r2e = 1.0_wp / (rr2(k) + op%eta2)
+          if (op%repulsive) then
+             if (st%kind(j) == kind_fluid) then
+                ! the force of i on fluid particle j (wall_pairs from j's side), reversed
+                call repulsive_force(cfg, op%cs0, op%h, -drx(k), -drz(k), -dux, -duz, st%cs(j), st%z(j), &
+                     st%bnx(idi), st%bnz(idi), st%bdb_minus(idi), st%bdb_plus(idi), st%z(i), st%u(i), &
+                     st%w(i), ffx, ffz)
+                lam = wk%vol(j) * op%visc_wall * (drx(k) * frx(k) + drz(k) * frz(k)) * inv_r2e
+                fx = fx - st%mass(j) * (ffx - lam * dux)
+                fz = fz - st%mass(j) * (ffz - lam * duz)
+             else if (bj /= bi) then
+                if (bj > 0 .and. idj < idi) then
+                   ! j owns the pair (evaluated once with the normal of the later particle, i)
+                   call contact_force(cfg, st, op, -drx(k), -drz(k), -dux, -duz, j, i, ffx, ffz)
+                   fx = fx - mi * ffx
+                   fz = fz - mi * ffz
+                else
+                   call contact_force(cfg, st, op, drx(k), drz(k), dux, duz, i, j, ffx, ffz)
+                   fx = fx + st%mass(j) * ffx
+                   fz = fz + st%mass(j) * ffz
+                end if
+             end if
+             cycle
+          end if
+          if (bj == bi) then
+             if (.not. compat) cycle
+          else
+             ! continuity (seed Eq. 4) over every neighbour but the own body: the DBC density
+             ar = ar + st%mass(j) * (dux * frx(k) + duz * frz(k))
+             sm%vmax = max(sm%vmax, (drx(k) * dux + drz(k) * duz) * inv_r2e)
+          end if
+          mj = st%mass(j)
+          pterm = wk%prs(i) + wk%prs(j)
+          if (op%tensile) pterm = pterm + (wk%rs(i) + wk%rs(j)) * (pw(k) * kp%inv_wdp)**4
+          rsum = 1.0_wp / (st%rho(i) + st%rho(j))
+          fx = fx - mi * mj * pterm * frx(k)
+          fz = fz - mi * mj * pterm * frz(k)
+          if (op%laminar) then
+             lam = mj * 4.0_wp * op%nu * rsum * (drx(k) * frx(k) + drz(k) * frz(k)) * inv_r2e
+             fx = fx + vfac * lam * dux
+             fz = fz + vfac * lam * duz
+          else
+             dot = drx(k) * dux + drz(k) * duz
+             if (dot < 0.0_wp) then
+                pvisc = -op%alpha * (st%cs(i) + st%cs(j)) * (op%h * dot * inv_r2e) * rsum
+                fx = fx - vfac * mj * pvisc * frx(k)
+                fz = fz - vfac * mj * pvisc * frz(k)
+             end if
+          end if
+       end do
+    end do
+    sm%ax = fx
+    sm%az = fz
+    if (.not. op%repulsive) sm%ar = ar
+  end subroutine floating_sums
+
+  !> The body of floating particle id (0 when no bodies are set).
+  pure integer function body_of(st, id) result(b)
+    type(sph_state), intent(in) :: st
+    integer, intent(in) :: id
+    b = 0
+    if (allocated(st%fb%body)) b = st%fb%body(id)
+  end function body_of
+
+  !> The boundary-boundary contact force per unit mass of the partner, on floating
+  !> particle a from boundary particle b, with b's normal (sphysics_reference.md §2.13,
+  !> steps 1-6; no friction). (drx, drz) = r_a - r_b, (dux, duz) = v_a - v_b.
+  subroutine contact_force(cfg, st, op, drx, drz, dux, duz, a, b, fx, fz)
+    type(sph_config), intent(in) :: cfg
+    type(sph_state), intent(in) :: st
+    type(pair_options), intent(in) :: op
+    real(wp), intent(in) :: drx, drz, dux, duz
+    integer, intent(in) :: a, b
+    real(wp), intent(out) :: fx, fz
+    real(wp) :: nx, nz, psi, q, xi, db, un, beta, amp, epsz, epsu, fn, vnorm, tt
+    integer :: ida, idb
+    fx = 0.0_wp; fz = 0.0_wp
+    ida = st%id(a); idb = st%id(b)
+    nx = st%bnx(idb); nz = st%bnz(idb)
+    psi = drx * nx + drz * nz
+    if (psi > 0.0_wp) then
+       q = psi / (2.0_wp * op%h)
+    else if (psi < 0.0_wp) then
+       q = 0.2_wp * abs(psi) / (2.0_wp * op%h)
+    else
+       q = 5.0e-4_wp
+    end if
+    xi = drx * nz - drz * nx
+    db = st%bdb_minus(idb)
+    if (xi > 0.0_wp) db = st%bdb_plus(idb)
+    if (q >= 1.0_wp .or. abs(xi) >= db) return
+    tt = nz * st%bnz(ida) + nx * st%bnx(ida)      ! t_a . t_b with t = (n_z, -n_x)
+    if (abs(tt) < 0.6_wp) return
+    un = dux * nx + duz * nz
+    beta = cfg%coef / 10.0_wp
+    if (un > 0.0_wp) then
+       amp = (0.005_wp * op%cs0**2 / beta**2 - op%cs0 * un / beta) / op%h
+    else
+       amp = -10.0_wp * op%cs0 * un / (beta * op%h)
+    end if
+    if (q < 0.2_wp .and. st%bp_minus(idb) /= idb .and. st%bp_plus(idb) /= idb) q = 2.5e-7_wp
+    epsz = 1.0_wp
+    if (cfg%g > 0.0_wp) epsz = 1.0_wp + (st%u(b)**2 + st%w(b)**2) / (2.0_wp * cfg%g * cfg%h_swl)
+    epsu = 0.0_wp
+    if (un < 0.0_wp) epsu = min(40.0_wp * abs(un) / op%cs0, 1.0_wp)
+    vnorm = 1.0_wp
+    if (cfg%lattice == 2) vnorm = 0.5_wp
+    fn = amp * (epsz + epsu) * (1.0_wp - q) / sqrt(q) * vnorm
+    fn = 0.5_wp * (1.0_wp + cos(pi * abs(xi) / db)) * fn
+    fx = fn * nx
+    fz = fn * nz
+  end subroutine contact_force
+
   !> Boundary particle i (dynamic boundary): continuity over its fluid
   !> neighbours only (seed Eq. 4, no kernel correction for boundaries).
   subroutine boundary_sums(st, kp, nl, eta2, i, sm)
@@ -234,7 +395,9 @@ contains
     real(wp) :: drx(chunk), drz(chunk), rr2(chunk), pw(chunk), frx(chunk), frz(chunk), inr(chunk)
     integer :: k0, kend, m, k, j
     real(wp) :: dux, duz, dot, ar, vm, ui, wi
-    kend = nl%first(i) + nl%nfl(i) - 1
+    ! the fluid neighbours, then the floating-body particles that a wall particle lists
+    ! under DBC (none without floating bodies)
+    kend = nl%first(i + 1) - 1
     ui = st%u(i); wi = st%w(i)
     do k0 = nl%first(i), kend, chunk
        m = min(chunk, kend - k0 + 1)

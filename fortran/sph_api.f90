@@ -13,6 +13,8 @@ module sph_api
        solver_vorticity, solver_evaluate, solver_request_stop
   use sph_moving, only: paddle_none, paddle_piston, paddle_flap, paddle_table
   use sph_handles, only: table, valid_handle, ready, handle_create, handle_destroy
+  use sph_floating, only: bodies_allocate, bodies_initialise
+  use sph_types, only: kind_floating
   !$ use omp_lib, only: omp_set_num_threads, omp_get_max_threads
   implicit none
   private
@@ -20,6 +22,7 @@ module sph_api
   public :: api_create, api_destroy, api_allocate, api_initialise, advance, density_filter
   public :: evaluate_rates, set_num_threads, get_num_threads, request_stop
   public :: set_paddle, set_paddle_table, set_gate, place_boundaries_at, compute_vorticity
+  public :: set_floating_bodies, get_floating_bodies
 
 contains
 
@@ -225,6 +228,92 @@ contains
     call solver_evaluate(table(handle)%s, ierr, errmsg)
   end subroutine evaluate_rates
 
+
+  !> Floating bodies (sphysics_reference.md §2.13, Floating_Bodies.txt §4.4), after
+  !> api_initialise: body k owns the boundary particles last(k-1)+1 .. last(k)
+  !> (last(0) = nbfm, last(n) = nb); mass [kg/m], inertia [kg m], friction
+  !> coefficient, centre (xc, zc), velocity (u, w) and spin om as in the file:
+  !> anticlockwise-positive (the generator's sign) except under i_compat = 1,
+  !> where it is the original solver's clockwise-positive value.
+  subroutine set_floating_bodies(handle, n, last, mass, inertia, friction, xc, zc, u, w, om, ierr, errmsg)
+    integer, intent(in) :: handle, n
+    integer, intent(in) :: last(n)
+    real(wp), intent(in) :: mass(n), inertia(n), friction(n), xc(n), zc(n), u(n), w(n), om(n)
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    integer :: k, first, id
+    errmsg = ''
+    if (.not. ready(handle, ierr, errmsg)) return
+    associate (s => table(handle)%s)
+      first = s%st%nbfm + 1
+      do k = 1, n
+         if (last(k) < first .or. last(k) > s%st%nb .or. (k == n .and. last(k) /= s%st%nb)) then
+            ierr = err_setup
+            write (errmsg, '(a,i0,a,i0,a,i0,a,i0,a)') 'floating body ', k, ' ends at particle ', last(k), &
+                 ': the bodies must fill the particles nbfm+1..nb = ', s%st%nbfm + 1, '..', s%st%nb, &
+                 ' in increasing blocks'
+            return
+         end if
+         if (.not. (mass(k) > 0.0_wp .and. inertia(k) > 0.0_wp)) then
+            ierr = err_setup
+            write (errmsg, '(a,i0,a)') 'floating body ', k, ' needs a positive mass and moment of inertia'
+            return
+         end if
+         first = last(k) + 1
+      end do
+      if (n == 0 .and. s%st%nb > s%st%nbfm) then
+         ierr = err_setup
+         errmsg = 'floating particles nbfm+1..nb need their bodies'
+         return
+      end if
+      call bodies_allocate(s%st, n)
+      first = s%st%nbfm + 1
+      do k = 1, n
+         s%st%fb%first(k) = first
+         s%st%fb%last(k) = last(k)
+         first = last(k) + 1
+         do id = s%st%fb%first(k), s%st%fb%last(k)
+            if (s%st%kind(s%st%slot(id)) /= kind_floating) then
+               ierr = err_setup
+               errmsg = 'a floating body holds a particle that is not a floating-body particle'
+               return
+            end if
+         end do
+      end do
+      s%st%fb%mass = mass; s%st%fb%inertia = inertia; s%st%fb%friction = friction
+      s%st%fb%xc = xc; s%st%fb%zc = zc; s%st%fb%u = u; s%st%fb%w = w
+      s%st%fb%om = om
+      if (s%cfg%i_compat == 1) s%st%fb%om = -om
+      call bodies_initialise(s%cfg, s%st)
+      s%wk%nl%valid = .false.
+    end associate
+  end subroutine set_floating_bodies
+
+  !> The state of the n floating bodies: values(k, :) = xc, zc, u, w, om (in the
+  !> sign of set_floating_bodies), th (angle turned since the start, anticlockwise
+  !> [rad]), fx, fz, torque (the pair force and torque of the last evaluation,
+  !> gravity excluded).
+  subroutine get_floating_bodies(handle, n, values, ierr, errmsg)
+    integer, intent(in) :: handle, n
+    real(wp), intent(out) :: values(n, 9)
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    errmsg = ''
+    values = 0.0_wp
+    if (.not. ready(handle, ierr, errmsg)) return
+    associate (fb => table(handle)%s%st%fb)
+      if (n /= fb%n) then
+         ierr = err_setup
+         write (errmsg, '(a,i0,a,i0)') 'asked for ', n, ' floating bodies; the run has ', fb%n
+         return
+      end if
+      if (n == 0) return
+      values(:, 1) = fb%xc; values(:, 2) = fb%zc; values(:, 3) = fb%u; values(:, 4) = fb%w
+      values(:, 5) = fb%om
+      if (table(handle)%s%cfg%i_compat == 1) values(:, 5) = -fb%om
+      values(:, 6) = fb%th; values(:, 7) = fb%fx; values(:, 8) = fb%fz; values(:, 9) = fb%tq
+    end associate
+  end subroutine get_floating_bodies
 
   !> Set the number of OpenMP threads (no effect without OpenMP).
   subroutine set_num_threads(n)

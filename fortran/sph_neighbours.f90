@@ -11,7 +11,8 @@
 !> neighbours first (nfl(i) of them), then its boundary neighbours. Which pairs
 !> are listed (`list_interaction`): a fluid particle lists every particle, a
 !> boundary particle only fluid ones and only under dynamic boundaries
-!> (boundary-boundary pairs are never computed, sphysics_reference.md §1.4).
+!> (boundary-boundary pairs are never computed, sphysics_reference.md §1.4),
+!> except a floating-body particle, which lists every particle (§2.13).
 !> `list_all` lists every pair (neighbour search tests).
 !>
 !> `load_chunk` turns up to `chunk` list entries of one particle into pair
@@ -19,7 +20,7 @@
 !> filters, KGC, velocity gradients) are plain loops over that chunk.
 module sph_neighbours
   use sph_kinds, only: wp
-  use sph_types, only: sph_state, kind_fluid
+  use sph_types, only: sph_state, kind_fluid, kind_floating
   use sph_kernel, only: kernel_params, kernel_gaussian, kernel_quadratic, kernel_cubic, kernel_wendland, &
        wendland_pair, quadratic_pair, cubic_pair, gaussian_pair
   use sph_divide, only: cell_grid, cell_column, ensure_int, ensure_real
@@ -146,12 +147,15 @@ contains
       integer, intent(out) :: nf, nbd
       integer :: c, kx, kz, jx, jxx, k, jj, klo, khi, zlo, zhi, pf, pb
       real(wp) :: xi, zi, ddx, ddz, rc2
-      logical :: ifluid, jfluid
+      logical :: ifluid, jfluid, ifloat
       nf = 0; nbd = 0; pf = 0; pb = 0
       c = cg%pcell(i)
       if (c == 0) return
       ifluid = (st%kind(i) == kind_fluid)
-      if (mode == list_interaction .and. .not. ifluid .and. .not. dbc) return
+      ! A floating-body particle lists every neighbour, for both boundary treatments: its
+      ! body's force sums all pair terms (sphysics_reference.md §2.13).
+      ifloat = (st%kind(i) == kind_floating)
+      if (mode == list_interaction .and. .not. ifluid .and. .not. dbc .and. .not. ifloat) return
       kx = (c - 1) / cg%ncz + 1
       kz = c - (kx - 1) * cg%ncz
       zlo = max(kz - 1, 1); zhi = min(kz + 1, cg%ncz)
@@ -170,7 +174,10 @@ contains
             jj = cg%order(k)
             if (jj == i) cycle
             jfluid = (st%kind(jj) == kind_fluid)
-            if (mode == list_interaction .and. .not. ifluid .and. .not. jfluid) cycle
+            ! Under DBC a wall particle also lists the floating-body particles: their
+            ! pairs enter the continuity of both (the DBC contact of body and wall).
+            if (mode == list_interaction .and. .not. ifluid .and. .not. jfluid .and. .not. ifloat &
+                 .and. .not. (dbc .and. st%kind(jj) == kind_floating)) cycle
             ddx = min_image(xi - st%x(jj), nl%lx, nl%half_lx)
             ddz = zi - st%z(jj)
             if (ddx * ddx + ddz * ddz >= rc2) cycle

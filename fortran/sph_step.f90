@@ -20,6 +20,7 @@ module sph_step
   use sph_timestep, only: variable_time_step
   use sph_boundary, only: dbc_step_due, update_normals, bc_repulsive, bc_dynamic
   use sph_moving, only: move_boundaries, has_motion
+  use sph_floating, only: move_bodies, stage_predictor, stage_final
   implicit none
   private
 
@@ -191,6 +192,7 @@ contains
     end do
     !$omp end parallel do
     call place_boundaries(cfg, st, mo, st%time + half)
+    call move_bodies(cfg, st, stage_predictor, st%dt)
   end subroutine half_step
 
   !> Predictor-corrector: a half step with the rates at t^n, re-evaluation,
@@ -233,6 +235,7 @@ contains
     end do
     !$omp end parallel do
     call place_boundaries(cfg, st, mo, st%time + dt)
+    call move_bodies(cfg, st, stage_final, dt)
     call finish_step(cfg, st, dt, min(ddt_p, st%dt_new))
   end subroutine step_predictor_corrector
 
@@ -288,6 +291,7 @@ contains
     end if
     call eos_update(cfg, st, 1, st%np)
     call place_boundaries(cfg, st, mo, st%time + dt)
+    call move_bodies(cfg, st, stage_predictor, dt)
     call finish_step(cfg, st, dt, st%dt_new)
   end subroutine step_verlet
 
@@ -333,6 +337,7 @@ contains
     !$omp end parallel do
     call eos_update(cfg, st, 1, st%np)
     call place_boundaries(cfg, st, mo, st%time + dt)
+    call move_bodies(cfg, st, stage_final, dt)
     call finish_step(cfg, st, dt, min(ddt_p, st%dt_new))
   end subroutine step_symplectic
 
@@ -380,6 +385,7 @@ contains
     !$omp end parallel do
     call eos_update(cfg, st, 1, st%np)
     call place_boundaries(cfg, st, mo, st%time + dt)
+    call move_bodies(cfg, st, stage_predictor, dt)
 
     call evaluate(cfg, st, wk, .false., ierr, errmsg)
     if (ierr /= err_ok) return
@@ -399,6 +405,7 @@ contains
     !$omp end parallel do
     st%dudt_m = wk%au; st%dwdt_m = wk%aw; st%drhodt_m = wk%arho
     call eos_update(cfg, st, 1, st%np)
+    call move_bodies(cfg, st, stage_final, dt)
     call finish_step(cfg, st, dt, min(ddt_p, st%dt_new))
   end subroutine step_beeman
 end module sph_step

@@ -59,6 +59,24 @@ module sph_types
   integer, parameter, public :: kind_floating = 3
   integer, parameter, public :: kind_fluid = 4
 
+  !> Floating bodies (sphysics_reference.md §2.13): body k owns the boundary
+  !> particles of original indices first(k)..last(k) (a block of nbfm+1..nb,
+  !> §1.2). The spin om is anticlockwise-positive (x right, z up), the
+  !> generator's convention; under i_compat = 1 the solver reads and writes the
+  !> original's clockwise-positive value (its sign is flipped at the API).
+  type, public :: sph_bodies
+     integer :: n = 0
+     integer, allocatable :: first(:), last(:)
+     real(wp), allocatable :: mass(:), inertia(:), friction(:)   !< [kg/m], [kg m], mu
+     real(wp), allocatable :: xc(:), zc(:), u(:), w(:), om(:), th(:)  !< centre, velocity, spin, angle
+     real(wp), allocatable :: xc0(:), zc0(:), u0(:), w0(:), om0(:), th0(:)  !< at the start of the step
+     real(wp), allocatable :: fx(:), fz(:), tq(:)      !< pair force and torque of the last reduction
+     real(wp), allocatable :: fx0(:), fz0(:), tq0(:)   !< ... of the first evaluation of the step
+     real(wp), allocatable :: nfx(:), nfz(:)           !< iBC = 1: non-friction force per contact particle
+     integer, allocatable :: body(:)                   !< original index -> body (0: not floating)
+     real(wp), allocatable :: ox(:), oz(:)             !< original index -> offset from the centre at th = 0
+  end type sph_bodies
+
   !> Particle state. The per-particle arrays are indexed by *slot*: particles are
   !> kept in cell order (sph_divide reorders them in place when the neighbour
   !> list is rebuilt); `id(s)` is the particle's 1-based index in the original
@@ -115,6 +133,8 @@ module sph_types
      real(wp), allocatable :: bnx(:), bnz(:), bdb_minus(:), bdb_plus(:)
      ! Initial positions of the boundary particles (prescribed motion).
      real(wp), allocatable :: xb0(:), zb0(:)
+     ! Floating bodies (none unless set through the API).
+     type(sph_bodies) :: fb
   end type sph_state
 
   !> Prescribed motion of the forced-moving boundary particles

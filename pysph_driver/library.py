@@ -23,6 +23,7 @@ from .particles import COLUMNS, ParticleSet
 if TYPE_CHECKING:
     from .legacy.indat import Indat
     from .legacy.normals import Normals
+    from .legacy.objects import FloatingBodies
     from .motion import GateMotion, PaddleMotion
 
 # How OpenMP threads wait between the kernel's parallel loops (docs/benchmarks.md, "Waiting
@@ -244,6 +245,9 @@ class Solver:
         NORMALS.init neighbour pointers, required for the repulsive boundary (iBC = 1).
     paddle, gate
         Prescribed motion of the forced-moving boundary particles.
+    bodies
+        Floating bodies (``Floating_Bodies.txt``) owning the particles nbfm+1..nb; their
+        spin is read in the sign of the file (see ``sph_api::set_floating_bodies``).
     """
 
     def __init__(
@@ -254,6 +258,7 @@ class Solver:
         normals: Normals | None = None,
         paddle: PaddleMotion | None = None,
         gate: GateMotion | None = None,
+        bodies: FloatingBodies | None = None,
     ) -> None:
         self._handle = 0
         self._handle = int(_api.api_create())
@@ -290,6 +295,31 @@ class Solver:
             self._set_paddle(paddle)
         if gate is not None:
             _call(_api.set_gate, h, gate.first, gate.last, gate.vx, gate.vz, gate.t0, gate.zmax)
+        self.n_bodies = 0
+        if bodies is not None and bodies.iopt_FloatingBodies == 1 and bodies.bodies:
+            self._set_bodies(bodies)
+
+    def _set_bodies(self, fb: FloatingBodies) -> None:
+        b = fb.bodies
+
+        def col(name: str) -> NDArray[np.float64]:
+            return np.array([float(getattr(x, name)) for x in b])
+
+        last = np.array([x.nb_FB for x in b], dtype=np.int32)
+        _call(_api.set_floating_bodies, self._handle, len(b), last, col("bigMass"), col("bigInertiaYY"),
+              col("friction_coeff"), col("Box_XC"), col("Box_ZC"), col("bigU"), col("bigW"), col("bigOmega"))
+        self.n_bodies = len(b)
+
+    def body_state(self) -> NDArray[np.float64]:
+        """``(n_bodies, 9)``: X, Z, U, W, Omega (sign of the file), angle, Fx, Fz, torque of each body.
+
+        The angle is the rotation since the start (anticlockwise, rad); the force and
+        torque are the pair sums of the last evaluation, gravity excluded.
+        """
+        out = np.zeros((self.n_bodies, 9), order="F")
+        if self.n_bodies:
+            _call(_api.get_floating_bodies, self._handle, self.n_bodies, out)
+        return np.ascontiguousarray(out)
 
     def __del__(self) -> None:
         handle = getattr(self, "_handle", 0)

@@ -73,7 +73,12 @@ def _setup_for_directory(case_dir: Path, indat: Indat, zmax: float) -> RunSetup:
         paddle = paddle_from_wavemaker(read_wavemaker(case_dir / "wavemaker"), case_dir)
     if (case_dir / "gate").exists():
         gate = gate_from_record(read_gate(case_dir / "gate"), zmax)
-    return RunSetup(normals=normals, paddle=paddle, gate=gate)
+    bodies = None
+    if (case_dir / "Floating_Bodies.txt").exists():
+        from .legacy.objects import read_floating_bodies
+
+        bodies = read_floating_bodies(case_dir / "Floating_Bodies.txt")
+    return RunSetup(normals=normals, paddle=paddle, gate=gate, bodies=bodies)
 
 
 def solve_directory(

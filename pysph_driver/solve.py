@@ -42,6 +42,7 @@ import numpy as np
 from . import __version__
 from .errors import Interrupted
 from .legacy._common import atomic_write_text
+from .legacy.bodies_out import format_history_rows, write_body_history, write_floating_bodies_restart
 from .legacy.indat import Indat
 from .legacy.normals import Normals
 from .legacy.particles_io import write_particle_file
@@ -51,6 +52,10 @@ from .motion import GateMotion, PaddleMotion
 from .particles import ParticleSet
 from .progress import Progress
 from .rundir import Manifest
+
+
+BODIES_RESTART = "Floating_Bodies.RESTART"
+BODY_HISTORY = "MovingBodyHistory.out"
 
 
 @dataclass
@@ -196,6 +201,7 @@ class RunSetup:
     gate: GateMotion | None = None
     gauge_recorder: object | None = None  # GaugeRecorder: .record(time, particles), .close()
     config_overrides: dict = field(default_factory=dict)
+    bodies: object | None = None  # FloatingBodies (Floating_Bodies.txt); RESTART/history files if set
 
 
 def solve(
@@ -247,7 +253,9 @@ def solve(
         set_num_threads(threads)
     tmax = indat.tmax if tmax is None else float(tmax)
     config = SolverConfig.from_indat(indat, **setup.config_overrides)
-    solver = Solver(config, particles, normals=setup.normals, paddle=setup.paddle, gate=setup.gate)
+    solver = Solver(config, particles, normals=setup.normals, paddle=setup.paddle, gate=setup.gate,
+                    bodies=setup.bodies)  # type: ignore[arg-type]
+    history = [""]  # MovingBodyHistory.out so far
     summary = RunSummary(
         run_dir=str(run_dir), np=particles.np, nb=particles.nb, n_fluid=particles.n_fluid,
         threads=get_num_threads(), tmax=tmax,
@@ -280,6 +288,10 @@ def solve(
         time_now, itime, dt_next = solver.time, solver.itime, solver.dt
         dt_rows.append((time_now, *solver.dt_record))
         dt_log = DtLog(*np.array(dt_rows).T)
+        bodies = solver.body_state() if setup.bodies is not None else None
+        if bodies is not None:
+            history[0] += format_history_rows(time_now, bodies[:, :6])
+        history_text = history[0]
         vort = None
         if indat.i_vort == 1 and name.startswith("PART_"):
             vort = solver.compute_vorticity()
@@ -295,6 +307,10 @@ def solve(
             write_restart(run_dir / "RESTART", Restart(itime, time_now, ngrab, dt_next))
             if vort is not None:
                 write_vort(run_dir / f"VORT_{ngrab:04d}", vort)
+            if bodies is not None:  # §5.4: rewritten at every output, like the original
+                manifest.add([BODIES_RESTART, BODY_HISTORY])
+                write_floating_bodies_restart(run_dir / BODIES_RESTART, setup.bodies, bodies)  # type: ignore
+                write_body_history(run_dir / BODY_HISTORY, history_text)
             if recorder is not None and name.startswith("PART_"):
                 recorder.record(time_now, frame)
             write_summary(run_dir / "run.json", progress_record)

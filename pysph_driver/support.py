@@ -23,9 +23,6 @@ def check_case_supported(case: Case) -> None:
     def refuse(key: str, what: str, line: int | None = None) -> None:
         raise UnsupportedOptionError(path, line if line is not None else case.line_of(key), what)
 
-    bodies = getattr(geo, "floating_bodies", ())
-    if bodies:
-        refuse("", "floating bodies are not supported by the solver yet", bodies[0].line)
     wedge = getattr(geo, "wedge", None)
     if wedge is not None:
         refuse("", "the sliding Raichlen wedge is not supported by the solver yet", wedge.line)
@@ -71,8 +68,8 @@ def check_directory_supported(case_dir: Path, indat: Indat) -> None:
     from .legacy.objects import read_floating_bodies, read_tsunami_landslide
 
     fb_path = case_dir / "Floating_Bodies.txt"
-    if fb_path.exists() and read_floating_bodies(fb_path).iopt_FloatingBodies == 1:
-        raise UnsupportedOptionError(fb_path, 1, "floating bodies are not supported by the solver yet")
+    if fb_path.exists():
+        read_floating_bodies(fb_path)  # a malformed file is refused before the run (LegacyFormatError)
     tl_path = case_dir / "Tsunami_Landslide.txt"
     if tl_path.exists() and read_tsunami_landslide(tl_path).iopt_RaichlenWedge == 1:
         raise UnsupportedOptionError(tl_path, 1,
