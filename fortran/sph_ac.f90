@@ -369,7 +369,10 @@ contains
     else
        amp = -10.0_wp * op%cs0 * un / (beta * op%h)
     end if
-    if (q < 0.2_wp .and. st%bp_minus(idb) /= idb .and. st%bp_plus(idb) /= idb) q = 2.5e-7_wp
+    ! The original's near-contact override q = 2.5e-7 (a 2000-fold force) only under
+    ! i_compat = 1: it launches a body resting near a wall (Case8 with iBC = 1).
+    if (cfg%i_compat == 1 .and. q < 0.2_wp .and. st%bp_minus(idb) /= idb .and. st%bp_plus(idb) /= idb) &
+         q = 2.5e-7_wp
     epsz = 1.0_wp
     if (cfg%g > 0.0_wp) epsz = 1.0_wp + (st%u(b)**2 + st%w(b)**2) / (2.0_wp * cfg%g * cfg%h_swl)
     epsu = 0.0_wp
