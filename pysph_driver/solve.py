@@ -53,7 +53,6 @@ from .particles import ParticleSet
 from .progress import Progress
 from .rundir import Manifest
 
-
 BODIES_RESTART = "Floating_Bodies.RESTART"
 BODY_HISTORY = "MovingBodyHistory.out"
 

@@ -82,7 +82,8 @@ def test_unsupported_option_names_its_line(tmp_path: Path) -> None:
     case6 = LEGACY / "demo_cases" / "Case6.txt"
     res = run_cli("run", str(case6), "-o", str(tmp_path / "c6"))
     assert res.returncode == 2
-    assert "floating bodies are not supported by the solver yet (Case6.txt:" in res.stderr
+    # floating bodies run now; Case6's Riemann solver is refused (until that branch is merged)
+    assert "are not supported by the solver yet (Case6.txt:" in res.stderr
 
 
 def test_check_generate_solve_convert(tmp_path: Path) -> None:

@@ -56,7 +56,8 @@ def test_part_files_and_energy(case8_run: Path, legacy_dir: Path) -> None:
         assert ours.shape == theirs.shape
         d = np.hypot(ours[:, 0] - theirs[:, 0], ours[:, 1] - theirs[:, 1])
         rms = np.sqrt(np.mean(d[indat.nb:] ** 2))
-        print(f"{part}: fluid RMS {rms / indat.dx:.2e} dx, body particles max {d[1054:indat.nb].max() / indat.dx:.2e} dx")
+        body_max = d[1054:indat.nb].max() / indat.dx
+        print(f"{part}: fluid RMS {rms / indat.dx:.2e} dx, body particles max {body_max:.2e} dx")
         assert rms < 0.05 * indat.dx
         assert d[1054:indat.nb].max() < 0.05 * indat.dx  # the floating-body particles too
     assert len(read_dt(case8_run / "DT")) == len(read_dt(ref / "DT"))

@@ -1,0 +1,99 @@
+"""A floating square in a still tank (issue 12 item 10): equilibrium draught, heave period, threads.
+
+The case is the demo Case8 file turned into a closed 1.2 m tank (no obstacle, not periodic, SC
+lattice, dx = dz = 0.02 m) filled to the top particle row z = 0.30 m, so that the still-water
+level is SWL = 0.30 + dz/2 = 0.31 m, with one square body B x H = 0.2 x 0.1 m of specific weight
+s = 0.5 (M = 1000 s B H = 10 kg/m), bottom-left corner at (0.5, 0.26). Archimedes: the draught
+is s H = 0.05 m, so the body is generated at its equilibrium, centre z_eq = SWL - sH + H/2 = 0.31 m.
+The settling water column excites a small heave oscillation about that position.
+
+Heave period: hydrostatic stiffness k = rho g B = 1962 N/m per metre of width; added mass of the
+semi-submerged section taken as that of the flat plate of beam B, m_a = rho pi B^2 / 8 = 15.7 kg/m
+(the Lewis-form coefficient of a rectangle with B/T = 4 is close to 1); T = 2 pi sqrt((M + m_a)/k)
+= 0.72 s (0.45 s without added mass). Tolerance 20 %: the added-mass estimate (~10 %) and the
+SPH free surface and boundary gap, which change the effective beam and draught by about dx/2.
+Measured: T = 0.76 s, mean centre 0.3102 m.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pysph_driver import library
+from pysph_driver.legacy.bodies_out import read_body_history
+from pysph_driver.runner import run_case
+
+CASE8 = Path(__file__).parent / "data" / "legacy_sphysics" / "case8_periodic_floating" / "Case8.txt"
+SWL, DZ, B, H, S = 0.31, 0.02, 0.2, 0.1, 0.5
+
+
+def tank_case(path: Path, ibc: int = 2, tmax: float = 1.0) -> Path:
+    """Write the tank case file (see the module docstring) from Case8.txt."""
+    lines = CASE8.read_text().split("\n")
+
+    def setv(n: int, value: str) -> None:
+        comment = lines[n - 1].split("\t", 1)[1] if "\t" in lines[n - 1] else ""
+        lines[n - 1] = value + "\t\t\t" + comment
+
+    for n, v in ((11, "0.31"), (12, "10"), (13, str(ibc)), (16, "1"), (17, "1.2,0.5"), (18, "0.02,0.02"),
+                 (20, "0,0,0"), (22, "0"), (34, "0.2,0.1"), (35, "0.5"), (36, "0.5,0.26"), (41, "0"),
+                 (53, "0.02,1.18"), (54, "0.02,0.30"), (56, f"{tmax},0.02")):
+        setv(n, v)
+    del lines[41:50]  # the second body
+    del lines[22:29]  # the obstacle
+    path.write_text("\n".join(lines))
+    return path
+
+
+@pytest.fixture(scope="module")
+def tank_history(tmp_path_factory: pytest.TempPathFactory) -> np.ndarray:
+    d = tmp_path_factory.mktemp("tank")
+    summary = run_case(tank_case(d / "Tank.txt"), d / "run", progress=False)
+    assert summary.completed
+    return read_body_history(d / "run" / "MovingBodyHistory.out").of_body(1)
+
+
+def test_body_stays_at_its_equilibrium_draught(tank_history: np.ndarray) -> None:
+    t, x, z, th = tank_history[:, 0], tank_history[:, 1], tank_history[:, 2], tank_history[:, 6]
+    z_eq = SWL - S * H + H / 2
+    print(f"mean z {z.mean():.5f} (equilibrium {z_eq}), range {z.min():.4f}..{z.max():.4f}")
+    assert t[-1] >= 0.99
+    # the mean over the run (about one heave period) within 0.1 dx = 2 mm (4 % of the draught),
+    assert abs(z.mean() - z_eq) < 0.1 * DZ
+    # the settling oscillation within 0.5 dx, no sideways drift or tilt in a symmetric tank
+    assert np.all(np.abs(z - z_eq) < 0.5 * DZ)
+    assert np.all(np.abs(x - 0.6) < 1e-4)
+    assert np.all(np.abs(th) < 1e-3)
+
+
+def test_heave_period(tank_history: np.ndarray) -> None:
+    t, z = tank_history[:, 0], tank_history[:, 2]
+    y = z - z.mean()
+    crossings = [t[i] - y[i] * (t[i + 1] - t[i]) / (y[i + 1] - y[i]) for i in range(len(y) - 1)
+                 if y[i] * y[i + 1] < 0]
+    assert len(crossings) >= 3
+    period = crossings[2] - crossings[0]
+    mass, k, added = 1000 * S * B * H, 1000 * 9.81 * B, 1000 * math.pi * B**2 / 8
+    expected = 2 * math.pi * math.sqrt((mass + added) / k)
+    print(f"heave period {period:.3f} s, expected {expected:.3f} s")
+    assert abs(period - expected) < 0.2 * expected
+
+
+# iBC = 1 is not tested here: this tank fails at step 5 under the repulsive boundary (open issue)
+@pytest.mark.parametrize("ibc", [2])
+def test_two_threads_give_the_same_bits(ibc: int, tmp_path: Path) -> None:
+    before = library.get_num_threads()
+    try:
+        out = []
+        for threads in (1, 2):
+            case = tank_case(tmp_path / f"T{ibc}{threads}.txt", ibc=ibc, tmax=0.03)
+            run_case(case, tmp_path / f"run{threads}", threads=threads, progress=False)
+            out.append([(tmp_path / f"run{threads}" / f).read_bytes()
+                        for f in ("EPART", "MovingBodyHistory.out", "Floating_Bodies.RESTART")])
+        assert out[0] == out[1]
+    finally:
+        library.set_num_threads(before)
