@@ -19,7 +19,7 @@ module sph_checkpoint
   public :: checkpoint_sizes, checkpoint_pack, checkpoint_unpack
 
   !> Bump when the sequence of items changes.
-  integer, parameter, public :: checkpoint_version = 1
+  integer, parameter, public :: checkpoint_version = 2
 
   integer, parameter :: op_count = 0, op_pack = 1, op_unpack = 2
 
@@ -153,6 +153,21 @@ contains
     call real_array(c, r, iv, s%wk%arho)
     call int_item(c, iv, s%wk%reorders)
     flag = merge(1, 0, s%filter_pending); call int_item(c, iv, flag); s%filter_pending = (flag == 1)
+    ! floating bodies (version 2)
+    associate (fb => s%st%fb)
+      call int_item(c, iv, fb%n)
+      call int_array(c, iv, fb%first); call int_array(c, iv, fb%last); call int_array(c, iv, fb%body)
+      call real_array(c, r, iv, fb%mass); call real_array(c, r, iv, fb%inertia)
+      call real_array(c, r, iv, fb%friction)
+      call real_array(c, r, iv, fb%xc); call real_array(c, r, iv, fb%zc); call real_array(c, r, iv, fb%u)
+      call real_array(c, r, iv, fb%w); call real_array(c, r, iv, fb%om); call real_array(c, r, iv, fb%th)
+      call real_array(c, r, iv, fb%xc0); call real_array(c, r, iv, fb%zc0); call real_array(c, r, iv, fb%u0)
+      call real_array(c, r, iv, fb%w0); call real_array(c, r, iv, fb%om0); call real_array(c, r, iv, fb%th0)
+      call real_array(c, r, iv, fb%fx); call real_array(c, r, iv, fb%fz); call real_array(c, r, iv, fb%tq)
+      call real_array(c, r, iv, fb%fx0); call real_array(c, r, iv, fb%fz0); call real_array(c, r, iv, fb%tq0)
+      call real_array(c, r, iv, fb%nfx); call real_array(c, r, iv, fb%nfz)
+      call real_array(c, r, iv, fb%ox); call real_array(c, r, iv, fb%oz)
+    end associate
   end subroutine walk
 
   subroutine int_item(c, iv, v)

@@ -40,6 +40,7 @@ class LoopState:
     energy_rows: list[list[float]] = field(default_factory=list)  #: ENERGY rows
     files: list[str] = field(default_factory=list)                #: PART files, in order
     gauge_records: int = 0              #: records in gauges.nc
+    body_history: str = ""              #: MovingBodyHistory.out so far (floating bodies)
 
 
 @dataclass

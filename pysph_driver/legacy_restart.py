@@ -28,8 +28,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import InputPathError, RunDirectoryError
+from .errors import InputPathError, RunDirectoryError, UnsupportedOptionError
 from .legacy.indat import Indat
+from .legacy.objects import read_floating_bodies
 from .legacy.particles_io import read_particle_file
 from .legacy.text_outputs import Restart, read_dt, read_restart
 from .particles import ParticleSet
@@ -73,6 +74,11 @@ def legacy_restart(case_dir: Path, indat: Indat, overwrite: bool) -> LegacyResta
     record = read_restart(path)
     if mode == 2 and record.itime == 0:
         return None  # the generator's zero RESTART: a new run
+    bodies = case_dir / "Floating_Bodies.txt"
+    if bodies.is_file() and read_floating_bodies(bodies).iopt_FloatingBodies == 1:
+        raise UnsupportedOptionError(case_dir / "INDAT", 37, (
+            "an SPHysics restart with floating bodies (from Floating_Bodies.RESTART) is not supported yet; "
+            "`sphdrive run --resume RUNDIR` continues such a run exactly"))
     if record.itime > 0 and not (case_dir / f"PART_{record.ngrab:04d}").is_file():
         raise InputPathError(f"{case_dir}: RESTART names PART_{record.ngrab:04d} (step {record.itime}), "
                              "which is missing")

@@ -44,6 +44,7 @@ from . import __version__
 from .checkpoint import CHECKPOINT, Checkpoint, LoopState, write_checkpoint
 from .errors import Interrupted, RunDirectoryError
 from .legacy._common import atomic_write_text
+from .legacy.bodies_out import format_history_rows, write_body_history, write_floating_bodies_restart
 from .legacy.indat import Indat
 from .legacy.normals import Normals
 from .legacy.particles_io import write_particle_file
@@ -54,6 +55,9 @@ from .motion import GateMotion, PaddleMotion
 from .particles import ParticleSet
 from .progress import Progress
 from .rundir import Manifest
+
+BODIES_RESTART = "Floating_Bodies.RESTART"
+BODY_HISTORY = "MovingBodyHistory.out"
 
 
 @dataclass
@@ -202,6 +206,7 @@ class RunSetup:
     config_overrides: dict = field(default_factory=dict)
     gauge_file: str | None = None  # name of the gauge CSV in the run directory (for --resume)
     still_water_level: float | None = None
+    bodies: object | None = None  # FloatingBodies (Floating_Bodies.txt); RESTART/history files if set
 
 
 def solve(
@@ -263,7 +268,8 @@ def solve(
         set_num_threads(threads)
     tmax = indat.tmax if tmax is None else float(tmax)
     config = SolverConfig.from_indat(indat, **setup.config_overrides)
-    solver = Solver(config, particles, normals=setup.normals, paddle=setup.paddle, gate=setup.gate)
+    solver = Solver(config, particles, normals=setup.normals, paddle=setup.paddle, gate=setup.gate,
+                    bodies=setup.bodies)  # type: ignore[arg-type]
     loop = LoopState()
     if resume is not None:
         if resume.config != asdict(config):
@@ -278,6 +284,7 @@ def solve(
         if setup.paddle is not None or setup.gate is not None:
             solver.place_boundaries_at(rec.time)
         loop = LoopState(ngrab=rec.ngrab, t_energy=rec.time, dt_rows=legacy.dt_rows)
+    history = [loop.body_history]  # MovingBodyHistory.out so far
     summary = RunSummary(
         run_dir=str(run_dir), np=particles.np, nb=particles.nb, n_fluid=particles.n_fluid,
         threads=get_num_threads(), tmax=tmax, resumed_from=resume.time if resume is not None else None,
@@ -317,6 +324,11 @@ def solve(
         dt_before = [list(map(float, row)) for row in dt_rows]
         dt_rows.append((time_now, *solver.dt_record))
         dt_log = DtLog(*np.array(dt_rows).T)
+        bodies = solver.body_state() if setup.bodies is not None else None
+        history_before = history[0]
+        if bodies is not None:
+            history[0] += format_history_rows(time_now, bodies[:, :6])
+        history_text = history[0]
         vort = None
         if indat.i_vort == 1 and name.startswith("PART_"):
             vort = solver.compute_vorticity()
@@ -329,7 +341,8 @@ def solve(
         # The loop state after this output (an EPART row is not carried into a resumed run).
         after = LoopState(ngrab=ngrab, t_energy=t_energy, dt_rows=[list(map(float, r)) for r in dt_rows]
                           if part else dt_before, energy_rows=energy_now,
-                          files=[f for f in summary.files if f.startswith("PART_")], gauge_records=n_records)
+                          files=[f for f in summary.files if f.startswith("PART_")], gauge_records=n_records,
+                          body_history=history_text if part else history_before)
         checkpoint = Checkpoint(real=state[0], integer=state[1], loop=after, config=asdict(config),
                                 time=time_now, itime=itime, tmax=tmax, gauge_file=setup.gauge_file,
                                 still_water_level=setup.still_water_level)
@@ -343,6 +356,10 @@ def solve(
                 write_restart(run_dir / "RESTART", Restart(itime, time_now, ngrab, dt_next))
             if vort is not None:
                 write_vort(run_dir / f"VORT_{ngrab:04d}", vort)
+            if bodies is not None:  # §5.4: rewritten at every output, like the original
+                manifest.add([BODIES_RESTART, BODY_HISTORY])
+                write_floating_bodies_restart(run_dir / BODIES_RESTART, setup.bodies, bodies)  # type: ignore
+                write_body_history(run_dir / BODY_HISTORY, history_text)
             if recorder is not None and part:
                 recorder.record(time_now, frame)
             write_checkpoint(run_dir / CHECKPOINT, checkpoint)
