@@ -11,6 +11,7 @@ module sph_api
   use sph_step, only: place_boundaries
   use sph_solver, only: solver_allocate, solver_initialise, solver_advance, solver_filter, &
        solver_vorticity, solver_evaluate, solver_request_stop
+  use sph_solver, only: solver_flush_filter
   use sph_moving, only: paddle_none, paddle_piston, paddle_flap, paddle_table
   use sph_handles, only: table, valid_handle, ready, handle_create, handle_destroy
   !$ use omp_lib, only: omp_set_num_threads, omp_get_max_threads
@@ -20,6 +21,7 @@ module sph_api
   public :: api_create, api_destroy, api_allocate, api_initialise, advance, density_filter
   public :: evaluate_rates, set_num_threads, get_num_threads, request_stop
   public :: set_paddle, set_paddle_table, set_gate, place_boundaries_at, compute_vorticity
+  public :: apply_pending_filter
 
 contains
 
@@ -225,6 +227,22 @@ contains
     call solver_evaluate(table(handle)%s, ierr, errmsg)
   end subroutine evaluate_rates
 
+
+  !> Apply now the density filter that is due after the last step, if any
+  !> (applied = 1), instead of at the start of the next `advance`: for outputs
+  !> that SPHysics writes after the filter (DETPART, sphysics_reference.md §1.3).
+  subroutine apply_pending_filter(handle, applied, ierr, errmsg)
+    integer, intent(in) :: handle
+    integer, intent(out) :: applied
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    logical :: done
+    errmsg = ''
+    applied = 0
+    if (.not. ready(handle, ierr, errmsg)) return
+    call solver_flush_filter(table(handle)%s, done, ierr, errmsg)
+    if (done) applied = 1
+  end subroutine apply_pending_filter
 
   !> Set the number of OpenMP threads (no effect without OpenMP).
   subroutine set_num_threads(n)

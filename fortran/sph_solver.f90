@@ -29,6 +29,7 @@ module sph_solver
 
   public :: solver_allocate, solver_initialise, solver_advance, solver_filter, solver_vorticity
   public :: solver_evaluate, solver_require_ready, solver_invalidate, solver_request_stop
+  public :: solver_flush_filter
 
 contains
 
@@ -140,6 +141,24 @@ contains
     end if
     call eos_update(s%cfg, s%st, 1, s%st%np)
   end subroutine solver_filter
+
+  !> Apply now a density filter that is due after the last step (normally applied
+  !> at the start of the next `solver_advance`), so that outputs written after the
+  !> filter of a step (SPHysics' DETPART, sphysics_reference.md §1.3 items 5-7) see
+  !> the filtered state. `applied` tells whether one was due.
+  subroutine solver_flush_filter(s, applied, ierr, errmsg)
+    type(solver_t), intent(inout) :: s
+    logical, intent(out) :: applied
+    integer, intent(out) :: ierr
+    character(len=*), intent(inout) :: errmsg
+    applied = .false.
+    if (.not. solver_require_ready(s, ierr, errmsg)) return
+    if (.not. s%filter_pending) return
+    s%filter_pending = .false.
+    applied = .true.
+    call solver_filter(s, ierr, errmsg)
+    if (ierr /= err_ok) call note_error(s)
+  end subroutine solver_flush_filter
 
   !> Velocity gradients and vorticity (seed Eq. 14) at the current state.
   subroutine solver_vorticity(s, ierr, errmsg)

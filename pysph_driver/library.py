@@ -431,6 +431,14 @@ class Solver:
         """Apply the configured density filter once, now."""
         _call(_api.density_filter, self._handle)
 
+    def apply_pending_filter(self) -> bool:
+        """Apply now a density filter due after the last step (else applied before the next one).
+
+        SPHysics filters after the PART output of a step and before its DETPART output
+        (``sphysics_reference.md`` §1.3); returns whether a filter was due.
+        """
+        return bool(_call(_api.apply_pending_filter, self._handle))
+
     def energy(self) -> NDArray[np.float64]:
         """``[time, Ek, Ep, TE]`` of the fluid then ``[Ek, Ep, TE]`` of the boundaries (ENERGY row)."""
         e = np.zeros(7)

@@ -7,6 +7,9 @@ gets one line per PART file and one for EPART; RESTART is rewritten after
 every PART; VORT_k follows PART_k when ``i_vort = 1``. ENERGY gets a row at
 t = 0 and then, as in SPHysics, at the end of the first step that starts more
 than ``out`` after the previous row (a clock of its own, not aligned with PART).
+DETPART_k (§5.6, `DetailClock`) follows the step that *ends* in [t_sta_det,
+t_end_det] at least dtrec_det after the previous one (or the start), after
+that step's PART, filter and ENERGY; it adds a DT row but leaves RESTART alone.
 The density filter of a step runs after that step's outputs. Every file is
 written atomically, so an interrupted or failed run leaves valid outputs;
 gauge NetCDF files are appended and synced per record. The files of an output
@@ -40,6 +43,7 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
+from .detail import DetailClock
 from .errors import Interrupted
 from .legacy._common import atomic_write_text
 from .legacy.indat import Indat
@@ -292,7 +296,8 @@ def solve(
             manifest.add([name, "DT", "RESTART"] + ([f"VORT_{ngrab:04d}"] if vort is not None else []))
             write_particle_file(run_dir / name, frame)
             write_dt(run_dir / "DT", dt_log)
-            write_restart(run_dir / "RESTART", Restart(itime, time_now, ngrab, dt_next))
+            if not name.startswith("DETPART_"):  # RESTART names the last PART file (§5.6)
+                write_restart(run_dir / "RESTART", Restart(itime, time_now, ngrab, dt_next))
             if vort is not None:
                 write_vort(run_dir / f"VORT_{ngrab:04d}", vort)
             if recorder is not None and name.startswith("PART_"):
@@ -303,6 +308,13 @@ def solve(
 
     ngrab = 0
     t_energy = 0.0  # time of the last ENERGY row
+    detail = DetailClock(indat.dtrec_det, indat.t_sta_det, indat.t_end_det, t_last=solver.time)
+
+    def record_detail() -> None:
+        # DETPART comes after the step's PART, filter and ENERGY (§1.3 items 4-7).
+        if detail.due(solver.time, solver.itime):
+            solver.apply_pending_filter()
+            record(detail.mark(solver.time, solver.itime), ngrab)
 
     try:
         with stop.installed():
@@ -310,13 +322,23 @@ def solve(
                 while solver.time < tmax:
                     t_part = indat.trec_ini + (ngrab + 1) * indat.out
                     t_energy_next = t_energy + indat.out
-                    timed_advance(min(t_part, np.nextafter(t_energy_next, np.inf), tmax))
+                    t_stop = min(t_part, np.nextafter(t_energy_next, np.inf), tmax)
+                    t_detail = detail.target(solver.time)
+                    if t_detail >= t_stop or solver.time >= t_stop:
+                        timed_advance(t_stop)
+                    elif t_detail > solver.time:
+                        timed_advance(t_detail)  # to the step that ends at or after t_detail
+                    else:
+                        timed_advance(np.inf, 1)  # DETPART every step (dtrec_det below dt)
                     bar.update(solver.time, solver.itime)
+                    record_detail()
                     if solver.time >= tmax or stop.signal_name:
                         break  # the last step started before the next output time: no output
                     # The step that starts at or after an output time is that output's step.
                     part_due = solver.time >= t_part
                     energy_due = solver.time > t_energy_next
+                    if not (part_due or energy_due):
+                        continue  # stopped for a DETPART only
                     if timed_advance(np.inf, 1) == 0:
                         break  # stopped before that step: the stop state is written below
                     if part_due:
@@ -328,6 +350,7 @@ def solve(
                         energy_rows.append(solver.energy())
                         energy_log = EnergyLog(*np.array(energy_rows).T)
                         writer.submit(lambda log=energy_log: write_energy(run_dir / "ENERGY", log))
+                    record_detail()
                     bar.update(solver.time, solver.itime)
                 record("EPART", ngrab)  # the end state, or the state at a stop
                 writer.wait()

@@ -34,8 +34,6 @@ def check_case_supported(case: Case) -> None:
     if run.iRiemannSolver != 0:
         refuse("iRiemannSolver", f"Riemann solvers (iRiemannSolver = {run.iRiemannSolver}) are not supported "
                                  "by the solver yet")
-    if run.t_sta_det <= run.t_end_det:
-        refuse("t_sta_det", "detailed recording (DETPART files, start <= end) is not supported yet")
 
 
 def check_indat_supported(indat: Indat, source: Path | str) -> None:
@@ -49,8 +47,6 @@ def check_indat_supported(indat: Indat, source: Path | str) -> None:
         refuse("i_restartRun", f"restarting a run (i_restartRun = {indat.i_restartRun}) is not supported yet")
     if indat.iRiemannSolver != 0:
         refuse("iRiemannSolver", "Riemann solvers are not supported by the solver yet")
-    if indat.t_sta_det <= indat.t_end_det:
-        refuse("t_sta_det", "detailed recording (DETPART files, start <= end) is not supported yet")
 
 
 def check_directory_supported(case_dir: Path, indat: Indat) -> None:
