@@ -33,6 +33,7 @@ from dataclasses import dataclass
 from .casefile.model import BeachGeometry, BoxGeometry, Case, ExternalGeometry, Fill
 from .casefile.validate import validate_case
 from .errors import CaseTooLargeError
+from .generator.beach import right_wall
 from .generator.counting import CountingBoundary, LocalMask, count_fill, count_obstacle
 from .generator.fill import FillLattice, fill_top
 from .generator.floating import CLEARANCE as BODY_CLEARANCE
@@ -204,7 +205,7 @@ def estimate_case(case: Case) -> CaseEstimate:
         from .generator.beach import beach_boundary
 
         beach_boundary(g, ibc, b)
-    monotone, local = [], []
+    monotone, local, partner = [], [], []
     for ob in g.obstacles:
         count_obstacle(ob, ibc, dx, dz, b)
         keep = trapezoid_keep(ob, dz)
@@ -214,7 +215,7 @@ def estimate_case(case: Case) -> CaseEstimate:
     if g.wavemakers:
         paddle = make_paddle(case, g.wavemakers[0])
         paddle_particles(paddle, ibc, dx, dz, b)
-        monotone.append(lambda x, z, p=paddle: p.keep_fluid(x, z, dx))
+        partner.append(lambda x, z, p=paddle: p.keep_fluid(x, z, dx))
     if g.gates:
         gate_particles(g.gates[0], dx, dz, b)
     if isinstance(g, BeachGeometry) and g.wedge is not None:
@@ -227,7 +228,7 @@ def estimate_case(case: Case) -> CaseEstimate:
         body_particles(body, ibc, dx, dz, b)
         local.append(_body_box(body, dx))
     nb = b.count
-    n_fluid, exact, note = _fluid(case, g, monotone, local)
+    n_fluid, exact, note = _fluid(case, g, monotone, local, partner)
     return CaseEstimate(nbf, nbfm - nbf, nb - nbfm, n_fluid, exact, note)
 
 
@@ -239,7 +240,7 @@ def _fills(g: BoxGeometry | BeachGeometry) -> list[tuple[Fill, float]]:
 
 
 def _fluid(
-    case: Case, g: BoxGeometry | BeachGeometry, monotone: list, local: list[LocalMask]
+    case: Case, g: BoxGeometry | BeachGeometry, monotone: list, local: list[LocalMask], partner: list = ()
 ) -> tuple[int, bool, str]:
     n = case.numerics
     if isinstance(g, BoxGeometry) and g.initial == 1 and g.particle_list is not None:
@@ -249,8 +250,8 @@ def _fluid(
         return round(cells), False, "the drop's fluid from its area"
     total, exact = 0, True
     for f, beta in _fills(g):
-        lat = FillLattice.of(f, g.dx, g.dz, n.h_SWL, beta, n.lattice, n.iBC)
-        count, ok = count_fill(lat, monotone, local)
+        lat = FillLattice.of(f, g.dx, g.dz, n.h_SWL, beta, n.lattice, n.iBC, right_wall(g))
+        count, ok = count_fill(lat, monotone, local, partner)
         total += count
         exact &= ok
     return total, exact, "" if exact else "the fluid cleared by a large body or wedge sampled"

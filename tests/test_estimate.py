@@ -26,7 +26,8 @@ from .conftest import LEGACY, REPO
 
 DEMO = LEGACY / "demo_cases"
 CASES = [*sorted(DEMO.glob("Case*.txt")), *sorted((REPO / "inputs").glob("*.txt")),
-         REPO / "tests" / "cases" / "hydrostatic_tank.txt"]  # fmt: skip
+         REPO / "tests" / "cases" / "hydrostatic_tank.txt",
+         *(LEGACY / f"beach_bcc_dx025_{k}" / "case.txt" for k in "ab")]  # fmt: skip
 
 
 def generated_counts(case: Case) -> tuple[int, int, int, int]:

@@ -239,3 +239,54 @@ def test_missing_paddle_file(tmp_path: Path) -> None:
     case_file.write_bytes((DEMO / "Case7.txt").read_bytes())
     with pytest.raises(CaseFileError, match=r"Case7.txt:31: expected paddle motion file"):
         generate_all(parse_case_file(case_file))
+
+
+def _bcc_beach(k: str):
+    ref = LEGACY / f"beach_bcc_dx025_{k}"
+    return ref, generate_all(parse_case_file(ref / "case.txt"))
+
+
+def test_bcc_beach_a_is_the_original_ipart() -> None:
+    # BCC over a beach (8 m flume, 3.5 deg slope, piston at x = 0.12 m, iBC = 1): every row as
+    # the original. Two rules are the original's: a BCC point is kept clear of the paddle by
+    # its SC partner's test (no BCC column at x = 0.1375 m), and with BCC the boundary
+    # densities are hydrostatic from dz/2 below the last fill's ZZmin (bed z >= 0.0125 m).
+    ref, g = _bcc_beach("a")
+    p = g.particles
+    table = read_ipart(ref / "IPART")
+    indat = read_indat(ref / "INDAT")
+    assert (p.np, p.nb, p.nbf) == (indat.np, indat.nb, indat.nbf) == (4019, 355, 330)
+    ours = np.column_stack([p.x, p.z, p.u, p.w, p.rho, p.p, p.mass])
+    np.testing.assert_allclose(ours[:, :2], table[:, :2], rtol=0, atol=1e-7)
+    np.testing.assert_allclose(ours[:, 4], table[:, 4], rtol=2e-7)  # rho, single precision
+    np.testing.assert_allclose(ours[:, 5], table[:, 5], rtol=5e-5, atol=1e-3)  # p = B((rho/rho0)^7 - 1)
+    np.testing.assert_allclose(ours[:, 6], table[:, 6], rtol=2e-7)
+    assert not np.any((p.x[p.nb:] > 0.13) & (p.x[p.nb:] < 0.14))
+    assert same(g.wavemaker, read_wavemaker(ref / "wavemaker"))
+    assert same(g.matlabin, read_matlabin(ref / "matlabin"))
+    n = read_normals(ref / "NORMALS.init")
+    assert np.array_equal(g.normals.i_minus1, n.i_minus1) and np.array_equal(g.normals.i_plus1, n.i_plus1)
+
+
+def test_bcc_beach_b_keeps_fluid_off_the_right_wall() -> None:
+    # 7 m flume, 2 deg slope: the inclined fill reaches the right wall at x = 7 m above the
+    # bed's end. The original puts fluid particles 3933, 3934 exactly on wall particles 2, 3
+    # (its overlap check misses them); sphdrive keeps fluid 0.1 dx short of the wall, so it
+    # generates the case with those two fewer and every other row as the original.
+    ref, g = _bcc_beach("b")
+    p = g.particles
+    table = read_ipart(ref / "IPART")
+    indat = read_indat(ref / "INDAT")
+    assert (indat.np, indat.nb, indat.nbf) == (3934, 323, 298)
+    assert (p.np, p.nb, p.nbf) == (3932, 323, 298)
+    on_wall = [3932, 3933]  # 0-based rows of the original's two fluid particles on the wall
+    np.testing.assert_allclose(table[on_wall, :2], table[[1, 2], :2], atol=1e-9)  # = wall BPs 2, 3
+    kept = np.delete(table, on_wall, axis=0)
+    ours = np.column_stack([p.x, p.z, p.u, p.w, p.rho, p.p, p.mass])
+    np.testing.assert_allclose(ours[:, :2], kept[:, :2], rtol=0, atol=1e-7)
+    np.testing.assert_allclose(ours[:, 4], kept[:, 4], rtol=2e-7)
+    np.testing.assert_allclose(ours[:, 6], kept[:, 6], rtol=2e-7)
+    assert p.x[p.nb:].max() < 7.0 - 0.1 * 0.025
+    n = read_normals(ref / "NORMALS.init")
+    assert np.array_equal(g.normals.i_minus1, n.i_minus1) and np.array_equal(g.normals.i_plus1, n.i_plus1)
+    assert same(g.wavemaker, read_wavemaker(ref / "wavemaker"))

@@ -25,6 +25,8 @@ The order is left wall, right wall, flat bed, slope (inner before outer).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..casefile.model import BeachGeometry
@@ -32,11 +34,27 @@ from .lattice import fint, nint, tan_deg
 from .segments import Boundary
 
 
+def flat_end(g: BeachGeometry) -> int:
+    """``int(vlx1/dx)`` with ``vlx1`` a single-precision REAL, as in SPHYSICSgen2D.
+
+    ``beach_bcc_dx025_b`` (vlx1 = 1.2, dx = 0.025) has its last flat-bed point at
+    48 dx: float32(1.2)/0.025 = 48.000002, where the double quotient is 47.99999.
+    """
+    return fint(float(np.float32(g.vlx1)) / g.dx)
+
+
 def bed_height(g: BeachGeometry, x: np.ndarray | float) -> np.ndarray:
     """Height of the bed surface at ``x`` for the iBC = 1 layout (0 on the flat part)."""
     tanb = tan_deg(g.beta_deg)
-    ns = fint(g.vlx1 / g.dx) + 1
+    ns = flat_end(g) + 1
     return np.maximum((np.asarray(x, dtype=np.float64) - ns * g.dx) * tanb, 0.0)
+
+
+def right_wall(g: object) -> float:
+    """x of a BEACH's right wall, ``nint(vlx/dx) dx`` (``inf`` for a BOX: no such rule there)."""
+    if not isinstance(g, BeachGeometry):
+        return math.inf
+    return nint(g.vlx / g.dx) * g.dx
 
 
 def beach_boundary(g: BeachGeometry, ibc: int, b: Boundary) -> None:
@@ -52,7 +70,7 @@ def beach_boundary(g: BeachGeometry, ibc: int, b: Boundary) -> None:
             b.add((np.zeros(len(k)), k * dz), chain=True, reverse=True)
         k = np.arange(k0, top + 1)
         b.add((np.full(len(k), n * dx), k * dz), chain=True)
-        nflat = fint(g.vlx1 / dx)
+        nflat = flat_end(g)
         i = np.arange(0, nflat + 1)
         b.add((i * dx, np.zeros(len(i))), chain=True)
         i = np.arange(nflat + 1, n + 1)

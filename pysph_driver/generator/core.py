@@ -20,7 +20,7 @@ from ..errors import CaseFileError, UnsupportedOptionError
 from ..legacy import objects as legacy
 from ..legacy.indat import Indat
 from ..particles import ParticleSet
-from .beach import beach_boundary
+from .beach import beach_boundary, right_wall
 from .floating import body_particles, legacy_body, make_body
 from .fluid import KeepMask, boundary_state, fluid_region, masses
 from .gate import gate_particles, legacy_gate
@@ -145,6 +145,7 @@ def generate_all(case: Case, *, legacy_precision: bool = True) -> Generated:
         beach_boundary(g, ibc, bnd)
     owners.append((bnd.count, g.line))
     keeps: list[KeepMask] = []
+    partner_keeps: list[KeepMask] = []  # tested at a BCC point's SC partner (fill.partner_points)
     for ob in g.obstacles:
         obstacle_particles(ob, ibc, dx, dz, bnd)
         owners.append((bnd.count, ob.line))
@@ -158,7 +159,7 @@ def generate_all(case: Case, *, legacy_precision: bool = True) -> Generated:
     if paddle is not None:
         wm_range = paddle_particles(paddle, ibc, dx, dz, bnd)
         owners.append((bnd.count, paddle.spec.line))
-        keeps.append(lambda x, z, p=paddle: p.keep_fluid(x, z, dx))
+        partner_keeps.append(lambda x, z, p=paddle: p.keep_fluid(x, z, dx))
     gate_range = (0, 0)
     if g.gates:
         gate_range = gate_particles(g.gates[0], dx, dz, bnd)
@@ -190,7 +191,7 @@ def generate_all(case: Case, *, legacy_precision: bool = True) -> Generated:
     correct = isinstance(g, BeachGeometry) or g.i_correct_pb == 1
     b_rho, b_p = boundary_state(
         bx, bz, last_fill=fills[-1][0] if fills else None, correct=correct, dz=dz, h_swl=n.h_SWL, b=b,
-        legacy_precision=legacy_precision,
+        legacy_precision=legacy_precision, lattice=n.lattice,
     )  # fmt: skip
     factor = np.full(nb, 1.0 if ibc == 1 else 0.5)
     factor[nbfm:] = 1.0
@@ -200,7 +201,7 @@ def generate_all(case: Case, *, legacy_precision: bool = True) -> Generated:
     for f, beta in fills:
         x, z, rho, p = fluid_region(
             f, dx=dx, dz=dz, h_swl=n.h_SWL, beta_deg=beta, lattice=n.lattice, ibc=ibc, b=b, keeps=keeps,
-            legacy_precision=legacy_precision,
+            legacy_precision=legacy_precision, partner_keeps=partner_keeps, x_wall=right_wall(g),
         )  # fmt: skip
         xs.append(x)
         zs.append(z)

@@ -110,12 +110,15 @@ def true_rows(
 
 
 def count_fill(
-    lat: FillLattice, monotone: Sequence[Mask], local: Sequence[LocalMask]
+    lat: FillLattice, monotone: Sequence[Mask], local: Sequence[LocalMask],
+    partner: Sequence[Mask] = (),
 ) -> tuple[int, bool]:
     """Fluid particles of one fill region outside every object; returns ``(count, exact)``.
 
     ``monotone`` and ``local`` are the ``keep(x, z)`` masks of the objects (see the module
-    docstring); the result equals ``len(fluid_region(...)[0])`` when ``exact``.
+    docstring); ``partner`` are monotone masks that test a BCC point at its SC partner
+    (a paddle; :func:`.fill.partner_points`). The result equals ``len(fluid_region(...)[0])``
+    when ``exact``.
     """
     total, exact = 0, True
     cols = np.arange(lat.ni, dtype=np.int64)
@@ -127,6 +130,8 @@ def count_fill(
         if lat.has_bed_test(sub):
             tests.append(lambda xs, k, s=sub: lat.bed_ok(xs, lat.z(k.astype(np.float64), s)))
         tests += [lambda xs, k, m=m, s=sub: m(xs, lat.z(k.astype(np.float64), s)) for m in monotone]
+        tests += [lambda xs, k, m=m, s=sub: m(xs - 0.5 * lat.dx * s, lat.z(k.astype(np.float64), s)
+                                              - 0.5 * lat.dz * s) for m in partner]  # fmt: skip
         lo = np.zeros(lat.ni, np.int64)
         hi = np.where(lat.column_ok(x, sub), lat.nk, 0).astype(np.int64)
         for test in tests:

@@ -11,7 +11,16 @@ The BCC lattice adds ``(x + dx/2, z + dz/2)`` after each lattice point (order: x
 columns outer, z inner, the BCC point after its SC point). BCC points pass the
 same z and ``x > 0.999 XXmin`` tests, but must satisfy ``x < 0.999 XXmax``
 (no ``+ dx/2`` slack: this is what the Case1 reference shows, 33 SC columns
-and 32 BCC columns); with iBC = 2 they skip the bed test.
+and 32 BCC columns); with iBC = 2 they skip the bed test. A BCC point is kept
+clear of a paddle by its SC partner's test (:func:`partner_points`): the
+original's BCC beach inputs (``beach_bcc_dx025_a``, ``_b``) have no BCC column
+between the paddle and the first SC column that passes ``x > x_paddle + dx/2``.
+
+sphdrive's own rule (not the original's): no point on the BEACH's right wall,
+``x < x_wall - 0.1 dx`` with ``x_wall = nint(vlx/dx) dx``. A fill that reaches
+``XXmax = vlx`` above the bed's end otherwise puts fluid particles exactly on
+wall particles; the original generates them (its overlap check misses them:
+``beach_bcc_dx025_b`` has fluid 3933, 3934 on wall BPs 2, 3).
 """
 
 from __future__ import annotations
@@ -53,17 +62,21 @@ class FillLattice:
     nk: int
     lattice: int
     ibc: int
+    x_wall: float = math.inf
+    """x of a wall the fluid stays 0.1 dx short of (the BEACH's right wall)."""
 
     @classmethod
     def of(
-        cls, f: Fill, dx: float, dz: float, h_swl: float, beta_deg: float, lattice: int, ibc: int
+        cls, f: Fill, dx: float, dz: float, h_swl: float, beta_deg: float, lattice: int, ibc: int,
+        x_wall: float = math.inf,
     ) -> FillLattice:
         """The lattice of fill ``f`` (arguments as for :func:`fill_points`)."""
         z_top = fill_top(f, dz, h_swl)
         x_hi = 0.999 * f.x_max + 0.5 * dx
         ni = max(math.ceil((x_hi - f.x_min) / dx) + 1, 0)
         nk = max(math.ceil(1.001 * z_top / dz) + 2, 0)
-        return cls(f, dx, dz, z_top, tan_deg(beta_deg), nint(f.x_min / dx), x_hi, ni, nk, lattice, ibc)
+        return cls(f, dx, dz, z_top, tan_deg(beta_deg), nint(f.x_min / dx), x_hi, ni, nk, lattice, ibc,
+                   x_wall)  # fmt: skip
 
     @property
     def sublattices(self) -> tuple[int, ...]:
@@ -83,7 +96,7 @@ class FillLattice:
     def column_ok(self, x: NDArray[np.float64], sub: int) -> NDArray[np.bool_]:
         """The x tests: ``x > 0.999 XXmin`` and ``x < 0.999 XXmax (+ dx/2 for SC)``."""
         limit = 0.999 * self.fill.x_max if sub else self.x_hi
-        return (x > 0.999 * self.fill.x_min) & (x < limit)
+        return (x > 0.999 * self.fill.x_min) & (x < limit) & (x < self.x_wall - 0.1 * self.dx)
 
     def top_ok(self, z: NDArray[np.float64]) -> NDArray[np.bool_]:
         """The free-surface test ``z < 1.001 Zt`` (true for the lower rows)."""
@@ -105,8 +118,16 @@ class FillLattice:
         return ok
 
 
+def partner_points(
+    x: NDArray[np.float64], z: NDArray[np.float64], sub: NDArray[np.int8], dx: float, dz: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The SC partner ``(x - dx/2, z - dz/2)`` of each BCC point (``sub = 1``); SC points unchanged."""
+    return x - 0.5 * dx * sub, z - 0.5 * dz * sub
+
+
 def fill_points(
-    f: Fill, dx: float, dz: float, h_swl: float, beta_deg: float, lattice: int, ibc: int
+    f: Fill, dx: float, dz: float, h_swl: float, beta_deg: float, lattice: int, ibc: int,
+    x_wall: float = math.inf,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Positions of the fluid particles of one fill region, in SPHysics order.
 
@@ -124,23 +145,36 @@ def fill_points(
         1 SC, 2 BCC.
     ibc
         Boundary type (BCC points skip the bed test for iBC = 2).
+    x_wall
+        x of the BEACH's right wall (points stay 0.1 dx short of it).
 
     Returns
     -------
     x, z : arrays
     """
-    lat = FillLattice.of(f, dx, dz, h_swl, beta_deg, lattice, ibc)
+    x, z, _ = fill_candidates(f, dx, dz, h_swl, beta_deg, lattice, ibc, x_wall)
+    return x, z
+
+
+def fill_candidates(
+    f: Fill, dx: float, dz: float, h_swl: float, beta_deg: float, lattice: int, ibc: int,
+    x_wall: float = math.inf,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.int8]]:
+    """As :func:`fill_points`, with the sublattice of each point (0 SC, 1 BCC)."""
+    lat = FillLattice.of(f, dx, dz, h_swl, beta_deg, lattice, ibc, x_wall)
     shape = (lat.ni, lat.nk)
     i = np.arange(lat.ni, dtype=np.float64)[:, None]
     k = np.arange(lat.nk, dtype=np.float64)[None, :]
-    xs, zs, masks = [], [], []
+    xs, zs, masks, subs = [], [], [], []
     for sub in lat.sublattices:
         x = np.broadcast_to(lat.x(i, sub), shape)
         z = np.broadcast_to(lat.z(k, sub), shape)
         xs.append(x)
         zs.append(z)
         masks.append(lat.keep(x, z, sub))
+        subs.append(np.full(shape, sub, dtype=np.int8))
     x = np.stack(xs, axis=-1).ravel()
     z = np.stack(zs, axis=-1).ravel()
     m = np.stack(masks, axis=-1).ravel()
-    return x[m], z[m]
+    s = np.stack(subs, axis=-1).ravel()
+    return x[m], z[m], s[m]

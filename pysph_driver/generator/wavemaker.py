@@ -119,8 +119,11 @@ def legacy_wavemaker(p: Paddle | None, first: int, last: int) -> legacy.Wavemake
                              f(c.twinitial))
         for c in s.components
     )  # fmt: skip
+    # A piston's file stroke is 2 A (the last frequency's), X_PaddleStart = A, as in the
+    # original's BCC beach inputs; the solver reads neither for a piston.
+    stroke = 2.0 * s.components[-1].amplitude if s.paddle_type == 1 and s.components else p.stroke
     return legacy.Wavemaker(
-        1, s.paddle_type, first, last, f(s.x_centre), f(0.5 * p.stroke), f(s.paddle_swl),
-        f(s.flap_length), f(p.stroke), f(s.twavemaker),
+        1, s.paddle_type, first, last, f(s.x_centre), f(0.5 * stroke), f(s.paddle_swl),
+        f(s.flap_length), f(stroke), f(s.twavemaker),
         s.filename if s.paddle_type == 3 else legacy.NO_PADDLE_FILE, comps,
     )  # fmt: skip

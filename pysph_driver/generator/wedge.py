@@ -23,8 +23,8 @@ from numpy.typing import NDArray
 
 from ..casefile.model import BeachGeometry, Case, Wedge
 from ..legacy import objects as legacy
-from .beach import bed_height
-from .lattice import fint, nint, single, tan_deg
+from .beach import bed_height, flat_end
+from .lattice import nint, single, tan_deg
 from .segments import Boundary
 
 CLEARANCE = 0.75
@@ -60,7 +60,7 @@ def make_wedge(case: Case, g: BeachGeometry) -> PlacedWedge:
     w = g.wedge
     assert w is not None
     tanb = tan_deg(g.beta_deg)
-    x_toe = (fint(g.vlx1 / g.dx) + 1) * g.dx
+    x_toe = (flat_end(g) + 1) * g.dx
     z_top = case.numerics.h_SWL + w.big_delta
     x_back = x_toe + z_top / tanb
     x_front = x_back - w.block_length
