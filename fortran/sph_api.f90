@@ -21,7 +21,7 @@ module sph_api
   public :: api_create, api_destroy, api_allocate, api_initialise, advance, density_filter
   public :: evaluate_rates, set_num_threads, get_num_threads, request_stop
   public :: set_paddle, set_paddle_table, set_gate, place_boundaries_at, compute_vorticity
-  public :: apply_pending_filter
+  public :: apply_pending_filter, set_wedge
 
 contains
 
@@ -190,6 +190,40 @@ contains
     motion%gate_zmax = zmax
     end associate
   end subroutine set_gate
+
+  !> Configure the Raichlen sliding wedge (sphysics_reference.md §6.5): particles
+  !> first..last (original 1-based) slide down the slope `slope` (= tan beta) by
+  !> the displacement x(t) of the table (t(k), x(k) [m]), n rows, t increasing.
+  subroutine set_wedge(handle, first, last, slope, n, t, x, ierr, errmsg)
+    integer, intent(in) :: handle, first, last
+    real(wp), intent(in) :: slope
+    integer, intent(in) :: n
+    real(wp), intent(in) :: t(n), x(n)
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    errmsg = ''
+    if (.not. valid_handle(handle, ierr, errmsg)) return
+    ierr = err_setup
+    if (first < 1 .or. last < first .or. last > table(handle)%s%st%nb) then
+       write (errmsg, '(a,i0,a,i0,a,i0)') 'wedge particles ', first, '..', last, &
+            ' are not boundary particles 1..', table(handle)%s%st%nb
+    else if (n < 2) then
+       errmsg = 'the wedge motion table needs at least two rows'
+    else if (any(t(2:n) <= t(1:n - 1))) then
+       errmsg = 'the wedge motion table times must increase strictly'
+    else
+       ierr = err_ok
+    end if
+    if (ierr /= err_ok) return
+    associate (motion => table(handle)%s%mo)
+    motion%wedge_first = first
+    motion%wedge_last = last
+    motion%wedge_slope = slope
+    if (allocated(motion%wedge_t)) deallocate (motion%wedge_t, motion%wedge_x)
+    allocate (motion%wedge_t(n), source=t)
+    allocate (motion%wedge_x(n), source=x)
+    end associate
+  end subroutine set_wedge
 
   !> Place the prescribed boundaries where they are at time t (for tests and
   !> for restarting); does not change the simulated time.

@@ -79,16 +79,24 @@ contains
   !> Unit normals and neighbour spacings of boundary particles n1..n2
   !> (original indices) from their NORMALS.init pointers (SPHysics
   !> updateNormals): n = (-dz, dx)/|d| with d = (r_{i+1} - r_i) + (r_i - r_{i-1});
-  !> an end point, whose pointer is itself, mirrors the other side.
-  subroutine update_normals(st, n1, n2)
+  !> an end point, whose pointer is itself, mirrors the other side. A pointer
+  !> beyond the boundary particles (the original's last wedge particle points to
+  !> particle nb + 1, a fluid particle; §6.5) counts as the particle itself, or,
+  !> with `outside` true (i_compat = 1), is followed as SPHysics does.
+  subroutine update_normals(st, n1, n2, outside)
     type(sph_state), intent(inout) :: st
     integer, intent(in) :: n1, n2
-    integer :: j, jm, jp, sj, sm, sp
+    logical, intent(in), optional :: outside
+    integer :: j, jm, jp, sj, sm, sp, last
     real(wp) :: ddx, ddz, dm, dp, d
+    last = st%nb
+    if (present(outside)) then
+       if (outside) last = st%np
+    end if
     do j = n1, n2
        jm = st%bp_minus(j); jp = st%bp_plus(j)
-       if (jm < 1 .or. jm > st%nb) jm = j
-       if (jp < 1 .or. jp > st%nb) jp = j
+       if (jm < 1 .or. jm > last) jm = j
+       if (jp < 1 .or. jp > last) jp = j
        sj = st%slot(j); sm = st%slot(jm); sp = st%slot(jp)
        ddx = st%x(sp) - st%x(sm)
        ddz = st%z(sp) - st%z(sm)

@@ -106,7 +106,7 @@ contains
        st%xmax_container = huge(1.0_wp)
        st%zmin_container = -huge(1.0_wp)
     end if
-    if (cfg%ibc == bc_repulsive .and. st%nb > 0) call update_normals(st, 1, st%nb)
+    if (cfg%ibc == bc_repulsive .and. st%nb > 0) call update_normals(st, 1, st%nb, cfg%i_compat == 1)
     st%time = 0.0_wp
     st%itime = 0
     st%nlost = 0
@@ -148,8 +148,8 @@ contains
     else if (cfg%i_periodic_x == 1 .and. st%nb == 0) then
        errmsg = 'an X-periodic domain needs boundary particles to define its length'
     else if (cfg%ibc == bc_repulsive .and. st%nb > 0 .and. &
-         (any(st%bp_minus < 1) .or. any(st%bp_plus < 1) .or. any(st%bp_minus > st%nb) &
-         .or. any(st%bp_plus > st%nb))) then
+         (any(st%bp_minus < 1) .or. any(st%bp_plus < 1) .or. any(st%bp_minus > st%np) &
+         .or. any(st%bp_plus > st%np))) then
        errmsg = 'the repulsive boundary needs the NORMALS.init neighbour pointers of every boundary particle'
     else if (.not. (cfg%skin > 0.0_wp .and. cfg%skin <= 1.0_wp)) then
        write (errmsg, '(a,es12.5)') 'the neighbour-list skin must lie in (0, 1] (a fraction of 2h), got ', cfg%skin

@@ -14,14 +14,49 @@ module sph_moving
   integer, parameter, public :: paddle_table = 3
 
   public :: move_boundaries, paddle_motion, has_motion
+  public :: wedge_motion, has_wedge
 
 contains
 
   pure logical function has_motion(mo)
     type(sph_motion), intent(in) :: mo
     has_motion = (mo%paddle_type /= paddle_none .and. mo%paddle_last >= mo%paddle_first) &
-         .or. (mo%gate_last >= mo%gate_first .and. mo%gate_first > 0)
+         .or. (mo%gate_last >= mo%gate_first .and. mo%gate_first > 0) .or. has_wedge(mo)
   end function has_motion
+
+  pure logical function has_wedge(mo)
+    type(sph_motion), intent(in) :: mo
+    has_wedge = mo%wedge_first > 0 .and. mo%wedge_last >= mo%wedge_first .and. allocated(mo%wedge_t)
+  end function has_wedge
+
+  !> Displacement X(t) of the Raichlen wedge along x and its rate dX/dt
+  !> (sphysics_reference.md §6.5): linear interpolation in the table, X(t) =
+  !> X_{k-1} + (t - t_{k-1}) / (t_k - t_{k-1}) (X_k - X_{k-1}) for t_{k-1} < t <= t_k;
+  !> before the table X = X_1, after it X = X_last, with dX/dt = 0 there. The
+  !> particles sit at x = x0 - X, z = z0 - X tan(beta) and move at u = -dX/dt,
+  !> w = -tan(beta) dX/dt (SPHysics differences positions over dt instead).
+  pure subroutine wedge_motion(mo, t, xw, uw)
+    type(sph_motion), intent(in) :: mo
+    real(wp), intent(in) :: t
+    real(wp), intent(out) :: xw, uw
+    integer :: n, k
+    real(wp) :: rate
+    n = size(mo%wedge_t)
+    uw = 0.0_wp
+    if (t <= mo%wedge_t(1)) then
+       xw = mo%wedge_x(1)
+    else if (t > mo%wedge_t(n)) then
+       xw = mo%wedge_x(n)
+    else
+       k = 2
+       do while (mo%wedge_t(k) < t)
+          k = k + 1
+       end do
+       rate = (mo%wedge_x(k) - mo%wedge_x(k - 1)) / (mo%wedge_t(k) - mo%wedge_t(k - 1))
+       xw = mo%wedge_x(k - 1) + (t - mo%wedge_t(k - 1)) * rate
+       uw = rate
+    end if
+  end subroutine wedge_motion
 
   !> Paddle displacement from the initial position and its velocity at time
   !> t, for a particle at height z:
@@ -101,7 +136,7 @@ contains
     end subroutine window
   end subroutine paddle_motion
 
-  !> Place the paddle and gate particles at time t (x, z, u, w).
+  !> Place the paddle, gate and wedge particles at time t (x, z, u, w).
   !> Gate: for t >= tgate it moves at (VX, VZ) from its initial position,
   !> rising no higher than gate_zmax.
   subroutine move_boundaries(mo, st, t)
@@ -109,7 +144,7 @@ contains
     type(sph_state), intent(inout) :: st
     real(wp), intent(in) :: t
     integer :: j, s
-    real(wp) :: dxp, up, tg
+    real(wp) :: dxp, up, tg, xw, uw
 
     ! j runs over original indices (the motion is defined on them), s is the slot.
     if (mo%paddle_type /= paddle_none) then
@@ -134,6 +169,16 @@ contains
              st%u(s) = 0.0_wp
              st%w(s) = 0.0_wp
           end if
+       end do
+    end if
+    if (has_wedge(mo)) then
+       call wedge_motion(mo, t, xw, uw)
+       do j = mo%wedge_first, min(mo%wedge_last, st%nb)
+          s = st%slot(j)
+          st%x(s) = wrap_x(st, st%xb0(j) - xw)
+          st%z(s) = st%zb0(j) - xw * mo%wedge_slope
+          st%u(s) = -uw
+          st%w(s) = -uw * mo%wedge_slope
        end do
     end if
   end subroutine move_boundaries

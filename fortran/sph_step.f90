@@ -20,6 +20,7 @@ module sph_step
   use sph_timestep, only: variable_time_step
   use sph_boundary, only: dbc_step_due, update_normals, bc_repulsive, bc_dynamic
   use sph_moving, only: move_boundaries, has_motion
+  use sph_moving, only: has_wedge
   implicit none
   private
 
@@ -111,6 +112,12 @@ contains
     real(wp), intent(in) :: t
     if (.not. has_motion(mo)) return
     call move_boundaries(mo, st, t)
+    if (cfg%ibc == bc_repulsive .and. st%nbfm > st%nbf .and. cfg%i_compat == 1 .and. has_wedge(mo)) then
+       ! SPHysics computes the wedge normals once (getdata) and never updates them (§6.5)
+       call update_normals(st, st%nbf + 1, mo%wedge_first - 1)
+       call update_normals(st, mo%wedge_last + 1, st%nbfm)
+       return
+    end if
     if (cfg%ibc == bc_repulsive .and. st%nbfm > st%nbf) call update_normals(st, st%nbf + 1, st%nbfm)
   end subroutine place_boundaries
 

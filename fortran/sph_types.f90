@@ -131,5 +131,10 @@ module sph_types
      integer :: gate_first = 0, gate_last = -1
      real(wp) :: gate_vx = 0.0_wp, gate_vz = 0.0_wp, gate_t0 = 0.0_wp
      real(wp) :: gate_zmax = huge(1.0_wp)  !< gate particles stop rising at this z [m]
+     ! Raichlen sliding wedge (sphysics_reference.md §6.5): particles wedge_first..wedge_last
+     ! slide down the slope tan(beta) = wedge_slope by X(t), the table (wedge_t, wedge_x [m]).
+     integer :: wedge_first = 0, wedge_last = -1
+     real(wp) :: wedge_slope = 0.0_wp
+     real(wp), allocatable :: wedge_t(:), wedge_x(:)
   end type sph_motion
 end module sph_types

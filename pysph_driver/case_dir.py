@@ -26,6 +26,7 @@ from .legacy import (
     write_tsunami_landslide,
     write_wavemaker,
 )
+from .legacy._common import atomic_write_text
 from .legacy.text_outputs import Restart, write_restart
 from .rundir import Manifest, prepare_output_dir
 
@@ -66,6 +67,17 @@ def write_case_directory(generated: Generated, out_dir: PathLike) -> list[Path]:
         if Path(g.paddle_file).resolve() != target.resolve():
             tmp = target.with_name(f".{target.name}.tmp")
             shutil.copyfile(g.paddle_file, tmp)
+            os.replace(tmp, target)
+        files.append(target)
+    if g.wedge_positions:
+        target = out / "Benchmark_4_initialPositions.dat"
+        atomic_write_text(target, g.wedge_positions)
+        files.append(target)
+    if g.wedge_file is not None:
+        target = out / g.wedge_file.name
+        if Path(g.wedge_file).resolve() != target.resolve():
+            tmp = target.with_name(f".{target.name}.tmp")
+            shutil.copyfile(g.wedge_file, tmp)
             os.replace(tmp, target)
         files.append(target)
     return files

@@ -23,7 +23,7 @@ from .particles import COLUMNS, ParticleSet
 if TYPE_CHECKING:
     from .legacy.indat import Indat
     from .legacy.normals import Normals
-    from .motion import GateMotion, PaddleMotion
+    from .motion import GateMotion, PaddleMotion, WedgeMotion
 
 # How OpenMP threads wait between the kernel's parallel loops (docs/benchmarks.md, "Waiting
 # threads"). libgomp's default spins for ~300k iterations, which steals the cores from any
@@ -242,7 +242,7 @@ class Solver:
         recomputed from the density, as SPHysics does on reading IPART.
     normals
         NORMALS.init neighbour pointers, required for the repulsive boundary (iBC = 1).
-    paddle, gate
+    paddle, gate, wedge
         Prescribed motion of the forced-moving boundary particles.
     """
 
@@ -254,6 +254,7 @@ class Solver:
         normals: Normals | None = None,
         paddle: PaddleMotion | None = None,
         gate: GateMotion | None = None,
+        wedge: WedgeMotion | None = None,
     ) -> None:
         self._handle = 0
         self._handle = int(_api.api_create())
@@ -290,6 +291,10 @@ class Solver:
             self._set_paddle(paddle)
         if gate is not None:
             _call(_api.set_gate, h, gate.first, gate.last, gate.vx, gate.vz, gate.t0, gate.zmax)
+        if wedge is not None:
+            t = np.ascontiguousarray(wedge.table, dtype=np.float64)
+            _call(_api.set_wedge, h, wedge.first, wedge.last, float(wedge.slope), len(t), t[:, 0].copy(),
+                  t[:, 1].copy())
 
     def __del__(self) -> None:
         handle = getattr(self, "_handle", 0)

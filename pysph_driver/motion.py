@@ -108,3 +108,74 @@ def paddle_mean_x(case_dir: Path) -> float | None:
         return None
     wm = read_wavemaker(path)
     return wm.X_PaddleCentre if wm.iopt_wavemaker == 1 else None
+
+
+WEDGE_TABLE = "Benchmark_4_run30.txt"
+"""The wedge motion table's name, hard-coded in SPHysics (``sphysics_reference.md`` §4.5)."""
+
+
+@dataclass(frozen=True)
+class WedgeMotion:
+    """The Raichlen wedge: particles ``first..last`` (1-based) slide down a slope ``tan(beta)``.
+
+    ``table`` is ``(n, 2)``: time [s] and displacement X along -x [m] (§6.5).
+    """
+
+    first: int
+    last: int
+    slope: float
+    table: NDArray[np.float64] = field(compare=False)
+
+
+def read_wedge_table(path: Path) -> NDArray[np.float64]:
+    """Read ``Benchmark_4_run30.txt``: a row count, then ``time X[cm]`` rows; X is returned in m.
+
+    Raises
+    ------
+    LegacyFormatError
+        Missing or bad values, fewer rows than the count says, or times that do not increase.
+    """
+    path = Path(path)
+    rows: list[list[float]] = []
+    count = None
+    for number, line in enumerate(path.read_text().splitlines(), 1):
+        tokens = line.replace(",", " ").split()
+        if not tokens:
+            continue
+        try:
+            if count is None:
+                count = int(tokens[0])
+                continue
+            if len(tokens) < 2:
+                raise LegacyFormatError(path, number, f"expected 2 values (time X), found {len(tokens)}")
+            rows.append([parse_fortran_float(tokens[0]), 0.01 * parse_fortran_float(tokens[1])])
+        except ValueError as exc:
+            raise LegacyFormatError(path, number, f"bad number: {exc}") from None
+        if len(rows) == count:
+            break
+    if count is None or len(rows) < max(count, 2):
+        raise LegacyFormatError(path, len(rows), f"the wedge table needs {count} rows (at least 2), "
+                                f"found {len(rows)}")  # fmt: skip
+    table = np.array(rows)
+    if np.any(np.diff(table[:, 0]) <= 0):
+        raise LegacyFormatError(path, 0, "the times of the wedge motion table must increase")
+    return table
+
+
+def wedge_from_directory(case_dir: Path, nbf: int, nbfm: int) -> WedgeMotion | None:
+    """The wedge of a case directory (``Tsunami_Landslide.txt`` and its table), or ``None``.
+
+    As in SPHysics, the forced-moving particles ``nbf+1..nbfm`` are the wedge (§6.5).
+    """
+    from .legacy.objects import read_tsunami_landslide
+
+    path = Path(case_dir) / "Tsunami_Landslide.txt"
+    if not path.exists():
+        return None
+    record = read_tsunami_landslide(path)
+    if record.iopt_RaichlenWedge != 1:
+        return None
+    table = Path(case_dir) / WEDGE_TABLE
+    if not table.is_file():
+        raise LegacyFormatError(table, 0, f"the sliding wedge needs its motion table {WEDGE_TABLE}")
+    return WedgeMotion(nbf + 1, nbfm, record.bslope, read_wedge_table(table))

@@ -12,7 +12,7 @@ from .legacy.indat import Indat, read_indat
 from .legacy.normals import read_normals
 from .legacy.objects import read_gate, read_wavemaker
 from .legacy.particles_io import read_particle_file
-from .motion import gate_from_record, paddle_from_wavemaker, paddle_mean_x
+from .motion import gate_from_record, paddle_from_wavemaker, paddle_mean_x, wedge_from_directory
 from .particles import ParticleSet
 from .rundir import Manifest, prepare_output_dir, remove_outputs, require_input_dir
 from .solve import RunSetup, RunSummary, solve
@@ -21,7 +21,7 @@ GAUGE_SUFFIX = ".gauges.csv"
 
 # The legacy inputs of a case directory that `solve -o` copies into the new run directory.
 _CASE_INPUTS = ("INDAT", "IPART", "NORMALS.init", "wavemaker", "gate", "obstacle", "matlabin",
-                "Floating_Bodies.txt", "Tsunami_Landslide.txt")
+                "Floating_Bodies.txt", "Tsunami_Landslide.txt", "Benchmark_4_run30.txt")
 
 
 def _copy_into(source: Path, run_dir: Path, manifest: Manifest) -> Path:
@@ -73,7 +73,20 @@ def _setup_for_directory(case_dir: Path, indat: Indat, zmax: float) -> RunSetup:
         paddle = paddle_from_wavemaker(read_wavemaker(case_dir / "wavemaker"), case_dir)
     if (case_dir / "gate").exists():
         gate = gate_from_record(read_gate(case_dir / "gate"), zmax)
-    return RunSetup(normals=normals, paddle=paddle, gate=gate)
+    wedge = wedge_from_directory(case_dir, indat.nbf, _nbfm(case_dir, indat))
+    return RunSetup(normals=normals, paddle=paddle, gate=gate, wedge=wedge)
+
+
+def _nbfm(case_dir: Path, indat: Indat) -> int:
+    """The last forced-moving particle: ``nb`` less the floating bodies' particles (§1.2)."""
+    from .legacy.objects import read_floating_bodies
+
+    path = case_dir / "Floating_Bodies.txt"
+    if path.exists():
+        fb = read_floating_bodies(path)
+        if fb.iopt_FloatingBodies == 1:
+            return fb.nbfm
+    return indat.nb
 
 
 def solve_directory(

@@ -51,7 +51,7 @@ from .legacy.normals import Normals
 from .legacy.particles_io import write_particle_file
 from .legacy.text_outputs import DtLog, EnergyLog, Restart, write_dt, write_energy, write_restart, write_vort
 from .library import Solver, SolverConfig, get_num_threads, set_num_threads
-from .motion import GateMotion, PaddleMotion
+from .motion import GateMotion, PaddleMotion, WedgeMotion
 from .particles import ParticleSet
 from .progress import Progress
 from .rundir import Manifest
@@ -200,6 +200,7 @@ class RunSetup:
     gate: GateMotion | None = None
     gauge_recorder: object | None = None  # GaugeRecorder: .record(time, particles), .close()
     config_overrides: dict = field(default_factory=dict)
+    wedge: WedgeMotion | None = None
 
 
 def solve(
@@ -251,7 +252,8 @@ def solve(
         set_num_threads(threads)
     tmax = indat.tmax if tmax is None else float(tmax)
     config = SolverConfig.from_indat(indat, **setup.config_overrides)
-    solver = Solver(config, particles, normals=setup.normals, paddle=setup.paddle, gate=setup.gate)
+    solver = Solver(config, particles, normals=setup.normals, paddle=setup.paddle, gate=setup.gate,
+                    wedge=setup.wedge)
     summary = RunSummary(
         run_dir=str(run_dir), np=particles.np, nb=particles.nb, n_fluid=particles.n_fluid,
         threads=get_num_threads(), tmax=tmax,

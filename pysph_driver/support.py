@@ -26,9 +26,6 @@ def check_case_supported(case: Case) -> None:
     bodies = getattr(geo, "floating_bodies", ())
     if bodies:
         refuse("", "floating bodies are not supported by the solver yet", bodies[0].line)
-    wedge = getattr(geo, "wedge", None)
-    if wedge is not None:
-        refuse("", "the sliding Raichlen wedge is not supported by the solver yet", wedge.line)
     if num.i_restartRun in (1, 3):
         refuse("i_restartRun", f"restarting a run (i_restartRun = {num.i_restartRun}) is not supported yet")
     if run.iRiemannSolver != 0:
@@ -64,12 +61,8 @@ def check_directory_supported(case_dir: Path, indat: Indat) -> None:
     if ipart.is_file():
         check_particle_rows(ipart, indat.np, indat.nb, indat.nbf)
     check_indat_supported(indat, case_dir / "INDAT")
-    from .legacy.objects import read_floating_bodies, read_tsunami_landslide
+    from .legacy.objects import read_floating_bodies
 
     fb_path = case_dir / "Floating_Bodies.txt"
     if fb_path.exists() and read_floating_bodies(fb_path).iopt_FloatingBodies == 1:
         raise UnsupportedOptionError(fb_path, 1, "floating bodies are not supported by the solver yet")
-    tl_path = case_dir / "Tsunami_Landslide.txt"
-    if tl_path.exists() and read_tsunami_landslide(tl_path).iopt_RaichlenWedge == 1:
-        raise UnsupportedOptionError(tl_path, 1,
-                                     "the sliding Raichlen wedge is not supported by the solver yet")

@@ -107,8 +107,7 @@ def test_bcc_and_corrected_boundary_densities() -> None:
     fluid = slice(p.nb, None)
     assert np.isclose(p.mass[fluid], 0.5 * p.rho[fluid] * 0.005**2, rtol=1e-6).all()
     assert p.n_fluid > 1500
-    # with BCC the corrected box reaches dz/2 below ZZmin (the original's BCC beach inputs)
-    inside = (p.x[: p.nb] >= 0) & (p.x[: p.nb] <= 0.1) & (p.z[: p.nb] >= -0.0025) & (p.z[: p.nb] <= 0.2)
+    inside = (p.x[: p.nb] >= 0) & (p.x[: p.nb] <= 0.1) & (p.z[: p.nb] >= 0) & (p.z[: p.nb] <= 0.2)
     assert inside.any()
     b_rho = p.rho[: p.nb]
     assert np.all(b_rho[inside] >= 1000) and b_rho[inside].max() > 1009 and np.all(b_rho[~inside] == 1000)

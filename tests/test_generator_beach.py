@@ -188,11 +188,32 @@ def test_case7_prescribed_paddle_and_trapezoid() -> None:
 
 
 def test_case4_wedge() -> None:
-    g = generate_all(parse_case_file(DEMO / "Case4.txt"))
+    # The original's Case4 (Raichlen wedge, §6.5): every IPART row, the object files and the
+    # wedge's initial positions as written by SPHYSICSgen2D; NORMALS.init differs only in the
+    # last wedge particle's i_plus1 (the original's points to particle nb + 1, a fluid particle).
+    ref = LEGACY / "case4_wedge"
+    g = generate_all(parse_case_file(ref / "Case4.txt"))  # the demo case with tmax, out shortened
     assert g.tsunami.iopt_RaichlenWedge == 1 and g.tsunami.bslope == pytest.approx(0.5, rel=1e-6)
+    assert same(g.tsunami, read_tsunami_landslide(ref / "Tsunami_Landslide.txt"))
     p = g.particles
+    indat = read_indat(ref / "INDAT")
+    assert (p.np, p.nb, p.nbf, p.nbfm) == (indat.np, indat.nb, indat.nbf, indat.nb) == (6608, 317, 281, 317)
+    table = read_ipart(ref / "IPART")
+    ours = np.column_stack([p.x, p.z, p.u, p.w, p.rho, p.p, p.mass])
+    np.testing.assert_allclose(ours[:, :2], table[:, :2], rtol=0, atol=1e-6)
+    np.testing.assert_allclose(ours[:, 4], table[:, 4], rtol=2e-7)
+    np.testing.assert_allclose(ours[:, 5], table[:, 5], rtol=1e-4, atol=1e-2)  # p: float32 power
+    np.testing.assert_allclose(ours[:, 6], table[:, 6], rtol=2e-7)
+    for f in dataclasses.fields(indat):
+        assert same(getattr(g.indat, f.name), getattr(indat, f.name)), f.name
+    assert g.wedge_positions == (ref / "Benchmark_4_initialPositions.dat").read_text()
     wx, wz = p.x[p.nbf : p.nbfm], p.z[p.nbf : p.nbfm]
-    assert wz.max() == pytest.approx(3.3) and wx.max() == pytest.approx(8.9, abs=1e-6)
+    assert (np.sum(wx == 8.0), wz.min(), wz.max(), wx.max()) == (13, pytest.approx(2.88), pytest.approx(3.32),
+                                                                 pytest.approx(8.92))  # fmt: skip
+    n = read_normals(ref / "NORMALS.init")
+    assert np.array_equal(g.normals.i_minus1, n.i_minus1)
+    differ = np.nonzero(g.normals.i_plus1 != n.i_plus1)[0]
+    assert differ.tolist() == [316] and n.i_plus1[316] == 318 and g.normals.i_plus1[316] == 317
     assert g.wavemaker.iopt_wavemaker == 0 and p.x[0] == 0.0  # left wall built
 
 

@@ -19,10 +19,10 @@ from pysph_driver.legacy import read_dt, read_energy, read_indat, read_particle_
 from pysph_driver.runner import solve_directory
 
 INPUTS = ("INDAT", "IPART", "NORMALS.init", "wavemaker", "gate", "Floating_Bodies.txt",
-          "Tsunami_Landslide.txt")
+          "Tsunami_Landslide.txt", "Benchmark_4_run30.txt")
 
 
-@pytest.mark.parametrize("name", ["case1_dambreak", "case3_flap_beach"])
+@pytest.mark.parametrize("name", ["case1_dambreak", "case3_flap_beach", "case4_wedge"])
 def test_reproduces_reference_part_files(name: str, legacy_dir: Path, tmp_path: Path) -> None:
     ref = legacy_dir / name
     for f in INPUTS:

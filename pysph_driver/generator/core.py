@@ -32,7 +32,7 @@ from .result import Generated
 from .segments import Boundary
 from .walls import box_walls, extra_wall
 from .wavemaker import legacy_wavemaker, make_paddle, paddle_file, paddle_particles
-from .wedge import legacy_tsunami, make_wedge, wedge_particles
+from .wedge import initial_positions_text, legacy_tsunami, make_wedge, wedge_particles, wedge_table_beside
 
 
 def _unsupported(case: Case, line: int, what: str) -> UnsupportedOptionError:
@@ -191,7 +191,7 @@ def generate_all(case: Case, *, legacy_precision: bool = True) -> Generated:
     correct = isinstance(g, BeachGeometry) or g.i_correct_pb == 1
     b_rho, b_p = boundary_state(
         bx, bz, last_fill=fills[-1][0] if fills else None, correct=correct, dz=dz, h_swl=n.h_SWL, b=b,
-        legacy_precision=legacy_precision, lattice=n.lattice,
+        legacy_precision=legacy_precision,
     )  # fmt: skip
     factor = np.full(nb, 1.0 if ibc == 1 else 0.5)
     factor[nbfm:] = 1.0
@@ -234,6 +234,8 @@ def generate_all(case: Case, *, legacy_precision: bool = True) -> Generated:
         paddle_file=paddle_file(case, paddle.spec) if paddle is not None and paddle.spec.paddle_type == 3
         else None,
         warnings=warnings,
+        wedge_file=wedge_table_beside(case) if wedge is not None else None,
+        wedge_positions=initial_positions_text(bx[nbf:nbfm], bz[nbf:nbfm]) if wedge is not None else "",
     )  # fmt: skip
 
 

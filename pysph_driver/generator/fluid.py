@@ -10,7 +10,7 @@ from numpy.typing import NDArray
 
 from ..casefile.model import Fill
 from .fill import fill_candidates, fill_top, partner_points
-from .lattice import hydrostatic, single
+from .lattice import hydrostatic, nint, single
 
 KeepMask = Callable[[NDArray[np.float64], NDArray[np.float64]], NDArray[np.bool_]]
 """``keep(x, z) -> mask``: which candidate fluid points an object leaves alone."""
@@ -53,11 +53,24 @@ def fluid_region(
     return x, z, rho, p
 
 
-def in_box(
-    x: NDArray[np.float64], z: NDArray[np.float64], f: Fill, z_below: float = 0.0
+def in_box(x: NDArray[np.float64], z: NDArray[np.float64], f: Fill) -> NDArray[np.bool_]:
+    """Points inside the closed rectangle of a fill region."""
+    return (x >= f.x_min) & (x <= f.x_max) & (z >= f.z_min) & (z <= f.z_max)
+
+
+def in_water_box(
+    x: NDArray[np.float64], z: NDArray[np.float64], f: Fill, dz: float, h_swl: float
 ) -> NDArray[np.bool_]:
-    """Points inside the closed rectangle of a fill region (its bottom lowered by ``z_below``)."""
-    return (x >= f.x_min) & (x <= f.x_max) & (z >= f.z_min - z_below) & (z <= f.z_max)
+    """Boundary particles that get hydrostatic densities: in the last fill's x range, at a row
+    ``nint(z/dz) >= nint(ZZmin/dz)`` and not above its water, ``z <= Zt``.
+
+    The original's inputs fix these bounds: Case3 (ZZmin = 0.025, dz = 0.01) corrects the bed
+    from z = 0.02519 but not at 0.02444, Case4 (ZZmin = dz = 0.05) already at 0.049999997, the
+    BCC beaches (ZZmin = dz = 0.025) from 0.0131 but not at 0.0122; none above Zt (Case4's
+    right wall and wedge above the 3 m water keep rho0).
+    """
+    row = np.sign(z / dz) * np.floor(np.abs(z / dz) + 0.5)  # Fortran nint
+    return (x >= f.x_min) & (x <= f.x_max) & (row >= nint(f.z_min / dz)) & (z <= fill_top(f, dz, h_swl))
 
 
 def boundary_state(
@@ -70,18 +83,13 @@ def boundary_state(
     h_swl: float,
     b: float,
     legacy_precision: bool,
-    lattice: int = 1,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Boundary densities and pressures: ``rho0, 0``, or hydrostatic inside the last fill (§4.2).
-
-    With the BCC lattice the box reaches ``dz/2`` below ``ZZmin``: the original's BCC beach
-    inputs (``beach_bcc_dx025_a``, ``_b``: ZZmin = dz = 0.025 m) correct the bed particles from
-    z = 0.0125 m up, the SC ones (Case3, Case4) from ZZmin.
-    """
+    """Boundary densities and pressures: ``rho0, 0``, or hydrostatic inside the last fill (§4.2,
+    bounds in :func:`in_water_box`)."""
     rho = np.full(len(x), 1000.0)
     p = np.zeros(len(x))
     if correct and last_fill is not None:
-        inside = in_box(x, z, last_fill, 0.5 * dz if lattice == 2 else 0.0)
+        inside = in_water_box(x, z, last_fill, dz, h_swl)
         rho[inside], p[inside] = hydrostatic(
             z[inside], fill_top(last_fill, dz, h_swl), b, legacy_precision, boundary=True
         )

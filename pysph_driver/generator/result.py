@@ -30,6 +30,11 @@ class Generated:
         The type-3 paddle motion file the case names (to be copied next to INDAT), else ``None``.
     warnings
         The warnings of :func:`~pysph_driver.casefile.validate_case`.
+    wedge_file
+        The wedge's motion table ``Benchmark_4_run30.txt`` found beside the case file (to be
+        copied next to INDAT; the solver reads it), else ``None``.
+    wedge_positions
+        ``Benchmark_4_initialPositions.dat`` (x, z of the wedge particles), else ``""``.
     """
 
     indat: Indat
@@ -43,3 +48,5 @@ class Generated:
     matlabin: Matlabin
     paddle_file: Path | None = None
     warnings: tuple[str, ...] = ()
+    wedge_file: Path | None = None
+    wedge_positions: str = ""

@@ -1,30 +1,36 @@
-"""The Raichlen sliding wedge (BEACH only; ``sphysics_reference.md`` §6.2, §4.4).
+"""The Raichlen sliding wedge (BEACH only; ``sphysics_reference.md`` §6.5, §6.2, §4.4).
 
-The block is a right triangle lying on the slope: a horizontal top at
-``z_top = h_SWL + bigDelta`` of length ``block_length`` whose back end sits on the
-bed, and a vertical front face of height ``block_height`` down to the bed.
-Its particles are the front face (bottom to top, spacing ``dzW``) then the top
-(front to back, spacing ``dxW``), ``nint(length / spacing)`` intervals and
-one point more each (the shared corner twice, like the sides of a floating
-body); ``dxW, dzW`` default to ``dx, dz`` (iBC = 2). For iBC = 1 the
-two faces form one chain running up the front and along the top, so the
-normals point out of the block. Fluid is kept outside the block grown by 0.75 dz.
+With ``bslope = tan(beta)`` (single precision), ``x_b = (int(vlx1/dx) + 1) dx`` the
+first slope point, ``top = h_SWL + bigDelta``,
+``x_s = x_b + h_SWL/bslope - (H_b - bigDelta)/bslope``, ``x_e = x_s + block_length``
+and ``z_s = (x_s - x_b) bslope``, the block is two faces of particles at the
+spacing ``dxW, dzW`` (``dx, dz`` for iBC = 2):
 
-The layout is a reconstruction (no reference file); see the tests for the
-particle count it gives for the demo Case4.
+* front face: ``x = (int(x_s/dxW) + 1) dxW``, ``z = k dzW`` for
+  ``k = int(z_s/dzW) + 1 .. int(top/dzW) + 1``;
+* top face: ``z = (int(top/dzW) + 1) dzW``, ``x = i dxW`` for
+  ``i = int(x_s/dxW) + 1 .. int(x_e/dxW) + 1`` (the front-top corner is doubled);
+* iBC = 2: after each point a second one at ``(+dxW/2, +dzW/2)``.
+
+iBC = 1 pointers: the front face is a chain (up the face); every top point points
+to its index neighbours ``n - 1, n + 1``, so the first top point links to the last
+front point. The original's last top point links to ``nb + 1``, the first fluid
+particle, which gives it a wrong normal (Case4 BP 317: (0.347, -0.938)); sphdrive's
+points to itself (normal (0, 1)). Fluid is kept ``0.75 dz`` away from the block.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
 
 from ..casefile.model import BeachGeometry, Case, Wedge
 from ..legacy import objects as legacy
-from .beach import bed_height, flat_end
-from .lattice import nint, single, tan_deg
+from .beach import flat_end
+from .lattice import fint, single, tan_deg
 from .segments import Boundary
 
 CLEARANCE = 0.75
@@ -33,13 +39,17 @@ CLEARANCE = 0.75
 
 @dataclass(frozen=True)
 class PlacedWedge:
-    """The block's position on the slope."""
+    """The block's position on the slope: its particle faces and the slope."""
 
     spec: Wedge
     x_front: float
+    """x of the front face (and of the first top point)."""
     x_back: float
-    z_bottom: float
+    """x of the last top point."""
+    k_front: tuple[int, int]
+    """First and last row ``k`` of the front face (``z = k dzW``)."""
     z_top: float
+    """z of the top face."""
     tanb: float
     dxw: float
     dzw: float
@@ -54,31 +64,65 @@ class PlacedWedge:
         inside = (x > self.x_front - m) & (z < self.z_top + m) & (z > bed - m)
         return ~inside
 
+    def faces(self) -> tuple[NDArray[np.float64], ...]:
+        """``x, z`` of the front face then of the top face."""
+        k = np.arange(self.k_front[0], self.k_front[1] + 1)
+        i0, i1 = round(self.x_front / self.dxw), round(self.x_back / self.dxw)
+        i = np.arange(i0, i1 + 1)
+        return np.full(len(k), self.x_front), k * self.dzw, i * self.dxw, np.full(len(i), self.z_top)
+
 
 def make_wedge(case: Case, g: BeachGeometry) -> PlacedWedge:
-    """Place the wedge of a BEACH case."""
+    """Place the wedge of a BEACH case (module docstring)."""
     w = g.wedge
     assert w is not None
-    tanb = tan_deg(g.beta_deg)
-    x_toe = (flat_end(g) + 1) * g.dx
-    z_top = case.numerics.h_SWL + w.big_delta
-    x_back = x_toe + z_top / tanb
-    x_front = x_back - w.block_length
-    z_bottom = float(bed_height(g, x_front))
+    bslope = tan_deg(g.beta_deg)
+    x_b = (flat_end(g) + 1) * g.dx
+    h_swl, delta = float(single(case.numerics.h_SWL)), float(single(w.big_delta))
+    height, length = float(single(w.block_height)), float(single(w.block_length))
+    top = float(single(h_swl + delta))
+    x_s = x_b + h_swl / bslope - (height - delta) / bslope
+    x_e = x_s + length
+    z_s = (x_s - x_b) * bslope
     dxw = w.dx_w if w.dx_w > 0 else g.dx
     dzw = w.dz_w if w.dz_w > 0 else g.dz
-    return PlacedWedge(w, x_front, x_back, z_bottom, z_top, tanb, dxw, dzw, g.dz, x_toe)
+    x_front = (fint(x_s / dxw) + 1) * dxw
+    x_back = (fint(x_e / dxw) + 1) * dxw
+    k_front = (fint(z_s / dzw) + 1, fint(top / dzw) + 1)
+    z_top = (fint(top / dzw) + 1) * dzw
+    return PlacedWedge(w, x_front, x_back, k_front, z_top, bslope, dxw, dzw, g.dz, x_b)
 
 
 def wedge_particles(p: PlacedWedge, ibc: int, b: Boundary) -> tuple[int, int]:
     """Append the wedge BPs (front face, then top) to ``b``; return the 0-based range."""
-    nf = max(nint((p.z_top - p.z_bottom) / p.dzw), 1)
-    nt = max(nint((p.x_back - p.x_front) / p.dxw), 1)
-    zf = p.z_bottom + np.arange(nf + 1) * (p.z_top - p.z_bottom) / nf
-    xt = p.x_front + np.arange(nt + 1) * (p.x_back - p.x_front) / nt
-    x = np.concatenate([np.full(nf + 1, p.x_front), xt])
-    z = np.concatenate([zf, np.full(nt + 1, p.z_top)])
-    return b.add((x, z), chain=ibc == 1)
+    xf, zf, xt, zt = p.faces()
+    start = b.count
+    if ibc == 1:
+        b.add((xf, zf), chain=True)
+        first, _ = b.add((xt, zt), chain=True)
+        if b.minus:  # (a CountingBoundary keeps no pointers)
+            b.minus[-1][0] = first - 1  # the first top point links to the last front point
+        return start, b.count
+    for xs, zs in ((xf, zf), (xt, zt)):
+        x = np.column_stack([xs, xs + 0.5 * p.dxw]).ravel()
+        z = np.column_stack([zs, zs + 0.5 * p.dzw]).ravel()
+        b.add((x, z))
+    return start, b.count
+
+
+def initial_positions_text(x: NDArray[np.float64], z: NDArray[np.float64]) -> str:
+    """``Benchmark_4_initialPositions.dat``: x, z of each wedge BP, format ``(3e18.10)`` (§4.4)."""
+    from ..legacy.fortran_format import format_e
+
+    return format_e(np.column_stack([x, z]), 18, 10) if len(x) else ""
+
+
+def wedge_table_beside(case: Case) -> Path | None:
+    """``Benchmark_4_run30.txt`` beside the case file or in the current directory, if there."""
+    from ..motion import WEDGE_TABLE
+
+    here = [Path(case.path).parent / WEDGE_TABLE] if case.path else []
+    return next((c for c in [*here, Path.cwd() / WEDGE_TABLE] if c.is_file()), None)
 
 
 def legacy_tsunami(p: PlacedWedge | None) -> legacy.TsunamiLandslide:
