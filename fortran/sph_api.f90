@@ -11,6 +11,7 @@ module sph_api
   use sph_step, only: place_boundaries
   use sph_solver, only: solver_allocate, solver_initialise, solver_advance, solver_filter, &
        solver_vorticity, solver_evaluate, solver_request_stop
+  use sph_solver, only: solver_flush_filter
   use sph_moving, only: paddle_none, paddle_piston, paddle_flap, paddle_table
   use sph_handles, only: table, valid_handle, ready, handle_create, handle_destroy
   use sph_floating, only: bodies_allocate, bodies_initialise
@@ -23,6 +24,7 @@ module sph_api
   public :: evaluate_rates, set_num_threads, get_num_threads, request_stop
   public :: set_paddle, set_paddle_table, set_gate, place_boundaries_at, compute_vorticity
   public :: set_floating_bodies, get_floating_bodies
+  public :: apply_pending_filter, set_wedge
 
 contains
 
@@ -192,6 +194,40 @@ contains
     end associate
   end subroutine set_gate
 
+  !> Configure the Raichlen sliding wedge (sphysics_reference.md §6.5): particles
+  !> first..last (original 1-based) slide down the slope `slope` (= tan beta) by
+  !> the displacement x(t) of the table (t(k), x(k) [m]), n rows, t increasing.
+  subroutine set_wedge(handle, first, last, slope, n, t, x, ierr, errmsg)
+    integer, intent(in) :: handle, first, last
+    real(wp), intent(in) :: slope
+    integer, intent(in) :: n
+    real(wp), intent(in) :: t(n), x(n)
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    errmsg = ''
+    if (.not. valid_handle(handle, ierr, errmsg)) return
+    ierr = err_setup
+    if (first < 1 .or. last < first .or. last > table(handle)%s%st%nb) then
+       write (errmsg, '(a,i0,a,i0,a,i0)') 'wedge particles ', first, '..', last, &
+            ' are not boundary particles 1..', table(handle)%s%st%nb
+    else if (n < 2) then
+       errmsg = 'the wedge motion table needs at least two rows'
+    else if (any(t(2:n) <= t(1:n - 1))) then
+       errmsg = 'the wedge motion table times must increase strictly'
+    else
+       ierr = err_ok
+    end if
+    if (ierr /= err_ok) return
+    associate (motion => table(handle)%s%mo)
+    motion%wedge_first = first
+    motion%wedge_last = last
+    motion%wedge_slope = slope
+    if (allocated(motion%wedge_t)) deallocate (motion%wedge_t, motion%wedge_x)
+    allocate (motion%wedge_t(n), source=t)
+    allocate (motion%wedge_x(n), source=x)
+    end associate
+  end subroutine set_wedge
+
   !> Place the prescribed boundaries where they are at time t (for tests and
   !> for restarting); does not change the simulated time.
   subroutine place_boundaries_at(handle, t, ierr, errmsg)
@@ -314,6 +350,21 @@ contains
       values(:, 6) = fb%th; values(:, 7) = fb%fx; values(:, 8) = fb%fz; values(:, 9) = fb%tq
     end associate
   end subroutine get_floating_bodies
+  !> Apply now the density filter that is due after the last step, if any
+  !> (applied = 1), instead of at the start of the next `advance`: for outputs
+  !> that SPHysics writes after the filter (DETPART, sphysics_reference.md §1.3).
+  subroutine apply_pending_filter(handle, applied, ierr, errmsg)
+    integer, intent(in) :: handle
+    integer, intent(out) :: applied
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    logical :: done
+    errmsg = ''
+    applied = 0
+    if (.not. ready(handle, ierr, errmsg)) return
+    call solver_flush_filter(table(handle)%s, done, ierr, errmsg)
+    if (done) applied = 1
+  end subroutine apply_pending_filter
 
   !> Set the number of OpenMP threads (no effect without OpenMP).
   subroutine set_num_threads(n)

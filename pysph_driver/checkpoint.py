@@ -41,6 +41,7 @@ class LoopState:
     files: list[str] = field(default_factory=list)                #: PART files, in order
     gauge_records: int = 0              #: records in gauges.nc
     body_history: str = ""              #: MovingBodyHistory.out so far (floating bodies)
+    detail: list[float] = field(default_factory=list)  #: DETPART clock: last time, count, last step
 
 
 @dataclass

@@ -24,7 +24,7 @@ if TYPE_CHECKING:
     from .legacy.indat import Indat
     from .legacy.normals import Normals
     from .legacy.objects import FloatingBodies
-    from .motion import GateMotion, PaddleMotion
+    from .motion import GateMotion, PaddleMotion, WedgeMotion
 
 # How OpenMP threads wait between the kernel's parallel loops (docs/benchmarks.md, "Waiting
 # threads"). libgomp's default spins for ~300k iterations, which steals the cores from any
@@ -243,7 +243,7 @@ class Solver:
         recomputed from the density, as SPHysics does on reading IPART.
     normals
         NORMALS.init neighbour pointers, required for the repulsive boundary (iBC = 1).
-    paddle, gate
+    paddle, gate, wedge
         Prescribed motion of the forced-moving boundary particles.
     bodies
         Floating bodies (``Floating_Bodies.txt``) owning the particles nbfm+1..nb; their
@@ -259,6 +259,7 @@ class Solver:
         paddle: PaddleMotion | None = None,
         gate: GateMotion | None = None,
         bodies: FloatingBodies | None = None,
+        wedge: WedgeMotion | None = None,
     ) -> None:
         self._handle = 0
         self._handle = int(_api.api_create())
@@ -295,6 +296,10 @@ class Solver:
             self._set_paddle(paddle)
         if gate is not None:
             _call(_api.set_gate, h, gate.first, gate.last, gate.vx, gate.vz, gate.t0, gate.zmax)
+        if wedge is not None:
+            t = np.ascontiguousarray(wedge.table, dtype=np.float64)
+            _call(_api.set_wedge, h, wedge.first, wedge.last, float(wedge.slope), len(t), t[:, 0].copy(),
+                  t[:, 1].copy())
         self.n_bodies = 0
         if bodies is not None and bodies.iopt_FloatingBodies == 1 and bodies.bodies:
             self._set_bodies(bodies)
@@ -487,6 +492,14 @@ class Solver:
     def density_filter(self) -> None:
         """Apply the configured density filter once, now."""
         _call(_api.density_filter, self._handle)
+
+    def apply_pending_filter(self) -> bool:
+        """Apply now a density filter due after the last step (else applied before the next one).
+
+        SPHysics filters after the PART output of a step and before its DETPART output
+        (``sphysics_reference.md`` §1.3); returns whether a filter was due.
+        """
+        return bool(_call(_api.apply_pending_filter, self._handle))
 
     def energy(self) -> NDArray[np.float64]:
         """``[time, Ek, Ep, TE]`` of the fluid then ``[Ek, Ep, TE]`` of the boundaries (ENERGY row)."""

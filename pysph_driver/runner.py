@@ -14,7 +14,7 @@ from .legacy.objects import read_gate, read_wavemaker
 from .legacy.particles_io import read_particle_file
 from .legacy.text_outputs import Restart, write_restart
 from .legacy_restart import legacy_restart, restart_particles
-from .motion import gate_from_record, paddle_from_wavemaker, paddle_mean_x
+from .motion import gate_from_record, paddle_from_wavemaker, paddle_mean_x, wedge_from_directory
 from .particles import ParticleSet
 from .rundir import Manifest, prepare_output_dir, remove_outputs, require_input_dir
 from .solve import RunSetup, RunSummary, solve
@@ -23,7 +23,7 @@ GAUGE_SUFFIX = ".gauges.csv"
 
 # The legacy inputs of a case directory that `solve -o` copies into the new run directory.
 _CASE_INPUTS = ("INDAT", "IPART", "NORMALS.init", "wavemaker", "gate", "obstacle", "matlabin",
-                "Floating_Bodies.txt", "Tsunami_Landslide.txt")
+                "Floating_Bodies.txt", "Tsunami_Landslide.txt", "Benchmark_4_run30.txt")
 
 
 def _copy_into(source: Path, run_dir: Path, manifest: Manifest) -> Path:
@@ -92,7 +92,20 @@ def _setup_for_directory(case_dir: Path, indat: Indat, zmax: float) -> RunSetup:
         from .legacy.objects import read_floating_bodies
 
         bodies = read_floating_bodies(case_dir / "Floating_Bodies.txt")
-    return RunSetup(normals=normals, paddle=paddle, gate=gate, bodies=bodies)
+    wedge = wedge_from_directory(case_dir, indat.nbf, _nbfm(case_dir, indat))
+    return RunSetup(normals=normals, paddle=paddle, gate=gate, bodies=bodies, wedge=wedge)
+
+
+def _nbfm(case_dir: Path, indat: Indat) -> int:
+    """The last forced-moving particle: ``nb`` less the floating bodies' particles (§1.2)."""
+    from .legacy.objects import read_floating_bodies
+
+    path = case_dir / "Floating_Bodies.txt"
+    if path.exists():
+        fb = read_floating_bodies(path)
+        if fb.iopt_FloatingBodies == 1:
+            return fb.nbfm
+    return indat.nb
 
 
 def solve_directory(

@@ -7,6 +7,9 @@ gets one line per PART file and one for EPART; RESTART is rewritten after
 every PART; VORT_k follows PART_k when ``i_vort = 1``. ENERGY gets a row at
 t = 0 and then, as in SPHysics, at the end of the first step that starts more
 than ``out`` after the previous row (a clock of its own, not aligned with PART).
+DETPART_k (§5.6, `DetailClock`) follows the step that *ends* in [t_sta_det,
+t_end_det] at least dtrec_det after the previous one (or the start), after
+that step's PART, filter and ENERGY; it adds a DT row but leaves RESTART alone.
 The density filter of a step runs after that step's outputs. Every file is
 written atomically, so an interrupted or failed run leaves valid outputs;
 gauge NetCDF files are appended and synced per record. The files of an output
@@ -42,6 +45,7 @@ import numpy as np
 
 from . import __version__
 from .checkpoint import CHECKPOINT, Checkpoint, LoopState, write_checkpoint
+from .detail import DetailClock
 from .errors import Interrupted, RunDirectoryError
 from .legacy._common import atomic_write_text
 from .legacy.bodies_out import format_history_rows, write_body_history, write_floating_bodies_restart
@@ -51,7 +55,7 @@ from .legacy.particles_io import write_particle_file
 from .legacy.text_outputs import DtLog, EnergyLog, Restart, write_dt, write_energy, write_restart, write_vort
 from .legacy_restart import LegacyRestart
 from .library import Solver, SolverConfig, get_num_threads, set_num_threads
-from .motion import GateMotion, PaddleMotion
+from .motion import GateMotion, PaddleMotion, WedgeMotion
 from .particles import ParticleSet
 from .progress import Progress
 from .rundir import Manifest
@@ -207,6 +211,7 @@ class RunSetup:
     gauge_file: str | None = None  # name of the gauge CSV in the run directory (for --resume)
     still_water_level: float | None = None
     bodies: object | None = None  # FloatingBodies (Floating_Bodies.txt); RESTART/history files if set
+    wedge: WedgeMotion | None = None
 
 
 def solve(
@@ -269,7 +274,7 @@ def solve(
     tmax = indat.tmax if tmax is None else float(tmax)
     config = SolverConfig.from_indat(indat, **setup.config_overrides)
     solver = Solver(config, particles, normals=setup.normals, paddle=setup.paddle, gate=setup.gate,
-                    bodies=setup.bodies)  # type: ignore[arg-type]
+                    bodies=setup.bodies, wedge=setup.wedge)  # type: ignore[arg-type]
     loop = LoopState()
     if resume is not None:
         if resume.config != asdict(config):
@@ -281,7 +286,7 @@ def solve(
     elif legacy is not None:
         rec = legacy.record
         solver.set_restart_clock(rec.time, rec.itime, rec.dt)
-        if setup.paddle is not None or setup.gate is not None:
+        if setup.paddle is not None or setup.gate is not None or setup.wedge is not None:
             solver.place_boundaries_at(rec.time)
         loop = LoopState(ngrab=rec.ngrab, t_energy=rec.time, dt_rows=legacy.dt_rows)
     history = [loop.body_history]  # MovingBodyHistory.out so far
@@ -339,10 +344,12 @@ def solve(
         part = name.startswith("PART_")
         n_records = (recorder.n_records + 1 if part else recorder.n_records) if recorder is not None else 0
         # The loop state after this output (an EPART row is not carried into a resumed run).
-        after = LoopState(ngrab=ngrab, t_energy=t_energy, dt_rows=[list(map(float, r)) for r in dt_rows]
-                          if part else dt_before, energy_rows=energy_now,
+        final = name == "EPART"  # its DT row and history rows are not carried into a resumed run
+        after = LoopState(ngrab=ngrab, t_energy=t_energy, dt_rows=dt_before if final else
+                          [list(map(float, r)) for r in dt_rows], energy_rows=energy_now,
                           files=[f for f in summary.files if f.startswith("PART_")], gauge_records=n_records,
-                          body_history=history_text if part else history_before)
+                          body_history=history_before if final else history_text,
+                          detail=[detail.t_last, detail.count, detail.last_step])
         checkpoint = Checkpoint(real=state[0], integer=state[1], loop=after, config=asdict(config),
                                 time=time_now, itime=itime, tmax=tmax, gauge_file=setup.gauge_file,
                                 still_water_level=setup.still_water_level)
@@ -369,6 +376,16 @@ def solve(
 
     ngrab = loop.ngrab
     t_energy = loop.t_energy  # time of the last ENERGY row
+    detail = DetailClock(indat.dtrec_det, indat.t_sta_det, indat.t_end_det, t_last=solver.time)
+    if loop.detail:  # a resumed run: the detailed-recording clock as at the checkpoint
+        detail.t_last, detail.count, detail.last_step = (loop.detail[0], int(loop.detail[1]),
+                                                         int(loop.detail[2]))
+
+    def record_detail() -> None:
+        # DETPART comes after the step's PART, filter and ENERGY (§1.3 items 4-7).
+        if detail.due(solver.time, solver.itime):
+            solver.apply_pending_filter()
+            record(detail.mark(solver.time, solver.itime), ngrab)
 
     try:
         with stop.installed():
@@ -376,13 +393,23 @@ def solve(
                 while solver.time < tmax:
                     t_part = indat.trec_ini + (ngrab + 1) * indat.out
                     t_energy_next = t_energy + indat.out
-                    timed_advance(min(t_part, np.nextafter(t_energy_next, np.inf), tmax))
+                    t_stop = min(t_part, np.nextafter(t_energy_next, np.inf), tmax)
+                    t_detail = detail.target(solver.time)
+                    if t_detail >= t_stop or solver.time >= t_stop:
+                        timed_advance(t_stop)
+                    elif t_detail > solver.time:
+                        timed_advance(t_detail)  # to the step that ends at or after t_detail
+                    else:
+                        timed_advance(np.inf, 1)  # DETPART every step (dtrec_det below dt)
                     bar.update(solver.time, solver.itime)
+                    record_detail()
                     if solver.time >= tmax or stop.signal_name:
                         break  # the last step started before the next output time: no output
                     # The step that starts at or after an output time is that output's step.
                     part_due = solver.time >= t_part
                     energy_due = solver.time > t_energy_next
+                    if not (part_due or energy_due):
+                        continue  # stopped for a DETPART only
                     if timed_advance(np.inf, 1) == 0:
                         break  # stopped before that step: the stop state is written below
                     if energy_due:  # first, so that a PART's checkpoint of this step holds the row
@@ -395,6 +422,7 @@ def solve(
                     if energy_due:
                         energy_log = EnergyLog(*np.array(energy_rows).T)
                         writer.submit(lambda log=energy_log: write_energy(run_dir / "ENERGY", log))
+                    record_detail()
                     bar.update(solver.time, solver.itime)
                 record("EPART", ngrab)  # the end state, or the state at a stop
                 writer.wait()

@@ -17,20 +17,15 @@ from .legacy.particles_io import check_particle_rows
 
 def check_case_supported(case: Case) -> None:
     """Raise `UnsupportedOptionError` for the first option the solver cannot run."""
-    run, geo = case.run, case.geometry
+    run = case.run
     path = case.path or "<case>"
 
     def refuse(key: str, what: str, line: int | None = None) -> None:
         raise UnsupportedOptionError(path, line if line is not None else case.line_of(key), what)
 
-    wedge = getattr(geo, "wedge", None)
-    if wedge is not None:
-        refuse("", "the sliding Raichlen wedge is not supported by the solver yet", wedge.line)
     if run.iRiemannSolver != 0:
         refuse("iRiemannSolver", f"Riemann solvers (iRiemannSolver = {run.iRiemannSolver}) are not supported "
                                  "by the solver yet")
-    if run.t_sta_det <= run.t_end_det:
-        refuse("t_sta_det", "detailed recording (DETPART files, start <= end) is not supported yet")
 
 
 def check_indat_supported(indat: Indat, source: Path | str) -> None:
@@ -42,8 +37,6 @@ def check_indat_supported(indat: Indat, source: Path | str) -> None:
 
     if indat.iRiemannSolver != 0:
         refuse("iRiemannSolver", "Riemann solvers are not supported by the solver yet")
-    if indat.t_sta_det <= indat.t_end_det:
-        refuse("t_sta_det", "detailed recording (DETPART files, start <= end) is not supported yet")
 
 
 def check_directory_supported(case_dir: Path, indat: Indat) -> None:
@@ -61,12 +54,8 @@ def check_directory_supported(case_dir: Path, indat: Indat) -> None:
     if ipart.is_file():
         check_particle_rows(ipart, indat.np, indat.nb, indat.nbf)
     check_indat_supported(indat, case_dir / "INDAT")
-    from .legacy.objects import read_floating_bodies, read_tsunami_landslide
+    from .legacy.objects import read_floating_bodies
 
     fb_path = case_dir / "Floating_Bodies.txt"
     if fb_path.exists():
         read_floating_bodies(fb_path)  # a malformed file is refused before the run (LegacyFormatError)
-    tl_path = case_dir / "Tsunami_Landslide.txt"
-    if tl_path.exists() and read_tsunami_landslide(tl_path).iopt_RaichlenWedge == 1:
-        raise UnsupportedOptionError(tl_path, 1,
-                                     "the sliding Raichlen wedge is not supported by the solver yet")

@@ -2,14 +2,15 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 
 import numpy as np
 from numpy.typing import NDArray
 
 from ..casefile.model import Fill
-from .fill import fill_points, fill_top
-from .lattice import hydrostatic, single
+from .fill import fill_candidates, fill_top, partner_points
+from .lattice import hydrostatic, nint, single
 
 KeepMask = Callable[[NDArray[np.float64], NDArray[np.float64]], NDArray[np.bool_]]
 """``keep(x, z) -> mask``: which candidate fluid points an object leaves alone."""
@@ -27,17 +28,26 @@ def fluid_region(
     b: float,
     keeps: Sequence[KeepMask],
     legacy_precision: bool,
+    partner_keeps: Sequence[KeepMask] = (),
+    x_wall: float = math.inf,
 ) -> tuple[NDArray[np.float64], ...]:
     """Points of one fill region outside every object, with hydrostatic ``rho`` and ``p``.
+
+    ``partner_keeps`` (a paddle) test a BCC point at its SC partner (:func:`.fill.partner_points`);
+    ``x_wall``: the BEACH's right wall (:class:`.fill.FillLattice`).
 
     Returns
     -------
     x, z, rho, p : arrays, in SPHysics order
     """
-    x, z = fill_points(f, dx, dz, h_swl, beta_deg, lattice, ibc)
+    x, z, sub = fill_candidates(f, dx, dz, h_swl, beta_deg, lattice, ibc, x_wall)
     mask = np.ones(len(x), dtype=bool)
     for keep in keeps:
         mask &= keep(x, z)
+    if partner_keeps:
+        xp, zp = partner_points(x, z, sub, dx, dz)
+        for keep in partner_keeps:
+            mask &= keep(xp, zp)
     x, z = x[mask], z[mask]
     rho, p = hydrostatic(z, fill_top(f, dz, h_swl), b, legacy_precision)
     return x, z, rho, p
@@ -46,6 +56,21 @@ def fluid_region(
 def in_box(x: NDArray[np.float64], z: NDArray[np.float64], f: Fill) -> NDArray[np.bool_]:
     """Points inside the closed rectangle of a fill region."""
     return (x >= f.x_min) & (x <= f.x_max) & (z >= f.z_min) & (z <= f.z_max)
+
+
+def in_water_box(
+    x: NDArray[np.float64], z: NDArray[np.float64], f: Fill, dz: float, h_swl: float
+) -> NDArray[np.bool_]:
+    """Boundary particles that get hydrostatic densities: in the last fill's x range, at a row
+    ``nint(z/dz) >= nint(ZZmin/dz)`` and not above its water, ``z <= Zt``.
+
+    The original's inputs fix these bounds: Case3 (ZZmin = 0.025, dz = 0.01) corrects the bed
+    from z = 0.02519 but not at 0.02444, Case4 (ZZmin = dz = 0.05) already at 0.049999997, the
+    BCC beaches (ZZmin = dz = 0.025) from 0.0131 but not at 0.0122; none above Zt (Case4's
+    right wall and wedge above the 3 m water keep rho0).
+    """
+    row = np.sign(z / dz) * np.floor(np.abs(z / dz) + 0.5)  # Fortran nint
+    return (x >= f.x_min) & (x <= f.x_max) & (row >= nint(f.z_min / dz)) & (z <= fill_top(f, dz, h_swl))
 
 
 def boundary_state(
@@ -59,11 +84,12 @@ def boundary_state(
     b: float,
     legacy_precision: bool,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Boundary densities and pressures: ``rho0, 0``, or hydrostatic inside the last fill (§4.2)."""
+    """Boundary densities and pressures: ``rho0, 0``, or hydrostatic inside the last fill (§4.2,
+    bounds in :func:`in_water_box`)."""
     rho = np.full(len(x), 1000.0)
     p = np.zeros(len(x))
     if correct and last_fill is not None:
-        inside = in_box(x, z, last_fill)
+        inside = in_water_box(x, z, last_fill, dz, h_swl)
         rho[inside], p[inside] = hydrostatic(
             z[inside], fill_top(last_fill, dz, h_swl), b, legacy_precision, boundary=True
         )
