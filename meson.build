@@ -26,6 +26,7 @@ kernel_src = files(
   'fortran/sph_types.f90',
   'fortran/sph_kernel.f90',
   'fortran/sph_eos.f90',
+  'fortran/sph_riemann.f90',
   'fortran/sph_divide.f90',
   'fortran/sph_neighbours.f90',
   'fortran/sph_boundary.f90',

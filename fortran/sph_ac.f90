@@ -15,6 +15,9 @@ module sph_ac
   use sph_kernel, only: kernel_params
   use sph_neighbours, only: neighbour_list, chunk, load_chunk
   use sph_boundary, only: bc_repulsive, repulsive_force
+  use sph_riemann, only: riemann_eos, riemann_none, riemann_conservative, riemann_nonconservative, &
+       beta_minmod, hllc_solve
+  use, intrinsic :: ieee_arithmetic, only: ieee_value, ieee_quiet_nan
   !$ use omp_lib, only: omp_get_max_threads, omp_get_thread_num
   implicit none
   private
@@ -33,6 +36,9 @@ module sph_ac
      real(wp), allocatable :: rs(:)    !< tensile-correction coefficient R
      real(wp), allocatable :: best_f(:)  !< per thread: the largest |a|^2 ...
      integer, allocatable :: best_id(:)  !< ... and its particle (original index)
+     !> Riemann SPH: the 4 reconstructed variables of every particle (sphysics_reference.md
+     !> §2.12): (u, w, rho, e) non-conservative, (rho, rho u, rho w, E) conservative.
+     real(wp), allocatable :: phi(:, :)
   end type ac_work
 
   !> Loop-invariant constants of the pair sums.
@@ -40,6 +46,11 @@ module sph_ac
      real(wp) :: h = 0.0_wp, eta2 = 0.0_wp, alpha = 0.0_wp, nu = 0.0_wp
      real(wp) :: visc_wall = 0.0_wp, cs0 = 0.0_wp, eps = 0.0_wp
      logical :: laminar = .false., repulsive = .false., kgc = .false., kc = .false., tensile = .false.
+     ! Riemann SPH (sphysics_reference.md §2.12)
+     integer :: riemann = riemann_none
+     logical :: tvd = .false., compat = .false.
+     real(wp) :: beta = 1.0_wp
+     type(riemann_eos) :: re
   end type pair_options
 
   !> The sums of one particle.
@@ -48,6 +59,11 @@ module sph_ac
      real(wp) :: uxs = 0.0_wp, wxs = 0.0_wp, wsum = 0.0_wp
      real(wp) :: gxx = 0.0_wp, gxz = 0.0_wp, gzx = 0.0_wp, gzz = 0.0_wp
      real(wp) :: vmax = -huge(1.0_wp)
+     ! Riemann SPH, conservative: volume and mass sums; the wall force, laminar
+     ! viscosity and wall viscosity as accelerations (sphysics_reference.md §2.12)
+     real(wp) :: av = 0.0_wp, am = 0.0_wp, bx = 0.0_wp, bz = 0.0_wp, lx = 0.0_wp, lz = 0.0_wp
+     real(wp) :: vx = 0.0_wp, vz = 0.0_wp
+     real(wp) :: tg(8) = 0.0_wp   !< MUSCL gradients (d/dx, d/dz of the 4 variables)
   end type sums
 
   public :: ac_rates, derived_fields
@@ -118,6 +134,15 @@ contains
     op%visc_wall = cfg%visc_wall
     op%cs0 = st%cs0
     op%eps = cfg%eps
+    op%riemann = cfg%i_riemann
+    if (op%riemann /= riemann_none) then
+       op%tvd = (cfg%i_tvd == 1)
+       op%beta = cfg%beta_lim
+       op%compat = (cfg%i_compat == 1)
+       op%re = riemann_eos(cfg%i_eos, cfg%b_tait, cfg%rho0, cfg%gamma, st%cs0)
+       op%tensile = .false.       ! computed but not used by SPHysics' Riemann routines
+       call riemann_fields(op, st, wk)
+    end if
 
     vmax = 0.0_wp
     csmax = 0.0_wp
@@ -147,6 +172,8 @@ contains
              call boundary_sums(st, kp, nl, op%eta2, i, sm)
           end if
        end if
+       if (op%riemann == riemann_conservative) call conservative_rates(op, st, i, fluid, sm)
+       if (op%tvd) st%tvd_new(:, i) = sm%tg
        st%dudt(i) = sm%ax
        st%dwdt(i) = sm%az
        if (fluid .and. st%iflag(i) /= 0) then
@@ -156,7 +183,11 @@ contains
              best_id = st%id(i)
           end if
           csmax = max(csmax, st%cs(i))
-          st%dwdt(i) = sm%az - cfg%g
+          if (op%riemann == riemann_conservative) then
+             st%dwdt(i) = sm%az - cfg%g * st%mass(i)   ! dQ/dt = ... + M g
+          else
+             st%dwdt(i) = sm%az - cfg%g
+          end if
        end if
        st%drhodt(i) = sm%ar
        st%dtedt(i) = sm%ate
@@ -173,7 +204,74 @@ contains
     !$omp end parallel
     fmax = maxval(wk%best_f)
     imax = minval(wk%best_id, mask=(wk%best_f == fmax))
+    ! The MUSCL gradients of this evaluation are used by the next one (§2.12).
+    if (op%tvd) st%tvd_g = st%tvd_new
   end subroutine ac_rates
+
+  !> The reconstructed variables of every particle (sphysics_reference.md §2.12):
+  !> (u, w, rho, e) for the non-conservative, (rho, rho u, rho w, E) with
+  !> E = rho (e + |v|^2/2) for the conservative formulation.
+  subroutine riemann_fields(op, st, wk)
+    type(pair_options), intent(in) :: op
+    type(sph_state), intent(in) :: st
+    type(ac_work), intent(inout) :: wk
+    integer :: s
+    if (allocated(wk%phi)) then
+       if (size(wk%phi, 2) /= st%np) deallocate (wk%phi)
+    end if
+    if (.not. allocated(wk%phi)) allocate (wk%phi(4, st%np))
+    if (op%riemann == riemann_conservative) then
+       !$omp parallel do schedule(static)
+       do s = 1, st%np
+          wk%phi(1, s) = st%rho(s)
+          wk%phi(2, s) = st%rho(s) * st%u(s)
+          wk%phi(3, s) = st%rho(s) * st%w(s)
+          wk%phi(4, s) = st%rho(s) * (st%te(s) + 0.5_wp * (st%u(s)**2 + st%w(s)**2))
+       end do
+       !$omp end parallel do
+    else
+       !$omp parallel do schedule(static)
+       do s = 1, st%np
+          wk%phi(1, s) = st%u(s)
+          wk%phi(2, s) = st%w(s)
+          wk%phi(3, s) = st%rho(s)
+          wk%phi(4, s) = st%te(s)
+       end do
+       !$omp end parallel do
+    end if
+  end subroutine riemann_fields
+
+  !> Conservative formulation (Vila; sphysics_reference.md §2.12, SPHysics'
+  !> correct_Conservative): the pair sums times V_i give dV/dt, dM/dt, dQ/dt
+  !> and d(VE)/dt; the wall force (an acceleration) enters dQ/dt as M_i f.
+  !> The laminar and wall viscosities are accelerations too, so they enter as
+  !> M_i a; with i_compat = 1 as in SPHysics: the laminar term as V_i a
+  !> (1/rho_i too small) and no wall viscosity. Gravity is added by the caller.
+  pure subroutine conservative_rates(op, st, i, fluid, sm)
+    type(pair_options), intent(in) :: op
+    type(sph_state), intent(inout) :: st
+    integer, intent(in) :: i
+    logical, intent(in) :: fluid
+    type(sums), intent(inout) :: sm
+    real(wp) :: vi, mi
+    if (.not. fluid .or. st%iflag(i) == 0) then
+       st%dvoldt(i) = 0.0_wp
+       st%dmassdt(i) = 0.0_wp
+       return
+    end if
+    vi = st%vol(i)
+    mi = st%mass(i)
+    st%dvoldt(i) = vi * sm%av
+    st%dmassdt(i) = vi * sm%am
+    if (op%compat) then
+       sm%ax = vi * sm%ax + mi * sm%bx + vi * sm%lx
+       sm%az = vi * sm%az + mi * sm%bz + vi * sm%lz
+    else
+       sm%ax = vi * sm%ax + mi * (sm%bx + sm%lx + sm%vx)
+       sm%az = vi * sm%az + mi * (sm%bz + sm%lz + sm%vz)
+    end if
+    sm%ate = vi * sm%ate
+  end subroutine conservative_rates
 
   !> The sums of fluid particle i over its SPH neighbours (fluid and, under
   !> DBC, boundary particles) and, under iBC = 1, its wall neighbours.
@@ -196,7 +294,13 @@ contains
        m = min(chunk, kend - k0 + 1)
        call load_chunk(nl, kp, st%x, st%z, i, k0, m, jn, drx, drz, rr2, pw, frx, frz, inr)
        if (op%kgc) call correct_gradients(st, i, m, frx, frz)
-       if (op%laminar) then
+       if (op%riemann == riemann_nonconservative) then
+          call nonconservative_pairs(op, i, m, jn, drx, drz, rr2, pw, frx, frz, inr, st%u, st%w, st%rho, &
+               st%mass, wk%vol, wk%phi, st%tvd_g, st%sps_xx, st%sps_xz, st%sps_zz, sm)
+       else if (op%riemann == riemann_conservative) then
+          call conservative_pairs(op, i, m, jn, drx, drz, rr2, pw, frx, frz, inr, st%u, st%w, st%rho, &
+               st%mass, st%vol, wk%phi, st%tvd_g, sm)
+       else if (op%laminar) then
           call laminar_pairs(kp, op, i, m, jn, drx, drz, rr2, pw, frx, frz, inr, st%u, st%w, st%rho, &
                st%mass, wk%vol, wk%prs, wk%rs, st%sps_xx, st%sps_xz, st%sps_zz, sm)
        else
@@ -404,6 +508,183 @@ contains
     sm%vmax = max(sm%vmax, vm)
   end subroutine laminar_pairs
 
+  !> The Riemann problem of the fluid pair (i, j) (sphysics_reference.md §2.12):
+  !> the left state is i, the right j, n = (x_j - x_i)/r. With MUSCL (op%tvd)
+  !> the states are reconstructed from the lagged gradients gi, gj with the
+  !> beta-minmod limiter; conservative (cons): rho_L = rho_i + s_rho, u_L = u_i +
+  !> s_(rho u)/rho_L, E_L = E_i + s_E. Returns the sampled state (rho_a, u_a,
+  !> w_a, en_a = total energy per volume), its pressure p_a, the pair-frame
+  !> velocity v0 = (v_L + v_R)/2 and ok (false for a NaN state).
+  pure subroutine pair_problem(op, cons, phii, phij, gi, gj, ui, wi, uj, wj, drx, drz, rr2, &
+       rho_a, u_a, w_a, en_a, p_a, u0, w0, ok)
+    type(pair_options), intent(in) :: op
+    logical, intent(in) :: cons
+    real(wp), intent(in) :: phii(4), phij(4), gi(8), gj(8), ui, wi, uj, wj, drx, drz, rr2
+    real(wp), intent(out) :: rho_a, u_a, w_a, en_a, p_a, u0, w0
+    logical, intent(out) :: ok
+    real(wp) :: si(4), sj(4), dl(4), dr(4), rl, rr, ul, wl, ur, wr, el, er, r, nx, nz
+    real(wp) :: unl, utl, unr, utr, un_a, ut_a, ustar, pstar, sl, sr
+    integer :: v
+    si = 0.0_wp; sj = 0.0_wp
+    if (op%tvd) then
+       ! slopes grad(phi).(x_j - x_i)/2 with x_j - x_i = -r_ij
+       do v = 1, 4
+          call beta_minmod(op%beta, -0.5_wp * (drx * gi(2 * v - 1) + drz * gi(2 * v)), &
+               -0.5_wp * (drx * gj(2 * v - 1) + drz * gj(2 * v)), phij(v) - phii(v), si(v), sj(v))
+       end do
+    end if
+    dl = phii + si
+    dr = phij - sj
+    if (cons) then
+       rl = dl(1); rr = dr(1)
+       ul = ui + si(2) / rl; wl = wi + si(3) / rl
+       ur = uj - sj(2) / rr; wr = wj - sj(3) / rr
+       el = dl(4); er = dr(4)
+    else
+       ul = dl(1); wl = dl(2); rl = dl(3)
+       ur = dr(1); wr = dr(2); rr = dr(3)
+       el = rl * (dl(4) + 0.5_wp * (ul * ul + wl * wl))
+       er = rr * (dr(4) + 0.5_wp * (ur * ur + wr * wr))
+    end if
+    u0 = 0.5_wp * (ul + ur)
+    w0 = 0.5_wp * (wl + wr)
+    r = sqrt(rr2)
+    nx = -drx / r; nz = -drz / r
+    unl = ul * nx + wl * nz; utl = -ul * nz + wl * nx
+    unr = ur * nx + wr * nz; utr = -ur * nz + wr * nx
+    call hllc_solve(op%re, rl, unl, utl, el, rr, unr, utr, er, u0 * nx + w0 * nz, rho_a, un_a, ut_a, en_a, &
+         p_a, ustar, pstar, sl, sr, ok)
+    u_a = un_a * nx - ut_a * nz
+    w_a = un_a * nz + ut_a * nx
+  end subroutine pair_problem
+
+  !> Non-conservative Riemann SPH (Parshikov; sphysics_reference.md §2.12) over
+  !> the fluid neighbours, with G_j = 2 V_j grad_i W: dv_i/dt -= (p_A/rho_i) G_j,
+  !> drho_i/dt -= rho_i (v_A - v_i).G_j, de_i/dt -= (p_A/rho_i)(v_A - v_i).G_j;
+  !> plus the laminar viscosity and SPS stress, XSPH, the velocity gradient and
+  !> the MUSCL gradients sum_j V_j (phi_j - phi_i) grad_i W of `laminar_pairs`.
+  subroutine nonconservative_pairs(op, i, m, jn, drx, drz, rr2, pw, frx, frz, inr, u, w, rho, mass, vol, &
+       phi, tg, sxx, sxz, szz, sm)
+    type(pair_options), intent(in) :: op
+    integer, intent(in) :: i, m, jn(chunk)
+    real(wp), intent(in) :: drx(chunk), drz(chunk), rr2(chunk), pw(chunk), frx(chunk), frz(chunk), inr(chunk)
+    real(wp), intent(in) :: u(*), w(*), rho(*), mass(*), vol(*), phi(4, *), tg(8, *), sxx(*), sxz(*), szz(*)
+    type(sums), intent(inout) :: sm
+    integer :: k, j, v
+    real(wp) :: ui, wi, rhoi, fix, fiz, dux, duz, dot, inv_r2e, rsum, rinv, mj, vj, gx, gz, pr
+    real(wp) :: rho_a, u_a, w_a, en_a, p_a, u0, w0, lam, xsph, dv, sx, sz
+    logical :: ok
+    ui = u(i); wi = w(i); rhoi = rho(i)
+    do k = 1, m
+       if (inr(k) < 0.5_wp) cycle
+       j = jn(k)
+       fix = frx(k); fiz = frz(k)
+       call pair_problem(op, .false., phi(:, i), phi(:, j), tg(:, i), tg(:, j), ui, wi, u(j), w(j), &
+            drx(k), drz(k), rr2(k), rho_a, u_a, w_a, en_a, p_a, u0, w0, ok)
+       if (.not. ok) p_a = ieee_value(p_a, ieee_quiet_nan)
+       mj = mass(j); vj = vol(j)
+       gx = 2.0_wp * vj * fix; gz = 2.0_wp * vj * fiz
+       pr = p_a / rhoi
+       dv = (u_a - ui) * gx + (w_a - wi) * gz
+       sm%ax = sm%ax - pr * gx
+       sm%az = sm%az - pr * gz
+       sm%ar = sm%ar - rhoi * dv
+       sm%ate = sm%ate - pr * dv
+       dux = ui - u(j); duz = wi - w(j)
+       rinv = 1.0_wp / ((rr2(k) + op%eta2) * (rhoi + rho(j)))
+       inv_r2e = rinv * (rhoi + rho(j))
+       rsum = rinv * (rr2(k) + op%eta2)
+       dot = drx(k) * dux + drz(k) * duz
+       sm%vmax = max(sm%vmax, dot * inv_r2e)
+       ! Laminar viscosity (Lo & Shao 2002) and SPS stress (seed Eq. 10), as `laminar_pairs`
+       lam = mj * 4.0_wp * op%nu * rsum * (drx(k) * fix + drz(k) * fiz) * inv_r2e
+       sx = (sxx(i) + sxx(j)) * fix + (sxz(i) + sxz(j)) * fiz
+       sz = (sxz(i) + sxz(j)) * fix + (szz(i) + szz(j)) * fiz
+       sm%ax = sm%ax + lam * dux + mj * sx
+       sm%az = sm%az + lam * duz + mj * sz
+       xsph = 2.0_wp * pw(k) * rsum                           ! seed Eq. 7
+       sm%uxs = sm%uxs - mj * dux * xsph
+       sm%wxs = sm%wxs - mj * duz * xsph
+       sm%wsum = sm%wsum + vj * pw(k)
+       sm%gxx = sm%gxx - vj * dux * fix
+       sm%gxz = sm%gxz - vj * dux * fiz
+       sm%gzx = sm%gzx - vj * duz * fix
+       sm%gzz = sm%gzz - vj * duz * fiz
+       if (op%tvd) then
+          do v = 1, 4
+             sm%tg(2 * v - 1) = sm%tg(2 * v - 1) + vj * (phi(v, j) - phi(v, i)) * fix
+             sm%tg(2 * v) = sm%tg(2 * v) + vj * (phi(v, j) - phi(v, i)) * fiz
+          end do
+       end if
+    end do
+  end subroutine nonconservative_pairs
+
+  !> Conservative Riemann SPH (Vila; sphysics_reference.md §2.12) over the
+  !> fluid neighbours, G_j = 2 V_j grad_i W, sums to be multiplied by V_i
+  !> (`conservative_rates`): a_M -= rho_A (v_A - v0).G_j; a_V -= V_j v_ij.grad_i W;
+  !> a_Q -= p_A G_j + rho_A v_A ((v_A - v0).G_j) (the flux rho v (x) (v - v0) of the
+  !> guide's Eq. 1.44d; with i_compat = 1 SPHysics' transpose rho_A (v_A - v0)(v_A.G_j));
+  !> a_E -= E_A (v_A - v0).G_j + p_A v_A.G_j. The laminar viscosity is summed as an
+  !> acceleration (lx, lz); XSPH, the velocity gradient and the MUSCL gradients as usual.
+  subroutine conservative_pairs(op, i, m, jn, drx, drz, rr2, pw, frx, frz, inr, u, w, rho, mass, vol, &
+       phi, tg, sm)
+    type(pair_options), intent(in) :: op
+    integer, intent(in) :: i, m, jn(chunk)
+    real(wp), intent(in) :: drx(chunk), drz(chunk), rr2(chunk), pw(chunk), frx(chunk), frz(chunk), inr(chunk)
+    real(wp), intent(in) :: u(*), w(*), rho(*), mass(*), vol(*), phi(4, *), tg(8, *)
+    type(sums), intent(inout) :: sm
+    integer :: k, j, v
+    real(wp) :: ui, wi, rhoi, fix, fiz, dux, duz, dot, inv_r2e, rsum, rinv, mj, vj, gx, gz
+    real(wp) :: rho_a, u_a, w_a, en_a, p_a, u0, w0, lam, xsph, dvg, vag
+    logical :: ok
+    ui = u(i); wi = w(i); rhoi = rho(i)
+    do k = 1, m
+       if (inr(k) < 0.5_wp) cycle
+       j = jn(k)
+       fix = frx(k); fiz = frz(k)
+       call pair_problem(op, .true., phi(:, i), phi(:, j), tg(:, i), tg(:, j), ui, wi, u(j), w(j), &
+            drx(k), drz(k), rr2(k), rho_a, u_a, w_a, en_a, p_a, u0, w0, ok)
+       if (.not. ok) p_a = ieee_value(p_a, ieee_quiet_nan)
+       mj = mass(j); vj = vol(j)
+       gx = 2.0_wp * vj * fix; gz = 2.0_wp * vj * fiz
+       dvg = (u_a - u0) * gx + (w_a - w0) * gz          ! (v_A - v0).G_j
+       vag = u_a * gx + w_a * gz                        ! v_A.G_j
+       dux = ui - u(j); duz = wi - w(j)
+       sm%am = sm%am - rho_a * dvg
+       sm%av = sm%av - vj * (dux * fix + duz * fiz)
+       if (op%compat) then
+          sm%ax = sm%ax - (p_a * gx + rho_a * (u_a - u0) * vag)
+          sm%az = sm%az - (p_a * gz + rho_a * (w_a - w0) * vag)
+       else
+          sm%ax = sm%ax - (p_a * gx + rho_a * u_a * dvg)
+          sm%az = sm%az - (p_a * gz + rho_a * w_a * dvg)
+       end if
+       sm%ate = sm%ate - (en_a * dvg + p_a * vag)
+       rinv = 1.0_wp / ((rr2(k) + op%eta2) * (rhoi + rho(j)))
+       inv_r2e = rinv * (rhoi + rho(j))
+       rsum = rinv * (rr2(k) + op%eta2)
+       dot = drx(k) * dux + drz(k) * duz
+       sm%vmax = max(sm%vmax, dot * inv_r2e)
+       lam = mj * 4.0_wp * op%nu * rsum * (drx(k) * fix + drz(k) * fiz) * inv_r2e
+       sm%lx = sm%lx + lam * dux
+       sm%lz = sm%lz + lam * duz
+       xsph = 2.0_wp * pw(k) * rsum                           ! seed Eq. 7
+       sm%uxs = sm%uxs - mj * dux * xsph
+       sm%wxs = sm%wxs - mj * duz * xsph
+       sm%wsum = sm%wsum + vj * pw(k)
+       sm%gxx = sm%gxx - vj * dux * fix
+       sm%gxz = sm%gxz - vj * dux * fiz
+       sm%gzx = sm%gzx - vj * duz * fix
+       sm%gzz = sm%gzz - vj * duz * fiz
+       if (op%tvd) then
+          do v = 1, 4
+             sm%tg(2 * v - 1) = sm%tg(2 * v - 1) + vj * (phi(v, j) - phi(v, i)) * fix
+             sm%tg(2 * v) = sm%tg(2 * v) + vj * (phi(v, j) - phi(v, i)) * fiz
+          end do
+       end if
+    end do
+  end subroutine conservative_pairs
+
   !> Tensile correction (Monaghan 2000; sphysics_reference.md §2.2) of the
   !> Gaussian and cubic kernels: a_i -= sum_j m_j (R_i + R_j) (W_ij/W(dp))^4 grad_i W.
   pure subroutine tensile_pairs(kp, m, jn, pw, frx, frz, mass, rsi, rs, ax, az)
@@ -448,8 +729,16 @@ contains
        call repulsive_force(cfg, op%cs0, op%h, drx(k), drz(k), dux, duz, st%cs(i), st%z(i), st%bnx(jb), &
             st%bnz(jb), st%bdb_minus(jb), st%bdb_plus(jb), st%z(j), st%u(j), st%w(j), fx, fz)
        lam = wk%vol(i) * op%visc_wall * (drx(k) * frx(k) + drz(k) * frz(k)) * inv_r2e
-       sm%ax = sm%ax + fx + lam * dux
-       sm%az = sm%az + fz + lam * duz
+       ! Riemann SPH: the fluid-wall pairs enter the viscous time-step metric too (measured:
+       ! Case7's DT dt2 of the original is reproduced to 1e-5 only with them)
+       if (op%riemann /= riemann_none) sm%vmax = max(sm%vmax, (drx(k) * dux + drz(k) * duz) * inv_r2e)
+       if (op%riemann == riemann_conservative) then
+          sm%bx = sm%bx + fx; sm%bz = sm%bz + fz
+          sm%vx = sm%vx + lam * dux; sm%vz = sm%vz + lam * duz
+       else
+          sm%ax = sm%ax + fx + lam * dux
+          sm%az = sm%az + fz + lam * duz
+       end if
     end do
   end subroutine wall_pairs
 end module sph_ac

@@ -139,7 +139,8 @@ contains
     end associate
   end subroutine set_paddle
 
-  !> The (time, x, u) table of a type-3 paddle, n rows with increasing time.
+  !> The (time, x, u) table of a type-3 paddle, n rows in file order (their
+  !> times need not increase: sph_moving::table_motion looks t up as SPHysics does).
   subroutine set_paddle_table(handle, n, t, x, u, ierr, errmsg)
     integer, intent(in) :: handle, n
     real(wp), intent(in) :: t(n), x(n), u(n)
@@ -150,8 +151,8 @@ contains
     ierr = err_setup
     if (n < 2) then
        errmsg = 'the paddle motion table needs at least two rows'
-    else if (any(t(2:n) <= t(1:n - 1))) then
-       errmsg = 'the paddle motion table times must increase strictly'
+    else if (.not. all(abs(t) < huge(1.0_wp) .and. abs(x) < huge(1.0_wp) .and. abs(u) < huge(1.0_wp))) then
+       errmsg = 'the paddle motion table holds a value that is not a finite number'
     else
        ierr = err_ok
     end if

@@ -13,12 +13,14 @@ module sph_api_data
   use sph_divide, only: cell_grid, bin_particles
   use sph_neighbours, only: neighbour_list, build_list, list_all
   use sph_handles, only: table, valid_handle, ready, sized, unknown
+  use sph_riemann, only: riemann_eos, hllc_solve, beta_minmod
   implicit none
   private
 
   public :: set_config_int, set_config_real, get_config_int, get_config_real
   public :: set_field, get_field, set_int_field, get_int_field, set_boundary_pointers, get_status
   public :: energy, kernel_values, eos_values, eos_density, neighbour_pairs, name_count, name_of
+  public :: riemann_values, limiter_values
 
 contains
 
@@ -115,6 +117,11 @@ contains
          call unknown('particle field', code, ierr, errmsg)
          return
       end if
+      if (size(f) /= st%np) then
+         ierr = err_setup
+         errmsg = 'particle field '//trim(real_field_names(code))//' is not used by this configuration'
+         return
+      end if
       do s = 1, st%np
          f(s) = values(st%id(s))
       end do
@@ -139,6 +146,11 @@ contains
       f => real_field(st, code)
       if (.not. associated(f)) then
          call unknown('particle field', code, ierr, errmsg)
+         return
+      end if
+      if (size(f) /= st%np) then
+         ierr = err_setup
+         errmsg = 'particle field '//trim(real_field_names(code))//' is not used by this configuration'
          return
       end if
       do s = 1, st%np
@@ -277,6 +289,57 @@ contains
        call kernel_eval(kp, rx(i), rz(i), rr2, w(i), gx(i), gz(i))
     end do
   end subroutine kernel_values
+
+  !> The HLLC solver of Riemann SPH (sphysics_reference.md §2.12) for n pair-frame
+  !> problems, for tests: left(4, n) and right(4, n) hold rho, u_n, u_t and the
+  !> specific internal energy e of each side; xi(n) the sampling speeds. out(9, n):
+  !> the sampled rho, u_n, u_t, e and p, then u*, p*, S_L, S_R; ok(n) = 0 where no
+  !> wave region holds xi. cs0 is sqrt(gamma B / rho0) as in the solver.
+  subroutine riemann_values(i_eos, b_tait, rho0, gamma, n, left, right, xi, out, ok, ierr, errmsg)
+    integer, intent(in) :: i_eos
+    real(wp), intent(in) :: b_tait, rho0, gamma
+    integer, intent(in) :: n
+    real(wp), intent(in) :: left(4, n), right(4, n), xi(n)
+    real(wp), intent(out) :: out(9, n)
+    integer, intent(out) :: ok(n)
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    type(riemann_eos) :: re
+    integer :: k
+    logical :: good
+    real(wp) :: enl, enr, en_a
+    ierr = err_ok
+    errmsg = ''
+    out = 0.0_wp
+    ok = 0
+    re = riemann_eos(i_eos, b_tait, rho0, gamma, sqrt(gamma * b_tait / rho0))
+    do k = 1, n
+       enl = left(1, k) * (left(4, k) + 0.5_wp * (left(2, k)**2 + left(3, k)**2))
+       enr = right(1, k) * (right(4, k) + 0.5_wp * (right(2, k)**2 + right(3, k)**2))
+       call hllc_solve(re, left(1, k), left(2, k), left(3, k), enl, right(1, k), right(2, k), right(3, k), &
+            enr, xi(k), out(1, k), out(2, k), out(3, k), en_a, out(5, k), out(6, k), out(7, k), out(8, k), &
+            out(9, k), good)
+       out(4, k) = en_a / out(1, k) - 0.5_wp * (out(2, k)**2 + out(3, k)**2)
+       if (good) ok(k) = 1
+    end do
+  end subroutine riemann_values
+
+  !> The beta-minmod limiter (sphysics_reference.md §2.12) at n slope pairs, for
+  !> tests: di, dj the half-distance slopes of i and j, d = phi_j - phi_i.
+  subroutine limiter_values(beta, n, di, dj, d, si, sj, ierr, errmsg)
+    real(wp), intent(in) :: beta
+    integer, intent(in) :: n
+    real(wp), intent(in) :: di(n), dj(n), d(n)
+    real(wp), intent(out) :: si(n), sj(n)
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    integer :: k
+    ierr = err_ok
+    errmsg = ''
+    do k = 1, n
+       call beta_minmod(beta, di(k), dj(k), d(k), si(k), sj(k))
+    end do
+  end subroutine limiter_values
 
   !> Pressure and sound speed of the configured EoS at n densities.
   subroutine eos_values(handle, n, rho, p, cs, ierr, errmsg)

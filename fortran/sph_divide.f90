@@ -180,6 +180,13 @@ contains
     call permute_r(st%dudx); call permute_r(st%dudz); call permute_r(st%dwdx); call permute_r(st%dwdz)
     call permute_r(st%vort)
     call permute_r(st%l11); call permute_r(st%l12); call permute_r(st%l21); call permute_r(st%l22)
+    if (size(st%vol) == np) then
+       call permute_r(st%vol); call permute_r(st%volo); call permute_r(st%dvoldt); call permute_r(st%masso)
+       call permute_r(st%dmassdt); call permute_r(st%mass_ini)
+       do s = 1, 8
+          call permute_row(st%tvd_g, s)
+       end do
+    end if
     do s = 1, np
        st%slot(st%id(s)) = s
     end do
@@ -200,6 +207,15 @@ contains
       !$omp end parallel do
       a(1:np) = tmp(1:np)
     end subroutine permute_r
+    subroutine permute_row(a, r)
+      real(wp), intent(inout) :: a(:, :)
+      integer, intent(in) :: r
+      integer :: k
+      do k = 1, np
+         tmp(k) = a(r, perm(k))
+      end do
+      a(r, 1:np) = tmp(1:np)
+    end subroutine permute_row
     subroutine permute_i(a)
       integer, intent(inout) :: a(:)
       integer :: k

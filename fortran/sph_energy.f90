@@ -17,6 +17,11 @@ contains
     type(sph_state), intent(in) :: st
     real(wp), intent(out) :: e(7)
     integer :: i, o
+    real(wp) :: m
+    logical :: compat_mass
+    ! Conservative Riemann SPH: the evolved mass M; SPHysics (i_compat = 1) sums the
+    ! initial masses (sphysics_reference.md §2.12, "ENERGY still uses the initial m").
+    compat_mass = (cfg%i_riemann == 1 .and. cfg%i_compat == 1 .and. size(st%mass_ini) == st%np)
     e = 0.0_wp
     e(1) = st%time
     do i = 1, st%np
@@ -27,9 +32,11 @@ contains
           if (st%id(i) < st%nstart) cycle
           o = 4
        end if
-       e(o + 1) = e(o + 1) + 0.5_wp * st%mass(i) * (st%u(i)**2 + st%w(i)**2)
-       e(o + 2) = e(o + 2) + cfg%g * st%mass(i) * st%z(i)
-       e(o + 3) = e(o + 3) + st%mass(i) * st%te(i)
+       m = st%mass(i)
+       if (compat_mass) m = st%mass_ini(i)
+       e(o + 1) = e(o + 1) + 0.5_wp * m * (st%u(i)**2 + st%w(i)**2)
+       e(o + 2) = e(o + 2) + cfg%g * m * st%z(i)
+       e(o + 3) = e(o + 3) + m * st%te(i)
     end do
   end subroutine energy_sums
 end module sph_energy

@@ -10,19 +10,22 @@ module sph_fields
   public :: real_field, int_field, config_int, config_real
 
   !> The names, in code order: code k of a table is its k-th name.
-  character(len=20), parameter, public :: real_field_names(27) = [character(len=20) :: 'x', 'z', &
+  character(len=20), parameter, public :: real_field_names(31) = [character(len=20) :: 'x', 'z', &
        'u', 'w', 'rho', 'p', 'mass', 'cs', 'te', 'dudt', 'dwdt', 'drhodt', 'dtedt', 'xcor', &
        'zcor', 'dudx', 'dudz', 'dwdx', 'dwdz', 'vort', 'sps_xx', 'sps_xz', 'sps_zz', 'l11', 'l12', &
-       'l21', 'l22']
+       'l21', 'l22', &
+       'vol', 'dvoldt', 'dmassdt', 'mass_ini']
   character(len=20), parameter, public :: int_field_names(3) = [character(len=20) :: 'iflag', &
        'kind', 'id']
-  character(len=20), parameter, public :: config_int_names(14) = [character(len=20) :: 'i_kernel', &
+  character(len=20), parameter, public :: config_int_names(16) = [character(len=20) :: 'i_kernel', &
        'i_algorithm', 'i_density_filter', 'ndt_filter', 'i_kernel_correction', 'i_viscos', &
-       'i_eos', 'ibc', 'ndt_dbc', 'lattice', 'ivar_dt', 'i_periodic_x', 'ndt_verlet', 'i_compat']
+       'i_eos', 'ibc', 'ndt_dbc', 'lattice', 'ivar_dt', 'i_periodic_x', 'ndt_verlet', 'i_compat', &
+       'i_riemann', 'i_tvd']
   character(len=20), parameter, &
-       public :: config_real_names(20) = [character(len=20) :: 'viscos_val', 'h_swl', 'coef', &
+       public :: config_real_names(21) = [character(len=20) :: 'viscos_val', 'h_swl', 'coef', &
        'b_tait', 'gamma', 'rho0', 'eps', 'visc_wall', 'dx', 'dz', 'h', 'dt', 'cfl', 'g', 'te0', &
-       'rho_min_ratio', 'rho_max_ratio', 'dt_min', 'max_lost_fraction', 'skin']
+       'rho_min_ratio', 'rho_max_ratio', 'dt_min', 'max_lost_fraction', 'skin', &
+       'beta_lim']
 
 contains
 
@@ -63,6 +66,10 @@ contains
     case ('l12'); p => st%l12
     case ('l21'); p => st%l21
     case ('l22'); p => st%l22
+    case ('vol'); p => st%vol
+    case ('dvoldt'); p => st%dvoldt
+    case ('dmassdt'); p => st%dmassdt
+    case ('mass_ini'); p => st%mass_ini
     end select
   end function real_field
 
@@ -106,6 +113,8 @@ contains
     case ('i_periodic_x'); p => cfg%i_periodic_x
     case ('ndt_verlet'); p => cfg%ndt_verlet
     case ('i_compat'); p => cfg%i_compat
+    case ('i_riemann'); p => cfg%i_riemann
+    case ('i_tvd'); p => cfg%i_tvd
     end select
   end function config_int
 
@@ -139,6 +148,7 @@ contains
     case ('dt_min'); p => cfg%dt_min
     case ('max_lost_fraction'); p => cfg%max_lost_fraction
     case ('skin'); p => cfg%skin
+    case ('beta_lim'); p => cfg%beta_lim
     end select
   end function config_real
 end module sph_fields

@@ -8,7 +8,8 @@ module sph_ini
   use sph_ac, only: visc_artificial, visc_laminar_sps, kc_none, kc_gradient
   use sph_boundary, only: bc_dynamic, bc_repulsive, update_normals
   use sph_density_filter, only: filter_none, filter_mls
-  use sph_step, only: sph_work, algo_predictor_corrector, algo_beeman
+  use sph_step, only: sph_work, algo_predictor_corrector, algo_beeman, algo_symplectic
+  use sph_riemann, only: riemann_none, riemann_conservative, riemann_nonconservative
   implicit none
   private
   public :: state_allocate, state_initialise
@@ -59,6 +60,9 @@ contains
     allocate (st%l12(np), st%l21(np), source=0.0_wp)
     allocate (st%bp_minus(nb), st%bp_plus(nb), source=0)
     allocate (st%bnx(nb), st%bnz(nb), st%bdb_minus(nb), st%bdb_plus(nb), st%xb0(nb), st%zb0(nb), source=0.0_wp)
+    ! The Riemann-solver arrays are sized by state_initialise, for the runs that use them.
+    allocate (st%vol(0), st%volo(0), st%dvoldt(0), st%masso(0), st%dmassdt(0), st%mass_ini(0))
+    allocate (st%tvd_g(8, 0), st%tvd_new(8, 0))
   end subroutine state_allocate
 
   !> Check the configuration, set kernel constants and c0, and finish the
@@ -85,6 +89,7 @@ contains
     st%te = 0.0_wp
     if (cfg%i_eos == eos_ideal_gas) st%te = cfg%te0
     call eos_update(cfg, st, 1, st%np)
+    call riemann_initialise(cfg, st)
     st%xb0 = st%x(1:st%nb)
     st%zb0 = st%z(1:st%nb)
     ! The container is the extent of all particles at t = 0 (SPHysics getdata); with no
@@ -114,6 +119,25 @@ contains
     st%dt_new = cfg%dt
     st%err_time = 0.0_wp; st%err_step = 0; st%err_particle = 0
   end subroutine state_initialise
+
+  !> Riemann-solver SPH (sphysics_reference.md §2.12): size its arrays; the
+  !> conservative formulation starts from V = m/rho and M = m (so e keeps its
+  !> initial value and E = rho (e + |v|^2/2)); the MUSCL gradients start at zero.
+  subroutine riemann_initialise(cfg, st)
+    type(sph_config), intent(in) :: cfg
+    type(sph_state), intent(inout) :: st
+    integer :: np
+    np = st%np
+    if (cfg%i_riemann == riemann_none) return
+    deallocate (st%vol, st%volo, st%dvoldt, st%masso, st%dmassdt, st%mass_ini, st%tvd_g, st%tvd_new)
+    allocate (st%vol(np), st%volo(np), st%dvoldt(np), st%masso(np), st%dmassdt(np), st%mass_ini(np), &
+         source=0.0_wp)
+    allocate (st%tvd_g(8, np), st%tvd_new(8, np), source=0.0_wp)
+    st%vol = st%mass / st%rho
+    st%volo = st%vol
+    st%mass_ini = st%mass
+    st%masso = st%mass
+  end subroutine riemann_initialise
 
   !> Validate the configuration against what the solver implements.
   subroutine check_config(cfg, st, ierr, errmsg)
@@ -163,6 +187,24 @@ contains
          .and. cfg%i_eos /= eos_ideal_gas) then
        write (errmsg, '(a,3es12.5)') 'EoS constants B, rho0, gamma must be positive, got ', &
             cfg%b_tait, cfg%rho0, cfg%gamma
+    else if (cfg%i_riemann < riemann_none .or. cfg%i_riemann > riemann_nonconservative) then
+       write (errmsg, '(a,i0,a)') 'unknown Riemann solver iRiemannSolver = ', cfg%i_riemann, ' (expected 0, 1 or 2)'
+    else if (cfg%i_riemann /= riemann_none .and. cfg%i_viscos == visc_artificial) then
+       errmsg = 'a Riemann solver cannot be combined with artificial viscosity (i_viscos = 1), as in SPHysics'
+    else if (cfg%i_riemann /= riemann_none .and. cfg%i_density_filter /= filter_none) then
+       errmsg = 'a Riemann solver runs without a density filter (SPHysics sets i_densityFilter = 0)'
+    else if (cfg%i_riemann /= riemann_none .and. cfg%ibc /= bc_repulsive) then
+       errmsg = 'the Riemann solvers need repulsive boundaries (iBC = 1), as in SPHysics'
+    else if (cfg%i_riemann == riemann_conservative .and. cfg%i_viscos == visc_laminar_sps) then
+       errmsg = 'the conservative Riemann solver cannot be combined with SPS (i_viscos = 3), as in SPHysics'
+    else if (cfg%i_riemann == riemann_conservative .and. cfg%i_algorithm /= algo_predictor_corrector &
+         .and. cfg%i_algorithm /= algo_symplectic) then
+       errmsg = 'the conservative Riemann solver needs the predictor-corrector or symplectic integrator ' &
+            //'(i_algorithm = 1 or 3), as in SPHysics'
+    else if (cfg%i_riemann /= riemann_none .and. cfg%i_tvd /= 0 .and. cfg%i_tvd /= 1) then
+       write (errmsg, '(a,i0)') 'iTVD must be 0 or 1, got ', cfg%i_tvd
+    else if (cfg%i_riemann /= riemann_none .and. cfg%i_tvd == 1 .and. .not. (abs(cfg%beta_lim) < huge(1.0_wp))) then
+       write (errmsg, '(a,es12.5)') 'the limiter beta_lim must be a finite number, got ', cfg%beta_lim
     else if (any(.not. (st%rho > 0.0_wp)) .or. any(.not. (st%mass > 0.0_wp))) then
        errmsg = 'every particle needs a positive density and mass'
     else

@@ -32,8 +32,7 @@ contains
   !> piston-flap (Schaffer et al. 1996): X = z_f S/2 (cos(wt) - 1),
   !>   U = -w z_f S/2 sin(wt), z_f = 1 + (z - d)/(d + l), d = paddle_SWL,
   !>   l = flap_length (the paddle starts at full extension);
-  !> table: X = X(t) - X(t_1), U = U(t), linear interpolation; outside the
-  !>   table the paddle stays where the table ends.
+  !> table: see `table_motion`.
   pure subroutine paddle_motion(mo, t, z, dxp, up)
     type(sph_motion), intent(in) :: mo
     real(wp), intent(in) :: t, z
@@ -62,25 +61,7 @@ contains
        dxp = zf * 0.5_wp * mo%stroke * (cos(om * t) - 1.0_wp)
        up = -om * zf * 0.5_wp * mo%stroke * sin(om * t)
     case (paddle_table)
-       n = size(mo%table_t)
-       if (n < 2) return
-       if (t <= mo%table_t(1)) then
-          k = 1
-          b = 0.0_wp
-       else if (t >= mo%table_t(n)) then
-          k = n - 1
-          b = 1.0_wp
-       else
-          k = 1
-          do while (mo%table_t(k + 1) < t)
-             k = k + 1
-          end do
-          b = (t - mo%table_t(k)) / (mo%table_t(k + 1) - mo%table_t(k))
-       end if
-       a = 1.0_wp - b
-       dxp = a * mo%table_x(k) + b * mo%table_x(k + 1) - mo%table_x(1)
-       up = a * mo%table_u(k) + b * mo%table_u(k + 1)
-       if (t <= mo%table_t(1) .or. t >= mo%table_t(n)) up = 0.0_wp
+       call table_motion(mo, t, dxp, up)
     end select
   contains
     pure subroutine window(m, wv, dwv)
@@ -101,6 +82,46 @@ contains
     end subroutine window
   end subroutine paddle_motion
 
+  !> Type-3 paddle: X = x(t) - x_1 and U = u(t), interpolated linearly in the
+  !> (time, x, u) rows as SPHysics does (sphysics_reference.md §6.1, §4.5): the
+  !> table is taken as read, without sorting, and t is looked up in every
+  !> interval (t_{k-1}, t_k]; when several hold t (a table whose times restart,
+  !> as Case7's FocusWavePaddle.dat) the last one in the file is used, and an
+  !> interval of equal times holds none. Where none holds t, SPHysics leaves the
+  !> paddle where it was: before the first row at x_1, after the largest time
+  !> where the table leaves it at that time; at rest (U = 0) in both cases.
+  pure subroutine table_motion(mo, t, dxp, up)
+    type(sph_motion), intent(in) :: mo
+    real(wp), intent(in) :: t
+    real(wp), intent(out) :: dxp, up
+    integer :: n, k
+    real(wp) :: tt, b
+    dxp = 0.0_wp; up = 0.0_wp
+    n = size(mo%table_t)
+    if (n < 2) return
+    k = last_interval(t)
+    tt = t
+    if (k == 0) then
+       if (.not. (t > mo%table_t(1))) return
+       tt = maxval(mo%table_t)
+       k = last_interval(tt)
+       if (k == 0) return
+    end if
+    b = (tt - mo%table_t(k - 1)) / (mo%table_t(k) - mo%table_t(k - 1))
+    dxp = (1.0_wp - b) * mo%table_x(k - 1) + b * mo%table_x(k) - mo%table_x(1)
+    if (k > 0 .and. tt == t) up = (1.0_wp - b) * mo%table_u(k - 1) + b * mo%table_u(k)
+  contains
+    !> The last row k >= 2 with t_{k-1} < tv <= t_k, or 0.
+    pure integer function last_interval(tv) result(kl)
+      real(wp), intent(in) :: tv
+      integer :: m
+      kl = 0
+      do m = 2, n
+         if (tv > mo%table_t(m - 1) .and. tv <= mo%table_t(m)) kl = m
+      end do
+    end function last_interval
+  end subroutine table_motion
+
   !> Place the paddle and gate particles at time t (x, z, u, w).
   !> Gate: for t >= tgate it moves at (VX, VZ) from its initial position,
   !> rising no higher than gate_zmax.
@@ -113,9 +134,10 @@ contains
 
     ! j runs over original indices (the motion is defined on them), s is the slot.
     if (mo%paddle_type /= paddle_none) then
+       if (mo%paddle_type == paddle_table) call table_motion(mo, t, dxp, up)   ! the same for every z
        do j = max(mo%paddle_first, 1), min(mo%paddle_last, st%nb)
           s = st%slot(j)
-          call paddle_motion(mo, t, st%zb0(j), dxp, up)
+          if (mo%paddle_type /= paddle_table) call paddle_motion(mo, t, st%zb0(j), dxp, up)
           st%x(s) = wrap_x(st, st%xb0(j) + dxp)
           st%u(s) = up
        end do

@@ -20,6 +20,7 @@ module sph_step
   use sph_timestep, only: variable_time_step
   use sph_boundary, only: dbc_step_due, update_normals, bc_repulsive, bc_dynamic
   use sph_moving, only: move_boundaries, has_motion
+  use sph_riemann, only: riemann_conservative
   implicit none
   private
 
@@ -122,6 +123,15 @@ contains
     type(sph_work), intent(inout) :: wk
     integer, intent(out) :: ierr
     character(len=*), intent(inout) :: errmsg
+    if (cfg%i_riemann == riemann_conservative) then
+       ! Conservative Riemann SPH: PC or symplectic only (sph_ini refuses the others)
+       if (cfg%i_algorithm == algo_symplectic) then
+          call step_symplectic_conservative(cfg, st, mo, wk, ierr, errmsg)
+       else
+          call step_pc_conservative(cfg, st, mo, wk, ierr, errmsg)
+       end if
+       return
+    end if
     select case (cfg%i_algorithm)
     case (algo_verlet)
        call step_verlet(cfg, st, mo, wk, ierr, errmsg)
@@ -401,4 +411,132 @@ contains
     call eos_update(cfg, st, 1, st%np)
     call finish_step(cfg, st, dt, min(ddt_p, st%dt_new))
   end subroutine step_beeman
+  !> Conservative Riemann SPH (sphysics_reference.md §2.12): the derived fields
+  !> of particle i from its conserved variables: rho = M/V, v = Q/M,
+  !> e = (VE)/M - |v|^2/2, then p and cs.
+  pure subroutine derive_conservative(cfg, st, i, qx, qz, en)
+    type(sph_config), intent(in) :: cfg
+    type(sph_state), intent(inout) :: st
+    integer, intent(in) :: i
+    real(wp), intent(in) :: qx, qz, en
+    st%rho(i) = st%mass(i) / st%vol(i)
+    st%u(i) = qx / st%mass(i)
+    st%w(i) = qz / st%mass(i)
+    st%te(i) = en / st%mass(i) - 0.5_wp * (st%u(i)**2 + st%w(i)**2)
+    call eos_point(cfg%i_eos, st%rho(i), st%te(i), cfg%b_tait, cfg%rho0, cfg%gamma, st%cs0, st%p(i), st%cs(i))
+  end subroutine derive_conservative
+
+  !> The first half of the conservative predictor-corrector and symplectic
+  !> steps (§2.12): evaluate at t^n, save the state and move V, M, Q = Mv,
+  !> VE = M (e + |v|^2/2) and x (with XSPH) of the fluid to t^n + dt/2.
+  subroutine half_step_conservative(cfg, st, mo, wk, ddt_p, ierr, errmsg)
+    type(sph_config), intent(in) :: cfg
+    type(sph_state), intent(inout) :: st
+    type(sph_motion), intent(in) :: mo
+    type(sph_work), intent(inout) :: wk
+    real(wp), intent(out) :: ddt_p
+    integer, intent(out) :: ierr
+    character(len=*), intent(inout) :: errmsg
+    integer :: i
+    real(wp) :: half, qx, qz, en
+
+    half = 0.5_wp * st%dt
+    ddt_p = st%dt
+    call evaluate(cfg, st, wk, .true., ierr, errmsg)
+    if (ierr /= err_ok) return
+    ddt_p = st%dt_new
+    !$omp parallel do schedule(static) private(qx, qz, en)
+    do i = 1, st%np
+       st%xo(i) = st%x(i); st%zo(i) = st%z(i); st%uo(i) = st%u(i); st%wo(i) = st%w(i)
+       st%rhoo(i) = st%rho(i); st%teo(i) = st%te(i); st%volo(i) = st%vol(i); st%masso(i) = st%mass(i)
+       if (st%iflag(i) == 0 .or. st%kind(i) /= kind_fluid) cycle
+       qx = st%masso(i) * st%uo(i) + half * st%dudt(i)
+       qz = st%masso(i) * st%wo(i) + half * st%dwdt(i)
+       en = st%masso(i) * (st%teo(i) + 0.5_wp * (st%uo(i)**2 + st%wo(i)**2)) + half * st%dtedt(i)
+       st%vol(i) = st%volo(i) + half * st%dvoldt(i)
+       st%mass(i) = st%masso(i) + half * st%dmassdt(i)
+       st%x(i) = st%xo(i) + half * (st%uo(i) + st%xcor(i))
+       st%z(i) = st%zo(i) + half * (st%wo(i) + st%zcor(i))
+       call derive_conservative(cfg, st, i, qx, qz, en)
+    end do
+    !$omp end parallel do
+    call place_boundaries(cfg, st, mo, st%time + half)
+  end subroutine half_step_conservative
+
+  !> Conservative predictor-corrector (§2.12): phi^{n+1} = 2 phi^{n+1/2} - phi^n
+  !> for V, M, Q, VE and x (with XSPH), phi^{n+1/2} from the rates at the half step.
+  subroutine step_pc_conservative(cfg, st, mo, wk, ierr, errmsg)
+    type(sph_config), intent(in) :: cfg
+    type(sph_state), intent(inout) :: st
+    type(sph_motion), intent(in) :: mo
+    type(sph_work), intent(inout) :: wk
+    integer, intent(out) :: ierr
+    character(len=*), intent(inout) :: errmsg
+    integer :: i
+    real(wp) :: dt, half, ddt_p, qx, qz, en, qxo, qzo, eno
+
+    dt = st%dt
+    half = 0.5_wp * dt
+    call half_step_conservative(cfg, st, mo, wk, ddt_p, ierr, errmsg)
+    if (ierr /= err_ok) return
+    call evaluate(cfg, st, wk, .false., ierr, errmsg)
+    if (ierr /= err_ok) return
+    !$omp parallel do schedule(static) private(qx, qz, en, qxo, qzo, eno)
+    do i = 1, st%np
+       if (st%iflag(i) == 0 .or. st%kind(i) /= kind_fluid) cycle
+       qxo = st%masso(i) * st%uo(i)
+       qzo = st%masso(i) * st%wo(i)
+       eno = st%masso(i) * (st%teo(i) + 0.5_wp * (st%uo(i)**2 + st%wo(i)**2))
+       qx = 2.0_wp * (qxo + half * st%dudt(i)) - qxo
+       qz = 2.0_wp * (qzo + half * st%dwdt(i)) - qzo
+       en = 2.0_wp * (eno + half * st%dtedt(i)) - eno
+       st%vol(i) = 2.0_wp * (st%volo(i) + half * st%dvoldt(i)) - st%volo(i)
+       st%mass(i) = 2.0_wp * (st%masso(i) + half * st%dmassdt(i)) - st%masso(i)
+       st%x(i) = 2.0_wp * (st%xo(i) + half * (st%u(i) + st%xcor(i))) - st%xo(i)
+       st%z(i) = 2.0_wp * (st%zo(i) + half * (st%w(i) + st%zcor(i))) - st%zo(i)
+       call derive_conservative(cfg, st, i, qx, qz, en)
+    end do
+    !$omp end parallel do
+    call place_boundaries(cfg, st, mo, st%time + dt)
+    call finish_step(cfg, st, dt, min(ddt_p, st%dt_new))
+  end subroutine step_pc_conservative
+
+  !> Conservative symplectic step (§2.12): after the half step,
+  !> V = V^n (2 + eps_V dt)/(2 - eps_V dt) with eps_V = (dV/dt)/V at the half step,
+  !> M = M^n (2 M' + dt dM/dt)/(2 M' - dt dM/dt) (M' at the half step),
+  !> Q = Q^n + dt dQ/dt, x = x^n + dt/2 (v^n + v^{n+1}) (no XSPH), VE = (VE)' + dt/2 d(VE)/dt.
+  subroutine step_symplectic_conservative(cfg, st, mo, wk, ierr, errmsg)
+    type(sph_config), intent(in) :: cfg
+    type(sph_state), intent(inout) :: st
+    type(sph_motion), intent(in) :: mo
+    type(sph_work), intent(inout) :: wk
+    integer, intent(out) :: ierr
+    character(len=*), intent(inout) :: errmsg
+    integer :: i
+    real(wp) :: dt, half, ddt_p, qx, qz, en, epsv, mh
+
+    dt = st%dt
+    half = 0.5_wp * dt
+    call half_step_conservative(cfg, st, mo, wk, ddt_p, ierr, errmsg)
+    if (ierr /= err_ok) return
+    call evaluate(cfg, st, wk, .false., ierr, errmsg)
+    if (ierr /= err_ok) return
+    !$omp parallel do schedule(static) private(qx, qz, en, epsv, mh)
+    do i = 1, st%np
+       if (st%iflag(i) == 0 .or. st%kind(i) /= kind_fluid) cycle
+       mh = st%mass(i)
+       en = mh * (st%te(i) + 0.5_wp * (st%u(i)**2 + st%w(i)**2)) + half * st%dtedt(i)
+       epsv = st%dvoldt(i) / st%vol(i)
+       st%vol(i) = st%volo(i) * (2.0_wp + epsv * dt) / (2.0_wp - epsv * dt)
+       st%mass(i) = st%masso(i) * (2.0_wp * mh + st%dmassdt(i) * dt) / (2.0_wp * mh - st%dmassdt(i) * dt)
+       qx = st%masso(i) * st%uo(i) + dt * st%dudt(i)
+       qz = st%masso(i) * st%wo(i) + dt * st%dwdt(i)
+       st%x(i) = st%xo(i) + half * (st%uo(i) + qx / st%mass(i))
+       st%z(i) = st%zo(i) + half * (st%wo(i) + qz / st%mass(i))
+       call derive_conservative(cfg, st, i, qx, qz, en)
+    end do
+    !$omp end parallel do
+    call place_boundaries(cfg, st, mo, st%time + dt)
+    call finish_step(cfg, st, dt, min(ddt_p, st%dt_new))
+  end subroutine step_symplectic_conservative
 end module sph_step

@@ -12,7 +12,9 @@ contains
   !> (of equal ones the first in the original order), dt2 = h/(cs_max + h
   !> visc_dt), dt_new = CFL min(dt1, dt2). csmax and imax (the original index
   !> of that particle; huge if there is none) are reductions of the rates
-  !> evaluation (sph_ac), whose dw/dt already includes gravity.
+  !> evaluation (sph_ac), whose dw/dt already includes gravity. For the
+  !> conservative Riemann formulation the particle is the one with the largest
+  !> pair force |dQ/dt - M g| and dt1 = sqrt(h/(|dQ/dt|/M)).
   subroutine variable_time_step(cfg, st, csmax, imax)
     type(sph_config), intent(in) :: cfg
     type(sph_state), intent(inout) :: st
@@ -24,6 +26,8 @@ contains
     if (imax < huge(1)) then
        s = st%slot(imax)
        amag = sqrt(st%dudt(s)**2 + st%dwdt(s)**2)
+       ! Conservative Riemann SPH: the rates are forces dQ/dt (§2.12): |F_k|/M_k
+       if (cfg%i_riemann == 1) amag = amag / st%mass(s)
     else
        amag = cfg%g
     end if

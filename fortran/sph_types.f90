@@ -49,6 +49,10 @@ module sph_types
      ! Neighbour list of sphdrive (not in SPHysics): radius (1 + skin) 2h, rebuilt when a
      ! particle has moved more than half the skin since the last build.
      real(wp) :: skin = 0.1_wp            !< skin as a fraction of the support 2h
+     ! Riemann-solver SPH (sphysics_reference.md §2.12).
+     integer :: i_riemann = 0           !< 0 none, 1 conservative (Vila), 2 non-conservative (Parshikov)
+     integer :: i_tvd = 0               !< 1: MUSCL reconstruction with the beta-minmod limiter
+     real(wp) :: beta_lim = 1.0_wp      !< limiter beta
   end type sph_config
 
   !> Particle classes (`sph_state%kind`), from the SPHysics index ranges of the
@@ -115,6 +119,14 @@ module sph_types
      real(wp), allocatable :: bnx(:), bnz(:), bdb_minus(:), bdb_plus(:)
      ! Initial positions of the boundary particles (prescribed motion).
      real(wp), allocatable :: xb0(:), zb0(:)
+     ! Riemann-solver SPH (sphysics_reference.md §2.12). Conservative formulation:
+     ! `mass` is the evolved mass M, `vol` the evolved volume V, dudt/dwdt hold the
+     ! momentum rates dQ/dt = d(Mv)/dt (a force, gravity included) and dtedt the
+     ! total-energy rate d(VE)/dt; e stays in `te`. mass_ini is the mass at t = 0.
+     real(wp), allocatable :: vol(:), volo(:), dvoldt(:), masso(:), dmassdt(:), mass_ini(:)
+     !> MUSCL gradients (x, z components of the 4 reconstructed variables) of the
+     !> last evaluation, used by the next one (tvd_new: being summed).
+     real(wp), allocatable :: tvd_g(:, :), tvd_new(:, :)
   end type sph_state
 
   !> Prescribed motion of the forced-moving boundary particles

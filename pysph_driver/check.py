@@ -59,6 +59,8 @@ def check_case_file(
     ------
     CaseFileError
         For a malformed or invalid case (or a missing paddle motion file).
+    LegacyFormatError
+        For a malformed paddle motion table (type-3 paddle).
     UnsupportedOptionError
         For options the generator cannot build (as ``generate_all`` would refuse them).
     CaseTooLargeError
@@ -67,9 +69,29 @@ def check_case_file(
     case = parse_case_file(path)
     warnings = validate_case(case)
     check_generator_supported(case)
+    check_paddle_table(case)
     estimate = check_size(case, max_particles, max_memory_bytes)
     warnings += case_warnings(case, estimate)
     return CheckResult(case, estimate, warnings, describe_case(case, estimate=estimate, warnings=warnings))
+
+
+def check_paddle_table(case: Case) -> None:
+    """Read the motion table of a type-3 paddle as the solver will (so that ``check`` finds
+    what ``run`` would refuse): only the first wavemaker moves, as in SPHysics.
+
+    Raises
+    ------
+    CaseFileError
+        When the paddle motion file is missing.
+    LegacyFormatError
+        For a malformed table (see :func:`~pysph_driver.motion.read_paddle_table`).
+    """
+    from .generator.wavemaker import paddle_file
+    from .motion import TABLE, read_paddle_table
+
+    wavemakers = getattr(case.geometry, "wavemakers", ())
+    if wavemakers and wavemakers[0].paddle_type == TABLE:
+        read_paddle_table(paddle_file(case, wavemakers[0]))
 
 
 def sound_speed(case: Case) -> float | None:

@@ -73,6 +73,10 @@ STATE_ARRAYS: tuple[str, ...] = (
 
 INT_ARRAYS: frozenset[str] = frozenset({"iflag"})
 
+RIEMANN_ARRAYS: tuple[str, ...] = ("vol", "dvoldt", "dmassdt", "mass_ini")
+"""Arrays of a Riemann-solver run (conservative: evolved volume, rates, the mass at t = 0),
+readable with `Solver.field` once the solver is initialised with ``i_riemann > 0``."""
+
 _missing = [n for n in STATE_ARRAYS if n not in (_INT_FIELDS if n in INT_ARRAYS else _REAL_FIELDS)]
 if _missing:  # pragma: no cover - a build out of step with this module
     raise ImportError(f"the compiled kernel does not know the state arrays {_missing}")
@@ -120,6 +124,9 @@ class SolverConfig:
     dt_min: float = 1.0e-10
     max_lost_fraction: float = 0.5
     skin: float = 0.1
+    i_riemann: int = 0  # 0 none, 1 conservative (Vila), 2 non-conservative (Parshikov)
+    i_tvd: int = 0  # 1: MUSCL reconstruction with the beta-minmod limiter
+    beta_lim: float = 1.0
 
     @classmethod
     def from_indat(cls, indat: Indat, **overrides: float) -> SolverConfig:
@@ -152,7 +159,13 @@ class SolverConfig:
             i_periodic_x=indat.i_periodicOBs_x,
             ndt_verlet=max(indat.ndt_VerletPerform, 1),
             te0=indat.TE0,
+            i_riemann=indat.iRiemannSolver,
+            i_tvd=indat.iTVD if indat.iRiemannSolver > 0 else 0,
+            beta_lim=indat.beta_lim if indat.iRiemannSolver > 0 else 1.0,
         )
+        if indat.iRiemannSolver > 0:
+            # SPHysics runs a Riemann solver without a density filter (sphysics_reference.md §2.12)
+            values["i_density_filter"] = 0
         values.update(overrides)
         return cls(**values)
 
@@ -316,7 +329,7 @@ class Solver:
     # -- state -------------------------------------------------------------
     def field(self, name: str) -> NDArray:
         """A copy of a per-particle array (see `STATE_ARRAYS`) in the original particle order."""
-        if name not in STATE_ARRAYS:
+        if name not in STATE_ARRAYS and name not in RIEMANN_ARRAYS:
             raise KeyError(f"unknown state array {name!r}; known: {', '.join(STATE_ARRAYS)}")
         if name in INT_ARRAYS:
             out = np.zeros(self._np, dtype=np.int32)

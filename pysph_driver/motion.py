@@ -57,7 +57,19 @@ class GateMotion:
 
 
 def read_paddle_table(path: Path) -> NDArray[np.float64]:
-    """Read a type-3 paddle file: one ``time x u`` row per line (list-directed, up to 20001 rows)."""
+    """Read a type-3 paddle file: one ``time x u`` row per line, until the end of the file.
+
+    The rows are kept in file order, as SPHysics reads them (``sphysics_reference.md`` §4.5,
+    §6.1): their times need not increase (Case7's ``FocusWavePaddle.dat`` restarts at 0.40 s
+    after row 401); the solver looks a time up in every interval of consecutive rows and
+    uses the last that holds it (``sph_moving::table_motion``).
+
+    Raises
+    ------
+    LegacyFormatError
+        For a row with fewer than three values, a value that is not a finite number, or a
+        table of fewer than two rows.
+    """
     rows = []
     for number, line in enumerate(Path(path).read_text().splitlines(), 1):
         tokens = line.replace(",", " ").split()
@@ -66,15 +78,15 @@ def read_paddle_table(path: Path) -> NDArray[np.float64]:
         if len(tokens) < 3:
             raise LegacyFormatError(path, number, f"expected 3 values (time x u), found {len(tokens)}")
         try:
-            rows.append([parse_fortran_float(t) for t in tokens[:3]])
+            row = [parse_fortran_float(t) for t in tokens[:3]]
         except ValueError as exc:
             raise LegacyFormatError(path, number, f"bad number: {exc}") from None
+        if not all(np.isfinite(row)):
+            raise LegacyFormatError(path, number, "a paddle motion row holds a value that is not finite")
+        rows.append(row)
     if len(rows) < 2:
         raise LegacyFormatError(path, len(rows), "a paddle motion table needs at least two rows")
-    table = np.array(rows)
-    if np.any(np.diff(table[:, 0]) <= 0):
-        raise LegacyFormatError(path, 0, "the times of the paddle motion table must increase")
-    return table
+    return np.array(rows)
 
 
 def paddle_from_wavemaker(wm: Wavemaker, case_dir: Path | None = None) -> PaddleMotion | None:

@@ -31,9 +31,9 @@ def check_case_supported(case: Case) -> None:
         refuse("", "the sliding Raichlen wedge is not supported by the solver yet", wedge.line)
     if num.i_restartRun in (1, 3):
         refuse("i_restartRun", f"restarting a run (i_restartRun = {num.i_restartRun}) is not supported yet")
-    if run.iRiemannSolver != 0:
-        refuse("iRiemannSolver", f"Riemann solvers (iRiemannSolver = {run.iRiemannSolver}) are not supported "
-                                 "by the solver yet")
+    if run.iRiemannSolver != 0 and num.iBC != 1:
+        refuse("iRiemannSolver", f"a Riemann solver (iRiemannSolver = {run.iRiemannSolver}) needs repulsive "
+                                 "boundaries (iBC = 1): SPHysics has no Riemann pair terms for dynamic ones")
     if run.t_sta_det <= run.t_end_det:
         refuse("t_sta_det", "detailed recording (DETPART files, start <= end) is not supported yet")
 
@@ -47,8 +47,23 @@ def check_indat_supported(indat: Indat, source: Path | str) -> None:
 
     if indat.i_restartRun in (1, 3):
         refuse("i_restartRun", f"restarting a run (i_restartRun = {indat.i_restartRun}) is not supported yet")
-    if indat.iRiemannSolver != 0:
-        refuse("iRiemannSolver", "Riemann solvers are not supported by the solver yet")
+    riemann = indat.iRiemannSolver
+    if riemann not in (0, 1, 2):
+        refuse("iRiemannSolver", f"unknown Riemann solver iRiemannSolver = {riemann} (expected 0, 1 or 2)")
+    if riemann != 0:
+        # what SPHysics' generator refuses (sphysics_reference.md §2.12), and dynamic boundaries
+        if indat.iBC != 1:
+            refuse("iBC", "a Riemann solver needs repulsive boundaries (iBC = 1): SPHysics has no Riemann "
+                          "pair terms for dynamic ones")
+        if indat.i_viscos == 1:
+            refuse("i_viscos", "a Riemann solver cannot use artificial viscosity (i_viscos = 1)")
+        if riemann == 1 and indat.i_viscos == 3:
+            refuse("i_viscos", "the conservative Riemann solver cannot use SPS (i_viscos = 3)")
+        if riemann == 1 and indat.i_algorithm not in (1, 3):
+            refuse("i_algorithm", "the conservative Riemann solver needs the predictor-corrector or "
+                                  "symplectic integrator (i_algorithm = 1 or 3)")
+        if indat.iTVD not in (0, 1):
+            refuse("iTVD", f"iTVD must be 0 or 1, got {indat.iTVD}")
     if indat.t_sta_det <= indat.t_end_det:
         refuse("t_sta_det", "detailed recording (DETPART files, start <= end) is not supported yet")
 

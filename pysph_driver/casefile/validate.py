@@ -98,6 +98,8 @@ def _run(c: _Checker) -> None:
         c.choice("iTVD", r.iTVD, (0, 1), "TVD/MUSCL")
         if n.i_viscos == 1:
             raise c.fail("i_viscos", "i_viscos (2 or 3: a Riemann solver cannot use artificial viscosity)", 1)
+        if r.iRiemannSolver == 1 and n.i_viscos == 3:
+            raise c.fail("i_viscos", "i_viscos (2: the conservative Riemann solver cannot use SPS)", 3)
         if r.iRiemannSolver == 1 and n.i_algorithm not in (1, 3):
             raise c.fail(
                 "i_algorithm", "i_algorithm (1 or 3 with the conservative Riemann solver)", n.i_algorithm
