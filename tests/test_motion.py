@@ -148,10 +148,53 @@ def test_table_paddle_interpolates_linearly(t: float) -> None:
     x, _, u, _ = state_at(s, t)
     tt, xx, uu = TABLE_ROWS.T
     xe = X0 + np.interp(t, tt, xx) - xx[0]
-    # outside the table the paddle stays where the table ends, at rest
-    ue = np.interp(t, tt, uu) if tt[0] < t < tt[-1] else 0.0
+    # t in (t_{k-1}, t_k] follows the table (t = 3.0 included, as in SPHysics); outside it
+    # the paddle stays where the table ends, at rest
+    ue = np.interp(t, tt, uu) if tt[0] < t <= tt[-1] else 0.0
     np.testing.assert_allclose(x, xe, rtol=RTOL, atol=ATOL)
     np.testing.assert_allclose(u, ue, rtol=RTOL, atol=ATOL)
+
+
+# Times that restart, as Case7's FocusWavePaddle.dat (0-20 s, then again from 0.40 s): rows
+# 1-4 cover 0-1.5 s, rows 5-8 restart at 0.5 s with repeated times.
+RESTART_ROWS = np.array(
+    [[0.0, 0.10, 0.0], [0.5, 0.12, 0.08], [1.0, 0.15, 0.05], [1.5, 0.14, -0.02],
+     [0.5, 0.20, 0.30], [0.5, 0.21, 0.31], [1.0, 0.25, 0.10], [1.0, 0.26, 0.11]]
+)
+
+
+@pytest.mark.parametrize(
+    ("t", "xe", "ue"),
+    [
+        (0.25, 0.11, 0.04),         # only rows 1-2 hold t
+        (0.5, 0.12, 0.08),          # (0, 0.5] of rows 1-2; the equal times of rows 5-6 hold nothing
+        (0.75, 0.23, 0.205),        # rows 2-3 and rows 6-7 hold t: the later interval, 6-7, is used
+        (1.0, 0.25, 0.10),          # (0.5, 1] of rows 6-7 (rows 7-8 have equal times)
+        (1.25, 0.145, 0.015),       # only rows 3-4 hold t
+        (2.0, 0.14, 0.0),           # past the largest time: where the table is at 1.5 s, at rest
+        (-1.0, 0.10, 0.0),          # before the first row: the first row, at rest
+    ],
+)
+def test_table_paddle_with_restarting_times_is_read_as_sphysics_does(t: float, xe: float, ue: float) -> None:
+    s = make(PaddleMotion(TABLE, 1, NCOL, table=RESTART_ROWS))
+    x, _, u, _ = state_at(s, t)
+    np.testing.assert_allclose(x, X0 + xe - 0.10, rtol=RTOL, atol=1e-14)
+    np.testing.assert_allclose(u, ue, rtol=RTOL, atol=1e-14)
+
+
+def test_case7_paddle_table_is_read_whole(tmp_path) -> None:  # noqa: ANN001 - pytest fixture
+    from pysph_driver.motion import read_paddle_table
+
+    from .conftest import REPO
+
+    demo = REPO / "tests" / "data" / "legacy_sphysics" / "demo_cases"
+    table = read_paddle_table(demo / "FocusWavePaddle.dat")
+    assert table.shape == (20000, 3)
+    assert table[400, 0] == 20.0 and table[401, 0] == 0.40 and table[-1, 0] == 20.0
+    bad = tmp_path / "bad.dat"
+    bad.write_text("0.0 0.1 0.0\n0.05 0.1\n")
+    with pytest.raises(Exception, match="expected 3 values"):
+        read_paddle_table(bad)
 
 
 @pytest.mark.parametrize("t", (0.0, 0.2, 0.25, 0.3, 0.8, 1.5, 3.0))

@@ -19,7 +19,7 @@ from pysph_driver.legacy import read_dt, read_energy, read_indat, read_particle_
 from pysph_driver.runner import solve_directory
 
 INPUTS = ("INDAT", "IPART", "NORMALS.init", "wavemaker", "gate", "Floating_Bodies.txt",
-          "Tsunami_Landslide.txt")
+          "Tsunami_Landslide.txt", "FocusWavePaddle.dat")
 
 
 @pytest.mark.parametrize("name", ["case1_dambreak", "case3_flap_beach"])
@@ -51,3 +51,40 @@ def test_reproduces_reference_part_files(name: str, legacy_dir: Path, tmp_path: 
     np.testing.assert_allclose(e_ours[:n, 0], e_ref[:n, 0], rtol=0.01)
     np.testing.assert_allclose(e_ours[1:n, 1], e_ref[1:n, 1], rtol=0.01)
     np.testing.assert_allclose(e_ours[:n, 2], e_ref[:n, 2], rtol=0.01)
+
+
+def test_case7_riemann_paddle_reproduces_part_and_epart(legacy_dir: Path, tmp_path: Path) -> None:
+    # Case7: conservative Riemann solver (Vila) with MUSCL (beta_lim = 1.3), symplectic,
+    # cubic kernel, laminar viscosity, repulsive walls, the prescribed paddle of
+    # FocusWavePaddle.dat (whose times restart at 0.40 s), run by the original to
+    # tmax = 0.08 s: PART_0001 (t = 0.040 s) and EPART (t = 0.080 s). Run with
+    # --sphysics-compat (the original's momentum flux, laminar viscosity and ENERGY masses).
+    # Measured: fluid positions RMS 2.7e-4 dx (PART_0001) and 1.6e-4 dx (EPART); the evolved
+    # masses (column 7) within 7e-6 kg RMS of the original's (their spread is 7e-4 kg);
+    # ENERGY rows within 0.15 % (kinetic) and 1e-5 (potential).
+    ref = legacy_dir / "case7_riemann_paddle"
+    for f in INPUTS:
+        if (ref / f).exists():
+            shutil.copy(ref / f, tmp_path / f)
+    indat = read_indat(ref / "INDAT")
+    summary = solve_directory(tmp_path, progress=False, sphysics_compat=True)
+    assert summary.completed and summary.particles_lost == 0
+    fluid = slice(indat.nb, None)
+    for part in ("PART_0001", "EPART"):
+        ours = read_particle_file(tmp_path / part)
+        theirs = read_particle_file(ref / part)
+        assert ours.shape == theirs.shape
+        d = np.hypot(ours[fluid, 0] - theirs[fluid, 0], ours[fluid, 1] - theirs[fluid, 1])
+        rms = np.sqrt(np.mean(d**2))
+        dm = np.sqrt(np.mean((ours[fluid, 6] - theirs[fluid, 6]) ** 2))
+        print(f"case7 {part}: RMS position difference {rms / indat.dx:.2e} dx, "
+              f"max {d.max() / indat.dx:.2e} dx, mass RMS difference {dm:.2e} kg")
+        assert rms < 0.05 * indat.dx
+        # the conservative formulation moves mass between particles: the same masses as the original
+        assert dm < 0.1 * np.std(theirs[fluid, 6] - read_particle_file(ref / "IPART")[fluid, 6])
+    e_ours = read_energy(tmp_path / "ENERGY").as_table()
+    e_ref = read_energy(ref / "ENERGY").as_table()
+    assert len(e_ours) == len(e_ref) == 2
+    np.testing.assert_allclose(e_ours[:, 0], e_ref[:, 0], rtol=0.01)
+    np.testing.assert_allclose(e_ours[1:, 1], e_ref[1:, 1], rtol=0.01)
+    np.testing.assert_allclose(e_ours[:, 2], e_ref[:, 2], rtol=0.01)
