@@ -19,7 +19,7 @@ module sph_checkpoint
   public :: checkpoint_sizes, checkpoint_pack, checkpoint_unpack
 
   !> Bump when the sequence of items changes.
-  integer, parameter, public :: checkpoint_version = 2
+  integer, parameter, public :: checkpoint_version = 3
 
   integer, parameter :: op_count = 0, op_pack = 1, op_unpack = 2
 
@@ -168,7 +168,50 @@ contains
       call real_array(c, r, iv, fb%nfx); call real_array(c, r, iv, fb%nfz)
       call real_array(c, r, iv, fb%ox); call real_array(c, r, iv, fb%oz)
     end associate
+    ! Riemann-solver SPH (version 3): evolved volume and mass, their start-of-step
+    ! values and rates, and the lagged MUSCL gradients
+    associate (st => s%st)
+      call real_array(c, r, iv, st%vol); call real_array(c, r, iv, st%volo)
+      call real_array(c, r, iv, st%dvoldt); call real_array(c, r, iv, st%masso)
+      call real_array(c, r, iv, st%dmassdt); call real_array(c, r, iv, st%mass_ini)
+      call real_matrix(c, r, iv, st%tvd_g); call real_matrix(c, r, iv, st%tvd_new)
+    end associate
   end subroutine walk
+
+  !> An allocatable real matrix: its two extents (-1: not allocated) in iv, its values in r.
+  subroutine real_matrix(c, r, iv, a)
+    type(cursor), intent(inout) :: c
+    real(wp), intent(inout) :: r(:)
+    integer, intent(inout) :: iv(:)
+    real(wp), allocatable, intent(inout) :: a(:, :)
+    integer :: n1, n2, n
+    n1 = -1; n2 = -1
+    if (allocated(a)) then
+       n1 = size(a, 1); n2 = size(a, 2)
+    end if
+    call int_item(c, iv, n1)
+    call int_item(c, iv, n2)
+    n = max(n1, 0) * max(n2, 0)
+    if (c%op == op_unpack) then
+       if (c%bad) return
+       if (n1 < 0) then
+          if (allocated(a)) deallocate (a)
+          return
+       end if
+       if (c%nr + n > size(r)) then
+          c%bad = .true.
+          return
+       end if
+       if (allocated(a)) then
+          if (size(a, 1) /= n1 .or. size(a, 2) /= n2) deallocate (a)
+       end if
+       if (.not. allocated(a)) allocate (a(n1, n2))
+       a = reshape(r(c%nr + 1:c%nr + n), [n1, n2])
+    else if (c%op == op_pack .and. n > 0) then
+       r(c%nr + 1:c%nr + n) = reshape(a, [n])
+    end if
+    c%nr = c%nr + n
+  end subroutine real_matrix
 
   subroutine int_item(c, iv, v)
     type(cursor), intent(inout) :: c

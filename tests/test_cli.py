@@ -16,7 +16,7 @@ from pysph_driver import __version__
 from pysph_driver.cli import main
 from pysph_driver.legacy import read_dt, read_energy, read_indat, read_particle_file
 
-from .conftest import LEGACY, REPO
+from .conftest import REPO
 
 DAMBREAK = REPO / "inputs" / "dambreak.txt"
 
@@ -79,11 +79,18 @@ def test_bad_case_file_is_one_line_exit_2(tmp_path: Path) -> None:
 
 
 def test_unsupported_option_names_its_line(tmp_path: Path) -> None:
-    case6 = LEGACY / "demo_cases" / "Case6.txt"
-    res = run_cli("run", str(case6), "-o", str(tmp_path / "c6"))
-    assert res.returncode == 2
-    # floating bodies run now; Case6's Riemann solver is refused (until that branch is merged)
-    assert "are not supported by the solver yet (Case6.txt:" in res.stderr
+    # SPHysics has Riemann pair terms only for repulsive walls: with the dam break's dynamic
+    # boundaries the combination is refused, naming the Riemann line (37) of the case file
+    lines = DAMBREAK.read_text().splitlines()
+    assert lines[36].startswith("0") and "Riemann" in lines[36]
+    lines[36] = "2" + lines[36][1:]
+    lines.insert(37, "0, 1.0 \t\tUse TVD Riemann Solver, slope limiter (beta_lim)")
+    case = tmp_path / "riemann_dbc.txt"
+    case.write_text("\n".join(lines) + "\n")
+    res = run_cli("run", str(case), "-o", str(tmp_path / "r"))
+    assert res.returncode == 2, res.stderr
+    assert "needs repulsive boundaries" in res.stderr and "riemann_dbc.txt:37" in res.stderr
+    assert not (tmp_path / "r").exists()
 
 
 def test_check_generate_solve_convert(tmp_path: Path) -> None:
