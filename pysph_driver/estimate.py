@@ -274,6 +274,8 @@ def _body_box(body: Body, dx: float) -> LocalMask:
     for j in range(k):
         a, p, c = corners[j - 1], corners[j], corners[(j + 1) % k]
         u, v = a - p, c - p
+        if math.hypot(*u) == 0.0 or math.hypot(*v) == 0.0:
+            continue  # coincident corners: no angle there
         cos = float(u @ v) / (math.hypot(*u) * math.hypot(*v))
         smallest = min(smallest, math.acos(max(-1.0, min(1.0, cos))))
     grow = BODY_CLEARANCE * dx / math.sin(max(smallest, 1e-3) / 2) + dx

@@ -10,7 +10,7 @@ import math
 from collections.abc import Iterable
 
 from ..errors import CaseFileError
-from .model import BeachGeometry, BoxGeometry, Case, Fill, Obstacle, Wavemaker
+from .model import BeachGeometry, BoxGeometry, Case, Fill, Obstacle, Trapezoid, Wavemaker
 from .render import _fmt
 
 G_ACCEL = 9.81
@@ -152,6 +152,13 @@ def _common(c: _Checker, g: BoxGeometry | BeachGeometry) -> None:
         c.choice(f"geometry.iper{axis}", flag, (0, 1), f"periodic flag {axis}")
     for k, o in enumerate(g.obstacles):
         key = f"geometry.obstacles[{k}]."
+        if isinstance(o, Trapezoid):  # its corners inside the domain (the generator lines them with BPs)
+            tol = 1e-9 * max(g.vlx, g.vlz, 1.0)
+            for n in range(1, 5):
+                x, z = getattr(o, f"x{n}"), getattr(o, f"z{n}")
+                if not (-tol <= x <= g.vlx + tol and -tol <= z <= g.vlz + tol):
+                    raise c.fail(key + f"x{n}", f"trapezoid corner x{n}, z{n} inside [0, {_fmt(g.vlx)}] x "
+                                 f"[0, {_fmt(g.vlz)}]", f"{_fmt(x)}, {_fmt(z)}")
         if isinstance(o, Obstacle):
             c.choice(key + "iopt_kind", o.kind, (1, 2), "obstacle kind")
             if o.kind == 1 and c.case.numerics.iBC == 1:
@@ -246,6 +253,9 @@ def validate_case(case: Case) -> list[str]:
                 raise c.fail("geometry.vlx1", f"vlx1 (flat bed length in [0, {_fmt(g.vlx)}])", g.vlx1)
             if g.wedge is not None and g.wavemakers:
                 raise c.fail(g.wedge.line, "no wedge together with a wavemaker", "1")
+            if g.wedge is not None and not g.beta_deg > 0:
+                raise c.fail("geometry.beta_deg", "beta_deg > 0 (the wedge slides down the inclined bed)",
+                             g.beta_deg)
         _sound_speed(c, _fills(c, g))
     if case.run.i_compile_opt != 1:
         c.warn("i_compile_opt", "the compiler line only chose a build recipe in SPHysics; it is ignored")

@@ -148,9 +148,40 @@ def read_indat(path: str | os.PathLike[str]) -> Indat:
         label = f"INDAT value {i} ({name})"
         values[name] = reader.int(label) if kind is int else reader.real(label)
         rows[name] = reader.pos
+        if kind is int and not -(2**31) < int(values[name]) < 2**31:  # the solver's integers are 32-bit
+            raise LegacyFormatError(path, reader.pos, f"{label} = {values[name]:.6g}: out of range")
     reader.expect_end()
     _check_counts(path, values, rows)
+    _check_scales(path, values, rows)
     return Indat(**values)  # type: ignore[arg-type]
+
+
+_POSITIVE = ("dx", "dz", "h", "vlx", "vlz", "rho0", "dt", "out")
+MAX_CELLS_PER_SIDE = 10_000_000
+"""Domain length / spacing above this is implausible (a 2-D grid of 1e14 cells)."""
+
+
+def _check_scales(path: str | os.PathLike[str], v: dict[str, int | float], rows: dict[str, int]) -> None:
+    """Lengths, density, time step and output interval positive, and of plausible relative size.
+
+    Every sampler, grid and clock built from INDAT divides by these; a zero or a
+    sign error in a hand-edited INDAT must be reported here, with its line.
+    """
+    for name in _POSITIVE:
+        if not float(v[name]) > 0.0:
+            raise LegacyFormatError(path, rows[name], f"{name} = {v[name]:g}: expected a positive value")
+    if float(v["tmax"]) < 0.0:
+        raise LegacyFormatError(path, rows["tmax"], f"tmax = {v['tmax']:g}: expected tmax >= 0")
+    for length, spacing in (("vlx", "dx"), ("vlz", "dz")):
+        cells = float(v[length]) / float(v[spacing])
+        if cells > MAX_CELLS_PER_SIDE:
+            raise LegacyFormatError(path, rows[length], f"{length} / {spacing} = {cells:.3g} spacings: "
+                                    f"implausible (more than {MAX_CELLS_PER_SIDE:,}); is {length} or "
+                                    f"{spacing} wrong?")
+    ratio = float(v["h"]) / max(float(v["dx"]), float(v["dz"]))
+    if not 0.1 <= ratio <= 100.0:
+        raise LegacyFormatError(path, rows["h"], f"h = {v['h']:g} is {ratio:.3g} particle spacings: expected "
+                                "0.1 to 100 (h = coefficient * sqrt(dx^2 + dz^2), coefficient about 1)")
 
 
 def _check_counts(path: str | os.PathLike[str], v: dict[str, int | float], rows: dict[str, int]) -> None:
