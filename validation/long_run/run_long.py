@@ -5,7 +5,9 @@ Cases
 ``still_tank_dynamic.txt`` and ``still_tank_repulsive.txt`` (next to this script): a 1 m wide
 tank with 0.5 m of water at rest, dx = 0.02 m (1225 fluid particles), Wendland kernel,
 predictor-corrector, Shepard filter every 30 steps, artificial viscosity alpha = 0.1, Tait with
-c0 = 10 sqrt(g h); dynamic boundaries (iBC = 2) and repulsive walls (iBC = 1). They run in one
+c0 = 10 sqrt(g h); dynamic boundaries (iBC = 2) and repulsive walls (iBC = 1).
+``still_tank_repulsive_sf2005.txt`` is the repulsive tank with the numerics of
+``inputs/SF2005.txt`` (quadratic kernel, laminar + SPS viscosity, wall viscosity 1e-5). They run in one
 `Solver` each (the kernel takes the same steps as in ``sphdrive run``, whose output loop only
 decides when files are written), sampled every ``--sample`` seconds.
 
@@ -37,6 +39,8 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -50,6 +54,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from pysph_driver.casefile import parse_case_file  # noqa: E402
+from pysph_driver.errors import SphdriveError  # noqa: E402
 from pysph_driver.generator import generate_all  # noqa: E402
 from pysph_driver.legacy import read_indat  # noqa: E402
 from pysph_driver.legacy.particles_io import read_particle_file  # noqa: E402
@@ -59,7 +64,8 @@ from pysph_driver.runner import run_case  # noqa: E402
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
 G, RHO0 = 9.81, 1000.0
-TANKS = {"tank_dynamic": HERE / "still_tank_dynamic.txt", "tank_repulsive": HERE / "still_tank_repulsive.txt"}
+TANKS = {"tank_dynamic": HERE / "still_tank_dynamic.txt", "tank_repulsive": HERE / "still_tank_repulsive.txt",
+         "tank_repulsive_sf2005": HERE / "still_tank_repulsive_sf2005.txt"}
 SF2005 = REPO / "inputs" / "SF2005.txt"
 CASES = (*TANKS, "sf2005")
 
@@ -69,6 +75,18 @@ SPEED_FRACTION = 0.02  # still tank: max |u| after T_SETTLE below 2 % of sqrt(g 
 T_SETTLE = 1.0  # [s] start-up transient excluded from the speed bound
 PRESSURE_TOL = 0.03  # bed pressure vs rho0 g H: the CI hydrostatic tolerance (tests/test_hydrostatic.py)
 SURFACE_TOL = 0.5  # free-surface level drift, in units of dz
+
+
+def source_version() -> str:
+    """The commit the run was made with, ``+modified`` when fortran/ or pysph_driver/ differ from it."""
+    def git(*args: str) -> str:
+        try:
+            return subprocess.run(["git", *args], cwd=REPO, capture_output=True, text=True, check=True).stdout.strip()
+        except (OSError, subprocess.CalledProcessError):
+            return ""
+
+    head = git("rev-parse", "--short=10", "HEAD") or "unknown"
+    return head + ("+modified" if git("status", "--porcelain", "--", "fortran", "pysph_driver") else "")
 
 
 def fluid_volume(mass: np.ndarray, rho: np.ndarray) -> float:
@@ -92,13 +110,14 @@ def outside(x: np.ndarray, z: np.ndarray, lx: float, lz: float, margin: float) -
 
 def run_tank(name: str, out: Path, tmax: float, sample: float) -> None:
     """Run one still tank in a `Solver`, sampling it every ``sample`` s; write ``series.npz``."""
+    source = source_version()
     gen = generate_all(parse_case_file(TANKS[name]))
     indat, parts = gen.indat, gen.particles
     nb = parts.nb
     solver = Solver(SolverConfig.from_indat(indat), parts, normals=gen.normals)
     times = np.arange(0.0, tmax + 0.5 * sample, sample)
     n = len(times)
-    vmax, vol, surf, lost, out_box = (np.zeros(n) for _ in range(5))
+    vmax, vol, surf, lost, out_box, p_bed = (np.zeros(n) for _ in range(6))
     z_hist, p_hist = [], []
     wall0 = time.perf_counter()
     for k, t in enumerate(times):
@@ -111,6 +130,7 @@ def run_tank(name: str, out: Path, tmax: float, sample: float) -> None:
         vol[k] = fluid_volume(mass, rho)
         surf[k] = surface_level(x, z, indat.dx, indat.dz)
         lost[k] = solver.nlost
+        p_bed[k] = pressure_fit(z, solver.field("p")[nb:], indat.dx, indat.h, surf[k])["p_bed_fit_over_rho_g_H"]
         out_box[k] = outside(x, z, indat.vlx, indat.vlz, indat.dx)
         if t >= tmax - 10.0 - 1e-9:  # the last 10 s: pressure field for the time average
             z_hist.append(z.copy())
@@ -122,25 +142,43 @@ def run_tank(name: str, out: Path, tmax: float, sample: float) -> None:
     final = solver.particles()
     (out / name).mkdir(parents=True, exist_ok=True)
     np.savez_compressed(
-        out / name / "series.npz", t=times, vmax=vmax, vol=vol, surf=surf, lost=lost, out_box=out_box,
+        out / name / "series.npz", t=times, vmax=vmax, vol=vol, surf=surf, lost=lost, out_box=out_box, p_bed=p_bed,
         z_last=np.mean(z_hist, axis=0), p_last=np.mean(p_hist, axis=0), x_end=final.x, z_end=final.z,
         speed_end=np.hypot(final.u, final.w), nb=nb, dx=indat.dx, dz=indat.dz, h=indat.h, lx=indat.vlx,
         lz=indat.vlz, steps=solver.itime, sim_time=solver.time, wall_s=wall, threads=get_num_threads(),
-        np_total=parts.np, n_fluid=parts.n_fluid, c0=indat.coef * np.sqrt(G * indat.h_SWL),
+        np_total=parts.np, n_fluid=parts.n_fluid, c0=indat.coef * np.sqrt(G * indat.h_SWL), source=source,
     )
 
 
-def run_sf2005(out: Path, tmax: float, stride: int) -> None:
-    """Run the SF2005 flume with `run_case` and read its PART files back; write ``series.npz``."""
+def run_sf2005(out: Path, tmax: float, stride: int, reuse: bool = False) -> None:
+    """Run the SF2005 flume with `run_case` and read its PART files back; write ``series.npz``.
+
+    A run that stops early (a numerical instability) is analysed up to its last PART file, and
+    the error is kept. With ``reuse``, an existing run directory (its ``run.json``) is analysed
+    without running again.
+    """
     run_dir = out / "sf2005" / "run"
-    summary = run_case(SF2005, run_dir, tmax=tmax, overwrite=run_dir.exists(), progress=False)
+    source = source_version()
+    if reuse and (run_dir / "run.json").exists():
+        source = "unknown (an earlier run directory analysed again)"
+    else:
+        try:
+            run_case(SF2005, run_dir, tmax=tmax, overwrite=run_dir.exists(), progress=False)
+        except SphdriveError as exc:
+            print(f"sf2005: stopped: {exc}", flush=True)
+    summary = json.loads((run_dir / "run.json").read_text())
     indat = read_indat(run_dir / "INDAT")
     nb, nbf = indat.nb, indat.nbf
     parts = sorted(run_dir.glob("PART_[0-9][0-9][0-9][0-9]"))
-    chosen = [run_dir / "IPART"] + parts[stride - 1::stride] + [run_dir / "EPART"]
+    chosen = [run_dir / "IPART"] + parts[stride - 1::stride]
     # PART_k is written at the end of the first step starting at or after k*out; time ~ k*out
     times = [0.0] + [indat.trec_ini + int(p.name[5:]) * indat.out for p in parts[stride - 1::stride]]
-    times.append(summary.sim_time)
+    if (run_dir / "EPART").exists():
+        chosen.append(run_dir / "EPART")
+        times.append(summary["sim_time"])
+    elif parts and chosen[-1] != parts[-1]:
+        chosen.append(parts[-1])
+        times.append(indat.trec_ini + int(parts[-1].name[5:]) * indat.out)
     n = len(chosen)
     vmax, vol, out_box = np.zeros(n), np.zeros(n), np.zeros(n)
     last = None
@@ -154,17 +192,22 @@ def run_sf2005(out: Path, tmax: float, stride: int) -> None:
     assert last is not None
     np.savez_compressed(
         out / "sf2005" / "series.npz", t=np.array(times), vmax=vmax, vol=vol, out_box=out_box,
-        lost=np.full(n, np.nan), lost_final=summary.particles_lost, x_end=last[:, 0], z_end=last[:, 1],
+        lost=np.full(n, np.nan), lost_final=summary["particles_lost"], x_end=last[:, 0], z_end=last[:, 1],
         speed_end=np.hypot(last[:, 2], last[:, 3]), nb=nb, nbf=nbf, dx=indat.dx, dz=indat.dz, lx=indat.vlx,
-        lz=indat.vlz, steps=summary.steps, sim_time=summary.sim_time, wall_s=summary.wall_time_s,
-        threads=summary.threads, np_total=summary.np, n_fluid=summary.n_fluid, completed=summary.completed,
-        c0=indat.coef * np.sqrt(G * indat.h_SWL),
+        lz=indat.vlz, steps=summary["steps"], sim_time=summary["sim_time"], wall_s=summary["wall_time_s"],
+        threads=summary["threads"], np_total=summary["np"], n_fluid=summary["n_fluid"],
+        completed=summary["completed"], error=summary.get("error", ""), tmax=tmax,
+        t_last_frame=times[-1], c0=indat.coef * np.sqrt(G * indat.h_SWL), source=source,
     )
 
 
 def bed_pressure(s: dict, surface: float) -> dict:
     """Row-averaged, time-averaged pressure of the last 10 s; linear fit extrapolated to the bed z = 0."""
-    z, p, dx, h = s["z_last"], s["p_last"], float(s["dx"]), float(s["h"])
+    return pressure_fit(s["z_last"], s["p_last"], float(s["dx"]), float(s["h"]), surface)
+
+
+def pressure_fit(z: np.ndarray, p: np.ndarray, dx: float, h: float, surface: float) -> dict:
+    """Fit p(z) over the particle rows at least 3h below ``surface``: p at z = 0 and dp/dz, against rho0 g."""
     rows = np.round(z / dx).astype(int)
     zr, pr = [], []
     for r in np.unique(rows):
@@ -202,7 +245,7 @@ def summarise(out: Path) -> dict:
             "threads": int(s["threads"]), "particles": int(s["np_total"]), "fluid": int(s["n_fluid"]),
             "samples": len(s["t"]), "particles_lost": lost, "fluid_outside_box_max": int(s["out_box"].max()),
             "volume_drift_final": float(vol_rel[-1]), "volume_drift_max_abs": float(np.abs(vol_rel).max()),
-            "max_speed_m_s": float(s["vmax"].max()),
+            "max_speed_m_s": float(s["vmax"].max()), "source": str(s.get("source", "unknown")),
         }
         checks = {"no_particle_lost": lost == 0 and r["fluid_outside_box_max"] == 0,
                   "volume": r["volume_drift_max_abs"] <= VOLUME_TOL}
@@ -214,16 +257,25 @@ def summarise(out: Path) -> dict:
                 "depth_H_m": depth, "sqrt_gH_m_s": float(np.sqrt(G * depth)), "speed_bound_m_s": float(bound),
                 "max_speed_after_settle_m_s": float(s["vmax"][settled].max()),
                 "max_speed_last_10s_m_s": float(s["vmax"][s["t"] >= s["t"][-1] - 10.0].max()),
+                "max_speed_after_10s_m_s": float(s["vmax"][s["t"] >= 10.0].max()),
                 "max_speed_before_settle_m_s": float(s["vmax"][~settled].max()),
                 "surface_drift_m": float(s["surf"][-1] - depth),
                 "surface_drift_max_abs_m": float(np.abs(s["surf"] - depth).max()),
+                "area_below_surface_drift_final": float(s["surf"][-1] / depth - 1.0),
             })
+            if "p_bed" in s:
+                late = s["t"] >= s["t"][-1] - 10.0
+                r["p_bed_fit_over_rho_g_H_t2s"] = float(s["p_bed"][(s["t"] >= 1.0) & (s["t"] <= 3.0)].mean())
+                r["p_bed_fit_over_rho_g_H_last10s_instantaneous_mean"] = float(s["p_bed"][late].mean())
             r.update(bed_pressure(s, float(s["surf"][-1])))
             checks["speed_bounded"] = r["max_speed_after_settle_m_s"] <= bound
             checks["surface"] = r["surface_drift_max_abs_m"] <= SURFACE_TOL * float(s["dz"])
             checks["bed_pressure"] = abs(r["p_bed_fit_over_rho_g_H"] - 1.0) <= PRESSURE_TOL
         else:
             r["completed"] = bool(s["completed"])
+            r["error"] = str(s["error"])
+            r["tmax_s"] = float(s["tmax"])
+            r["last_frame_analysed_s"] = float(s["t_last_frame"])
             checks["completed"] = r["completed"]
         r["checks"] = {k: bool(v) for k, v in checks.items()}
         r["pass"] = all(r["checks"].values())
@@ -232,7 +284,12 @@ def summarise(out: Path) -> dict:
 
 
 LABELS = {"tank_dynamic": "still tank, dynamic walls (iBC = 2)",
-          "tank_repulsive": "still tank, repulsive walls (iBC = 1)", "sf2005": "SF2005 flume (waves)"}
+          "tank_repulsive": "still tank, repulsive walls (iBC = 1)",
+          "tank_repulsive_sf2005": "still tank, repulsive walls, SF2005 numerics", "sf2005": "SF2005 flume (waves)"}
+
+
+SHORT = {"tank_dynamic": "tank, dynamic walls", "tank_repulsive": "tank, repulsive walls",
+         "tank_repulsive_sf2005": "tank, repulsive, SF2005 numerics"}
 
 
 def plot(out: Path, results: dict) -> None:
@@ -242,7 +299,7 @@ def plot(out: Path, results: dict) -> None:
     for name in TANKS:
         if name in series:
             s = series[name]
-            ax.semilogy(s["t"], np.maximum(s["vmax"], 1e-6), lw=0.7, label=LABELS[name])
+            ax.semilogy(s["t"][1:], s["vmax"][1:], lw=0.7, label=LABELS[name])
             ax.axhline(results["cases"][name]["speed_bound_m_s"], color="k", ls="--", lw=0.8)
     ax.text(0.99, 0.97, "dashed: bound 0.02 sqrt(g H) for t >= 1 s", ha="right", va="top", transform=ax.transAxes,
             fontsize=8)
@@ -252,29 +309,60 @@ def plot(out: Path, results: dict) -> None:
     fig.savefig(HERE / "max_speed.png", dpi=90)
     plt.close(fig)
 
-    fig, ax = plt.subplots(figsize=(7, 3.6))
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.6))
     for name, s in series.items():
-        ax.plot(s["t"], 100 * (s["vol"] / s["vol"][0] - 1.0), lw=0.8, label=LABELS[name])
+        axes[0].plot(s["t"], 100 * (s["vol"] / s["vol"][0] - 1.0), lw=0.8, label=LABELS[name])
+        if "surf" in s:
+            axes[1].plot(s["t"], 100 * (s["surf"] / s["surf"][0] - 1.0), lw=0.8, label=LABELS[name])
     for sign in (-1, 1):
-        ax.axhline(sign * 100 * VOLUME_TOL, color="k", ls="--", lw=0.8)
-    ax.set(xlabel="t [s]", ylabel="V / V0 - 1 [%]", title="Fluid volume sum(m/rho) (dashed: tolerance)")
-    ax.legend(fontsize=8)
+        axes[0].axhline(sign * 100 * VOLUME_TOL, color="k", ls="--", lw=0.8)
+    axes[0].set(xlabel="t [s]", ylabel="V / V0 - 1 [%]", title="sum(m/rho) over the fluid (dashed: tolerance)")
+    axes[1].set(xlabel="t [s]", ylabel="H / H0 - 1 [%]", title="still tanks: area below the free surface")
+    axes[0].legend(fontsize=7)
+    axes[1].legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(HERE / "volume_drift.png", dpi=90)
     plt.close(fig)
 
-    names = list(series)
-    fig, axes = plt.subplots(len(names), 1, figsize=(8, 2.3 * len(names)), squeeze=False,
-                             gridspec_kw={"height_ratios": [1.0 if n in TANKS else 0.8 for n in names]})
-    for ax, name in zip(axes[:, 0], names, strict=True):
+    with_p = [n for n in series if "p_bed" in series[n]]
+    if with_p:
+        fig, ax = plt.subplots(figsize=(7, 3.4))
+        for name in with_p:
+            s = series[name]
+            k = max(1, round(1.0 / float(s["t"][1] - s["t"][0])))  # 1-s running mean (acoustic jitter)
+            ax.plot(s["t"][k - 1:], np.convolve(s["p_bed"], np.ones(k) / k, "valid"), lw=0.8, label=LABELS[name])
+        for v in (1 - PRESSURE_TOL, 1 + PRESSURE_TOL):
+            ax.axhline(v, color="k", ls="--", lw=0.8)
+        ax.set(xlabel="t [s]", ylabel="p(z = 0) / (rho0 g H)",
+               title="bed pressure (fit of the rows >= 3h deep, 1-s mean; dashed: 3 %)")
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(HERE / "bed_pressure.png", dpi=90)
+        plt.close(fig)
+
+    tanks = [n for n in series if n in TANKS]
+    flume = [n for n in series if n not in TANKS]
+    fig = plt.figure(figsize=(11, 6.2 if flume else 3.4))
+    grid = fig.add_gridspec(2 if flume else 1, max(len(tanks), 1))
+    panels = [(fig.add_subplot(grid[0, k]), n) for k, n in enumerate(tanks)]
+    panels += [(fig.add_subplot(grid[1, :]), n) for n in flume]
+    for ax, name in panels:
         s = series[name]
         nb = int(s["nb"])
         ax.scatter(s["x_end"][:nb], s["z_end"][:nb], s=1, c="0.4", marker="s", linewidths=0)
         sc = ax.scatter(s["x_end"][nb:], s["z_end"][nb:], s=1.5, c=s["speed_end"][nb:], cmap="viridis",
                         linewidths=0)
-        fig.colorbar(sc, ax=ax, label="|u| [m/s]", pad=0.01)
+        fig.colorbar(sc, ax=ax, label="|u| [m/s]", pad=0.01, shrink=0.75 if name in TANKS else 1.0)
         ax.set_aspect("equal" if name in TANKS else "auto")
-        ax.set(title=f"{LABELS[name]}, t = {float(s['sim_time']):.1f} s", xlabel="x [m]", ylabel="z [m]")
+        t_shown = float(s.get("t_last_frame", s["sim_time"]))
+        title = f"{SHORT.get(name, LABELS[name])}, t = {t_shown:.2f} s"
+        bad = re.search(r"particle (\d+)", str(s.get("error", "")))
+        if bad:  # the particle the run stopped on (1-based index)
+            k = int(bad.group(1)) - 1
+            ax.plot(s["x_end"][k], s["z_end"][k], "o", mfc="none", mec="r", ms=9)
+            title += f" (last PART before the stop; red: particle {k + 1})"
+        ax.set_title(title, fontsize=8 if name in TANKS else 10)
+        ax.set(xlabel="x [m]", ylabel="z [m]")
     fig.tight_layout()
     fig.savefig(HERE / "snapshots.png", dpi=90)
     plt.close(fig)
@@ -288,6 +376,7 @@ def main() -> None:
     ap.add_argument("--sample", type=float, default=0.01, help="still-tank sampling interval [s]")
     ap.add_argument("--stride", type=int, default=2, help="read every N-th PART file of SF2005")
     ap.add_argument("--only", action="append", choices=CASES, default=None, help="run only this case (repeatable)")
+    ap.add_argument("--reuse", action="store_true", help="analyse an existing SF2005 run directory again")
     ap.add_argument("--plot-only", action="store_true", help="no runs: JSON and figures from <out>/*/series.npz")
     ap.add_argument("--results", type=Path, default=HERE / "results.json")
     args = ap.parse_args()
@@ -298,11 +387,11 @@ def main() -> None:
             if name in TANKS:
                 run_tank(name, args.out, args.tmax, args.sample)
             else:
-                run_sf2005(args.out, args.tmax, args.stride)
+                run_sf2005(args.out, args.tmax, args.stride, reuse=args.reuse)
             print(f"{name}: done in {time.perf_counter() - t0:.0f} s", flush=True)
     results = summarise(args.out)
     results["command"] = "python validation/long_run/run_long.py " + " ".join(
-        a for a in sys.argv[1:] if a != "--plot-only")
+        a for a in sys.argv[1:] if a not in ("--plot-only", "--reuse"))
     args.results.write_text(json.dumps(results, indent=2) + "\n")
     plot(args.out, results)
     for name, r in results["cases"].items():
