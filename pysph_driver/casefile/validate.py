@@ -179,6 +179,9 @@ def _common(c: _Checker, g: BoxGeometry | BeachGeometry) -> None:
             if not d > 0:
                 raise c.fail(body.line, "floating body dimensions > 0", d)
         c.positive(key + "FB_SpecificWeight", body.specific_weight, "specific weight")
+        if not body.specific_weight <= 100.0:  # relative to water: osmium is 22.6
+            raise c.fail(key + "FB_SpecificWeight", "FB_SpecificWeight (relative to water, at most 100)",
+                         body.specific_weight)
 
 
 def _fills(c: _Checker, g: BoxGeometry | BeachGeometry) -> list[Fill]:
