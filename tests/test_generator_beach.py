@@ -131,11 +131,11 @@ def test_case1_object_files() -> None:
         ("Case4", 6608, 317, 281, 317),
         ("Case6", 5856, 602, 487, 518),
         ("Case7", 8604, 753, 717, 753),
-        ("Case8", 5583, 1128, 1056, 1056),
+        ("Case8", 5583, 1128, 1054, 1054),
     ],
 )
 def test_demo_case_counts(name: str, np_: int, nb: int, nbf: int, nbfm: int) -> None:
-    """np is the original's count; the nb/nbf splits of Cases 2, 4, 6-8 are this generator's."""
+    """The original's counts (Case2, 4, 6-8 splits also in tests/test_generator_side_by_side.py)."""
     g = generate_all(parse_case_file(DEMO / f"{name}.txt"))
     p = g.particles
     assert (p.np, p.nb, p.nbf, p.nbfm) == (np_, nb, nbf, nbfm)
@@ -151,7 +151,7 @@ def test_case2_gate() -> None:
     assert (g.gate.iopt_gate, g.gate.ngate_ini, g.gate.ngate_end) == (1, 932, 996)
     assert (g.gate.VXgate, g.gate.VZgate, g.gate.tgate) == (0.0, 1.5, 0.0)
     p = g.particles
-    assert np.all(p.x[931:964] == 0.388) and np.all(p.x[964:996] == pytest.approx(0.3905))
+    assert np.all(p.x[931:996:2] == 0.388) and np.all(p.x[932:996:2] == pytest.approx(0.3905))
 
 
 def test_case6_floating_bodies() -> None:
@@ -222,7 +222,7 @@ def test_case8_obstacle_file() -> None:
     (ob,) = g.obstacle.obstacles
     assert (ob.XXmin, ob.XXmax, ob.ZZinf, ob.ZZmax) == (1.0, 2.0, pytest.approx(0.03), 2.0)
     assert ob.slope == pytest.approx(np.pi / 2)
-    assert g.indat.i_periodicOBs_x == 1 and g.particles.x[: g.particles.nbf].min() == 0.0
+    assert g.indat.i_periodicOBs_x == 1 and g.particles.x[: g.particles.nbf].min() == 0.015
 
 
 def _case3_text() -> list[str]:

@@ -190,7 +190,7 @@ def generate_all(case: Case, *, legacy_precision: bool = True) -> Generated:
     bx, bz, minus, plus = bnd.arrays()
     correct = isinstance(g, BeachGeometry) or g.i_correct_pb == 1
     b_rho, b_p = boundary_state(
-        bx, bz, last_fill=fills[-1][0] if fills else None, correct=correct, dz=dz, h_swl=n.h_SWL, b=b,
+        bx, bz, last_fill=fills[-1][0] if fills else None, correct=correct, dx=dx, dz=dz, h_swl=n.h_SWL, b=b,
         legacy_precision=legacy_precision,
     )  # fmt: skip
     factor = np.full(nb, 1.0 if ibc == 1 else 0.5)

@@ -3,7 +3,14 @@
 A body is the closed outline of its cross-section, side by side, each side
 sampled with ``n = nint(side / dx)`` intervals and ``n + 1`` points (so every
 corner appears twice: this reproduces the demo Case6 count), rotated
-by ``angle_deg`` about its centre of gravity. For iBC = 1 the outline is a
+by ``angle_deg`` about its centre of gravity. For iBC = 1 each side is its own forward
+chain whose end points point to themselves (§6.4; the original's Case6 NORMALS.init).
+A square's outline lies on the lattice
+(§6.4): corners ``x0 = nint(x_BL/dx) dx``, ``x1 = nint((x_BL + X)/dx) dx``,
+``z0 = max(nint(z_BL/dz) dz, z_BL)``, ``z1 = z0 + (nint((z_BL + Z)/dz) - nint(z_BL/dz)) dz``
+(the original's Case8 IPART rows 1055-1128); its mass, centre and inertia, and the
+fluid clearance, use the input sizes. The antifer's lattice rules of §6.4 are not
+implemented: its outline runs through the input corners. For iBC = 1 the outline is a
 closed chain run clockwise, so the normals point out of the body into the
 fluid. Its particles move rigidly: ``u = U - Omega (z - Zc)``, ``w = W + Omega (x - Xc)``.
 
@@ -101,24 +108,39 @@ def make_body(spec: FloatingBody) -> Body:
     return Body(spec, corners, centre, (cx, cz), area, inertia)
 
 
-def _outline(body: Body, dx: float, dz: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    xs, zs = [], []
-    pts = body.corners
+def square_corners(spec: FloatingBody, dx: float, dz: float) -> NDArray[np.float64]:
+    """A square body's outline corners on the lattice (module docstring), clockwise from bottom left."""
+    (w, h), xb, zb = spec.dims[:2], spec.x_bottom_left, spec.z_bottom_left
+    x0, x1 = nint(xb / dx) * dx, nint((xb + w) / dx) * dx
+    z0 = max(nint(zb / dz) * dz, zb)
+    z1 = z0 + (nint((zb + h) / dz) - nint(zb / dz)) * dz
+    return np.array([[x0, z0], [x0, z1], [x1, z1], [x1, z0]])
+
+
+def _sides(body: Body, dx: float, dz: float) -> list[tuple[NDArray[np.float64], NDArray[np.float64]]]:
+    sides = []
+    pts = square_corners(body.spec, dx, dz) if body.spec.body_type == 1 else body.corners
     for k in range(len(pts)):
         (x1, z1), (x2, z2) = pts[k], pts[(k + 1) % len(pts)]
         n = max(nint(math.hypot((x2 - x1) / dx, (z2 - z1) / dz)), 1)
         t = np.arange(n + 1) / n
-        xs.append(x1 + t * (x2 - x1))
-        zs.append(z1 + t * (z2 - z1))
-    return np.concatenate(xs), np.concatenate(zs)
+        sides.append((x1 + t * (x2 - x1), z1 + t * (z2 - z1)))
+    return sides
 
 
 def body_particles(
     body: Body, ibc: int, dx: float, dz: float, b: Boundary
 ) -> tuple[int, int, NDArray[np.float64], NDArray[np.float64]]:
     """Append a body's BPs to ``b``; return its 0-based range and the particle velocities."""
-    x, z = body.rotate(*_outline(body, dx, dz))
-    start, end = b.add((x, z), chain=ibc == 1, closed=True)
+    start = b.count
+    xs, zs = [], []
+    for side in _sides(body, dx, dz):
+        x, z = body.rotate(*side)
+        b.add((x, z), chain=ibc == 1)
+        xs.append(x)
+        zs.append(z)
+    end = b.count
+    x, z = np.concatenate(xs), np.concatenate(zs)
     s = body.spec
     xc, zc = body.centre
     return start, end, s.u - s.omega * (z - zc), s.w + s.omega * (x - xc)

@@ -59,10 +59,14 @@ def in_box(x: NDArray[np.float64], z: NDArray[np.float64], f: Fill) -> NDArray[n
 
 
 def in_water_box(
-    x: NDArray[np.float64], z: NDArray[np.float64], f: Fill, dz: float, h_swl: float
+    x: NDArray[np.float64], z: NDArray[np.float64], f: Fill, dx: float, dz: float, h_swl: float
 ) -> NDArray[np.bool_]:
-    """Boundary particles that get hydrostatic densities: in the last fill's x range, at a row
-    ``nint(z/dz) >= nint(ZZmin/dz)`` and not above its water, ``z <= Zt``.
+    """Boundary particles that get hydrostatic densities: at a column
+    ``nint(XXmin/dx) <= nint(x/dx) <= nint(XXmax/dx)`` and a row ``nint(z/dz) >= nint(ZZmin/dz)``
+    of the last fill, and not above its water, ``z <= Zt``.
+
+    Case7's last fill ends at XXmax = 9.915 (dx = 0.02) and the original corrects its bed
+    particle at x = 9.92 (IPART row 509), the same column.
 
     The original's inputs fix these bounds: Case3 (ZZmin = 0.025, dz = 0.01) corrects the bed
     from z = 0.02519 but not at 0.02444, Case4 (ZZmin = dz = 0.05) already at 0.049999997, the
@@ -70,7 +74,9 @@ def in_water_box(
     right wall and wedge above the 3 m water keep rho0).
     """
     row = np.sign(z / dz) * np.floor(np.abs(z / dz) + 0.5)  # Fortran nint
-    return (x >= f.x_min) & (x <= f.x_max) & (row >= nint(f.z_min / dz)) & (z <= fill_top(f, dz, h_swl))
+    col = np.sign(x / dx) * np.floor(np.abs(x / dx) + 0.5)
+    in_x = (col >= nint(f.x_min / dx)) & (col <= nint(f.x_max / dx))
+    return in_x & (row >= nint(f.z_min / dz)) & (z <= fill_top(f, dz, h_swl))
 
 
 def boundary_state(
@@ -79,6 +85,7 @@ def boundary_state(
     *,
     last_fill: Fill | None,
     correct: bool,
+    dx: float,
     dz: float,
     h_swl: float,
     b: float,
@@ -89,7 +96,7 @@ def boundary_state(
     rho = np.full(len(x), 1000.0)
     p = np.zeros(len(x))
     if correct and last_fill is not None:
-        inside = in_water_box(x, z, last_fill, dz, h_swl)
+        inside = in_water_box(x, z, last_fill, dx, dz, h_swl)
         rho[inside], p[inside] = hydrostatic(
             z[inside], fill_top(last_fill, dz, h_swl), b, legacy_precision, boundary=True
         )

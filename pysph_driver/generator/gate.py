@@ -2,7 +2,9 @@
 
 Two columns whatever the iBC: ``(Xwall, k dz)`` for ``k = nint(ZZmin/dz)..nint(ZZmax/dz)``
 and ``(Xwall + dx/2, (k + 1/2) dz)`` for the same ``k`` with ``(k + 1/2) dz <= ZZmax``
-(65 particles for the demo Case2 gate, as the original count requires).
+(65 particles for the demo Case2 gate, as the original count requires). The rows
+alternate, bottom to top: each ``(Xwall, k dz)`` is followed by its staggered
+partner, as in the original's Case2 IPART (rows 932-996).
 """
 
 from __future__ import annotations
@@ -18,9 +20,11 @@ from .segments import Boundary
 def gate_particles(gate: Gate, dx: float, dz: float, b: Boundary) -> tuple[int, int]:
     """Append the gate BPs to ``b``; return the 0-based index range."""
     k = np.arange(nint(gate.z_min / dz), nint(gate.z_max / dz) + 1)
-    start, _ = b.add((np.full(len(k), gate.x_wall), k * dz))
-    ko = k[(k + 0.5) * dz <= gate.z_max + 1e-9 * dz]
-    b.add((np.full(len(ko), gate.x_wall + 0.5 * dx), (ko + 0.5) * dz))
+    x = np.stack([np.full(len(k), gate.x_wall), np.full(len(k), gate.x_wall + 0.5 * dx)], axis=1).ravel()
+    z = np.stack([k * dz, (k + 0.5) * dz], axis=1).ravel()
+    keep = np.ones(len(x), dtype=bool)
+    keep[1::2] = (k + 0.5) * dz <= gate.z_max + 1e-9 * dz
+    start, _ = b.add((x[keep], z[keep]))
     return start, b.count
 
 

@@ -16,8 +16,10 @@ each a chain with neighbour pointers (the left wall's run downwards so that its
 normal points into the box): this layout is *not* checked against a reference.
 
 With X-periodicity (``iperX = 1``) the left and right walls are left out and the
-floor runs over ``i = 0..N`` (inner and outer). This is a reconstruction fitted to
-the demo Case8 particle count (there is no periodic reference file).
+inner floor runs over ``i = 1..N`` (it takes the right wall's foot), the outer over
+``i = 0..N-1``, as in the original's Case8 IPART (rows 1-266: 0.03..3.99 and
+0.015..3.975 for dx = 0.03, N = 133); so the floor is uniform over the period ``N dx``.
+The iBC = 1 periodic floor (``i = 1..N``) follows the same rule, unchecked.
 
 Extra walls (``Xwall / Zwall``) are vertical columns from the floor to ``Zwall``,
 laid out like a gate (§6.2): ``(Xwall, k dz)`` for floor < ``k dz`` <= Zwall and,
@@ -52,7 +54,7 @@ def box_walls(g: BoxGeometry, ibc: int, b: Boundary) -> None:
     k_left = np.arange(0, top + 1)
     k_right = np.arange(k0, top + 1)
     periodic = g.periodic[0] == 1
-    i_in = np.arange(0, n + 1) if periodic else np.arange(1, n)
+    i_in = np.arange(1, n + 1) if periodic else np.arange(1, n)
     floor_in = (i_in * dx, i_in * dx * tanb)
     if ibc == 1:
         if not periodic:
@@ -60,7 +62,7 @@ def box_walls(g: BoxGeometry, ibc: int, b: Boundary) -> None:
             b.add(_column(x_right, k_right, dz), chain=True)
         b.add(floor_in, chain=True)
         return
-    i_out = np.arange(0, n + 1 if periodic else n)
+    i_out = np.arange(0, n)
     floor_out = ((i_out + 0.5) * dx, i_out * dx * tanb - 0.5 * dz)
     if not periodic:
         b.add(_column(0.0, k_left, dz))
