@@ -176,7 +176,7 @@ def estimate_case(case: Case) -> CaseEstimate:
     cleared by a floating body or the wedge are tested one by one inside the object's
     bounding box (:mod:`pysph_driver.generator.counting`). The result equals the
     generator's counts (``tests/test_estimate.py`` checks every demo case and input).
-    Not exact: a drop (``initial = 3``: circle area / cell area), an external geometry
+    Not exact: an external geometry
     (0: its particles are in INI_POS_VEL), a case with more than 2 x 10^7 lattice points
     along a side (areas / cell area), and the body or wedge boxes over
     :data:`~pysph_driver.generator.counting.LOCAL_POINTS` points (sampled).
@@ -246,8 +246,9 @@ def _fluid(
     if isinstance(g, BoxGeometry) and g.initial == 1 and g.particle_list is not None:
         return len(g.particle_list.particles), True, ""
     if isinstance(g, BoxGeometry) and g.initial == 3 and g.drop is not None:
-        cells = math.pi * g.drop.radius**2 / (g.dx * g.dz) * (2 if n.lattice == 2 else 1)
-        return round(cells), False, "the drop's fluid from its area"
+        from .generator.initial import drop_points
+
+        return len(drop_points(g.drop, g.dx, g.dz, n.lattice)[0]), True, ""
     total, exact = 0, True
     for f, beta in _fills(g):
         lat = FillLattice.of(f, g.dx, g.dz, n.h_SWL, beta, n.lattice, n.iBC, right_wall(g))

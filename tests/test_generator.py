@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 from pathlib import Path
 
 import numpy as np
@@ -128,12 +129,13 @@ def test_extra_wall_and_inclined_floor() -> None:
 
 def test_unsupported_options_name_the_line() -> None:
     lines = DAMBREAK.read_text().splitlines()
-    drop = lines[:25] + ["3\t\tdrop", "0.5, 0.5", "0.1", "0, 0"] + lines[30:]
-    case = parse_case_text("\n".join(drop) + "\n", "drop.txt")
+    i = next(k for k, ln in enumerate(lines) if "Periodic" in ln)
+    lines[i] = "0,0,1\t\tperiodic X, Y, Z"
+    case = parse_case_text("\n".join(lines) + "\n", "perz.txt")
     with pytest.raises(UnsupportedOptionError) as info:
         generate(case)
-    assert info.value.line == 26
-    assert str(info.value) == "a drop (initial = 3) is not supported by the generator yet (drop.txt:26)"
+    assert info.value.line == i + 1
+    assert str(info.value) == f"Z-periodic boundaries is not supported by the generator yet (perz.txt:{i + 1})"
 
 
 def test_floating_body_in_box() -> None:
@@ -166,3 +168,51 @@ def test_generate_validates_first() -> None:
     bad = dataclasses.replace(case, run=dataclasses.replace(case.run, CFL_number=0.0))
     with pytest.raises(CaseFileError, match="CFL_number"):
         generate(bad)
+
+
+def _box_case(initial_lines: list[str]) -> str:
+    """Case1 with its initial-condition block replaced by ``initial_lines``."""
+    lines = (CASE1 / "Case1.txt").read_text().splitlines()
+    start = next(i for i, ln in enumerate(lines) if "Initial conditions" in ln or "particles on a staggered" in ln)
+    end = next(i for i, ln in enumerate(lines) if "tmax" in ln)
+    return "\n".join(lines[:start] + initial_lines + lines[end:]) + "\n"
+
+
+def test_particle_set() -> None:
+    # §6.6: the listed positions and velocities, rho0, 0 Pa, mass vnorm rho0 dx dz (BCC: 0.5)
+    text = _box_case(["1", "2", "1.0, 0.5", "0.1, -0.2", "2.0, 1.0", "0.0, 0.3"])
+    case = parse_case_text(text, "set.txt")
+    _, p = generate(case)
+    f = slice(p.nb, None)
+    assert p.np - p.nb == 2
+    np.testing.assert_array_equal(p.x[f], [1.0, 2.0])
+    np.testing.assert_array_equal(p.w[f], [-0.2, 0.3])
+    np.testing.assert_array_equal(p.rho, 1000.0)  # boundaries not corrected either
+    np.testing.assert_allclose(p.mass[f], 0.5 * 1000 * case.geometry.dx * case.geometry.dz, rtol=1e-7)
+
+
+def test_drop() -> None:
+    # §6.6: cell centres within R, each followed (BCC) by the point half a cell up and right
+    text = _box_case(["3", "2.0, 2.0", "0.2", "0.5, -1.0"])
+    case = parse_case_text(text, "drop.txt")
+    indat, p = generate(case)
+    dx = case.geometry.dx
+    x, z = p.x[p.nb :], p.z[p.nb :]
+    sc, bcc = slice(0, None, 2), slice(1, None, 2)
+    assert np.all(np.hypot(x[sc] - 2.0, z[sc] - 2.0) <= 0.2)
+    np.testing.assert_allclose(x[bcc] - x[sc], 0.5 * dx)
+    n_cells = sum(
+        1
+        for i in range(round(1.8 / dx), round(2.2 / dx) + 1)
+        for k in range(round(1.8 / dx), round(2.2 / dx) + 1)
+        if math.hypot((i + 0.5) * dx - 2.0, (k + 0.5) * dx - 2.0) <= 0.2
+    )
+    assert len(x) == 2 * n_cells and abs(n_cells - math.pi * 0.2**2 / dx**2) < 0.05 * n_cells
+    np.testing.assert_array_equal(p.u[p.nb :], 0.5)
+    top = round(2.2 / dx) * dx  # hydrostatic below nint((Zc + R)/dz) dz: deeper is denser
+    expected = 1000.0 * (1 + 1000.0 * 9.81 * (top - z) / indat.B) ** (1 / 7)
+    np.testing.assert_allclose(p.rho[p.nb :], expected, rtol=2e-7)
+    from pysph_driver.estimate import estimate_case
+
+    est = estimate_case(case)
+    assert est.exact and est.n_fluid == len(x)

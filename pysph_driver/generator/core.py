@@ -25,6 +25,7 @@ from .floating import body_particles, legacy_body, make_body
 from .fluid import KeepMask, boundary_state, fluid_region, masses
 from .gate import gate_particles, legacy_gate
 from .indat_values import build_indat
+from .initial import drop_particles, particle_set
 from .lattice import tait_b
 from .normals import compute_normals
 from .objects import legacy_obstacles, obstacle_particles, trapezoid_keep
@@ -64,10 +65,6 @@ def _check_supported(case: Case) -> BoxGeometry | BeachGeometry:
                 "the solitary wave (i_wave = 1) is broken in SPHysics v2.2 (it uses h before h is set)",
             )  # fmt: skip
         return g
-    if g.initial == 1:
-        raise _unsupported(case, case.line_of("geometry.initial"), "a set of particles (initial = 1)")
-    if g.initial == 3:
-        raise _unsupported(case, case.line_of("geometry.initial"), "a drop (initial = 3)")
     return g
 
 
@@ -126,7 +123,7 @@ def generate_all(case: Case, *, legacy_precision: bool = True) -> Generated:
     Raises
     ------
     UnsupportedOptionError
-        External geometry, particle lists, drops, the ideal-gas EoS, Z-periodicity,
+        External geometry, the ideal-gas EoS, Z-periodicity,
         and the options SPHysics v2.2 mishandles (a second wavemaker or gate, the solitary wave).
     CaseFileError
         For an invalid case, a missing paddle file, or particles on top of others.
@@ -208,10 +205,15 @@ def generate_all(case: Case, *, legacy_precision: bool = True) -> Generated:
         rhos.append(rho)
         ps.append(p)
         owners.append((sum(len(a) for a in xs), f.line))
-    x, z, rho, p = (np.concatenate(a) for a in (xs, zs, rhos, ps))
+    us, ws = [np.zeros(len(a)) for a in xs], [np.zeros(len(a)) for a in xs]
+    extra = _box_initial(g, n.lattice, b, legacy_precision)
+    if extra is not None:
+        for lst, a in zip((xs, zs, us, ws, rhos, ps), extra, strict=True):
+            lst.append(a)
+        owners.append((sum(len(a) for a in xs), case.line_of("geometry.initial")))
+    x, z, u, w, rho, p = (np.concatenate(a) for a in (xs, zs, us, ws, rhos, ps))
     vnorm = 1.0 if n.lattice == 1 else 0.5
     mass = np.concatenate([b_mass, masses(rho[nb:], vnorm, dx, dz, legacy_precision)])
-    u, w = np.zeros_like(x), np.zeros_like(x)
     if bodies:
         u[nbfm:nb] = np.concatenate(fb_u)
         w[nbfm:nb] = np.concatenate(fb_w)
@@ -237,6 +239,19 @@ def generate_all(case: Case, *, legacy_precision: bool = True) -> Generated:
         wedge_file=wedge_table_beside(case) if wedge is not None else None,
         wedge_positions=initial_positions_text(bx[nbf:nbfm], bz[nbf:nbfm]) if wedge is not None else "",
     )  # fmt: skip
+
+
+def _box_initial(
+    g: BoxGeometry | BeachGeometry, lattice: int, b: float, legacy_precision: bool
+) -> tuple[NDArray[np.float64], ...] | None:
+    """``x, z, u, w, rho, p`` of a BOX particle set or drop (:mod:`.initial`), else ``None``."""
+    if not isinstance(g, BoxGeometry):
+        return None
+    if g.initial == 1 and g.particle_list is not None:
+        return particle_set(g.particle_list)
+    if g.initial == 3 and g.drop is not None:
+        return drop_particles(g.drop, g.dx, g.dz, lattice, b, legacy_precision)
+    return None
 
 
 def _check_particles(
