@@ -135,7 +135,8 @@ def test_unsupported_options_name_the_line() -> None:
     with pytest.raises(UnsupportedOptionError) as info:
         generate(case)
     assert info.value.line == i + 1
-    assert str(info.value) == f"Z-periodic boundaries is not supported by the generator yet (perz.txt:{i + 1})"
+    expected = f"Z-periodic boundaries is not supported by the generator yet (perz.txt:{i + 1})"
+    assert str(info.value) == expected
 
 
 def test_floating_body_in_box() -> None:
@@ -173,7 +174,7 @@ def test_generate_validates_first() -> None:
 def _box_case(initial_lines: list[str]) -> str:
     """Case1 with its initial-condition block replaced by ``initial_lines``."""
     lines = (CASE1 / "Case1.txt").read_text().splitlines()
-    start = next(i for i, ln in enumerate(lines) if "Initial conditions" in ln or "particles on a staggered" in ln)
+    start = next(i for i, ln in enumerate(lines) if "Initial conditions" in ln)
     end = next(i for i, ln in enumerate(lines) if "tmax" in ln)
     return "\n".join(lines[:start] + initial_lines + lines[end:]) + "\n"
 

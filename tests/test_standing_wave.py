@@ -55,7 +55,8 @@ def test_standing_wave_period_follows_linear_dispersion(wendland) -> None:
 
 
 def test_standing_wave_damping_is_bounded(wendland) -> None:
-    assert wendland.peaks.size == 4  # t = 0, T/2, T, 3T/2
+    # t = 0, T/2, T, 3T/2 (and 2T since the periodic floor no longer doubles x = 0 and x = N dx)
+    assert wendland.peaks.size >= 4
     assert np.all(np.diff(wendland.peaks) < 0.0)
     assert 0.85 < wendland.peaks[3] < 1.0
     assert 0.0 < wendland.gamma < 0.1
