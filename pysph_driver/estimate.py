@@ -29,6 +29,7 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass
+from pathlib import Path
 
 from .casefile.model import BeachGeometry, BoxGeometry, Case, ExternalGeometry, Fill
 from .casefile.validate import validate_case
@@ -190,9 +191,12 @@ def estimate_case(case: Case) -> CaseEstimate:
     """
     validate_case(case)
     g = case.geometry
-    if isinstance(g, ExternalGeometry):
-        return CaseEstimate(0, 0, 0, 0, exact=False,
-                            note="external geometry: the particles are those of INI_POS_VEL, not counted")
+    if isinstance(g, ExternalGeometry):  # the counts are INI_POS_VEL's header (its rows are not read)
+        from .generator.external import read_ini_pos_vel_header
+
+        base = Path(case.path).parent if case.path else Path(".")
+        n, nb, nbf = read_ini_pos_vel_header(base / g.filename)
+        return CaseEstimate(nbf, nb - nbf, 0, n - nb)
     if _longest_line(case, g) > MAX_LINE_POINTS:
         return _rough(case, g)
     b = CountingBoundary()

@@ -10,6 +10,7 @@ obstacles, trapezoids) ``1..nbf``; forced-moving BPs (wavemaker, gate, wedge)
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -42,8 +43,6 @@ def _unsupported(case: Case, line: int, what: str) -> UnsupportedOptionError:
 
 def _check_supported(case: Case) -> BoxGeometry | BeachGeometry:
     g = case.geometry
-    if isinstance(g, ExternalGeometry):
-        raise _unsupported(case, case.line_of("i_geometry"), "external geometry (i_geometry = 3)")
     if case.numerics.i_EoS == 2:
         raise _unsupported(case, case.line_of("i_EoS"), "the ideal-gas equation of state")
     if g.periodic[2]:
@@ -70,7 +69,8 @@ def _check_supported(case: Case) -> BoxGeometry | BeachGeometry:
 
 def check_generator_supported(case: Case) -> None:
     """Raise the generator's `UnsupportedOptionError` for a case it cannot build (see `generate_all`)."""
-    _check_supported(case)
+    if not isinstance(case.geometry, ExternalGeometry):
+        _check_supported(case)
 
 
 def check_overlap(
@@ -129,6 +129,10 @@ def generate_all(case: Case, *, legacy_precision: bool = True) -> Generated:
         For an invalid case, a missing paddle file, or particles on top of others.
     """
     warnings = tuple(validate_case(case))
+    if isinstance(case.geometry, ExternalGeometry):
+        from .external import generate_external
+
+        return replace(generate_external(case, legacy_precision), warnings=warnings)
     g = _check_supported(case)
     n = case.numerics
     ibc, dx, dz = n.iBC, g.dx, g.dz
