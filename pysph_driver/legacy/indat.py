@@ -156,7 +156,7 @@ def read_indat(path: str | os.PathLike[str]) -> Indat:
     return Indat(**values)  # type: ignore[arg-type]
 
 
-_POSITIVE = ("dx", "dz", "h", "vlx", "vlz", "rho0", "dt", "out")
+_POSITIVE = ("dx", "dz", "h", "rho0", "dt", "out")
 MAX_CELLS_PER_SIDE = 10_000_000
 """Domain length / spacing above this is implausible (a 2-D grid of 1e14 cells)."""
 
@@ -170,8 +170,9 @@ def _check_scales(path: str | os.PathLike[str], v: dict[str, int | float], rows:
     for name in _POSITIVE:
         if not float(v[name]) > 0.0:
             raise LegacyFormatError(path, rows[name], f"{name} = {v[name]:g}: expected a positive value")
-    if float(v["tmax"]) < 0.0:
-        raise LegacyFormatError(path, rows["tmax"], f"tmax = {v['tmax']:g}: expected tmax >= 0")
+    for name in ("tmax", "vlx", "vlz"):  # vlx = vlz = 0: an external geometry of the original
+        if not float(v[name]) >= 0.0:
+            raise LegacyFormatError(path, rows[name], f"{name} = {v[name]:g}: expected {name} >= 0")
     for length, spacing in (("vlx", "dx"), ("vlz", "dz")):
         cells = float(v[length]) / float(v[spacing])
         if cells > MAX_CELLS_PER_SIDE:
