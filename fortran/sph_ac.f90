@@ -204,6 +204,7 @@ contains
     wk%best_f(me) = best_f
     wk%best_id(me) = best_id
     !$omp end parallel
+    if (op%compat .and. op%repulsive .and. st%fb%n > 0) vmax = max(vmax, boundary_pair_vmax(st, op%h, op%eta2))
     fmax = maxval(wk%best_f)
     imax = minval(wk%best_id, mask=(wk%best_f == fmax))
     ! The MUSCL gradients of this evaluation are used by the next one (§2.12).
@@ -428,6 +429,39 @@ contains
     sm%az = fz
     if (.not. op%repulsive) sm%ar = ar
   end subroutine floating_sums
+
+  !> i_compat = 1, iBC = 1 with floating bodies: SPHysics' floating-body routines also
+  !> sweep the boundary-boundary cells (sphysics_reference.md §2.13), and every pair they
+  !> visit enters the viscous time-step metric max r.v/(r^2 + eta^2) (§2.8), the pairs
+  !> of a moving boundary particle (paddle, wedge, body) with any other boundary
+  !> particle included (measured: Case6's DT dt2 of the original is reproduced only with
+  !> the paddle-wall pairs). Pairs of two fixed particles give 0. A brute-force sweep
+  !> over the moving particles (original indices nbf+1..nb) against all boundary ones.
+  pure real(wp) function boundary_pair_vmax(st, h, eta2) result(vm)
+    type(sph_state), intent(in) :: st
+    real(wp), intent(in) :: h, eta2
+    integer :: a, b, sa, sb
+    real(wp) :: dx, dz, r2, four_h2
+    vm = 0.0_wp
+    four_h2 = 4.0_wp * h * h
+    do a = st%nbf + 1, st%nb
+       sa = st%slot(a)
+       if (st%iflag(sa) == 0) cycle
+       do b = 1, st%nb
+          if (b == a) cycle
+          sb = st%slot(b)
+          dx = st%x(sa) - st%x(sb)
+          if (st%x_period > 0.0_wp) then
+             if (dx > 0.5_wp * st%x_period) dx = dx - st%x_period
+             if (dx < -0.5_wp * st%x_period) dx = dx + st%x_period
+          end if
+          dz = st%z(sa) - st%z(sb)
+          r2 = dx * dx + dz * dz
+          if (r2 >= four_h2) cycle
+          vm = max(vm, (dx * (st%u(sa) - st%u(sb)) + dz * (st%w(sa) - st%w(sb))) / (r2 + eta2))
+       end do
+    end do
+  end function boundary_pair_vmax
 
   !> The body of floating particle id (0 when no bodies are set).
   pure integer function body_of(st, id) result(b)

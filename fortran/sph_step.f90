@@ -161,7 +161,15 @@ contains
     type(sph_config), intent(in) :: cfg
     type(sph_state), intent(inout) :: st
     real(wp), intent(in) :: dt, dt_next
-    st%time = st%time + dt
+    if (cfg%i_compat == 1 .and. cfg%ivar_dt == 1 .and. (cfg%i_algorithm == algo_predictor_corrector &
+         .or. cfg%i_algorithm == algo_symplectic)) then
+       ! SPHysics' clock (sphysics_reference.md §1.3 step 3): its PC and symplectic steps
+       ! replace dt by the next step's before `time += dt`, so the clock runs ahead of the
+       ! integrated time by dt_{n+1} - dt_1 (behind when the input dt is the larger)
+       st%time = st%time + dt_next
+    else
+       st%time = st%time + dt
+    end if
     st%itime = st%itime + 1
     if (cfg%ivar_dt == 1) st%dt = dt_next
   end subroutine finish_step
@@ -474,6 +482,7 @@ contains
     end do
     !$omp end parallel do
     call place_boundaries(cfg, st, mo, st%time + half)
+    call move_bodies(cfg, st, stage_predictor, st%dt)   ! forces of the first evaluation (§2.13)
   end subroutine half_step_conservative
 
   !> Conservative predictor-corrector (§2.12): phi^{n+1} = 2 phi^{n+1/2} - phi^n
@@ -511,6 +520,7 @@ contains
     end do
     !$omp end parallel do
     call place_boundaries(cfg, st, mo, st%time + dt)
+    call move_bodies(cfg, st, stage_final, dt)
     call finish_step(cfg, st, dt, min(ddt_p, st%dt_new))
   end subroutine step_pc_conservative
 
@@ -550,6 +560,7 @@ contains
     end do
     !$omp end parallel do
     call place_boundaries(cfg, st, mo, st%time + dt)
+    call move_bodies(cfg, st, stage_final, dt)
     call finish_step(cfg, st, dt, min(ddt_p, st%dt_new))
   end subroutine step_symplectic_conservative
 end module sph_step

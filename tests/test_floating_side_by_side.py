@@ -8,9 +8,10 @@ positions RMS < 0.05 dx), its ENERGY rows within 1 % and its bodies within 1 %. 
 spin of its ``Floating_Bodies.RESTART`` (written at EPART, §5.4) against the last rows of our
 ``MovingBodyHistory.out``; the angle, which the original does not record, against the rotation of
 its EPART body particles relative to IPART (a least-squares fit). Body 1 falls freely in air,
-body 2 tips off the corner of the obstacle (contact with the wall particles). The EPART times
-differ by one step (~1.8e-5 s of 0.06 s: the original's single-precision time), which bounds the
-comparison of a velocity growing like g t to ~0.03 %.
+body 2 tips off the corner of the obstacle (contact with the wall particles). Under
+``--sphysics-compat`` the clock runs as the original's (ahead of the integrated time by
+dt_{n+1} - dt_1, sphysics_reference.md §1.3), so the EPART times agree; measured: body 1's W
+within 1e-4 relative.
 """
 
 from __future__ import annotations

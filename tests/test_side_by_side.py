@@ -59,7 +59,7 @@ def test_case7_riemann_paddle_reproduces_part_and_epart(legacy_dir: Path, tmp_pa
     # FocusWavePaddle.dat (whose times restart at 0.40 s), run by the original to
     # tmax = 0.08 s: PART_0001 (t = 0.040 s) and EPART (t = 0.080 s). Run with
     # --sphysics-compat (the original's momentum flux, laminar viscosity and ENERGY masses).
-    # Measured: fluid positions RMS 2.7e-4 dx (PART_0001) and 1.6e-4 dx (EPART); the evolved
+    # Measured: fluid positions RMS 7.9e-5 dx (PART_0001) and 1.6e-4 dx (EPART); the evolved
     # masses (column 7) within 7e-6 kg RMS of the original's (their spread is 7e-4 kg);
     # ENERGY rows within 0.15 % (kinetic) and 1e-5 (potential).
     ref = legacy_dir / "case7_riemann_paddle"
