@@ -110,8 +110,13 @@ contains
        end if
        dm = sqrt((st%x(sj) - st%x(sm))**2 + (st%z(sj) - st%z(sm))**2)
        dp = sqrt((st%x(sp) - st%x(sj))**2 + (st%z(sp) - st%z(sj))**2)
-       if (jm == j) dm = dp
-       if (jp == j) dp = dm
+       ! A neighbour on top of the particle (a body corner, where two faces each hold the corner
+       ! point, §6.4, linked into one chain) spans nothing: it counts as a chain end, whose
+       ! spacing mirrors the other side (§2.10), as for a pointer to itself. Otherwise that side
+       ! of the particle would exert no force at all (xi = 0 takes the minus side), which made
+       ! the forces on a symmetric body asymmetric.
+       if (jm == j .or. .not. dm > 0.0_wp) dm = dp
+       if (jp == j .or. .not. dp > 0.0_wp) dp = dm
        st%bdb_minus(j) = dm
        st%bdb_plus(j) = dp
     end do

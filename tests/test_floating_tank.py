@@ -12,7 +12,8 @@ semi-submerged section taken as that of the flat plate of beam B, m_a = rho pi B
 (the Lewis-form coefficient of a rectangle with B/T = 4 is close to 1); T = 2 pi sqrt((M + m_a)/k)
 = 0.72 s (0.45 s without added mass). Tolerance 20 %: the added-mass estimate (~10 %) and the
 SPH free surface and boundary gap, which change the effective beam and draught by about dx/2.
-Measured: T = 0.76 s, mean centre 0.3102 m.
+Measured: T = 0.76 s, mean centre 0.3102 m. The same tank under repulsive walls (iBC = 1):
+see test_repulsive_walls_*.
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ import numpy as np
 import pytest
 
 from pysph_driver import library
+from pysph_driver.legacy import read_particle_file
 from pysph_driver.legacy.bodies_out import read_body_history
 from pysph_driver.runner import run_case
 
@@ -39,7 +41,10 @@ def tank_case(path: Path, ibc: int = 2, tmax: float = 1.0) -> Path:
         comment = lines[n - 1].split("\t", 1)[1] if "\t" in lines[n - 1] else ""
         lines[n - 1] = value + "\t\t\t" + comment
 
-    for n, v in ((11, "0.31"), (12, "10"), (13, str(ibc)), (16, "1"), (17, "1.2,0.5"), (18, "0.02,0.02"),
+    # Line 14 follows iBC: ndt_DBCPerform for iBC = 2, the wall viscosity for iBC = 1 (§3.2), which
+    # must not keep Case8's "15" (a wall viscosity of 15 m^2/s blows the tank up in five steps)
+    for n, v in ((11, "0.31"), (12, "10"), (13, str(ibc)), (14, "15" if ibc == 2 else "0"), (16, "1"),
+                 (17, "1.2,0.5"), (18, "0.02,0.02"),
                  (20, "0,0,0"), (22, "0"), (34, "0.2,0.1"), (35, "0.5"), (36, "0.5,0.26"), (41, "0"),
                  (53, "0.02,1.18"), (54, "0.02,0.30"), (56, f"{tmax},0.02")):
         setv(n, v)
@@ -70,21 +75,86 @@ def test_body_stays_at_its_equilibrium_draught(tank_history: np.ndarray) -> None
     assert np.all(np.abs(th) < 1e-3)
 
 
-def test_heave_period(tank_history: np.ndarray) -> None:
-    t, z = tank_history[:, 0], tank_history[:, 2]
+def heave_period(t: np.ndarray, z: np.ndarray) -> float:
+    """The period from the first and third crossings of the mean."""
     y = z - z.mean()
     crossings = [t[i] - y[i] * (t[i + 1] - t[i]) / (y[i + 1] - y[i]) for i in range(len(y) - 1)
                  if y[i] * y[i + 1] < 0]
     assert len(crossings) >= 3
-    period = crossings[2] - crossings[0]
+    return crossings[2] - crossings[0]
+
+
+def test_heave_period(tank_history: np.ndarray) -> None:
+    period = heave_period(tank_history[:, 0], tank_history[:, 2])
     mass, k, added = 1000 * S * B * H, 1000 * 9.81 * B, 1000 * math.pi * B**2 / 8
     expected = 2 * math.pi * math.sqrt((mass + added) / k)
     print(f"heave period {period:.3f} s, expected {expected:.3f} s")
     assert abs(period - expected) < 0.2 * expected
 
 
-# iBC = 1 is not tested here: this tank fails at step 5 under the repulsive boundary (open issue)
-@pytest.mark.parametrize("ibc", [2])
+@pytest.fixture(scope="module")
+def repulsive_tank(tmp_path_factory: pytest.TempPathFactory) -> tuple[np.ndarray, np.ndarray]:
+    """The same tank under repulsive walls (iBC = 1), run for 2 s (the heave period is longer)."""
+    d = tmp_path_factory.mktemp("tank_rbc")
+    summary = run_case(tank_case(d / "Tank.txt", ibc=1, tmax=2.0), d / "run", progress=False)
+    assert summary.completed and summary.particles_lost == 0
+    return (read_body_history(d / "run" / "MovingBodyHistory.out").of_body(1),
+            read_particle_file(d / "run" / "EPART"))
+
+
+def test_repulsive_walls_body_floats_on_its_standoff(repulsive_tank: tuple[np.ndarray, np.ndarray]) -> None:
+    # Under iBC = 1 the fluid carries the body from a standoff: the wall force keeps the first fluid
+    # row a gap ~ dx below the body particles (DBC particles carry the pressure themselves). So the
+    # body floats higher than the Archimedes position of the DBC test (measured: mean centre 0.3244
+    # m against 0.31), and Archimedes holds for the pressure-bearing draught: still-water level (top
+    # fluid row + dz/2, away from the body) less the level of the fluid row under the body, against
+    # sH = 0.05 m (measured 0.0525 m, 0.13 dx). Symmetric tank: no drift, no tilt (these failed
+    # before the corner fix of sph_boundary.update_normals: the body drifted 3.6 cm in 2 s).
+    hist, epart = repulsive_tank
+    t, x, z, th = hist[:, 0], hist[:, 1], hist[:, 2], hist[:, 6]
+    assert t[-1] >= 1.99
+    nb = 145
+    fluid = epart[nb:]
+    bottom = epart[134:145, 1].mean()                      # the bottom face (original order)
+    below = fluid[(np.abs(fluid[:, 0] - 0.6) < 0.08) & (fluid[:, 1] < bottom)]
+    row_under = below[:, 1].max()
+    away = fluid[(fluid[:, 0] < 0.45) | (fluid[:, 0] > 0.75)]
+    cols = np.round(away[:, 0] / DZ)
+    swl = np.mean([away[cols == c, 1].max() for c in np.unique(cols)]) + DZ / 2
+    draught = swl - row_under
+    late = t >= 1.0
+    print(f"mean centre {z[late].mean():.4f} m, gap {bottom - row_under:.4f} m, SWL {swl:.4f} m, "
+          f"pressure-bearing draught {draught:.4f} m (sH = {S * H})")
+    assert abs(draught - S * H) < 0.2 * DZ
+    assert 0.0 < z[late].mean() - (SWL - S * H + H / 2) < DZ     # above the DBC equilibrium by < 1 dx
+    assert np.all(np.abs(z[late] - z[late].mean()) < 0.5 * DZ)
+    assert np.all(np.abs(x - 0.6) < 1e-4)
+    assert np.all(np.abs(th) < 1e-3)
+
+
+def test_repulsive_walls_heave_period(repulsive_tank: tuple[np.ndarray, np.ndarray]) -> None:
+    # The standoff is a spring in series with the hydrostatic one: the support force F = p B of the
+    # fluid row under the body scales as (1 - q)/sqrt(q) (§2.10), q = gap/2h, so its stiffness is
+    # k_c = F (1/(2 gap) + 1/(2h (1 - q))). Measured: gap 0.019 m, k_c ~ 5.8 kN/m against
+    # k = rho g B = 1.96 kN/m, expected T = 0.84 s (0.72 s without the standoff); measured 0.975 s
+    # (from t = 0.3 s, after the initial rise; 0.85 s with the rise), 16 % long.
+    hist, epart = repulsive_tank
+    late = hist[:, 0] >= 0.3          # after the initial rise onto the standoff
+    period = heave_period(hist[late, 0], hist[late, 2])
+    h = 0.92 * math.sqrt(2) * DZ
+    bottom = epart[134:145, 1].mean()
+    fluid = epart[145:]
+    gap = bottom - fluid[(np.abs(fluid[:, 0] - 0.6) < 0.08) & (fluid[:, 1] < bottom)][:, 1].max()
+    q = gap / (2 * h)
+    mass, k, added = 1000 * S * B * H, 1000 * 9.81 * B, 1000 * math.pi * B**2 / 8
+    support = 1000 * S * B * H * 9.81                          # = M g in equilibrium
+    k_c = support * (1 / (2 * gap) + 1 / (2 * h * (1 - q)))
+    expected = 2 * math.pi * math.sqrt((mass + added) * (1 / k + 1 / k_c))
+    print(f"heave period {period:.3f} s, expected {expected:.3f} s (cushion {k_c:.0f} N/m)")
+    assert abs(period - expected) < 0.2 * expected
+
+
+@pytest.mark.parametrize("ibc", [2, 1])
 def test_two_threads_give_the_same_bits(ibc: int, tmp_path: Path) -> None:
     before = library.get_num_threads()
     try:
