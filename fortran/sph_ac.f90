@@ -64,6 +64,9 @@ module sph_ac
      real(wp) :: av = 0.0_wp, am = 0.0_wp, bx = 0.0_wp, bz = 0.0_wp, lx = 0.0_wp, lz = 0.0_wp
      real(wp) :: vx = 0.0_wp, vz = 0.0_wp
      real(wp) :: tg(8) = 0.0_wp   !< MUSCL gradients (d/dx, d/dz of the 4 variables)
+     ! floating particle, iBC = 1: bed friction on its body and its contacts (§2.13)
+     real(wp) :: frx = 0.0_wp, frz = 0.0_wp
+     integer :: nc = 0
   end type sums
 
   public :: ac_rates, derived_fields
@@ -170,6 +173,11 @@ contains
              call fluid_sums(cfg, st, kp, nl, wk, op, i, sm)
           else if (st%kind(i) == kind_floating) then
              call floating_sums(cfg, st, kp, nl, wk, op, i, sm)
+             if (op%repulsive .and. allocated(st%fb%pfx)) then
+                st%fb%pfx(st%id(i)) = sm%frx
+                st%fb%pfz(st%id(i)) = sm%frz
+                st%fb%pnc(st%id(i)) = sm%nc
+             end if
           else
              call boundary_sums(st, kp, nl, op%eta2, i, sm)
           end if
@@ -353,8 +361,8 @@ contains
     integer :: jn(chunk)
     real(wp) :: drx(chunk), drz(chunk), rr2(chunk), pw(chunk), frx(chunk), frz(chunk), inr(chunk)
     integer :: k0, m, k, j, bi, bj, idi, idj
-    real(wp) :: mi, mj, vfac, fx, fz, ar, dux, duz, dot, pterm, pvisc, rsum, inv_r2e, lam, ffx, ffz
-    logical :: compat
+    real(wp) :: mi, mj, vfac, fx, fz, ar, dux, duz, dot, pterm, pvisc, rsum, inv_r2e, lam, ffx, ffz, cfx, cfz
+    logical :: compat, touch
 
     compat = (cfg%i_compat == 1)
     idi = st%id(i)
@@ -387,14 +395,20 @@ contains
              else if (bj /= bi) then
                 if (bj > 0 .and. idj < idi) then
                    ! j owns the pair (evaluated once with the normal of the later particle, i)
-                   call contact_force(cfg, st, op, -drx(k), -drz(k), -dux, -duz, j, i, ffx, ffz)
+                   call contact_force(cfg, st, op, -drx(k), -drz(k), -dux, -duz, j, i, ffx, ffz, cfx, cfz, &
+                        touch)
                    fx = fx - mi * ffx
                    fz = fz - mi * ffz
+                   sm%frx = sm%frx - cfx
+                   sm%frz = sm%frz - cfz
                 else
-                   call contact_force(cfg, st, op, drx(k), drz(k), dux, duz, i, j, ffx, ffz)
+                   call contact_force(cfg, st, op, drx(k), drz(k), dux, duz, i, j, ffx, ffz, cfx, cfz, touch)
                    fx = fx + st%mass(j) * ffx
                    fz = fz + st%mass(j) * ffz
+                   sm%frx = sm%frx + cfx
+                   sm%frz = sm%frz + cfz
                 end if
+                if (touch) sm%nc = sm%nc + 1
              end if
              cycle
           end if
@@ -473,17 +487,27 @@ contains
 
   !> The boundary-boundary contact force per unit mass of the partner, on floating
   !> particle a from boundary particle b, with b's normal (sphysics_reference.md §2.13,
-  !> steps 1-6; no friction). (drx, drz) = r_a - r_b, (dux, duz) = v_a - v_b.
-  subroutine contact_force(cfg, st, op, drx, drz, dux, duz, a, b, fx, fz)
+  !> steps 1-6), and the bed friction of the pair: (ffx, ffz) = phi t_b [N/m] on a's
+  !> body (already included in (fx, fz) as ffx/m_a), phi = -sgn(u_par) chi min(F_d, F_s)
+  !> for r < 1, ... min(F_d, F_s + (F_d - F_s)(r - 1)) for r < 2, ... F_d beyond, with
+  !> chi = 1 - |xi|/db, F_d = mu_a F_n m_a, u_par = (v_a - v_b).t_b, r = |u_par|/(1e-4 cs0),
+  !> F_s = |N_a.t_b| (N_a: a's body's non-friction force per contact of the last update).
+  !> A negative F_n (fast separation) gives no friction (the original's min then pushes
+  !> along u_par; i_compat = 1). touch: the pair is a contact (chi > 0.5).
+  !> (drx, drz) = r_a - r_b, (dux, duz) = v_a - v_b.
+  subroutine contact_force(cfg, st, op, drx, drz, dux, duz, a, b, fx, fz, ffx, ffz, touch)
     type(sph_config), intent(in) :: cfg
     type(sph_state), intent(in) :: st
     type(pair_options), intent(in) :: op
     real(wp), intent(in) :: drx, drz, dux, duz
     integer, intent(in) :: a, b
-    real(wp), intent(out) :: fx, fz
+    real(wp), intent(out) :: fx, fz, ffx, ffz
+    logical, intent(out) :: touch
     real(wp) :: nx, nz, psi, q, xi, db, un, beta, amp, epsz, epsu, fn, vnorm, tt
-    integer :: ida, idb
-    fx = 0.0_wp; fz = 0.0_wp
+    real(wp) :: chi, fd, fs, upar, r, phi, tx, tz
+    integer :: ida, idb, ka
+    fx = 0.0_wp; fz = 0.0_wp; ffx = 0.0_wp; ffz = 0.0_wp
+    touch = .false.
     ida = st%id(a); idb = st%id(b)
     nx = st%bnx(idb); nz = st%bnz(idb)
     psi = drx * nx + drz * nz
@@ -518,9 +542,32 @@ contains
     vnorm = 1.0_wp
     if (cfg%lattice == 2) vnorm = 0.5_wp
     fn = amp * (epsz + epsu) * (1.0_wp - q) / sqrt(q) * vnorm
-    fn = 0.5_wp * (1.0_wp + cos(pi * abs(xi) / db)) * fn
-    fx = fn * nx
-    fz = fn * nz
+    fx = 0.5_wp * (1.0_wp + cos(pi * abs(xi) / db)) * fn * nx
+    fz = 0.5_wp * (1.0_wp + cos(pi * abs(xi) / db)) * fn * nz
+    ! bed friction (§2.13): along b's tangent t_b = (n_z, -n_x)
+    ka = body_of(st, ida)
+    if (ka == 0) return
+    chi = 1.0_wp - abs(xi) / db
+    touch = (chi > 0.5_wp)
+    fd = st%fb%friction(ka) * fn * st%mass(a)
+    if (cfg%i_compat /= 1) fd = max(fd, 0.0_wp)
+    tx = nz; tz = -nx
+    upar = dux * tx + duz * tz
+    if (upar == 0.0_wp .or. fd == 0.0_wp) return
+    r = abs(upar) / (1.0e-4_wp * op%cs0)
+    fs = abs(st%fb%nfx(ka) * tx + st%fb%nfz(ka) * tz)
+    if (r < 1.0_wp) then
+       phi = min(fd, fs)
+    else if (r < 2.0_wp) then
+       phi = min(fd, fs + (fd - fs) * (r - 1.0_wp))
+    else
+       phi = fd
+    end if
+    phi = -sign(1.0_wp, upar) * chi * phi
+    ffx = phi * tx
+    ffz = phi * tz
+    fx = fx + ffx / st%mass(a)
+    fz = fz + ffz / st%mass(a)
   end subroutine contact_force
 
   !> Boundary particle i (dynamic boundary): continuity over its fluid

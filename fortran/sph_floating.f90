@@ -48,13 +48,15 @@ contains
       fb%n = n
       if (allocated(fb%first)) deallocate (fb%first, fb%last, fb%mass, fb%inertia, fb%friction, fb%xc, &
            fb%zc, fb%u, fb%w, fb%om, fb%th, fb%xc0, fb%zc0, fb%u0, fb%w0, fb%om0, fb%th0, fb%fx, fb%fz, &
-           fb%tq, fb%fx0, fb%fz0, fb%tq0, fb%nfx, fb%nfz, fb%body, fb%ox, fb%oz)
+           fb%tq, fb%fx0, fb%fz0, fb%tq0, fb%nfx, fb%nfz, fb%body, fb%ox, fb%oz, fb%pfx, fb%pfz, fb%pnc)
       allocate (fb%first(n), fb%last(n), source=0)
       allocate (fb%mass(n), fb%inertia(n), fb%friction(n), fb%xc(n), fb%zc(n), fb%u(n), fb%w(n), &
            fb%om(n), fb%th(n), fb%xc0(n), fb%zc0(n), fb%u0(n), fb%w0(n), fb%om0(n), fb%th0(n), &
            fb%fx(n), fb%fz(n), fb%tq(n), fb%fx0(n), fb%fz0(n), fb%tq0(n), fb%nfx(n), fb%nfz(n), source=0.0_wp)
       allocate (fb%body(max(st%nb, 1)), source=0)
       allocate (fb%ox(max(st%nb, 1)), fb%oz(max(st%nb, 1)), source=0.0_wp)
+      allocate (fb%pfx(max(st%nb, 1)), fb%pfz(max(st%nb, 1)), source=0.0_wp)
+      allocate (fb%pnc(max(st%nb, 1)), source=0)
     end associate
   end subroutine bodies_allocate
 
@@ -149,13 +151,47 @@ contains
        case (4)
           if (stage /= stage_final) return
        end select
+       call contact_normal_force(cfg, st)
        call compat_update(cfg, st, 0.5_wp * dt)
     else
+       if (cfg%ibc == bc_repulsive) call contact_normal_force(cfg, st)
        call rigid_update(cfg, st, stage, dt)
        call place_rigid(st)
     end if
     if (cfg%ibc == bc_repulsive) call update_normals(st, st%nbfm + 1, st%nb)
   end subroutine move_bodies
+
+  !> iBC = 1 bed friction (sphysics_reference.md §2.13, update step 3): the body's
+  !> "non-friction force per contact particle" N = (F - F_fric)/n_c from this
+  !> evaluation's contacts (F = pair forces + M g, F_fric the friction of the contacts,
+  !> summed per body in a fixed order), or N = F - F_fric without contacts, where the
+  !> original counts gravity twice (N = F + M g - F_fric; i_compat = 1). The next
+  !> evaluation caps the static friction of each contact at |N.t|.
+  subroutine contact_normal_force(cfg, st)
+    type(sph_config), intent(in) :: cfg
+    type(sph_state), intent(inout) :: st
+    integer :: k, id, nc
+    real(wp) :: frx, frz, gz
+    associate (fb => st%fb)
+      do k = 1, fb%n
+         frx = 0.0_wp; frz = 0.0_wp; nc = 0
+         do id = fb%first(k), fb%last(k)
+            frx = frx + fb%pfx(id)
+            frz = frz + fb%pfz(id)
+            nc = nc + fb%pnc(id)
+         end do
+         gz = -fb%mass(k) * cfg%g
+         if (nc > 0) then
+            fb%nfx(k) = (fb%fx(k) - frx) / real(nc, wp)
+            fb%nfz(k) = (fb%fz(k) + gz - frz) / real(nc, wp)
+         else
+            fb%nfx(k) = fb%fx(k) - frx
+            fb%nfz(k) = fb%fz(k) + gz - frz
+            if (cfg%i_compat == 1) fb%nfz(k) = fb%nfz(k) + gz
+         end if
+      end do
+    end associate
+  end subroutine contact_normal_force
 
   !> sphdrive's body integration (module header), with gravity -g in z.
   subroutine rigid_update(cfg, st, stage, dt)

@@ -77,6 +77,10 @@ module sph_types
      real(wp), allocatable :: fx(:), fz(:), tq(:)      !< pair force and torque of the last reduction
      real(wp), allocatable :: fx0(:), fz0(:), tq0(:)   !< ... of the first evaluation of the step
      real(wp), allocatable :: nfx(:), nfz(:)           !< iBC = 1: non-friction force per contact particle
+     !> iBC = 1, by original index, of the last evaluation: the bed-friction force of the particle's
+     !> contacts on its body [N/m] and their count (sphysics_reference.md §2.13); not carried over steps
+     real(wp), allocatable :: pfx(:), pfz(:)
+     integer, allocatable :: pnc(:)
      integer, allocatable :: body(:)                   !< original index -> body (0: not floating)
      real(wp), allocatable :: ox(:), oz(:)             !< original index -> offset from the centre at th = 0
   end type sph_bodies
