@@ -35,7 +35,10 @@ CASE = "case6_floating_riemann"
 # 1.03 % at EPART (at PART_0001, fitted from the body particles' velocities, they agree to 1e-3, as
 # do bodies 1 and 3 throughout): not explained yet. Its horizontal force is the small difference
 # of the wall forces on its two sides (~1e-4 of each); perturbing the initial fluid densities by
-# one unit of IPART's last digit moves U by 0.25 % only, so it is not that rounding alone.
+# one unit of IPART's last digit moves U by 0.25 % only, so it is not that rounding alone. The
+# fluid next to body 2 agrees to 1e-7 m at PART_0001; at EPART its largest difference (1.6e-5 m,
+# particle 4778) is at the body's bottom-right corner, 1.4 mm outside the right face (q = 0.05),
+# where the wall force grows like psi^-1/2 and drops to 0 at psi = 0: the likely amplifier.
 BODY2_TOLERANCE = 0.03
 
 
