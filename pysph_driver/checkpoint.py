@@ -42,6 +42,7 @@ class LoopState:
     gauge_records: int = 0              #: records in gauges.nc
     body_history: str = ""              #: MovingBodyHistory.out so far (floating bodies)
     detail: list[float] = field(default_factory=list)  #: DETPART clock: last time, count, last step
+    vtk: list[list[float | str]] = field(default_factory=list)  #: (time, VTP file) of particles.pvd
 
 
 @dataclass
@@ -57,6 +58,7 @@ class Checkpoint:
     tmax: float
     gauge_file: str | None = None
     still_water_level: float | None = None
+    vtk: bool = False  #: the run writes the VTK series (--vtk)
 
 
 def write_checkpoint(path: Path, cp: Checkpoint) -> Path:
@@ -65,7 +67,7 @@ def write_checkpoint(path: Path, cp: Checkpoint) -> Path:
     meta = {
         "format_version": FORMAT_VERSION, "loop": cp.loop.__dict__, "config": cp.config, "time": cp.time,
         "itime": cp.itime, "tmax": cp.tmax, "gauge_file": cp.gauge_file,
-        "still_water_level": cp.still_water_level,
+        "still_water_level": cp.still_water_level, "vtk": cp.vtk,
     }
     tmp = path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
     try:
@@ -103,6 +105,7 @@ def read_checkpoint(path: Path) -> Checkpoint:
             real=real, integer=integer, loop=LoopState(**meta["loop"]), config=meta["config"],
             time=float(meta["time"]), itime=int(meta["itime"]), tmax=float(meta["tmax"]),
             gauge_file=meta.get("gauge_file"), still_water_level=meta.get("still_water_level"),
+            vtk=bool(meta.get("vtk", False)),
         )
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise InputPathError(f"{path} is not a readable sphdrive checkpoint ({exc})") from None

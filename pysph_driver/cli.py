@@ -67,6 +67,7 @@ def build_parser() -> argparse.ArgumentParser:
     _size_option(run)
     _compat_option(run)
     _gauge_options(run, "default: <case>.gauges.csv next to the case file, if present")
+    _vtk_option(run)
     run.add_argument("-q", "--quiet", action="store_true", help="no progress output")
 
     check = sub.add_parser("check", help="parse and validate a case file and print a readable summary")
@@ -95,6 +96,7 @@ def build_parser() -> argparse.ArgumentParser:
     solve.add_argument("--resume", action="store_true",
                        help="continue the run in DIR from its last checkpoint (see run --resume)")
     _gauge_options(solve, "default: none")
+    _vtk_option(solve)
     solve.add_argument("-q", "--quiet", action="store_true")
 
     conv = sub.add_parser("convert", help="turn PART files into CF NetCDF gauge datasets",
@@ -103,8 +105,14 @@ def build_parser() -> argparse.ArgumentParser:
                                       "elevation, featureType timeSeries) and OUT_profiles.nc (velocity, "
                                       "pressure, vorticity profiles, timeSeriesProfile).")
     conv.add_argument("directory", type=Path, help="run directory with INDAT, DT and PART_####")
-    conv.add_argument("--gauges", type=Path, required=True, metavar="FILE", help="gauge CSV: name,x")
-    conv.add_argument("-o", "--output", type=Path, required=True, metavar="OUT.nc")
+    conv.add_argument("--gauges", type=Path, default=None, metavar="FILE",
+                      help="gauge CSV: name,x (with -o OUT.nc)")
+    conv.add_argument("-o", "--output", type=Path, default=None, metavar="OUT.nc")
+    conv.add_argument("--vtk", type=Path, default=None, metavar="VTKDIR",
+                      help="also (or only) write the ParaView series of the particles into VTKDIR: "
+                           "IPART/PART_####/EPART.vtp and particles.pvd (open that in ParaView)")
+    conv.add_argument("--overwrite", action="store_true",
+                      help="replace the files of an earlier convert --vtk in VTKDIR")
     conv.add_argument("--still-water-level", type=float, default=None, metavar="Z",
                       help="still-water level [m] (default: h_SWL of INDAT)")
 
@@ -151,6 +159,12 @@ def _size_option(parser: argparse.ArgumentParser) -> None:
                              "an explicit N lifts the memory limit")
 
 
+def _vtk_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--vtk", action="store_true",
+                        help="also write the particles for ParaView: IPART/PART_####/EPART.vtp and "
+                             "particles.pvd in the run directory (needs the vtk package)")
+
+
 def _gauge_options(parser: argparse.ArgumentParser, default: str) -> None:
     parser.add_argument("--gauges", type=Path, default=None, metavar="FILE",
                         help=f"gauge CSV (name,x) for in-situ NetCDF gauges ({default})")
@@ -164,13 +178,15 @@ def _run(args: argparse.Namespace) -> int:
     if (args.case is None) == (args.resume is None):
         raise UsageError("run needs a CASE file, or --resume RUNDIR without one")
     if args.resume is not None:
+        if args.vtk:
+            raise UsageError("run --resume continues with the outputs of the run: no --vtk")
         summary = resume_run(args.resume, tmax=args.tmax, threads=args.threads,
                              progress=False if args.quiet else None)
         print(summary.describe())
         return 0
     summary = run_case(args.case, args.output, tmax=args.tmax, threads=args.threads,
                        overwrite=args.overwrite, gauges=args.gauges, max_particles=args.max_particles,
-                       sphysics_compat=args.sphysics_compat,
+                       sphysics_compat=args.sphysics_compat, vtk=args.vtk,
                        still_water_level=args.still_water_level, progress=False if args.quiet else None)
     print(summary.describe())
     return 0
@@ -203,8 +219,8 @@ def _solve(args: argparse.Namespace) -> int:
     from .runner import resume_run, solve_directory
 
     if args.resume:
-        if args.output is not None or args.gauges is not None or args.overwrite:
-            raise UsageError("solve --resume continues DIR as it is: no -o, --gauges or --overwrite")
+        if args.output is not None or args.gauges is not None or args.overwrite or args.vtk:
+            raise UsageError("solve --resume continues DIR as it is: no -o, --gauges, --overwrite or --vtk")
         summary = resume_run(args.directory, tmax=args.tmax, threads=args.threads,
                              progress=False if args.quiet else None)
         print(summary.describe())
@@ -213,22 +229,32 @@ def _solve(args: argparse.Namespace) -> int:
     summary = solve_directory(args.directory, tmax=args.tmax, threads=args.threads, gauges=args.gauges,
                               still_water_level=args.still_water_level,
                               progress=False if args.quiet else None, output=args.output,
-                              overwrite=args.overwrite, sphysics_compat=args.sphysics_compat)
+                              overwrite=args.overwrite, sphysics_compat=args.sphysics_compat,
+                              vtk=args.vtk)
     print(summary.describe())
     return 0
 
 
 def _convert(args: argparse.Namespace) -> int:
-    from .convert import convert_run
+    from .convert import convert_run, convert_vtk
     from .errors import RunDirectoryError
 
-    folder = args.output.parent
-    if not folder.is_dir():
-        what = "is a file" if folder.exists() else "does not exist"
-        raise RunDirectoryError(f"cannot write {args.output}: the folder {folder} {what}")
-    eta, profiles = convert_run(args.directory, args.gauges, args.output,
-                                still_water_level=args.still_water_level)
-    print(f"wrote {eta} and {profiles}")
+    if args.output is None and args.vtk is None:
+        raise UsageError("convert needs --gauges FILE -o OUT.nc, or --vtk VTKDIR, or both")
+    if (args.output is None) != (args.gauges is None):
+        raise UsageError("convert writes gauges with both --gauges FILE and -o OUT.nc")
+    if args.output is not None:
+        folder = args.output.parent
+        if not folder.is_dir():
+            what = "is a file" if folder.exists() else "does not exist"
+            raise RunDirectoryError(f"cannot write {args.output}: the folder {folder} {what}")
+    if args.vtk is not None:
+        pvd = convert_vtk(args.directory, args.vtk, overwrite=args.overwrite)
+        print(f"wrote {pvd} and its VTP files")
+    if args.output is not None:
+        eta, profiles = convert_run(args.directory, args.gauges, args.output,
+                                    still_water_level=args.still_water_level)
+        print(f"wrote {eta} and {profiles}")
     return 0
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 from pathlib import Path
 
 from .gauges import GaugeSampler, read_gauges
@@ -10,7 +11,7 @@ from .legacy import read_run_directory
 from .motion import paddle_mean_x
 from .netcdf_out import GaugeRecorder
 
-__all__ = ["convert_run", "profile_path_for"]
+__all__ = ["convert_run", "convert_vtk", "profile_path_for"]
 
 
 def profile_path_for(out_path: str | os.PathLike[str]) -> Path:
@@ -72,3 +73,80 @@ def convert_run(
         for time, particles in run.frames:
             recorder.record(time, particles)
     return eta_path, prof_path
+
+
+_VTK_NAMES = re.compile(r"(IPART|PART_\d{4,}|EPART)\.vtp|particles\.pvd")
+
+
+def convert_vtk(
+    run_dir: str | os.PathLike[str], out_dir: str | os.PathLike[str], *, overwrite: bool = False
+) -> Path:
+    """Write the ParaView series of a run directory's particles: IPART, PART_#### and EPART as VTP.
+
+    Works for directories written by sphdrive or by the original SPHysics (INDAT, DT
+    and PART_#### are needed; IPART, EPART and VORT_#### are used when present). The
+    values are those of the legacy files (`pysph_driver.vtk_out` gives the layout).
+
+    Parameters
+    ----------
+    run_dir
+        The run directory.
+    out_dir
+        Where the VTP files and ``particles.pvd`` go: a new or empty directory (or, with
+        ``overwrite``, one of sphdrive's), or ``run_dir`` itself, where only earlier VTK
+        files of sphdrive are replaced (with ``overwrite``).
+
+    Returns
+    -------
+    Path
+        The PVD collection (open it in ParaView).
+
+    Raises
+    ------
+    MissingDependencyError
+        The vtk package is not installed.
+    LegacyFormatError
+        Malformed legacy files, or no PART files.
+    RunDirectoryError
+        ``out_dir`` is refused (see `pysph_driver.rundir.prepare_output_dir`).
+    """
+    from .errors import LegacyFormatError, RunDirectoryError
+    from .legacy.particles_io import read_particle_file
+    from .legacy.text_outputs import read_vort
+    from .rundir import Manifest, prepare_output_dir, require_input_dir
+    from .vtk_out import PVD_NAME, require_vtk, vtp_name, write_pvd, write_vtp
+
+    require_vtk()
+    source = require_input_dir(run_dir, ("INDAT", "DT"))
+    run = read_run_directory(source)
+    if not run.frames:
+        raise LegacyFormatError(source, 0, "no PART_#### files to convert")
+    out = Path(out_dir)
+    if out.is_dir() and out.resolve() == source.resolve():  # in place: only our own VTK files go
+        old = sorted(n for n in os.listdir(out) if _VTK_NAMES.fullmatch(n))
+        if old and not overwrite:
+            raise RunDirectoryError(f"{out} holds the VTK files of an earlier convert ({', '.join(old[:3])}"
+                                    f"{' ...' if len(old) > 3 else ''}); pass --overwrite to replace them")
+        for name in old:
+            (out / name).unlink()
+    else:
+        prepare_output_dir(out, overwrite, protect=[source / "INDAT"])
+    indat = run.indat
+    first = run.frames[0][1]
+    counts = {"nb": indat.nb, "nbf": indat.nbf, "n_particles": indat.np, "nbfm": first.nbfm}
+    outputs: list[tuple[str, float, object, object]] = []
+    if (source / "IPART").is_file():
+        outputs.append(("IPART", 0.0, read_particle_file(source / "IPART", **counts), None))
+    for (time, particles), path in zip(run.frames, run.part_files, strict=True):
+        vort_path = source / f"VORT_{path.name[5:]}"
+        vort = read_vort(vort_path, n_particles=particles.np) if vort_path.is_file() else None
+        outputs.append((path.name, time, particles, vort))
+    if run.epart is not None and run.epart_time is not None:
+        outputs.append(("EPART", run.epart_time, run.epart, None))
+    manifest = Manifest(out)
+    entries: list[tuple[float, str]] = []
+    for name, time, particles, vort in outputs:
+        manifest.add([vtp_name(name), PVD_NAME])
+        write_vtp(out / vtp_name(name), particles, time, vort)  # type: ignore[arg-type]
+        entries.append((time, vtp_name(name)))
+    return write_pvd(out / PVD_NAME, entries)

@@ -55,6 +55,12 @@ class InputPathError(SphdriveError, ValueError):
     exit_code = 2
 
 
+class MissingDependencyError(SphdriveError, ImportError):
+    """An optional package that an asked-for output needs is not installed (e.g. vtk for --vtk)."""
+
+    exit_code = 2
+
+
 class GaugeError(SphdriveError, ValueError):
     """Gauges that cannot be placed in the run (outside the flume, duplicate names)."""
 

@@ -46,7 +46,8 @@ MANIFEST = "sphdrive-manifest.json"
 
 OUTPUT_NAMES = re.compile(
     r"(PART_\d{4,}|EPART|DT|ENERGY|VORT_\d{4,}|DETPART_\d{4,}|run\.json|gauges(_profiles)?\.nc"
-    r"|MovingBodyHistory\.out|Floating_Bodies\.RESTART|sphdrive-checkpoint\.npz)"
+    r"|MovingBodyHistory\.out|Floating_Bodies\.RESTART|sphdrive-checkpoint\.npz"
+    r"|(IPART|PART_\d{4,}|EPART)\.vtp|particles\.pvd)"
 )
 """Names of the files a solve writes (RESTART aside: in a legacy directory it may be an input)."""
 

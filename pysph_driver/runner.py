@@ -18,6 +18,7 @@ from .motion import gate_from_record, paddle_from_wavemaker, paddle_mean_x, wedg
 from .particles import ParticleSet
 from .rundir import Manifest, prepare_output_dir, remove_outputs, require_input_dir
 from .solve import RunSetup, RunSummary, solve
+from .vtk_out import require_vtk
 
 GAUGE_SUFFIX = ".gauges.csv"
 
@@ -119,6 +120,7 @@ def solve_directory(
     output: Path | str | None = None,
     overwrite: bool = False,
     sphysics_compat: bool = False,
+    vtk: bool = False,
 ) -> RunSummary:
     """Run the solver in an existing legacy case directory.
 
@@ -141,9 +143,14 @@ def solve_directory(
     sphysics_compat
         Reproduce the original SPHysics' recorded defects (config ``i_compat = 1``), for
         side-by-side comparisons; the default is the corrected behaviour.
+    vtk
+        Also write the ParaView series (`pysph_driver.vtk_out`): IPART.vtp, PART_####.vtp,
+        EPART.vtp and particles.pvd, from the output thread.
     """
     from .support import check_directory_supported
 
+    if vtk:
+        require_vtk()
     case_dir = require_input_dir(case_dir, ("INDAT", "IPART"))
     if output is not None:
         run_dir = prepare_output_dir(Path(output), overwrite, protect=[case_dir / "INDAT"])
@@ -167,6 +174,7 @@ def solve_directory(
     particles = _read_ipart(case_dir, indat)
     setup = _setup_for_directory(case_dir, indat, zmax=indat.vlz)
     setup.config_overrides["i_compat"] = int(sphysics_compat)
+    setup.vtk = vtk
     if restart is not None:
         piston = setup.paddle is not None and setup.paddle.paddle_type == 1
         particles = restart_particles(case_dir, indat, particles, restart,
@@ -193,6 +201,7 @@ def run_case(
     progress: bool | None = None,
     max_particles: int | None = None,
     sphysics_compat: bool = False,
+    vtk: bool = False,
 ) -> RunSummary:
     """Parse and generate a case file, write the legacy inputs, solve, write the outputs.
 
@@ -221,7 +230,7 @@ def run_case(
         Refuse a case estimated to need more particles (`CaseTooLargeError`, before anything
         is built); default `pysph_driver.estimate.DEFAULT_MAX_PARTICLES` and half the
         machine's memory; a value given here lifts the memory limit.
-    sphysics_compat
+    sphysics_compat, vtk
         See `solve_directory`.
 
     Warns
@@ -234,6 +243,8 @@ def run_case(
     from .generator import generate_all
     from .support import check_case_supported
 
+    if vtk:
+        require_vtk()
     case_file = Path(case_file)
     case = parse_case_file(case_file)
     check_case_supported(case)
@@ -263,6 +274,7 @@ def run_case(
     manifest.add(write_case_directory(generated, run_dir))
     setup = _setup_for_directory(run_dir, generated.indat, zmax=generated.indat.vlz)
     setup.config_overrides["i_compat"] = int(sphysics_compat)
+    setup.vtk = vtk
     if gauges_path is not None:
         _copy_into(gauges_path, run_dir, manifest)
         setup.gauge_file, setup.still_water_level = gauges_path.name, still_water_level
@@ -313,13 +325,17 @@ def resume_run(
     particles = _read_ipart(run_dir, indat)
     setup = _setup_for_directory(run_dir, indat, zmax=indat.vlz)
     setup.config_overrides["i_compat"] = int(cp.config.get("i_compat", 0))
+    setup.vtk = cp.vtk
+    if cp.vtk:
+        require_vtk()
     if cp.gauge_file is not None:
         sampler = gauge_sampler(run_dir / cp.gauge_file, indat, particles, paddle_mean_x(run_dir),
                                 cp.still_water_level)
         setup.gauge_file, setup.still_water_level = cp.gauge_file, cp.still_water_level
         setup.gauge_recorder = gauge_recorder(sampler, indat, run_dir, append_after=cp.loop.gauge_records)
-    later = [p for p in run_dir.iterdir() if p.name == "EPART" or (
-        p.name[:5] in ("PART_", "VORT_") and p.name[5:].isdigit() and int(p.name[5:]) > cp.loop.ngrab)]
+    later = [p for p in run_dir.iterdir() if p.name in ("EPART", "EPART.vtp") or (
+        p.name[:5] in ("PART_", "VORT_") and p.name[5:].removesuffix(".vtp").isdigit()
+        and int(p.name[5:].removesuffix(".vtp")) > cp.loop.ngrab)]
     for path in later:  # outputs of the earlier run after its checkpoint
         path.unlink()
     return solve(indat, particles, run_dir, setup, tmax=tmax, threads=threads, progress=progress, resume=cp)

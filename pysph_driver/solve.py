@@ -59,6 +59,7 @@ from .motion import GateMotion, PaddleMotion, WedgeMotion
 from .particles import ParticleSet
 from .progress import Progress
 from .rundir import Manifest
+from .vtk_out import PVD_NAME, vtp_name, write_pvd, write_vtp
 
 BODIES_RESTART = "Floating_Bodies.RESTART"
 BODY_HISTORY = "MovingBodyHistory.out"
@@ -212,6 +213,7 @@ class RunSetup:
     still_water_level: float | None = None
     bodies: object | None = None  # FloatingBodies (Floating_Bodies.txt); RESTART/history files if set
     wedge: WedgeMotion | None = None
+    vtk: bool = False  # the ParaView series (IPART/PART_####/EPART.vtp + particles.pvd, `vtk_out`)
 
 
 def solve(
@@ -307,6 +309,23 @@ def solve(
     recorder = setup.gauge_recorder
     bar = Progress(tmax, enabled=progress)
     writer = OutputWriter()
+    vtk_entries: list[tuple[float, str]] = [(float(t), str(n)) for t, n in loop.vtk]  # particles.pvd so far
+
+    def vtk_task(name: str, frame: ParticleSet, time_now: float,
+                 vort: np.ndarray | None) -> Callable[[], None]:
+        # The VTP file and the collection, for the writer thread (in order with the other files).
+        vtk_entries.append((time_now, vtp_name(name)))
+        entries = list(vtk_entries)
+
+        def write() -> None:
+            manifest.add([vtp_name(name), PVD_NAME])
+            write_vtp(run_dir / vtp_name(name), frame, time_now, vort)
+            write_pvd(run_dir / PVD_NAME, entries)
+
+        return write
+
+    if setup.vtk and resume is None and legacy is None:  # the initial state: IPART's values, at t = 0
+        writer.submit(vtk_task("IPART", particles, solver.time, None))
     kernel_thread = KernelThread(summary.threads)
     stop = StopSignals(solver.request_stop)
     wall0 = _time.perf_counter()
@@ -349,10 +368,14 @@ def solve(
                           [list(map(float, r)) for r in dt_rows], energy_rows=energy_now,
                           files=[f for f in summary.files if f.startswith("PART_")], gauge_records=n_records,
                           body_history=history_before if final else history_text,
-                          detail=[detail.t_last, detail.count, detail.last_step])
+                          detail=[detail.t_last, detail.count, detail.last_step],
+                          vtk=[[t, n] for t, n in vtk_entries])  # before this output's own entry
         checkpoint = Checkpoint(real=state[0], integer=state[1], loop=after, config=asdict(config),
                                 time=time_now, itime=itime, tmax=tmax, gauge_file=setup.gauge_file,
-                                still_water_level=setup.still_water_level)
+                                still_water_level=setup.still_water_level, vtk=setup.vtk)
+        write_vtk = vtk_task(name, frame, time_now, vort) if setup.vtk and (part or final) else None
+        if write_vtk is not None and part:  # a PART's entry is carried into a resumed run, EPART's not
+            after.vtk.append([time_now, vtp_name(name)])
 
         def write() -> None:
             vort_name = [f"VORT_{ngrab:04d}"] if vort is not None else []
@@ -369,6 +392,8 @@ def solve(
                 write_body_history(run_dir / BODY_HISTORY, history_text)
             if recorder is not None and part:
                 recorder.record(time_now, frame)
+            if write_vtk is not None:  # before this output's checkpoint, which names it
+                write_vtk()
             write_checkpoint(run_dir / CHECKPOINT, checkpoint)
             write_summary(run_dir / "run.json", progress_record)
 
