@@ -7,6 +7,14 @@ The gauge files follow CF-1.8 discrete sampling geometries (CF §9, Appendix H):
 * ``<name>_profiles.nc``: ``featureType = "timeSeriesProfile"``, ``u, w, p,
   vorticity (time, gauge, z)`` on fixed levels ``z(z)``.
 
+The gauge names are the variable ``gauge`` (``cf_role = "timeseries_id"``), named after
+its dimension so that ``xarray.open_dataset`` makes them the ``gauge`` index
+(``ds.eta.sel(gauge="G01")``). The first record is the initial state (t = 0, IPART),
+the last the final state (EPART, which is not on the output clock); ``output(time)``
+names the legacy output of each record. The time is CF "seconds since" a nominal
+epoch: `pysph_driver.open_gauges` opens a file with it as float seconds. The paddle of
+the run is described in global ``paddle_*`` attributes (`paddle_attributes`).
+
 Every variable's attributes sit next to its name below; the writers
 (:mod:`pysph_driver.netcdf_out`) copy them verbatim. Standard names were checked
 against the CF standard-name table (v93, as packaged with the IOOS compliance
@@ -37,6 +45,8 @@ __all__ = [
     "VariableSpec",
     "case_attributes",
     "global_attributes",
+    "paddle_attributes",
+    "paddle_period",
 ]
 
 CONVENTIONS = "CF-1.8"
@@ -46,6 +56,9 @@ CALENDAR = "standard"
 FILL_VALUE = 9.969209968386869e36
 """``_FillValue`` of every data variable (netCDF's default double fill); NaN in memory."""
 NAME_STRLEN = "name_strlen"
+OUTPUT_STRLEN = "output_strlen"
+OUTPUT_STRLEN_SIZE = 12
+"""Characters of the ``output`` variable (``PART_0001`` .. ``PART_99999999`` fit)."""
 INSTITUTION = "sphdrive developers"
 REFERENCES = (
     "Makris, C. V., Memos, C. D. and Krestenitis, Y. N., Numerical simulation of near-shore wave breaking "
@@ -79,8 +92,14 @@ _TIME = VariableSpec(
      "axis": "T", "comment": "time since the start of the simulation; the reference date is nominal"},
 )
 _GAUGE_NAME = VariableSpec(
-    "gauge_name", ("gauge", NAME_STRLEN),
+    "gauge", ("gauge", NAME_STRLEN),
     {"long_name": "gauge name", "cf_role": "timeseries_id", "_Encoding": "utf-8"}, dtype="S1",
+)
+"""Named after its dimension, so that xarray makes the names the ``gauge`` index (``sel(gauge="G1")``)."""
+_OUTPUT = VariableSpec(
+    "output", ("time", OUTPUT_STRLEN),
+    {"long_name": "legacy output of the record: IPART (the initial state), PART_#### or EPART (the final "
+                  "state, not on the output clock)", "_Encoding": "utf-8"}, dtype="S1",
 )
 _X = VariableSpec(
     "x", ("gauge",),
@@ -138,9 +157,11 @@ _VORT = _profile(
     "vorticity", {"long_name": "vorticity about the across-flume axis, dw/dx - du/dz", "units": "s-1"}
 )
 
-ETA_VARIABLES: tuple[VariableSpec, ...] = (_TIME, _GAUGE_NAME, _X, _BED, _DEPTH, _ETA)
+ETA_VARIABLES: tuple[VariableSpec, ...] = (_TIME, _OUTPUT, _GAUGE_NAME, _X, _BED, _DEPTH, _ETA)
 """Variables of the ``timeSeries`` file, in writing order."""
-PROFILE_VARIABLES: tuple[VariableSpec, ...] = (_TIME, _GAUGE_NAME, _X, _BED, _DEPTH, _Z, _U, _W, _P, _VORT)
+PROFILE_VARIABLES: tuple[VariableSpec, ...] = (
+    _TIME, _OUTPUT, _GAUGE_NAME, _X, _BED, _DEPTH, _Z, _U, _W, _P, _VORT
+)
 """Variables of the ``timeSeriesProfile`` file, in writing order."""
 
 _TITLES = {
@@ -205,3 +226,49 @@ def global_attributes(
     attrs.update({k: _attribute_value(v) for k, v in (extra or {}).items()})
     attrs.update(case_attributes(metadata))
     return attrs
+
+
+PADDLE_TYPES = {1: "piston", 2: "piston-flap", 3: "piston following a motion table"}
+"""``i_paddleType`` of the wavemaker record and its name."""
+
+
+def paddle_attributes(wavemaker: Any) -> dict[str, Any]:
+    """Global ``paddle_*`` attributes of a wavemaker record (`pysph_driver.legacy.Wavemaker`).
+
+    They make a gauge file self-contained: ``sphdrive analyze`` takes the wave period
+    from ``paddle_period`` and ``sphdrive convert`` the origin of ``x_from_paddle`` gauge
+    positions from ``paddle_x_mean``, with no legacy ``wavemaker`` file. Lengths in m,
+    times in s; the per-frequency values are arrays (one entry per frequency). Empty
+    when the record declares no paddle (``iopt_wavemaker = 0``) or is ``None``.
+    """
+    if wavemaker is None or wavemaker.iopt_wavemaker != 1:
+        return {}
+    comps = wavemaker.components
+    attrs: dict[str, Any] = {
+        "paddle_type": np.int32(wavemaker.i_paddleType),
+        "paddle_type_name": PADDLE_TYPES.get(wavemaker.i_paddleType, "unknown"),
+        "paddle_first_particle": np.int32(wavemaker.nwavemaker_ini),
+        "paddle_last_particle": np.int32(wavemaker.nwavemaker_end),
+        "paddle_x_mean": np.float64(wavemaker.X_PaddleCentre),
+        "paddle_x_start": np.float64(wavemaker.X_PaddleStart),
+        "paddle_still_water_level": np.float64(wavemaker.paddle_SWL),
+        "paddle_flap_length": np.float64(wavemaker.flap_length),
+        "paddle_stroke": np.float64(wavemaker.stroke),
+        "paddle_start_time": np.float64(wavemaker.twavemaker),
+        "paddle_n_frequencies": np.int32(len(comps)),
+    }
+    if comps:
+        for key, name in (("amplitude", "A_wavemaker"), ("period", "Period"), ("phase", "phase"),
+                          ("component_start_time", "twinitial")):
+            attrs[f"paddle_{key}"] = np.array([getattr(c, name) for c in comps], dtype=np.float64)
+    if wavemaker.i_paddleType == 3:
+        attrs["paddle_motion_file"] = str(wavemaker.paddle_fileName)
+    return attrs
+
+
+def paddle_period(attrs: Mapping[str, Any]) -> float | None:
+    """The wave period of a one-frequency paddle from a gauge file's attributes (else ``None``)."""
+    period = np.atleast_1d(np.asarray(attrs.get("paddle_period", []), dtype=np.float64))
+    if period.size != 1 or not period[0] > 0:
+        return None
+    return float(period[0])

@@ -5,13 +5,15 @@ from __future__ import annotations
 import os
 import re
 from pathlib import Path
+from typing import Any
 
+from . import cf
 from .gauges import GaugeSampler, read_gauges
-from .legacy import read_run_directory
-from .motion import paddle_mean_x
+from .legacy import RunDirectory, read_run_directory, read_wavemaker
 from .netcdf_out import GaugeRecorder
+from .particles import ParticleSet
 
-__all__ = ["convert_run", "convert_vtk", "profile_path_for"]
+__all__ = ["convert_run", "convert_vtk", "paddle_metadata", "profile_path_for"]
 
 
 def profile_path_for(out_path: str | os.PathLike[str]) -> Path:
@@ -64,15 +66,54 @@ def convert_run(
         from .errors import LegacyFormatError
 
         raise LegacyFormatError(Path(run_dir), 0, "no PART_#### files to convert")
-    gauges = read_gauges(gauges_path, paddle_x=paddle_mean_x(Path(run_dir)))
+    paddle = paddle_metadata(Path(run_dir))
+    gauges = read_gauges(gauges_path, paddle_x=paddle.get("paddle_x_mean"))
     sampler = GaugeSampler(gauges, run.indat, run.frames[0][1], still_water_level=still_water_level)
     eta_path = Path(out_path)
     prof_path = profile_path_for(eta_path)
     history = f"sphdrive convert {Path(run_dir)} --gauges {Path(gauges_path)} -o {eta_path}"
-    with GaugeRecorder(eta_path, prof_path, sampler, run.indat, history=history) as recorder:
-        for time, particles in run.frames:
-            recorder.record(time, particles)
+    with GaugeRecorder(eta_path, prof_path, sampler, run.indat, history=history,
+                       attributes=paddle) as recorder:
+        for name, time, particles in _records(Path(run_dir), run):
+            recorder.record(time, particles, name)
     return eta_path, prof_path
+
+
+def paddle_metadata(run_dir: Path) -> dict[str, Any]:
+    """The ``paddle_*`` attributes of a run: from its ``wavemaker`` file, else from its ``gauges.nc``.
+
+    So a run directory whose legacy object files are gone still converts (gauge positions
+    ``x_from_paddle``) and analyses (the paddle period): the gauge file carries the paddle.
+    """
+    wavemaker = run_dir / "wavemaker"
+    if wavemaker.is_file():
+        return cf.paddle_attributes(read_wavemaker(wavemaker))
+    nc = run_dir / "gauges.nc"
+    if nc.is_file():
+        import netCDF4
+
+        try:
+            with netCDF4.Dataset(nc) as ds:
+                return {k: ds.getncattr(k) for k in ds.ncattrs() if k.startswith("paddle_")}
+        except OSError:
+            return {}
+    return {}
+
+
+def _records(run_dir: Path, run: RunDirectory) -> list[tuple[str, float, ParticleSet]]:
+    """The outputs of a run directory in time order: IPART (t = 0, if present), PART_####, EPART."""
+    from .legacy.particles_io import read_particle_file
+
+    first = run.frames[0][1]
+    out: list[tuple[str, float, ParticleSet]] = []
+    if (run_dir / "IPART").is_file() and run.frames[0][0] > 0:
+        out.append(("IPART", 0.0, read_particle_file(run_dir / "IPART", first.nb, first.nbf,
+                                                     n_particles=first.np, nbfm=first.nbfm)))
+    out += [(path.name, time, particles) for (time, particles), path in zip(run.frames, run.part_files,
+                                                                             strict=True)]
+    if run.epart is not None and run.epart_time is not None and run.epart_time > out[-1][1]:
+        out.append(("EPART", run.epart_time, run.epart))
+    return out
 
 
 _VTK_NAMES = re.compile(r"(IPART|PART_\d{4,}|EPART)\.vtp|particles\.pvd")
@@ -111,7 +152,6 @@ def convert_vtk(
         ``out_dir`` is refused (see `pysph_driver.rundir.prepare_output_dir`).
     """
     from .errors import LegacyFormatError, RunDirectoryError
-    from .legacy.particles_io import read_particle_file
     from .legacy.text_outputs import read_vort
     from .rundir import Manifest, prepare_output_dir, require_input_dir
     from .vtk_out import PVD_NAME, require_vtk, vtp_name, write_pvd, write_vtp
@@ -131,22 +171,13 @@ def convert_vtk(
             (out / name).unlink()
     else:
         prepare_output_dir(out, overwrite, protect=[source / "INDAT"])
-    indat = run.indat
-    first = run.frames[0][1]
-    counts = {"nb": indat.nb, "nbf": indat.nbf, "n_particles": indat.np, "nbfm": first.nbfm}
-    outputs: list[tuple[str, float, object, object]] = []
-    if (source / "IPART").is_file():
-        outputs.append(("IPART", 0.0, read_particle_file(source / "IPART", **counts), None))
-    for (time, particles), path in zip(run.frames, run.part_files, strict=True):
-        vort_path = source / f"VORT_{path.name[5:]}"
-        vort = read_vort(vort_path, n_particles=particles.np) if vort_path.is_file() else None
-        outputs.append((path.name, time, particles, vort))
-    if run.epart is not None and run.epart_time is not None:
-        outputs.append(("EPART", run.epart_time, run.epart, None))
     manifest = Manifest(out)
     entries: list[tuple[float, str]] = []
-    for name, time, particles, vort in outputs:
+    for name, time, particles in _records(source, run):
+        vort_path = source / f"VORT_{name[5:]}"
+        vort = read_vort(vort_path, n_particles=particles.np) if name.startswith("PART_") and \
+            vort_path.is_file() else None
         manifest.add([vtp_name(name), PVD_NAME])
-        write_vtp(out / vtp_name(name), particles, time, vort)  # type: ignore[arg-type]
+        write_vtp(out / vtp_name(name), particles, time, vort)
         entries.append((time, vtp_name(name)))
     return write_pvd(out / PVD_NAME, entries)

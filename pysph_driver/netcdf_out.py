@@ -65,6 +65,8 @@ class GaugeRecorder:
     append_after
         Open the existing files and append after their first ``append_after`` records (a
         resumed run; records beyond are overwritten), instead of creating them.
+    attributes
+        Further global attributes, written as given (the paddle's, `cf.paddle_attributes`).
 
     Examples
     --------
@@ -82,6 +84,7 @@ class GaugeRecorder:
         *,
         history: str | None = None,
         append_after: int | None = None,
+        attributes: Mapping[str, Any] | None = None,
     ) -> None:
         self.sampler = sampler
         self.eta_path = Path(eta_path)
@@ -93,8 +96,10 @@ class GaugeRecorder:
             "gauge_still_water_level": sampler.still_water_level,
             "gauge_kernel_sum_threshold": sampler.threshold,
             "gauge_surface_offset": sampler.surface_offset,
+            **(attributes or {}),
         }
         self._n = 0
+        self.last_time: float | None = None  #: time of record ``n_records - 1``
         self._eta: netCDF4.Dataset | None = None
         self._prof: netCDF4.Dataset | None = None
         try:
@@ -113,11 +118,13 @@ class GaugeRecorder:
 
     def _reopen(self, path: Path, n_records: int) -> netCDF4.Dataset:
         ds = netCDF4.Dataset(path, "a")
-        raw = np.asarray(ds["gauge_name"][:])
+        raw = np.asarray(ds["gauge" if "gauge" in ds.variables else "gauge_name"][:])
         names = [str(n) for n in (netCDF4.chartostring(raw) if raw.ndim == 2 else raw)]
         if names != list(self.sampler.names) or ds.dimensions["time"].size < n_records:
             ds.close()
             raise ValueError(f"{path} does not hold the gauges and records of the checkpoint")
+        if n_records > 0:
+            self.last_time = float(ds["time"][n_records - 1])
         return ds
 
     # ------------------------------------------------------------------ set-up
@@ -136,7 +143,8 @@ class GaugeRecorder:
         try:
             ds.setncatts(cf.global_attributes(feature_type, metadata, extra=extra, history=history))
             strlen = max(len(n) for n in s.names)
-            sizes = {"time": None, "gauge": s.n_gauges, cf.NAME_STRLEN: strlen, "z": s.z.size}
+            sizes = {"time": None, "gauge": s.n_gauges, cf.NAME_STRLEN: strlen, "z": s.z.size,
+                     cf.OUTPUT_STRLEN: cf.OUTPUT_STRLEN_SIZE}
             used = {d for spec in specs for d in spec.dims}
             for dim, size in sizes.items():
                 if dim in used:
@@ -145,7 +153,7 @@ class GaugeRecorder:
                 fill = cf.FILL_VALUE if spec.fill else None
                 var = ds.createVariable(spec.name, spec.dtype, spec.dims, fill_value=fill)
                 var.setncatts(dict(spec.attrs))
-            ds["gauge_name"][:] = netCDF4.stringtochar(np.array(s.names, dtype=f"S{strlen}"))
+            ds["gauge"][:] = netCDF4.stringtochar(np.array(s.names, dtype=f"S{strlen}"))
             ds["x"][:] = s.x
             ds["bed_elevation"][:] = s.bed
             ds["still_water_depth"][:] = s.still_water_depth
@@ -164,28 +172,35 @@ class GaugeRecorder:
         """Number of records written so far."""
         return self._n
 
-    def record(self, time: float, particles: ParticleSet) -> dict[str, NDArray[np.float64]]:
+    def record(self, time: float, particles: ParticleSet, output: str = "") -> dict[str, NDArray[np.float64]]:
         """Sample ``particles`` at simulated ``time`` [s], append one record to both files and sync.
 
+        ``output`` names the legacy output of the record (``IPART``, ``PART_0001``, ``EPART``).
         Returns the sample (see :meth:`GaugeSampler.sample`).
         """
         sample = self.sampler.sample(particles)
-        self.write(time, sample)
+        self.write(time, sample, output)
         return sample
 
-    def write(self, time: float, sample: Mapping[str, NDArray[np.float64]]) -> None:
+    def write(self, time: float, sample: Mapping[str, NDArray[np.float64]], output: str = "") -> None:
         """Append an already computed sample as record ``n_records`` and sync both files."""
         if self._eta is None or self._prof is None:
             raise ValueError("the gauge recorder is closed")
+        if len(output) > cf.OUTPUT_STRLEN_SIZE:
+            raise ValueError(f"output name {output!r} is longer than {cf.OUTPUT_STRLEN_SIZE} characters")
         n = self._n
+        label = netCDF4.stringtochar(np.array([output], dtype=f"S{cf.OUTPUT_STRLEN_SIZE}"))[0]
         for ds in (self._eta, self._prof):
             ds["time"][n] = float(time)
+            if "output" in ds.variables:  # older files (resumed runs) have no output variable
+                ds["output"][n, :] = label
         self._eta["eta"][n, :] = _masked(sample["eta"])
         for name in PROFILE_FIELDS:
             self._prof[name][n, :, :] = _masked(sample[name])
         self._eta.sync()
         self._prof.sync()
         self._n = n + 1
+        self.last_time = float(time)
 
     def close(self) -> None:
         """Close both files (idempotent)."""

@@ -10,7 +10,7 @@ from .check import case_warnings
 from .errors import InputPathError, SphdriveWarning, UnsupportedOptionError
 from .legacy.indat import Indat, read_indat
 from .legacy.normals import read_normals
-from .legacy.objects import read_gate, read_wavemaker
+from .legacy.objects import Wavemaker, read_gate, read_wavemaker
 from .legacy.particles_io import read_particle_file
 from .legacy.text_outputs import Restart, write_restart
 from .legacy_restart import legacy_restart, restart_particles
@@ -62,12 +62,20 @@ def gauge_sampler(
     return GaugeSampler(gauges, indat, particles, still_water_level=still_water_level)
 
 
-def gauge_recorder(sampler: object, indat: Indat, run_dir: Path, append_after: int | None = None) -> object:
-    """An in-situ `GaugeRecorder` writing ``gauges.nc`` and ``gauges_profiles.nc`` in ``run_dir``."""
+def gauge_recorder(sampler: object, indat: Indat, run_dir: Path, append_after: int | None = None,
+                   wavemaker: Wavemaker | None = None) -> object:
+    """An in-situ `GaugeRecorder` writing ``gauges.nc`` and ``gauges_profiles.nc`` in ``run_dir``.
+
+    The paddle of ``wavemaker`` (default: the ``wavemaker`` file of ``run_dir``, if any) is
+    described in ``paddle_*`` global attributes (`cf.paddle_attributes`).
+    """
+    from .cf import paddle_attributes
     from .netcdf_out import GaugeRecorder, metadata_from
 
+    if wavemaker is None and (run_dir / "wavemaker").is_file():
+        wavemaker = read_wavemaker(run_dir / "wavemaker")
     return GaugeRecorder(run_dir / "gauges.nc", run_dir / "gauges_profiles.nc", sampler, metadata_from(indat),
-                         append_after=append_after)
+                         append_after=append_after, attributes=paddle_attributes(wavemaker))
 
 
 def _read_ipart(case_dir: Path, indat: Indat) -> ParticleSet:
@@ -278,7 +286,8 @@ def run_case(
     if gauges_path is not None:
         _copy_into(gauges_path, run_dir, manifest)
         setup.gauge_file, setup.still_water_level = gauges_path.name, still_water_level
-        setup.gauge_recorder = gauge_recorder(sampler, generated.indat, run_dir)
+        setup.gauge_recorder = gauge_recorder(sampler, generated.indat, run_dir,
+                                              wavemaker=generated.wavemaker)
     return solve(generated.indat, generated.particles, run_dir, setup, tmax=tmax, threads=threads,
                  progress=progress)
 

@@ -326,6 +326,11 @@ def solve(
 
     if setup.vtk and resume is None and legacy is None:  # the initial state: IPART's values, at t = 0
         writer.submit(vtk_task("IPART", particles, solver.time, None))
+    gauge_records = [loop.gauge_records]  # records in the gauge files once the writer is done
+    if recorder is not None and resume is None:  # the initial state is the first record
+        first = "IPART" if legacy is None else "RESTART"
+        writer.submit(lambda t=solver.time: recorder.record(t, particles, first))  # type: ignore[attr-defined]
+        gauge_records[0] += 1
     kernel_thread = KernelThread(summary.threads)
     stop = StopSignals(solver.request_stop)
     wall0 = _time.perf_counter()
@@ -361,12 +366,14 @@ def solve(
         summary.last_output, summary.last_output_time = name, time_now
         progress_record = asdict(summary)
         part = name.startswith("PART_")
-        n_records = (recorder.n_records + 1 if part else recorder.n_records) if recorder is not None else 0
+        if recorder is not None and part:
+            gauge_records[0] += 1
         # The loop state after this output (an EPART row is not carried into a resumed run).
         final = name == "EPART"  # its DT row and history rows are not carried into a resumed run
         after = LoopState(ngrab=ngrab, t_energy=t_energy, dt_rows=dt_before if final else
                           [list(map(float, r)) for r in dt_rows], energy_rows=energy_now,
-                          files=[f for f in summary.files if f.startswith("PART_")], gauge_records=n_records,
+                          files=[f for f in summary.files if f.startswith("PART_")],
+                          gauge_records=gauge_records[0],  # the final record is rewritten by a resumed run
                           body_history=history_before if final else history_text,
                           detail=[detail.t_last, detail.count, detail.last_step],
                           vtk=[[t, n] for t, n in vtk_entries])  # before this output's own entry
@@ -390,8 +397,8 @@ def solve(
                 manifest.add([BODIES_RESTART, BODY_HISTORY])
                 write_floating_bodies_restart(run_dir / BODIES_RESTART, setup.bodies, bodies)  # type: ignore
                 write_body_history(run_dir / BODY_HISTORY, history_text)
-            if recorder is not None and part:
-                recorder.record(time_now, frame)
+            if recorder is not None and (part or (final and recorder.last_time != time_now)):
+                recorder.record(time_now, frame, name)  # the final state too, unless it is the last PART
             if write_vtk is not None:  # before this output's checkpoint, which names it
                 write_vtk()
             write_checkpoint(run_dir / CHECKPOINT, checkpoint)

@@ -108,11 +108,11 @@ def test_check_generate_solve_convert(tmp_path: Path) -> None:
     res = run_cli("convert", str(case_dir), "--gauges", str(gauges), "-o", str(tmp_path / "db.nc"))
     assert res.returncode == 0, res.stderr
     ds = xr.open_dataset(tmp_path / "db.nc", decode_times=False)
-    assert ds.sizes["gauge"] == 2 and ds.sizes["time"] == 1
+    assert ds.sizes["gauge"] == 2 and list(ds.output.values) == ["IPART", "PART_0001", "EPART"]
     # eta is measured from h_SWL = 0.2 m: the column (0.2 m high) reads about 0 at x = 0.05,
-    # and the gauge at x = 0.3 m is still dry (NaN) at t = 0.02 s
-    assert abs(ds.eta.values[0, 1]) < 0.01
-    assert np.isnan(ds.eta.values[0, 0])
+    # and the gauge at x = 0.3 m is still dry (NaN) at t = 0.02 s (PART_0001)
+    assert abs(ds.eta.values[1, 1]) < 0.01
+    assert np.isnan(ds.eta.values[1, 0])
 
 
 def test_solver_blow_up_reports_time_step_particle_and_keeps_outputs(tmp_path: Path) -> None:

@@ -33,7 +33,9 @@ def test_convert_case3_flap_beach(tmp_path: Path) -> None:
     assert prof_path == tmp_path / "case3_profiles.nc"
     run = read_run_directory(CASE3)
     with xr.open_dataset(eta_path, decode_times=False) as ds:
-        np.testing.assert_allclose(ds.time.values, run.times)  # t = 0.05, 0.10 s
+        # IPART (t = 0), PART_0001/2 (t = 0.05, 0.10 s) and the final state EPART (t = 0.15 s)
+        np.testing.assert_allclose(ds.time.values, [0.0, *run.times, run.epart_time])
+        assert list(ds.output.values) == ["IPART", "PART_0001", "PART_0002", "EPART"]
         slope = np.tan(np.radians(4.2364))
         np.testing.assert_allclose(ds.bed_elevation.values, [0.0, 0.49 * slope, 1.49 * slope], atol=0.01)
         eta = ds.eta.values
@@ -49,7 +51,7 @@ def test_convert_case3_flap_beach(tmp_path: Path) -> None:
         assert np.all(np.isfinite(u[:, wet & (z > 1.5 * run.indat.h)]))
         assert np.all(np.isnan(u[:, z > 0.2])), "points in air must be fill, not 0"
         assert np.nanmax(np.abs(u)) < 0.5 and np.nanmax(np.abs(ds.w.values)) < 0.5
-        p = ds.p.isel(gauge=0).isel(time=1).values
+        p = ds.p.isel(gauge=0).isel(time=2).values  # PART_0002 (after IPART and PART_0001)
         deep = np.isfinite(p) & (z < 0.1)
         np.testing.assert_allclose(p[deep], 1000 * 9.81 * (0.18 - z[deep]), rtol=0.25, atol=150)
 

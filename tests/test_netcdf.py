@@ -85,9 +85,9 @@ def test_attributes_are_cf_spelled_and_every_data_variable_has_units_and_long_na
                 assert "long_name" in var.ncattrs(), var.name
                 if var.dtype != np.dtype("S1"):
                     assert "units" in var.ncattrs(), var.name
-            own = ("case_", "gauge_")
+            own = ("case_", "gauge_", "paddle_")
             assert not {n for n in names if n not in ALLOWED_ATTRIBUTES and not n.startswith(own)}
-            assert ds["gauge_name"].cf_role == "timeseries_id"
+            assert ds["gauge"].cf_role == "timeseries_id"  # named after its dimension: xarray's index
             assert ds["time"].axis == "T" and "since" in ds["time"].units
             assert ds.case_dx == 0.01 and ds.case_flag == 1 and ds.case_name == "unit test"
             assert ds.case_big == 2.0**40 and "case_missing" not in names
@@ -108,7 +108,7 @@ def test_xarray_decodes_both_files(written: tuple[Path, Path, list]) -> None:
     eta_path, prof_path, samples = written
     with xr.open_dataset(eta_path) as ds:
         assert ds.sizes == {"time": 2, "gauge": 5}
-        assert list(ds.gauge_name.values) == [g.name for g in GAUGES]
+        assert list(ds.gauge.values) == [g.name for g in GAUGES]
         assert np.issubdtype(ds.time.dtype, np.datetime64)
         np.testing.assert_allclose(ds.eta.values, np.stack([s["eta"] for s in samples]))
         np.testing.assert_allclose(ds.x.values, [g.x for g in GAUGES])

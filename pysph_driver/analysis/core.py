@@ -37,7 +37,8 @@ def _gauge_values(ds: xr.Dataset, name: str) -> NDArray[np.float64]:
 
 
 def _names(ds: xr.Dataset) -> NDArray[np.str_]:
-    raw = np.asarray(ds["gauge_name"].values)
+    # gauge files name the gauges in the ``gauge`` coordinate; older files and analyses in gauge_name
+    raw = np.asarray(ds["gauge_name" if "gauge_name" in ds.variables else "gauge"].values)
     if raw.dtype.kind == "S" or raw.dtype == object:
         raw = np.array([v.decode() if isinstance(v, bytes) else str(v) for v in raw.ravel()])
     return raw.astype(str)
@@ -322,8 +323,9 @@ def analyze_files(
 ) -> xr.Dataset:
     """Analyse a gauge file and its ``<stem>_profiles.nc`` companion (if present).
 
-    Without ``period`` the paddle period of a one-frequency ``wavemaker`` file next to the
-    gauge file is used, else the period is estimated from the record. With ``out_nc`` the
+    Without ``period`` the paddle period of a one-frequency paddle is used, from the gauge
+    file's ``paddle_period`` attribute (or a ``wavemaker`` file next to a gauge file that has
+    none), else the period is estimated from the record. With ``out_nc`` the
     result is written (:func:`write_analysis`) together with a CSV summary (``csv_path``,
     default ``out_nc`` with suffix ``.csv``).
 
@@ -337,9 +339,11 @@ def analyze_files(
     gauges_nc = _require_gauge_file(Path(gauges_nc))
     prof_path = profiles_path_for(gauges_nc)
     source = None
-    if period is None and (period := wavemaker_period(gauges_nc.parent)) is not None:
-        source = "wavemaker file (paddle period)"
     with xr.open_dataset(gauges_nc, decode_times=False) as eta_ds:
+        if period is None and (period := cf.paddle_period(eta_ds.attrs)) is not None:
+            source = "gauge file (paddle_period of the wavemaker)"
+        if period is None and (period := wavemaker_period(gauges_nc.parent)) is not None:
+            source = "wavemaker file (paddle period)"  # a gauge file of an earlier sphdrive
         prof = xr.open_dataset(prof_path, decode_times=False) if prof_path.is_file() else None
         try:
             ds = analyze(

@@ -74,9 +74,11 @@ def load(obj: xr.Dataset | str | os.PathLike[str], *, decode_times: bool = False
 
 def gauge_names(ds: xr.Dataset) -> list[str]:
     """Gauge names as text (``G01``, ...; ``gauge <i>`` where the file has none)."""
-    if "gauge_name" not in ds:
+    # gauge files name the gauges in the ``gauge`` coordinate, analyses (and older gauge files) in gauge_name
+    key = "gauge_name" if "gauge_name" in ds.variables else "gauge" if "gauge" in ds.variables else None
+    if key is None:
         return [f"gauge {i}" for i in range(ds.sizes["gauge"])]
-    return [v.decode() if isinstance(v, bytes) else str(v) for v in np.asarray(ds["gauge_name"].values)]
+    return [v.decode() if isinstance(v, bytes) else str(v) for v in np.asarray(ds[key].values)]
 
 
 def select(
