@@ -154,7 +154,7 @@ def convert_vtk(
     from .errors import LegacyFormatError, RunDirectoryError
     from .legacy.text_outputs import read_vort
     from .rundir import Manifest, prepare_output_dir, require_input_dir
-    from .vtk_out import PVD_NAME, require_vtk, vtp_name, write_pvd, write_vtp
+    from .vtk_out import PVD_NAME, VtkSeries, require_vtk
 
     require_vtk()
     source = require_input_dir(run_dir, ("INDAT", "DT"))
@@ -171,13 +171,10 @@ def convert_vtk(
             (out / name).unlink()
     else:
         prepare_output_dir(out, overwrite, protect=[source / "INDAT"])
-    manifest = Manifest(out)
-    entries: list[tuple[float, str]] = []
+    series = VtkSeries(out, record=Manifest(out).add)
     for name, time, particles in _records(source, run):
         vort_path = source / f"VORT_{name[5:]}"
         vort = read_vort(vort_path, n_particles=particles.np) if name.startswith("PART_") and \
             vort_path.is_file() else None
-        manifest.add([vtp_name(name), PVD_NAME])
-        write_vtp(out / vtp_name(name), particles, time, vort)
-        entries.append((time, vtp_name(name)))
-    return write_pvd(out / PVD_NAME, entries)
+        series.task(name, time, particles, vort)()
+    return out / PVD_NAME

@@ -59,7 +59,7 @@ from .motion import GateMotion, PaddleMotion, WedgeMotion
 from .particles import ParticleSet
 from .progress import Progress
 from .rundir import Manifest
-from .vtk_out import PVD_NAME, vtp_name, write_pvd, write_vtp
+from .vtk_out import VtkSeries, vtp_name
 
 BODIES_RESTART = "Floating_Bodies.RESTART"
 BODY_HISTORY = "MovingBodyHistory.out"
@@ -309,23 +309,9 @@ def solve(
     recorder = setup.gauge_recorder
     bar = Progress(tmax, enabled=progress)
     writer = OutputWriter()
-    vtk_entries: list[tuple[float, str]] = [(float(t), str(n)) for t, n in loop.vtk]  # particles.pvd so far
-
-    def vtk_task(name: str, frame: ParticleSet, time_now: float,
-                 vort: np.ndarray | None) -> Callable[[], None]:
-        # The VTP file and the collection, for the writer thread (in order with the other files).
-        vtk_entries.append((time_now, vtp_name(name)))
-        entries = list(vtk_entries)
-
-        def write() -> None:
-            manifest.add([vtp_name(name), PVD_NAME])
-            write_vtp(run_dir / vtp_name(name), frame, time_now, vort)
-            write_pvd(run_dir / PVD_NAME, entries)
-
-        return write
-
+    vtk = VtkSeries(run_dir, [(float(t), str(n)) for t, n in loop.vtk], manifest.add)  # particles.pvd
     if setup.vtk and resume is None and legacy is None:  # the initial state: IPART's values, at t = 0
-        writer.submit(vtk_task("IPART", particles, solver.time, None))
+        writer.submit(vtk.task("IPART", solver.time, particles))
     gauge_records = [loop.gauge_records]  # records in the gauge files once the writer is done
     if recorder is not None and resume is None:  # the initial state is the first record
         first = "IPART" if legacy is None else "RESTART"
@@ -376,11 +362,12 @@ def solve(
                           gauge_records=gauge_records[0],  # the final record is rewritten by a resumed run
                           body_history=history_before if final else history_text,
                           detail=[detail.t_last, detail.count, detail.last_step],
-                          vtk=[[t, n] for t, n in vtk_entries])  # before this output's own entry
+                          vtk=[[t, n] for t, n in vtk.entries])  # before this output's own entry
         checkpoint = Checkpoint(real=state[0], integer=state[1], loop=after, config=asdict(config),
                                 time=time_now, itime=itime, tmax=tmax, gauge_file=setup.gauge_file,
                                 still_water_level=setup.still_water_level, vtk=setup.vtk)
-        write_vtk = vtk_task(name, frame, time_now, vort) if setup.vtk and (part or final) else None
+        vtk_due = setup.vtk and (part or final) and vtk.last_time != time_now  # a stop right after a PART
+        write_vtk = vtk.task(name, time_now, frame, vort) if vtk_due else None
         if write_vtk is not None and part:  # a PART's entry is carried into a resumed run, EPART's not
             after.vtk.append([time_now, vtp_name(name)])
 

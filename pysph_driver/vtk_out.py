@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import os
 import secrets
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
@@ -230,19 +230,35 @@ def read_vtp(path: str | os.PathLike[str]) -> dict[str, NDArray]:
 class VtkSeries:
     """The VTK time series of one directory: VTP files and the PVD that lists them.
 
-    ``entries`` are the ``(time, file name)`` pairs written so far (a resumed run
-    starts from those of its checkpoint). `add` writes a VTP file and rewrites the
-    PVD; it is called from the output thread only.
+    ``entries`` are the ``(time, file name)`` pairs so far (a resumed run starts from those
+    of its checkpoint); ``record`` is called with the names of the files about to be
+    written (the run directory's `Manifest.add`).
     """
 
     directory: Path
     entries: list[tuple[float, str]] = field(default_factory=list)
+    record: Callable[[list[str]], None] | None = None
 
-    def add(self, output: str, time: float, particles: ParticleSet,
-            vorticity: NDArray[np.float64] | None = None) -> list[str]:
-        """Write ``<output>.vtp`` and the PVD; returns the names of the files written."""
+    def task(self, output: str, time: float, particles: ParticleSet,
+             vorticity: NDArray[np.float64] | None = None) -> Callable[[], None]:
+        """Add ``output``'s entry now; the callable returned writes its VTP file and the PVD.
+
+        The entry is added at once (in the caller's thread, in output order); the files
+        are written when the callable runs (in the output thread of a run).
+        """
         name = vtp_name(output)
-        write_vtp(Path(self.directory) / name, particles, time, vorticity)
-        self.entries = [e for e in self.entries if e[1] != name] + [(float(time), name)]
-        write_pvd(Path(self.directory) / PVD_NAME, self.entries)
-        return [name, PVD_NAME]
+        self.entries.append((float(time), name))
+        entries = list(self.entries)
+
+        def write() -> None:
+            if self.record is not None:
+                self.record([name, PVD_NAME])
+            write_vtp(Path(self.directory) / name, particles, time, vorticity)
+            write_pvd(Path(self.directory) / PVD_NAME, entries)
+
+        return write
+
+    @property
+    def last_time(self) -> float | None:
+        """The time of the last entry (``None`` before the first)."""
+        return self.entries[-1][0] if self.entries else None
