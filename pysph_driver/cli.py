@@ -99,11 +99,12 @@ def build_parser() -> argparse.ArgumentParser:
     _vtk_option(solve)
     solve.add_argument("-q", "--quiet", action="store_true")
 
-    conv = sub.add_parser("convert", help="turn PART files into CF NetCDF gauge datasets",
+    conv = sub.add_parser("convert", help="PART files to CF NetCDF gauge datasets or a ParaView series",
                           description="Sample the PART files of DIR (with its INDAT and DT; from sphdrive or "
                                       "the original SPHysics) at the gauges and write OUT.nc (surface "
                                       "elevation, featureType timeSeries) and OUT_profiles.nc (velocity, "
-                                      "pressure, vorticity profiles, timeSeriesProfile).")
+                                      "pressure, vorticity profiles, timeSeriesProfile); with --vtk, write "
+                                      "the particles as VTP files and particles.pvd for ParaView.")
     conv.add_argument("directory", type=Path, help="run directory with INDAT, DT and PART_####")
     conv.add_argument("--gauges", type=Path, default=None, metavar="FILE",
                       help="gauge CSV: name,x (with -o OUT.nc)")

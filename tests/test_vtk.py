@@ -185,3 +185,16 @@ def test_cli_solve_vtk_writes_the_initial_and_final_states(tmp_path: Path) -> No
 def test_pvd_names_are_quoted(tmp_path: Path) -> None:
     write_pvd(tmp_path / "a.pvd", [(0.5, 'odd "name" & <x>.vtp')])
     assert read_pvd(tmp_path / "a.pvd") == [(0.5, 'odd "name" & <x>.vtp')]
+
+
+def test_solve_in_place_treats_the_vtk_files_as_outputs(tmp_path: Path,
+                                                        capsys: pytest.CaptureFixture[str]) -> None:
+    case_dir = tmp_path / "case"
+    assert main(["generate", str(small_dambreak(tmp_path)), "-o", str(case_dir)]) == 0
+    assert main(["solve", str(case_dir), "--tmax", "0.025", "--vtk", "-q"]) == 0
+    assert (case_dir / "PART_0001.vtp").is_file() and (case_dir / PVD_NAME).is_file()
+    capsys.readouterr()
+    assert main(["solve", str(case_dir), "--tmax", "0.025", "-q"]) == 4  # stale outputs, VTK ones too
+    assert "earlier run" in capsys.readouterr().err
+    assert main(["solve", str(case_dir), "--tmax", "0.025", "--overwrite", "-q"]) == 0
+    assert not list(case_dir.glob("*.vtp")) and not (case_dir / PVD_NAME).exists()
