@@ -157,7 +157,7 @@ def convert_vtk(
     from .vtk_out import PVD_NAME, VtkSeries, require_vtk
 
     require_vtk()
-    source = require_input_dir(run_dir, ("INDAT", "DT"))
+    source = require_input_dir(Path(run_dir), ("INDAT", "DT"))
     run = read_run_directory(source)
     if not run.frames:
         raise LegacyFormatError(source, 0, "no PART_#### files to convert")

@@ -5,6 +5,7 @@ from __future__ import annotations
 import shutil
 import warnings
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from .check import case_warnings
 from .errors import InputPathError, SphdriveWarning, UnsupportedOptionError
@@ -19,6 +20,10 @@ from .particles import ParticleSet
 from .rundir import Manifest, prepare_output_dir, remove_outputs, require_input_dir
 from .solve import RunSetup, RunSummary, solve
 from .vtk_out import require_vtk
+
+if TYPE_CHECKING:  # netCDF4 and the gauge code are imported only by runs with gauges
+    from .gauges import GaugeSampler
+    from .netcdf_out import GaugeRecorder
 
 GAUGE_SUFFIX = ".gauges.csv"
 
@@ -54,7 +59,7 @@ def default_gauges(case_file: Path) -> Path | None:
 def gauge_sampler(
     gauges_path: Path, indat: Indat, particles: ParticleSet, paddle_x: float | None,
     still_water_level: float | None = None,
-) -> object:
+) -> GaugeSampler:
     """The `GaugeSampler` of a gauge file; raises `GaugeError` for gauges outside the flume."""
     from .gauges import GaugeSampler, read_gauges
 
@@ -62,8 +67,8 @@ def gauge_sampler(
     return GaugeSampler(gauges, indat, particles, still_water_level=still_water_level)
 
 
-def gauge_recorder(sampler: object, indat: Indat, run_dir: Path, append_after: int | None = None,
-                   wavemaker: Wavemaker | None = None) -> object:
+def gauge_recorder(sampler: GaugeSampler, indat: Indat, run_dir: Path, append_after: int | None = None,
+                   wavemaker: Wavemaker | None = None) -> GaugeRecorder:
     """An in-situ `GaugeRecorder` writing ``gauges.nc`` and ``gauges_profiles.nc`` in ``run_dir``.
 
     The paddle of ``wavemaker`` (default: the ``wavemaker`` file of ``run_dir``, if any) is
@@ -283,7 +288,7 @@ def run_case(
     setup = _setup_for_directory(run_dir, generated.indat, zmax=generated.indat.vlz)
     setup.config_overrides["i_compat"] = int(sphysics_compat)
     setup.vtk = vtk
-    if gauges_path is not None:
+    if gauges_path is not None and sampler is not None:
         _copy_into(gauges_path, run_dir, manifest)
         setup.gauge_file, setup.still_water_level = gauges_path.name, still_water_level
         setup.gauge_recorder = gauge_recorder(sampler, generated.indat, run_dir,

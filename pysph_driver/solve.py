@@ -40,6 +40,7 @@ from concurrent.futures import Future, ThreadPoolExecutor
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -60,6 +61,9 @@ from .particles import ParticleSet
 from .progress import Progress
 from .rundir import Manifest
 from .vtk_out import VtkSeries, vtp_name
+
+if TYPE_CHECKING:  # netCDF4 is imported only by runs with gauges
+    from .netcdf_out import GaugeRecorder
 
 BODIES_RESTART = "Floating_Bodies.RESTART"
 BODY_HISTORY = "MovingBodyHistory.out"
@@ -207,7 +211,7 @@ class RunSetup:
     normals: Normals | None = None
     paddle: PaddleMotion | None = None
     gate: GateMotion | None = None
-    gauge_recorder: object | None = None  # GaugeRecorder: .record(time, particles), .close()
+    gauge_recorder: GaugeRecorder | None = None  # .record(time, particles, output), .close()
     config_overrides: dict = field(default_factory=dict)
     gauge_file: str | None = None  # name of the gauge CSV in the run directory (for --resume)
     still_water_level: float | None = None
@@ -314,8 +318,10 @@ def solve(
         writer.submit(vtk.task("IPART", solver.time, particles))
     gauge_records = [loop.gauge_records]  # records in the gauge files once the writer is done
     if recorder is not None and resume is None:  # the initial state is the first record
-        first = "IPART" if legacy is None else "RESTART"
-        writer.submit(lambda t=solver.time: recorder.record(t, particles, first))  # type: ignore[attr-defined]
+        def record_initial(gauges: GaugeRecorder = recorder, t: float = solver.time) -> None:
+            gauges.record(t, particles, "IPART" if legacy is None else "RESTART")
+
+        writer.submit(record_initial)
         gauge_records[0] += 1
     kernel_thread = KernelThread(summary.threads)
     stop = StopSignals(solver.request_stop)
