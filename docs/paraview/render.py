@@ -1,4 +1,4 @@
-"""Render the README's picture of a ``--vtk`` series with VTK, off screen (no ParaView, no display).
+"""Draw a ``--vtk`` series with the vtk package alone, off screen (no ParaView, no display).
 
     python docs/paraview/render.py                    # runs the dam break with --vtk, then renders
     python docs/paraview/render.py --run runs/db-vtk  # renders an existing series
