@@ -5,12 +5,13 @@ from __future__ import annotations
 import shutil
 import warnings
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from .check import case_warnings
 from .errors import InputPathError, SphdriveWarning, UnsupportedOptionError
 from .legacy.indat import Indat, read_indat
 from .legacy.normals import read_normals
-from .legacy.objects import read_gate, read_wavemaker
+from .legacy.objects import Wavemaker, read_gate, read_wavemaker
 from .legacy.particles_io import read_particle_file
 from .legacy.text_outputs import Restart, write_restart
 from .legacy_restart import legacy_restart, restart_particles
@@ -18,6 +19,11 @@ from .motion import gate_from_record, paddle_from_wavemaker, paddle_mean_x, wedg
 from .particles import ParticleSet
 from .rundir import Manifest, prepare_output_dir, remove_outputs, require_input_dir
 from .solve import RunSetup, RunSummary, solve
+from .vtk_out import require_vtk
+
+if TYPE_CHECKING:  # netCDF4 and the gauge code are imported only by runs with gauges
+    from .gauges import GaugeSampler
+    from .netcdf_out import GaugeRecorder
 
 GAUGE_SUFFIX = ".gauges.csv"
 
@@ -53,7 +59,7 @@ def default_gauges(case_file: Path) -> Path | None:
 def gauge_sampler(
     gauges_path: Path, indat: Indat, particles: ParticleSet, paddle_x: float | None,
     still_water_level: float | None = None,
-) -> object:
+) -> GaugeSampler:
     """The `GaugeSampler` of a gauge file; raises `GaugeError` for gauges outside the flume."""
     from .gauges import GaugeSampler, read_gauges
 
@@ -61,12 +67,20 @@ def gauge_sampler(
     return GaugeSampler(gauges, indat, particles, still_water_level=still_water_level)
 
 
-def gauge_recorder(sampler: object, indat: Indat, run_dir: Path, append_after: int | None = None) -> object:
-    """An in-situ `GaugeRecorder` writing ``gauges.nc`` and ``gauges_profiles.nc`` in ``run_dir``."""
+def gauge_recorder(sampler: GaugeSampler, indat: Indat, run_dir: Path, append_after: int | None = None,
+                   wavemaker: Wavemaker | None = None) -> GaugeRecorder:
+    """An in-situ `GaugeRecorder` writing ``gauges.nc`` and ``gauges_profiles.nc`` in ``run_dir``.
+
+    The paddle of ``wavemaker`` (default: the ``wavemaker`` file of ``run_dir``, if any) is
+    described in ``paddle_*`` global attributes (`cf.paddle_attributes`).
+    """
+    from .cf import paddle_attributes
     from .netcdf_out import GaugeRecorder, metadata_from
 
+    if wavemaker is None and (run_dir / "wavemaker").is_file():
+        wavemaker = read_wavemaker(run_dir / "wavemaker")
     return GaugeRecorder(run_dir / "gauges.nc", run_dir / "gauges_profiles.nc", sampler, metadata_from(indat),
-                         append_after=append_after)
+                         append_after=append_after, attributes=paddle_attributes(wavemaker))
 
 
 def _read_ipart(case_dir: Path, indat: Indat) -> ParticleSet:
@@ -119,6 +133,7 @@ def solve_directory(
     output: Path | str | None = None,
     overwrite: bool = False,
     sphysics_compat: bool = False,
+    vtk: bool = False,
 ) -> RunSummary:
     """Run the solver in an existing legacy case directory.
 
@@ -141,9 +156,14 @@ def solve_directory(
     sphysics_compat
         Reproduce the original SPHysics' recorded defects (config ``i_compat = 1``), for
         side-by-side comparisons; the default is the corrected behaviour.
+    vtk
+        Also write the ParaView series (`pysph_driver.vtk_out`): IPART.vtp, PART_####.vtp,
+        EPART.vtp and particles.pvd, from the output thread.
     """
     from .support import check_directory_supported
 
+    if vtk:
+        require_vtk()
     case_dir = require_input_dir(case_dir, ("INDAT", "IPART"))
     if output is not None:
         run_dir = prepare_output_dir(Path(output), overwrite, protect=[case_dir / "INDAT"])
@@ -167,6 +187,7 @@ def solve_directory(
     particles = _read_ipart(case_dir, indat)
     setup = _setup_for_directory(case_dir, indat, zmax=indat.vlz)
     setup.config_overrides["i_compat"] = int(sphysics_compat)
+    setup.vtk = vtk
     if restart is not None:
         piston = setup.paddle is not None and setup.paddle.paddle_type == 1
         particles = restart_particles(case_dir, indat, particles, restart,
@@ -193,6 +214,7 @@ def run_case(
     progress: bool | None = None,
     max_particles: int | None = None,
     sphysics_compat: bool = False,
+    vtk: bool = False,
 ) -> RunSummary:
     """Parse and generate a case file, write the legacy inputs, solve, write the outputs.
 
@@ -221,7 +243,7 @@ def run_case(
         Refuse a case estimated to need more particles (`CaseTooLargeError`, before anything
         is built); default `pysph_driver.estimate.DEFAULT_MAX_PARTICLES` and half the
         machine's memory; a value given here lifts the memory limit.
-    sphysics_compat
+    sphysics_compat, vtk
         See `solve_directory`.
 
     Warns
@@ -234,6 +256,8 @@ def run_case(
     from .generator import generate_all
     from .support import check_case_supported
 
+    if vtk:
+        require_vtk()
     case_file = Path(case_file)
     case = parse_case_file(case_file)
     check_case_supported(case)
@@ -263,10 +287,12 @@ def run_case(
     manifest.add(write_case_directory(generated, run_dir))
     setup = _setup_for_directory(run_dir, generated.indat, zmax=generated.indat.vlz)
     setup.config_overrides["i_compat"] = int(sphysics_compat)
-    if gauges_path is not None:
+    setup.vtk = vtk
+    if gauges_path is not None and sampler is not None:
         _copy_into(gauges_path, run_dir, manifest)
         setup.gauge_file, setup.still_water_level = gauges_path.name, still_water_level
-        setup.gauge_recorder = gauge_recorder(sampler, generated.indat, run_dir)
+        setup.gauge_recorder = gauge_recorder(sampler, generated.indat, run_dir,
+                                              wavemaker=generated.wavemaker)
     return solve(generated.indat, generated.particles, run_dir, setup, tmax=tmax, threads=threads,
                  progress=progress)
 
@@ -313,13 +339,17 @@ def resume_run(
     particles = _read_ipart(run_dir, indat)
     setup = _setup_for_directory(run_dir, indat, zmax=indat.vlz)
     setup.config_overrides["i_compat"] = int(cp.config.get("i_compat", 0))
+    setup.vtk = cp.vtk
+    if cp.vtk:
+        require_vtk()
     if cp.gauge_file is not None:
         sampler = gauge_sampler(run_dir / cp.gauge_file, indat, particles, paddle_mean_x(run_dir),
                                 cp.still_water_level)
         setup.gauge_file, setup.still_water_level = cp.gauge_file, cp.still_water_level
         setup.gauge_recorder = gauge_recorder(sampler, indat, run_dir, append_after=cp.loop.gauge_records)
-    later = [p for p in run_dir.iterdir() if p.name == "EPART" or (
-        p.name[:5] in ("PART_", "VORT_") and p.name[5:].isdigit() and int(p.name[5:]) > cp.loop.ngrab)]
+    later = [p for p in run_dir.iterdir() if p.name in ("EPART", "EPART.vtp") or (
+        p.name[:5] in ("PART_", "VORT_") and p.name[5:].removesuffix(".vtp").isdigit()
+        and int(p.name[5:].removesuffix(".vtp")) > cp.loop.ngrab)]
     for path in later:  # outputs of the earlier run after its checkpoint
         path.unlink()
     return solve(indat, particles, run_dir, setup, tmax=tmax, threads=threads, progress=progress, resume=cp)

@@ -40,6 +40,7 @@ from concurrent.futures import Future, ThreadPoolExecutor
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -59,6 +60,10 @@ from .motion import GateMotion, PaddleMotion, WedgeMotion
 from .particles import ParticleSet
 from .progress import Progress
 from .rundir import Manifest
+from .vtk_out import VtkSeries, vtp_name
+
+if TYPE_CHECKING:  # netCDF4 is imported only by runs with gauges
+    from .netcdf_out import GaugeRecorder
 
 BODIES_RESTART = "Floating_Bodies.RESTART"
 BODY_HISTORY = "MovingBodyHistory.out"
@@ -206,12 +211,13 @@ class RunSetup:
     normals: Normals | None = None
     paddle: PaddleMotion | None = None
     gate: GateMotion | None = None
-    gauge_recorder: object | None = None  # GaugeRecorder: .record(time, particles), .close()
+    gauge_recorder: GaugeRecorder | None = None  # .record(time, particles, output), .close()
     config_overrides: dict = field(default_factory=dict)
     gauge_file: str | None = None  # name of the gauge CSV in the run directory (for --resume)
     still_water_level: float | None = None
     bodies: object | None = None  # FloatingBodies (Floating_Bodies.txt); RESTART/history files if set
     wedge: WedgeMotion | None = None
+    vtk: bool = False  # the ParaView series (IPART/PART_####/EPART.vtp + particles.pvd, `vtk_out`)
 
 
 def solve(
@@ -307,6 +313,16 @@ def solve(
     recorder = setup.gauge_recorder
     bar = Progress(tmax, enabled=progress)
     writer = OutputWriter()
+    vtk = VtkSeries(run_dir, [(float(t), str(n)) for t, n in loop.vtk], manifest.add)  # particles.pvd
+    if setup.vtk and resume is None and legacy is None:  # the initial state: IPART's values, at t = 0
+        writer.submit(vtk.task("IPART", solver.time, particles))
+    gauge_records = [loop.gauge_records]  # records in the gauge files once the writer is done
+    if recorder is not None and resume is None:  # the initial state is the first record
+        def record_initial(gauges: GaugeRecorder = recorder, t: float = solver.time) -> None:
+            gauges.record(t, particles, "IPART" if legacy is None else "RESTART")
+
+        writer.submit(record_initial)
+        gauge_records[0] += 1
     kernel_thread = KernelThread(summary.threads)
     stop = StopSignals(solver.request_stop)
     wall0 = _time.perf_counter()
@@ -342,17 +358,24 @@ def solve(
         summary.last_output, summary.last_output_time = name, time_now
         progress_record = asdict(summary)
         part = name.startswith("PART_")
-        n_records = (recorder.n_records + 1 if part else recorder.n_records) if recorder is not None else 0
+        if recorder is not None and part:
+            gauge_records[0] += 1
         # The loop state after this output (an EPART row is not carried into a resumed run).
         final = name == "EPART"  # its DT row and history rows are not carried into a resumed run
         after = LoopState(ngrab=ngrab, t_energy=t_energy, dt_rows=dt_before if final else
                           [list(map(float, r)) for r in dt_rows], energy_rows=energy_now,
-                          files=[f for f in summary.files if f.startswith("PART_")], gauge_records=n_records,
+                          files=[f for f in summary.files if f.startswith("PART_")],
+                          gauge_records=gauge_records[0],  # the final record is rewritten by a resumed run
                           body_history=history_before if final else history_text,
-                          detail=[detail.t_last, detail.count, detail.last_step])
+                          detail=[detail.t_last, detail.count, detail.last_step],
+                          vtk=[[t, n] for t, n in vtk.entries])  # before this output's own entry
         checkpoint = Checkpoint(real=state[0], integer=state[1], loop=after, config=asdict(config),
                                 time=time_now, itime=itime, tmax=tmax, gauge_file=setup.gauge_file,
-                                still_water_level=setup.still_water_level)
+                                still_water_level=setup.still_water_level, vtk=setup.vtk)
+        vtk_due = setup.vtk and (part or final) and vtk.last_time != time_now  # a stop right after a PART
+        write_vtk = vtk.task(name, time_now, frame, vort) if vtk_due else None
+        if write_vtk is not None and part:  # a PART's entry is carried into a resumed run, EPART's not
+            after.vtk.append([time_now, vtp_name(name)])
 
         def write() -> None:
             vort_name = [f"VORT_{ngrab:04d}"] if vort is not None else []
@@ -367,8 +390,10 @@ def solve(
                 manifest.add([BODIES_RESTART, BODY_HISTORY])
                 write_floating_bodies_restart(run_dir / BODIES_RESTART, setup.bodies, bodies)  # type: ignore
                 write_body_history(run_dir / BODY_HISTORY, history_text)
-            if recorder is not None and part:
-                recorder.record(time_now, frame)
+            if recorder is not None and (part or (final and recorder.last_time != time_now)):
+                recorder.record(time_now, frame, name)  # the final state too, unless it is the last PART
+            if write_vtk is not None:  # before this output's checkpoint, which names it
+                write_vtk()
             write_checkpoint(run_dir / CHECKPOINT, checkpoint)
             write_summary(run_dir / "run.json", progress_record)
 

@@ -53,8 +53,9 @@ def test_python_blocks_run_as_written(
     ds = namespace["ds"]
     assert ds.sizes["gauge"] == 24 and ds.sizes["time"] >= 1  # type: ignore[attr-defined]
     times = np.asarray(ds.time.values)  # type: ignore[attr-defined]
-    assert times.dtype.kind == "f" and 0.05 <= times[0] <= 0.06  # float seconds: PART_0001 just after 0.05 s
-    g01 = namespace["by_name"].eta.sel(gauge_name="G01")  # type: ignore[attr-defined]
+    # float seconds: the initial state (IPART) first, the final state (EPART, t = tmax) last
+    assert times.dtype.kind == "f" and times[0] == 0.0 and 0.05 <= times[-1] <= 0.07
+    g01 = ds.eta.sel(gauge="G01")  # type: ignore[attr-defined]
     assert g01.shape == (ds.sizes["time"],)  # type: ignore[attr-defined]
     assert namespace["u"].dims == ("time", "z")  # type: ignore[attr-defined]
     for name in ("ds", "profiles"):
