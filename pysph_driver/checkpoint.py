@@ -1,12 +1,14 @@
 """The checkpoint file of a run: what ``--resume`` continues from, bit for bit.
 
-``sphdrive-checkpoint.npz`` in the run directory is rewritten (atomically)
-after every PART file and at the end or stop of a run. It holds the kernel's
+``sphdrive-checkpoint.npz`` in the run directory is rewritten (atomically) at
+the start of a run, at output steps on a wall clock of its own
+(`pysph_driver.controls.RunControls.checkpoint_interval`) and at the end or stop. It holds the kernel's
 complete run state (`Solver.checkpoint`: two flat buffers in the kernel's own
 layout, version-checked by the kernel) and the output loop's own state (the PART
 number, the ENERGY clock, the DT and ENERGY rows written so far, the number of
 gauge records), with the solver configuration it was made with, so that a
-resumed run can check that its inputs are the same. It is an NPZ file of plain
+resumed run can check that its inputs are the same, and the run's controls
+(output clocks, settled start), so that it goes on with the same ones. It is an NPZ file of plain
 arrays and one JSON string: no pickles, so reading one runs no code.
 """
 
@@ -57,6 +59,8 @@ class Checkpoint:
     tmax: float
     gauge_file: str | None = None
     still_water_level: float | None = None
+    controls: dict[str, Any] | None = None  #: RunControls.to_dict() (None: a checkpoint without them)
+    settle_steps: int = 0                #: steps of the settled start before t = 0
 
 
 def write_checkpoint(path: Path, cp: Checkpoint) -> Path:
@@ -65,7 +69,7 @@ def write_checkpoint(path: Path, cp: Checkpoint) -> Path:
     meta = {
         "format_version": FORMAT_VERSION, "loop": cp.loop.__dict__, "config": cp.config, "time": cp.time,
         "itime": cp.itime, "tmax": cp.tmax, "gauge_file": cp.gauge_file,
-        "still_water_level": cp.still_water_level,
+        "still_water_level": cp.still_water_level, "controls": cp.controls, "settle_steps": cp.settle_steps,
     }
     tmp = path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
     try:
@@ -103,6 +107,7 @@ def read_checkpoint(path: Path) -> Checkpoint:
             real=real, integer=integer, loop=LoopState(**meta["loop"]), config=meta["config"],
             time=float(meta["time"]), itime=int(meta["itime"]), tmax=float(meta["tmax"]),
             gauge_file=meta.get("gauge_file"), still_water_level=meta.get("still_water_level"),
+            controls=meta.get("controls"), settle_steps=int(meta.get("settle_steps", 0)),
         )
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise InputPathError(f"{path} is not a readable sphdrive checkpoint ({exc})") from None

@@ -29,6 +29,13 @@ def _positive_float(text: str) -> float:
     return value
 
 
+def _nonnegative_float(text: str) -> float:
+    value = float(text)
+    if not value >= 0:
+        raise argparse.ArgumentTypeError(f"must be 0 or positive, got {text}")
+    return value
+
+
 def _positive_int(text: str) -> int:
     value = int(text)
     if value < 1:
@@ -67,7 +74,8 @@ def build_parser() -> argparse.ArgumentParser:
     _size_option(run)
     _compat_option(run)
     _gauge_options(run, "default: <case>.gauges.csv next to the case file, if present")
-    run.add_argument("-q", "--quiet", action="store_true", help="no progress output")
+    _control_options(run)
+    run.add_argument("-q", "--quiet", action="store_true", help="no progress output (run.log still gets it)")
 
     check = sub.add_parser("check", help="parse and validate a case file and print a readable summary")
     check.add_argument("case", type=Path, help="SPHysics case file")
@@ -95,6 +103,7 @@ def build_parser() -> argparse.ArgumentParser:
     solve.add_argument("--resume", action="store_true",
                        help="continue the run in DIR from its last checkpoint (see run --resume)")
     _gauge_options(solve, "default: none")
+    _control_options(solve)
     solve.add_argument("-q", "--quiet", action="store_true")
 
     conv = sub.add_parser("convert", help="turn PART files into CF NetCDF gauge datasets",
@@ -106,7 +115,8 @@ def build_parser() -> argparse.ArgumentParser:
     conv.add_argument("--gauges", type=Path, required=True, metavar="FILE", help="gauge CSV: name,x")
     conv.add_argument("-o", "--output", type=Path, required=True, metavar="OUT.nc")
     conv.add_argument("--still-water-level", type=float, default=None, metavar="Z",
-                      help="still-water level [m] (default: h_SWL of INDAT)")
+                      help="still-water level [m] (default: the filled water level at the gauges in "
+                           "IPART, with a warning where it is not h_SWL; h_SWL of INDAT without IPART)")
 
     an = sub.add_parser("analyze", help="surf-zone analysis of a run's gauge files (NetCDF + CSV summary)",
                         description="Wave height and period, set-up, phase-averaged surface and velocity, "
@@ -155,7 +165,36 @@ def _gauge_options(parser: argparse.ArgumentParser, default: str) -> None:
     parser.add_argument("--gauges", type=Path, default=None, metavar="FILE",
                         help=f"gauge CSV (name,x) for in-situ NetCDF gauges ({default})")
     parser.add_argument("--still-water-level", type=float, default=None, metavar="Z",
-                        help="still-water level for the gauges [m] (default: h_SWL)")
+                        help="still-water level for the gauges [m] (default: the filled water level at "
+                             "the gauges in the generated particles, with a warning where it is not h_SWL)")
+
+
+def _control_options(parser: argparse.ArgumentParser) -> None:
+    from .controls import DEFAULT_CHECKPOINT_INTERVAL
+
+    parser.add_argument("--out", type=_positive_float, default=None, metavar="DT",
+                        help="PART (and ENERGY) output interval [s], overriding INDAT's out")
+    parser.add_argument("--no-part", action="store_true",
+                        help="gauges only: no PART_####, VORT_#### or RESTART files (EPART, DT with its "
+                             "EPART row, ENERGY, the gauges and the checkpoint for --resume are written; "
+                             "an SPHysics restart, i_restartRun 1 or 3, needs PART files)")
+    parser.add_argument("--gauge-interval", type=_positive_float, default=None, metavar="DT",
+                        help="interval of the in-situ gauge records [s] (default: the PART interval)")
+    parser.add_argument("--checkpoint-interval", type=_nonnegative_float, default=DEFAULT_CHECKPOINT_INTERVAL,
+                        metavar="S", help="wall seconds between the checkpoints that --resume continues "
+                        "from (also written at the start, end and stop; 0: at every output; default "
+                        f"{DEFAULT_CHECKPOINT_INTERVAL:g})")
+    parser.add_argument("--settle", type=_nonnegative_float, default=0.0, metavar="T",
+                        help="settled start: let the particles relax for T simulated seconds with the "
+                             "paddle, gate and wedge at rest, then set the clock to 0 and start them "
+                             "(default 0; recorded in run.json)")
+
+
+def _controls(args: argparse.Namespace) -> object:
+    from .controls import RunControls
+
+    return RunControls(out=args.out, part_files=not args.no_part, gauge_interval=args.gauge_interval,
+                       checkpoint_interval=args.checkpoint_interval, settle_time=args.settle)
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -164,27 +203,48 @@ def _run(args: argparse.Namespace) -> int:
     if (args.case is None) == (args.resume is None):
         raise UsageError("run needs a CASE file, or --resume RUNDIR without one")
     if args.resume is not None:
+        _resume_refusals(args, "run --resume")
         summary = resume_run(args.resume, tmax=args.tmax, threads=args.threads,
                              progress=False if args.quiet else None)
         print(summary.describe())
         return 0
     summary = run_case(args.case, args.output, tmax=args.tmax, threads=args.threads,
                        overwrite=args.overwrite, gauges=args.gauges, max_particles=args.max_particles,
-                       sphysics_compat=args.sphysics_compat,
+                       sphysics_compat=args.sphysics_compat, controls=_controls(args),  # type: ignore[arg-type]
                        still_water_level=args.still_water_level, progress=False if args.quiet else None)
     print(summary.describe())
     return 0
 
 
-def _check(args: argparse.Namespace) -> int:
-    from .check import check_case_file
-    from .support import check_case_supported
+def _resume_refusals(args: argparse.Namespace, what: str) -> None:
+    """A resumed run keeps the controls of its checkpoint: refuse new ones."""
+    from .controls import DEFAULT_CHECKPOINT_INTERVAL
 
+    options = (("--out", args.out), ("--no-part", args.no_part or None),
+               ("--gauge-interval", args.gauge_interval), ("--settle", args.settle or None))
+    given = [name for name, value in options if value is not None]
+    if args.checkpoint_interval != DEFAULT_CHECKPOINT_INTERVAL:
+        given.append("--checkpoint-interval")
+    if given:
+        raise UsageError(f"{what} goes on with the output clocks of its checkpoint: no {', '.join(given)}")
+
+
+def _check(args: argparse.Namespace) -> int:
+    from .casefile import parse_case_file
+    from .check import check_case_file
+    from .errors import printable
+    from .support import unsupported_options
+
+    refusals = unsupported_options(parse_case_file(args.case))
+    if refusals:  # every one at once, on the one line of a user error
+        items = "; ".join(f"{Path(exc.file).name}:{exc.line}: {printable(exc.found, 300)}"
+                          for exc in refusals)
+        print(f"sphdrive: {len(refusals)} unsupported option(s): {items}", file=sys.stderr)
+        return refusals[0].exit_code
     limits = {} if args.max_particles is None else {"max_particles": args.max_particles,
                                                     "max_memory_bytes": None}
     result = check_case_file(args.case, **limits)  # counts from the geometry: nothing is generated
     print(result.text)
-    check_case_supported(result.case)
     print("solver: every option of this case is supported")
     return 0
 
@@ -205,6 +265,7 @@ def _solve(args: argparse.Namespace) -> int:
     if args.resume:
         if args.output is not None or args.gauges is not None or args.overwrite:
             raise UsageError("solve --resume continues DIR as it is: no -o, --gauges or --overwrite")
+        _resume_refusals(args, "solve --resume")
         summary = resume_run(args.directory, tmax=args.tmax, threads=args.threads,
                              progress=False if args.quiet else None)
         print(summary.describe())
@@ -213,7 +274,8 @@ def _solve(args: argparse.Namespace) -> int:
     summary = solve_directory(args.directory, tmax=args.tmax, threads=args.threads, gauges=args.gauges,
                               still_water_level=args.still_water_level,
                               progress=False if args.quiet else None, output=args.output,
-                              overwrite=args.overwrite, sphysics_compat=args.sphysics_compat)
+                              overwrite=args.overwrite, sphysics_compat=args.sphysics_compat,
+                              controls=_controls(args))  # type: ignore[arg-type]
     print(summary.describe())
     return 0
 

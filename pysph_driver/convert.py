@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from .gauges import GaugeSampler, read_gauges
+from .gauges import GaugeSampler, read_gauges, still_water_sampler
 from .legacy import read_run_directory
 from .motion import paddle_mean_x
 from .netcdf_out import GaugeRecorder
@@ -42,8 +42,10 @@ def convert_run(
     out_path
         The eta (timeSeries) file, e.g. ``OUT.nc``; the profiles go to ``OUT_profiles.nc``.
     still_water_level
-        z of the still water [m]; default INDAT's ``h_SWL`` (which SPHysics uses as the
-        depth for the sound speed and which is not always the still-water level).
+        z of the still water [m]; default the filled water level of the directory's IPART
+        (`pysph_driver.gauges.still_water`; a `SphdriveWarning` where it is not INDAT's
+        ``h_SWL``, which SPHysics uses as the depth for the sound speed), or ``h_SWL``
+        without an IPART.
 
     Returns
     -------
@@ -64,6 +66,12 @@ def convert_run(
 
         raise LegacyFormatError(Path(run_dir), 0, "no PART_#### files to convert")
     gauges = read_gauges(gauges_path, paddle_x=paddle_mean_x(Path(run_dir)))
+    ipart = Path(run_dir) / "IPART"
+    if still_water_level is None and ipart.is_file():
+        from .runner import read_ipart
+
+        sampler = still_water_sampler(gauges, run.indat, read_ipart(Path(run_dir), run.indat))
+        still_water_level = sampler.still_water_level
     sampler = GaugeSampler(gauges, run.indat, run.frames[0][1], still_water_level=still_water_level)
     eta_path = Path(out_path)
     prof_path = profile_path_for(eta_path)

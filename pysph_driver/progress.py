@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import sys
 import time
+from collections.abc import Callable
 
 
 class Progress:
@@ -15,11 +16,19 @@ class Progress:
         Simulated end time [s].
     enabled
         ``None``: a bar if stderr is a terminal, else plain lines about every
-        10 % of the run; ``False``: nothing.
+        10 % of the run; ``False``: nothing on the terminal.
+    log
+        Called with each plain progress line (about every 10 % of the run), whatever
+        ``enabled`` says, e.g. `pysph_driver.runlog.RunLog.line`.
+    label
+        Prefix of the plain lines (e.g. ``"settling: "``).
     """
 
-    def __init__(self, tmax: float, enabled: bool | None = None) -> None:
+    def __init__(self, tmax: float, enabled: bool | None = None, log: Callable[[str], None] | None = None,
+                 label: str = "") -> None:
         self.tmax = tmax
+        self.log = log
+        self.label = label
         self.enabled = enabled is not False
         self.tty = enabled is not False and sys.stderr.isatty()
         self._t0 = time.perf_counter()
@@ -33,7 +42,7 @@ class Progress:
 
     def update(self, sim_time: float, steps: int) -> None:
         """Report that the run has reached ``sim_time`` after ``steps`` steps."""
-        if not self.enabled:
+        if not (self.enabled or self.log is not None):
             return
         wall = time.perf_counter() - self._t0
         rate = steps / wall if wall > 0 else 0.0
@@ -41,13 +50,16 @@ class Progress:
             self._bar.n = min(sim_time, self.tmax)
             self._bar.set_postfix_str(f"{rate:.0f} steps/s", refresh=False)
             self._bar.refresh()
-            return
         decile = int(10 * min(sim_time, self.tmax) / self.tmax) if self.tmax > 0 else 10
         if decile > self._last_line:
             self._last_line = decile
             eta = max(wall * (self.tmax - sim_time) / sim_time, 0.0) if sim_time > 0 else float("nan")
-            print(f"t = {sim_time:.4f} / {self.tmax:.4f} s, {steps} steps, {rate:.0f} steps/s, "
-                  f"ETA {eta:.0f} s", file=sys.stderr, flush=True)
+            line = (f"{self.label}t = {sim_time:.4f} / {self.tmax:.4f} s, {steps} steps, {rate:.0f} steps/s, "
+                    f"ETA {eta:.0f} s")
+            if self.log is not None:
+                self.log(line)
+            if self.enabled and self._bar is None:
+                print(line, file=sys.stderr, flush=True)
 
     def close(self) -> None:
         """Close the bar."""

@@ -45,7 +45,7 @@ MANIFEST = "sphdrive-manifest.json"
 """The file that lists what sphdrive wrote into a directory."""
 
 OUTPUT_NAMES = re.compile(
-    r"(PART_\d{4,}|EPART|DT|ENERGY|VORT_\d{4,}|DETPART_\d{4,}|run\.json|gauges(_profiles)?\.nc"
+    r"(PART_\d{4,}|EPART|DT|ENERGY|VORT_\d{4,}|DETPART_\d{4,}|run\.json|run\.log|gauges(_profiles)?\.nc"
     r"|MovingBodyHistory\.out|Floating_Bodies\.RESTART|sphdrive-checkpoint\.npz)"
 )
 """Names of the files a solve writes (RESTART aside: in a legacy directory it may be an input)."""

@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import shutil
 import warnings
+from collections.abc import Callable
 from pathlib import Path
 
 from .check import case_warnings
+from .controls import RunControls
 from .errors import InputPathError, SphdriveWarning, UnsupportedOptionError
 from .legacy.indat import Indat, read_indat
 from .legacy.normals import read_normals
@@ -17,6 +19,7 @@ from .legacy_restart import legacy_restart, restart_particles
 from .motion import gate_from_record, paddle_from_wavemaker, paddle_mean_x, wedge_from_directory
 from .particles import ParticleSet
 from .rundir import Manifest, prepare_output_dir, remove_outputs, require_input_dir
+from .runlog import RUN_LOG, RunLog, held_warnings
 from .solve import RunSetup, RunSummary, solve
 
 GAUGE_SUFFIX = ".gauges.csv"
@@ -52,24 +55,61 @@ def default_gauges(case_file: Path) -> Path | None:
 
 def gauge_sampler(
     gauges_path: Path, indat: Indat, particles: ParticleSet, paddle_x: float | None,
-    still_water_level: float | None = None,
+    still_water_level: float | None = None, what: str = "filled",
 ) -> object:
-    """The `GaugeSampler` of a gauge file; raises `GaugeError` for gauges outside the flume."""
-    from .gauges import GaugeSampler, read_gauges
+    """The `GaugeSampler` of a gauge file; raises `GaugeError` for gauges outside the flume.
+
+    The still-water level defaults to the filled water level of ``particles``
+    (`pysph_driver.gauges.still_water`), with a `SphdriveWarning` where it is not h_SWL.
+    """
+    from .gauges import read_gauges, still_water_sampler
 
     gauges = read_gauges(gauges_path, paddle_x=paddle_x)
-    return GaugeSampler(gauges, indat, particles, still_water_level=still_water_level)
+    return still_water_sampler(gauges, indat, particles, still_water_level, what=what)
 
 
-def gauge_recorder(sampler: object, indat: Indat, run_dir: Path, append_after: int | None = None) -> object:
-    """An in-situ `GaugeRecorder` writing ``gauges.nc`` and ``gauges_profiles.nc`` in ``run_dir``."""
+def gauge_recorder(sampler: object, indat: Indat, run_dir: Path, append_after: int | None = None,
+                   settle_time: float = 0.0) -> object:
+    """An in-situ `GaugeRecorder` writing ``gauges.nc`` and ``gauges_profiles.nc`` in ``run_dir``.
+
+    ``settle_time`` (a settled start, `pysph_driver.settle`) is written with INDAT's
+    values, as the global attribute ``case_settle_time``.
+    """
     from .netcdf_out import GaugeRecorder, metadata_from
 
-    return GaugeRecorder(run_dir / "gauges.nc", run_dir / "gauges_profiles.nc", sampler, metadata_from(indat),
+    metadata = {**metadata_from(indat), "settle_time": float(settle_time)}
+    return GaugeRecorder(run_dir / "gauges.nc", run_dir / "gauges_profiles.nc", sampler, metadata,
                          append_after=append_after)
 
 
-def _read_ipart(case_dir: Path, indat: Indat) -> ParticleSet:
+def _start(indat: Indat, particles: ParticleSet, run_dir: Path, setup: RunSetup, gauges: Path | None,
+           paddle_x: float | None, still_water_level: float | None, sampler: object, threads: int | None,
+           progress: bool | None) -> tuple[ParticleSet, RunSetup]:
+    """Settle (if asked), then the gauges: the initial particles and the completed set-up of a new run."""
+    from .settle import settle
+
+    settle_time = setup.controls.settle_time
+    if settle_time > 0:
+        particles, setup.settle_steps = settle(indat, particles, setup, threads=threads, progress=progress)
+        if gauges is not None:  # the still-water level of the settled water
+            sampler = gauge_sampler(gauges, indat, particles, paddle_x, still_water_level, what="settled")
+    if sampler is not None:
+        setup.still_water_level = sampler.still_water_level  # type: ignore[attr-defined]
+        setup.gauge_recorder = gauge_recorder(sampler, indat, run_dir, settle_time=settle_time)
+    return particles, setup
+
+
+def _solve_logged(run_dir: Path, manifest: Manifest, early: list,
+                  call: Callable[[RunLog], RunSummary]) -> RunSummary:
+    """``call(log)`` with ``run.log`` of ``run_dir`` open (appended), the ``early`` warnings first."""
+    manifest.add([RUN_LOG])
+    with RunLog(run_dir / RUN_LOG) as log, log.warnings_logged():
+        for w in early:
+            log.line(f"warning: {w.message}")
+        return call(log)  # solve logs how the run ended
+
+
+def read_ipart(case_dir: Path, indat: Indat) -> ParticleSet:
     """The IPART of a case directory, with the moving-boundary count of its Floating_Bodies.txt."""
     nbfm = indat.nbf
     if (case_dir / "Floating_Bodies.txt").exists():
@@ -119,6 +159,7 @@ def solve_directory(
     output: Path | str | None = None,
     overwrite: bool = False,
     sphysics_compat: bool = False,
+    controls: RunControls | None = None,
 ) -> RunSummary:
     """Run the solver in an existing legacy case directory.
 
@@ -141,6 +182,8 @@ def solve_directory(
     sphysics_compat
         Reproduce the original SPHysics' recorded defects (config ``i_compat = 1``), for
         side-by-side comparisons; the default is the corrected behaviour.
+    controls
+        Output clocks, output choice, checkpoint clock and settled start (`RunControls`).
     """
     from .support import check_directory_supported
 
@@ -159,26 +202,44 @@ def solve_directory(
         case_dir = run_dir
     indat = read_indat(case_dir / "INDAT")
     check_directory_supported(case_dir, indat)
+    if indat.i_restartRun in (1, 3) and output is None and controls is not None and controls.settle_time > 0:
+        raise InputPathError("a settled start (--settle) cannot be combined with an SPHysics restart "
+                             "(i_restartRun 1 or 3)")
     restart = legacy_restart(case_dir, indat, overwrite) if output is None else None
     if output is None and restart is None:
         remove_outputs(case_dir, overwrite)
         if overwrite and indat.i_restartRun == 2:  # a new run with checkpointing: a zero RESTART
             write_restart(case_dir / "RESTART", Restart(0, 0.0, 0, indat.dt))
-    particles = _read_ipart(case_dir, indat)
+    particles = read_ipart(case_dir, indat)
     setup = _setup_for_directory(case_dir, indat, zmax=indat.vlz)
     setup.config_overrides["i_compat"] = int(sphysics_compat)
+    generated = particles  # IPART: the still water of the gauges' default level
     if restart is not None:
         piston = setup.paddle is not None and setup.paddle.paddle_type == 1
         particles = restart_particles(case_dir, indat, particles, restart,
                                       compat_piston=sphysics_compat and piston)
-    if gauges is not None:
-        sampler = gauge_sampler(Path(gauges), indat, particles, paddle_mean_x(case_dir), still_water_level)
-        if Path(gauges).resolve() != (case_dir / Path(gauges).name).resolve():
-            _copy_into(Path(gauges), case_dir, Manifest(case_dir))  # kept with the run (for --resume)
-        setup.gauge_file, setup.still_water_level = Path(gauges).name, still_water_level
-        setup.gauge_recorder = gauge_recorder(sampler, indat, case_dir)
-    return solve(indat, particles, case_dir, setup, tmax=tmax, threads=threads, progress=progress,
-                 legacy=restart)
+    setup.controls = controls or RunControls()
+    gauges_path = Path(gauges) if gauges is not None else None
+    paddle_x = paddle_mean_x(case_dir)
+    settling = setup.controls.settle_time > 0
+    with held_warnings() as early:
+        sampler = None
+        if gauges_path is not None:  # checked now; a settled start reads its still-water level later
+            level = indat.h_SWL if settling and still_water_level is None else still_water_level
+            sampler = gauge_sampler(gauges_path, indat, generated, paddle_x, level)
+    if gauges_path is not None:
+        if gauges_path.resolve() != (case_dir / gauges_path.name).resolve():
+            _copy_into(gauges_path, case_dir, Manifest(case_dir))  # kept with the run (for --resume)
+        setup.gauge_file = gauges_path.name
+
+    def call(log: RunLog) -> RunSummary:
+        setup.log = log
+        start, _ = _start(indat, particles, case_dir, setup, gauges_path, paddle_x, still_water_level,
+                          sampler, threads, progress)
+        return solve(indat, start, case_dir, setup, tmax=tmax, threads=threads, progress=progress,
+                     legacy=restart)
+
+    return _solve_logged(case_dir, Manifest(case_dir), early, call)
 
 
 def run_case(
@@ -193,6 +254,7 @@ def run_case(
     progress: bool | None = None,
     max_particles: int | None = None,
     sphysics_compat: bool = False,
+    controls: RunControls | None = None,
 ) -> RunSummary:
     """Parse and generate a case file, write the legacy inputs, solve, write the outputs.
 
@@ -214,7 +276,9 @@ def run_case(
         Gauge CSV (``name,x``) for in-situ NetCDF gauges; default ``<case>.gauges.csv``
         next to the case file if it exists.
     still_water_level
-        Still-water level for the gauges [m]; default h_SWL.
+        Still-water level for the gauges [m]; default the filled water level of the
+        generated particles (`pysph_driver.gauges.still_water`; a `SphdriveWarning` where
+        it differs from h_SWL).
     progress
         See `solve`.
     max_particles
@@ -223,6 +287,9 @@ def run_case(
         machine's memory; a value given here lifts the memory limit.
     sphysics_compat
         See `solve_directory`.
+    controls
+        Output clocks (``out`` override, gauge interval), output choice (no PART files),
+        checkpoint clock and settled start (`pysph_driver.controls.RunControls`).
 
     Warns
     -----
@@ -242,19 +309,21 @@ def run_case(
             f"i_restartRun = {case.numerics.i_restartRun} restarts an earlier run in its own directory: "
             "set it in that run's INDAT and use `sphdrive solve RUNDIR` (or `sphdrive run --resume RUNDIR`)"))
     estimate = check_case_size(case, max_particles)
-    for text in case_warnings(case, estimate):
-        warnings.warn(text, SphdriveWarning, stacklevel=2)
-    generated = generate_all(case)
-    gauges_path = Path(gauges) if gauges is not None else default_gauges(case_file)
-    if gauges_path is not None and not gauges_path.is_file():
-        what = "is not a regular file" if gauges_path.exists() else "no such gauge file"
-        raise InputPathError(f"{gauges_path}: {what}")
-    sampler = None
-    if gauges_path is not None:  # checked before anything is written
+    with held_warnings() as early:
+        for text in case_warnings(case, estimate):
+            warnings.warn(text, SphdriveWarning, stacklevel=2)
+        generated = generate_all(case)
+        gauges_path = Path(gauges) if gauges is not None else default_gauges(case_file)
+        if gauges_path is not None and not gauges_path.is_file():
+            what = "is not a regular file" if gauges_path.exists() else "no such gauge file"
+            raise InputPathError(f"{gauges_path}: {what}")
+        sampler = None
         wm = generated.wavemaker
         paddle_x = wm.X_PaddleCentre if wm.iopt_wavemaker == 1 else None
-        sampler = gauge_sampler(gauges_path, generated.indat, generated.particles, paddle_x,
-                                still_water_level)
+        settling = controls is not None and controls.settle_time > 0
+        if gauges_path is not None:  # checked before anything is written
+            level = generated.indat.h_SWL if settling and still_water_level is None else still_water_level
+            sampler = gauge_sampler(gauges_path, generated.indat, generated.particles, paddle_x, level)
     protect = [p for p in (case_file, gauges_path, generated.paddle_file) if p is not None]
     run_dir = prepare_output_dir(Path(run_dir) if run_dir else Path("runs") / case_file.stem, overwrite,
                                  protect=protect)
@@ -263,12 +332,18 @@ def run_case(
     manifest.add(write_case_directory(generated, run_dir))
     setup = _setup_for_directory(run_dir, generated.indat, zmax=generated.indat.vlz)
     setup.config_overrides["i_compat"] = int(sphysics_compat)
+    setup.controls = controls or RunControls()
     if gauges_path is not None:
         _copy_into(gauges_path, run_dir, manifest)
-        setup.gauge_file, setup.still_water_level = gauges_path.name, still_water_level
-        setup.gauge_recorder = gauge_recorder(sampler, generated.indat, run_dir)
-    return solve(generated.indat, generated.particles, run_dir, setup, tmax=tmax, threads=threads,
-                 progress=progress)
+        setup.gauge_file = gauges_path.name
+
+    def call(log: RunLog) -> RunSummary:
+        setup.log = log
+        start, _ = _start(generated.indat, generated.particles, run_dir, setup, gauges_path, paddle_x,
+                          still_water_level, sampler, threads, progress)
+        return solve(generated.indat, start, run_dir, setup, tmax=tmax, threads=threads, progress=progress)
+
+    return _solve_logged(run_dir, manifest, early, call)
 
 
 def resume_run(
@@ -310,16 +385,24 @@ def resume_run(
         raise RunDirectoryError(f"{run_dir}: the run already reached t = {cp.time:.6g} s "
                                 f"(tmax {cp.tmax:g} s); give a larger --tmax to continue it")
     check_directory_supported(run_dir, indat)
-    particles = _read_ipart(run_dir, indat)
+    particles = read_ipart(run_dir, indat)
     setup = _setup_for_directory(run_dir, indat, zmax=indat.vlz)
     setup.config_overrides["i_compat"] = int(cp.config.get("i_compat", 0))
+    setup.controls = RunControls.from_dict(cp.controls)
     if cp.gauge_file is not None:
         sampler = gauge_sampler(run_dir / cp.gauge_file, indat, particles, paddle_mean_x(run_dir),
                                 cp.still_water_level)
         setup.gauge_file, setup.still_water_level = cp.gauge_file, cp.still_water_level
-        setup.gauge_recorder = gauge_recorder(sampler, indat, run_dir, append_after=cp.loop.gauge_records)
+        setup.gauge_recorder = gauge_recorder(sampler, indat, run_dir, append_after=cp.loop.gauge_records,
+                                              settle_time=setup.controls.settle_time)
     later = [p for p in run_dir.iterdir() if p.name == "EPART" or (
         p.name[:5] in ("PART_", "VORT_") and p.name[5:].isdigit() and int(p.name[5:]) > cp.loop.ngrab)]
     for path in later:  # outputs of the earlier run after its checkpoint
         path.unlink()
-    return solve(indat, particles, run_dir, setup, tmax=tmax, threads=threads, progress=progress, resume=cp)
+
+    def call(log: RunLog) -> RunSummary:
+        setup.log = log
+        return solve(indat, particles, run_dir, setup, tmax=tmax, threads=threads, progress=progress,
+                     resume=cp)
+
+    return _solve_logged(run_dir, Manifest(run_dir), [], call)

@@ -4,7 +4,10 @@ The output timing follows SPHysics (``sphysics_reference.md`` §1.3, §5.1):
 there is no PART file at t = 0 (IPART plays that role); PART_k is written at
 the end of the first step that *starts* at or after ``trec_ini + k*out``; DT
 gets one line per PART file and one for EPART; RESTART is rewritten after
-every PART; VORT_k follows PART_k when ``i_vort = 1``. ENERGY gets a row at
+every PART; VORT_k follows PART_k when ``i_vort = 1``. ``out`` may be
+overridden, PART files left out (gauges only: no PART_####, VORT_#### or
+RESTART, DT holds the EPART row only) and the gauges recorded on a clock of
+their own (`pysph_driver.controls.RunControls`). ENERGY gets a row at
 t = 0 and then, as in SPHysics, at the end of the first step that starts more
 than ``out`` after the previous row (a clock of its own, not aligned with PART).
 DETPART_k (§5.6, `DetailClock`) follows the step that *ends* in [t_sta_det,
@@ -27,6 +30,12 @@ SPHysics; the exact stop state is in the checkpoint), the NetCDF files are close
 at once. ``run.json`` is written when the run starts and after every output
 (``"status": "running"``), so that even after SIGKILL it says how far the run
 got; every other file is written atomically or synced per record.
+
+The checkpoint for ``--resume`` (`pysph_driver.checkpoint`) is taken at the
+start, at the first output step at least ``checkpoint_interval`` wall seconds
+after the previous one, and at the end or stop: copying the kernel state at
+every PART output cost about half of Python's share of the wall time.
+``run.log`` (`pysph_driver.runlog`) gets the progress lines and messages.
 """
 
 from __future__ import annotations
@@ -45,6 +54,7 @@ import numpy as np
 
 from . import __version__
 from .checkpoint import CHECKPOINT, Checkpoint, LoopState, write_checkpoint
+from .controls import CheckpointClock, RunControls
 from .detail import DetailClock
 from .errors import Interrupted, RunDirectoryError
 from .legacy._common import atomic_write_text
@@ -59,6 +69,7 @@ from .motion import GateMotion, PaddleMotion, WedgeMotion
 from .particles import ParticleSet
 from .progress import Progress
 from .rundir import Manifest
+from .runlog import RunLog
 
 BODIES_RESTART = "Floating_Bodies.RESTART"
 BODY_HISTORY = "MovingBodyHistory.out"
@@ -91,6 +102,12 @@ class RunSummary:
     last_output: str = ""
     last_output_time: float = 0.0
     files: list[str] = field(default_factory=list)
+    controls: dict = field(default_factory=dict)  # RunControls of the run (output clocks, settling)
+    settle_time: float = 0.0  # simulated seconds of settling before t = 0 (RunControls.settle_time)
+    settle_steps: int = 0  # the steps that settling took
+    still_water_level: float | None = None  # the gauges' still-water level [m]
+    gauge_records: int = 0
+    checkpoints: int = 0  # checkpoints written in this session
 
     def write(self, path: Path) -> None:
         """Write the summary as JSON, atomically."""
@@ -108,6 +125,8 @@ class RunSummary:
             f"{self.wall_s_per_sim_s:.1f} s per simulated s; "
             f"{100 * self.python_share:.1f} % outside the kernel)\n"
             f"particles lost: {self.particles_lost}"
+            + (f"\nsettled start : {self.settle_time:g} s ({self.settle_steps} steps) before t = 0"
+               if self.settle_time > 0 else "")
         )
 
 
@@ -212,6 +231,9 @@ class RunSetup:
     still_water_level: float | None = None
     bodies: object | None = None  # FloatingBodies (Floating_Bodies.txt); RESTART/history files if set
     wedge: WedgeMotion | None = None
+    controls: RunControls = field(default_factory=RunControls)
+    log: RunLog | None = None  # run.log of the run directory
+    settle_steps: int = 0  # the steps of a settled start (`pysph_driver.settle`) already taken
 
 
 def solve(
@@ -269,33 +291,46 @@ def solve(
     """
     setup = setup or RunSetup()
     run_dir = Path(run_dir)
+    controls = setup.controls
+    log = setup.log
     if threads is not None:
         set_num_threads(threads)
     tmax = indat.tmax if tmax is None else float(tmax)
+    out = controls.interval(indat.out)
+    gauge_dt = controls.gauge_step(indat.out)
     config = SolverConfig.from_indat(indat, **setup.config_overrides)
-    solver = Solver(config, particles, normals=setup.normals, paddle=setup.paddle, gate=setup.gate,
-                    bodies=setup.bodies, wedge=setup.wedge)  # type: ignore[arg-type]
-    loop = LoopState()
-    if resume is not None:
-        if resume.config != asdict(config):
-            changed = sorted(k for k in resume.config if resume.config.get(k) != asdict(config).get(k))
-            raise RunDirectoryError(f"{run_dir}: the inputs differ from those of the checkpoint "
-                                    f"({', '.join(changed) or 'fields'}); it cannot be resumed")
-        solver.restore(resume.real, resume.integer)
-        loop = resume.loop
-    elif legacy is not None:
-        rec = legacy.record
-        solver.set_restart_clock(rec.time, rec.itime, rec.dt)
-        if setup.paddle is not None or setup.gate is not None or setup.wedge is not None:
-            solver.place_boundaries_at(rec.time)
-        loop = LoopState(ngrab=rec.ngrab, t_energy=rec.time, dt_rows=legacy.dt_rows)
+    kernel_thread = KernelThread(get_num_threads())
+    try:
+        settle_steps = resume.settle_steps if resume is not None else setup.settle_steps
+        solver = Solver(config, particles, normals=setup.normals, paddle=setup.paddle, gate=setup.gate,
+                        bodies=setup.bodies, wedge=setup.wedge)  # type: ignore[arg-type]
+        loop = LoopState()
+        if resume is not None:
+            if resume.config != asdict(config):
+                changed = sorted(k for k in resume.config if resume.config.get(k) != asdict(config).get(k))
+                raise RunDirectoryError(f"{run_dir}: the inputs differ from those of the checkpoint "
+                                        f"({', '.join(changed) or 'fields'}); it cannot be resumed")
+            solver.restore(resume.real, resume.integer)
+            loop = resume.loop
+        elif legacy is not None:
+            rec = legacy.record
+            solver.set_restart_clock(rec.time, rec.itime, rec.dt)
+            if setup.paddle is not None or setup.gate is not None or setup.wedge is not None:
+                solver.place_boundaries_at(rec.time)
+            loop = LoopState(ngrab=rec.ngrab, t_energy=rec.time, dt_rows=legacy.dt_rows)
+    except BaseException:
+        kernel_thread.close()
+        raise
     history = [loop.body_history]  # MovingBodyHistory.out so far
     summary = RunSummary(
         run_dir=str(run_dir), np=particles.np, nb=particles.nb, n_fluid=particles.n_fluid,
         threads=get_num_threads(), tmax=tmax, resumed_from=resume.time if resume is not None else None,
+        controls=controls.to_dict(), settle_time=controls.settle_time, settle_steps=settle_steps,
+        still_water_level=getattr(getattr(setup.gauge_recorder, "sampler", None), "still_water_level", None),
     )
     summary.files = list(loop.files)
-    summary.n_part_files = loop.ngrab
+    summary.n_part_files = loop.ngrab if controls.part_files else 0
+    summary.gauge_records = loop.gauge_records
     manifest = Manifest(run_dir)
     manifest.add(["run.json", "ENERGY", CHECKPOINT])
     summary.write(run_dir / "run.json")
@@ -305,12 +340,17 @@ def solve(
     if dt_rows:  # a resumed run: DT as at the checkpoint (a stop's EPART row is dropped)
         write_dt(run_dir / "DT", DtLog(*np.array(dt_rows).T))
     recorder = setup.gauge_recorder
-    bar = Progress(tmax, enabled=progress)
+    bar = Progress(tmax, enabled=progress, log=log.line if log is not None else None)
     writer = OutputWriter()
-    kernel_thread = KernelThread(summary.threads)
     stop = StopSignals(solver.request_stop)
     wall0 = _time.perf_counter()
     kernel = [0.0]  # wall time inside the Fortran time loop
+    if log is not None:
+        what = f"resumed from t = {resume.time:.6g} s" if resume is not None else "started"
+        log.line(f"sphdrive {__version__}: run {what}, {particles.np} particles, {summary.threads} "
+                 f"thread(s), to t = {tmax:g} s; PART every {out:g} s"
+                 + ("" if controls.part_files else " (not written: --no-part)")
+                 + (f", gauges every {gauge_dt:g} s" if recorder is not None else ""))
 
     def timed_advance(t_end: float, max_steps: int = 2**31 - 1) -> int:
         t0 = _time.perf_counter()
@@ -319,18 +359,18 @@ def solve(
         finally:
             kernel[0] += _time.perf_counter() - t0
 
-    def record(name: str, ngrab: int) -> None:
+    def progress_update() -> dict:
+        summary.sim_time, summary.steps, summary.particles_lost = solver.time, solver.itime, solver.nlost
+        return asdict(summary)
+
+    def record(name: str, ngrab: int, frame: ParticleSet | None = None) -> None:
         # Copies of everything the files need are taken now (the kernel goes on
         # meanwhile); the files are written by the writer thread, in order.
-        frame = solver.particles()
+        frame = solver.particles() if frame is None else frame
         time_now, itime, dt_next = solver.time, solver.itime, solver.dt
-        state = solver.checkpoint()
-        energy_now = [list(map(float, row)) for row in energy_rows]
-        dt_before = [list(map(float, row)) for row in dt_rows]
         dt_rows.append((time_now, *solver.dt_record))
         dt_log = DtLog(*np.array(dt_rows).T)
         bodies = solver.body_state() if setup.bodies is not None else None
-        history_before = history[0]
         if bodies is not None:
             history[0] += format_history_rows(time_now, bodies[:, :6])
         history_text = history[0]
@@ -338,21 +378,9 @@ def solve(
         if indat.i_vort == 1 and name.startswith("PART_"):
             vort = solver.compute_vorticity()
         summary.files.append(name)
-        summary.sim_time, summary.steps, summary.particles_lost = time_now, itime, solver.nlost
         summary.last_output, summary.last_output_time = name, time_now
-        progress_record = asdict(summary)
+        progress_record = progress_update()
         part = name.startswith("PART_")
-        n_records = (recorder.n_records + 1 if part else recorder.n_records) if recorder is not None else 0
-        # The loop state after this output (an EPART row is not carried into a resumed run).
-        final = name == "EPART"  # its DT row and history rows are not carried into a resumed run
-        after = LoopState(ngrab=ngrab, t_energy=t_energy, dt_rows=dt_before if final else
-                          [list(map(float, r)) for r in dt_rows], energy_rows=energy_now,
-                          files=[f for f in summary.files if f.startswith("PART_")], gauge_records=n_records,
-                          body_history=history_before if final else history_text,
-                          detail=[detail.t_last, detail.count, detail.last_step])
-        checkpoint = Checkpoint(real=state[0], integer=state[1], loop=after, config=asdict(config),
-                                time=time_now, itime=itime, tmax=tmax, gauge_file=setup.gauge_file,
-                                still_water_level=setup.still_water_level)
 
         def write() -> None:
             vort_name = [f"VORT_{ngrab:04d}"] if vort is not None else []
@@ -367,15 +395,40 @@ def solve(
                 manifest.add([BODIES_RESTART, BODY_HISTORY])
                 write_floating_bodies_restart(run_dir / BODIES_RESTART, setup.bodies, bodies)  # type: ignore
                 write_body_history(run_dir / BODY_HISTORY, history_text)
-            if recorder is not None and part:
-                recorder.record(time_now, frame)
-            write_checkpoint(run_dir / CHECKPOINT, checkpoint)
             write_summary(run_dir / "run.json", progress_record)
 
         writer.submit(write)
 
+    def record_gauges(frame: ParticleSet) -> None:
+        time_now = solver.time
+        summary.gauge_records += 1
+        progress_record = progress_update()
+
+        def write() -> None:
+            recorder.record(time_now, frame)  # type: ignore[union-attr]
+            write_summary(run_dir / "run.json", progress_record)
+
+        writer.submit(write)
+
+    def take_checkpoint() -> None:
+        # The whole run state between two steps, with the output loop's state (no EPART row).
+        state = solver.checkpoint()
+        after = LoopState(ngrab=ngrab, t_energy=t_energy, dt_rows=[list(map(float, r)) for r in dt_rows],
+                          energy_rows=[list(map(float, row)) for row in energy_rows],
+                          files=[f for f in summary.files if f.startswith("PART_")],
+                          gauge_records=summary.gauge_records, body_history=history[0],
+                          detail=[detail.t_last, detail.count, detail.last_step])
+        checkpoint = Checkpoint(real=state[0], integer=state[1], loop=after, config=asdict(config),
+                                time=solver.time, itime=solver.itime, tmax=tmax, gauge_file=setup.gauge_file,
+                                still_water_level=summary.still_water_level,
+                                controls=controls.to_dict(), settle_steps=settle_steps)
+        summary.checkpoints += 1
+        clock.mark()
+        writer.submit(lambda: write_checkpoint(run_dir / CHECKPOINT, checkpoint))
+
     ngrab = loop.ngrab
     t_energy = loop.t_energy  # time of the last ENERGY row
+    clock = CheckpointClock(controls.checkpoint_interval)
     detail = DetailClock(indat.dtrec_det, indat.t_sta_det, indat.t_end_det, t_last=solver.time)
     if loop.detail:  # a resumed run: the detailed-recording clock as at the checkpoint
         detail.t_last, detail.count, detail.last_step = (loop.detail[0], int(loop.detail[1]),
@@ -390,10 +443,14 @@ def solve(
     try:
         with stop.installed():
             try:
+                if resume is None:  # a run killed before its first checkpoint resumes from here
+                    take_checkpoint()
                 while solver.time < tmax:
-                    t_part = indat.trec_ini + (ngrab + 1) * indat.out
-                    t_energy_next = t_energy + indat.out
-                    t_stop = min(t_part, np.nextafter(t_energy_next, np.inf), tmax)
+                    t_part = indat.trec_ini + (ngrab + 1) * out if controls.part_files else np.inf
+                    t_gauge = (indat.trec_ini + (summary.gauge_records + 1) * gauge_dt
+                               if recorder is not None else np.inf)
+                    t_energy_next = t_energy + out
+                    t_stop = min(t_part, t_gauge, np.nextafter(t_energy_next, np.inf), tmax)
                     t_detail = detail.target(solver.time)
                     if t_detail >= t_stop or solver.time >= t_stop:
                         timed_advance(t_stop)
@@ -407,24 +464,31 @@ def solve(
                         break  # the last step started before the next output time: no output
                     # The step that starts at or after an output time is that output's step.
                     part_due = solver.time >= t_part
+                    gauge_due = solver.time >= t_gauge
                     energy_due = solver.time > t_energy_next
-                    if not (part_due or energy_due):
+                    if not (part_due or energy_due or gauge_due):
                         continue  # stopped for a DETPART only
                     if timed_advance(np.inf, 1) == 0:
                         break  # stopped before that step: the stop state is written below
-                    if energy_due:  # first, so that a PART's checkpoint of this step holds the row
+                    if energy_due:  # first, so that a checkpoint of this step holds the row
                         t_energy = solver.time
                         energy_rows.append(solver.energy())
+                    frame = solver.particles() if part_due or gauge_due else None
                     if part_due:
                         ngrab += 1
-                        record(f"PART_{ngrab:04d}", ngrab)
+                        record(f"PART_{ngrab:04d}", ngrab, frame)
                         summary.n_part_files = ngrab
+                    if gauge_due:
+                        record_gauges(frame)  # type: ignore[arg-type]
                     if energy_due:
                         energy_log = EnergyLog(*np.array(energy_rows).T)
                         writer.submit(lambda log=energy_log: write_energy(run_dir / "ENERGY", log))
+                    if clock.due():
+                        take_checkpoint()
                     record_detail()
                     bar.update(solver.time, solver.itime)
-                record("EPART", ngrab)  # the end state, or the state at a stop
+                take_checkpoint()  # the end state, or the exact state at a stop
+                record("EPART", ngrab)
                 writer.wait()
             finally:
                 kernel_thread.close()
@@ -454,4 +518,8 @@ def solve(
             if solver.time > time0:
                 summary.wall_s_per_sim_s = summary.wall_time_s / (solver.time - time0)
             summary.write(run_dir / "run.json")
+            if log is not None:
+                log.line(f"run {summary.status}" + (f": {summary.error}" if summary.error else ""))
+                log.line(summary.describe())
     return summary
+

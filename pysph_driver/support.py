@@ -15,17 +15,33 @@ from .legacy.indat import Indat
 from .legacy.particles_io import check_particle_rows
 
 
-def check_case_supported(case: Case) -> None:
-    """Raise `UnsupportedOptionError` for the first option the solver cannot run."""
+def case_refusals(case: Case) -> list[UnsupportedOptionError]:
+    """Every option of ``case`` that the generator builds but the solver cannot run."""
     run = case.run
     path = case.path or "<case>"
+    found: list[UnsupportedOptionError] = []
 
     def refuse(key: str, what: str, line: int | None = None) -> None:
-        raise UnsupportedOptionError(path, line if line is not None else case.line_of(key), what)
+        found.append(UnsupportedOptionError(path, line if line is not None else case.line_of(key), what))
 
     if run.iRiemannSolver != 0 and case.numerics.iBC != 1:
         refuse("iRiemannSolver", f"a Riemann solver (iRiemannSolver = {run.iRiemannSolver}) needs repulsive "
                                  "boundaries (iBC = 1): SPHysics has no Riemann pair terms for dynamic ones")
+    return found
+
+
+def check_case_supported(case: Case) -> None:
+    """Raise `UnsupportedOptionError` for the first option the solver cannot run."""
+    refusals = case_refusals(case)
+    if refusals:
+        raise refusals[0]
+
+
+def unsupported_options(case: Case) -> list[UnsupportedOptionError]:
+    """Every option of ``case`` that sphdrive refuses (generator, then solver), sorted by line."""
+    from .generator import generator_refusals
+
+    return sorted(generator_refusals(case) + case_refusals(case), key=lambda e: e.line)
 
 
 def check_indat_supported(indat: Indat, source: Path | str) -> None:

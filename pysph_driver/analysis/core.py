@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import datetime as _dt
 import os
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -12,7 +13,7 @@ import xarray as xr
 from numpy.typing import NDArray
 
 from .. import __version__, cf
-from ..errors import InputPathError
+from ..errors import InputPathError, SphdriveWarning
 from .attributes import VARIABLES
 from .profiles import (
     depth_averaged_velocity,
@@ -23,7 +24,7 @@ from .profiles import (
     undertow,
 )
 from .waves import celerity, crest_phase, estimate_period, mean_level, phase_average, wave_statistics
-from .window import AnalysisConfig, AnalysisError, Window, resolve_window, time_seconds
+from .window import AnalysisConfig, AnalysisError, Window, resolve_window, start_up, time_seconds
 
 __all__ = ["analyze", "analyze_files", "profiles_path_for", "wavemaker_period"]
 
@@ -172,6 +173,11 @@ def analyze(
         coords["z"] = _var(("z",), np.asarray(profiles_ds["z"].values, dtype=np.float64), "z")
     ds = xr.Dataset(data, coords=coords)
     ds.attrs = _global_attributes(eta_ds.attrs, win, cfg)
+    settled, text = start_up(dict(eta_ds.attrs), win, float(t[0]), cfg)
+    ds.attrs["analysis_settled_start"] = np.int32(settled)
+    ds.attrs["analysis_start_up"] = text
+    if not settled and win.t_start - float(t[0]) < cfg.spinup_periods * win.period:
+        warnings.warn(f"analysis: {text}", SphdriveWarning, stacklevel=2)
     return ds
 
 

@@ -19,7 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 from .. import cf
 from ..errors import SphdriveError
 
-__all__ = ["AnalysisConfig", "AnalysisError", "Window", "resolve_window", "time_seconds"]
+__all__ = ["AnalysisConfig", "AnalysisError", "Window", "resolve_window", "start_up", "time_seconds"]
 
 
 class AnalysisError(SphdriveError, ValueError):
@@ -180,3 +180,28 @@ def resolve_window(
             f"shorter than one wave period (T = {period:g} s); run longer, or give t_start / n_periods"
         )
     return Window(end - n * period, end, float(period), int(n), period_source)
+
+
+def start_up(attrs: dict, win: Window, t_first: float, cfg: AnalysisConfig) -> tuple[int, str]:
+    """Whether the record had a settled start, and the ``analysis_start_up`` text that says so.
+
+    A run without a settled start (``case_settle_time`` absent or 0, `pysph_driver.settle`)
+    begins with the generated lattice's adjustment, which raises the surface by a few mm
+    at every gauge in the first tenths of a second; a window that starts less than
+    ``cfg.spinup_periods`` periods into such a record includes it (the CLI warns).
+
+    Returns
+    -------
+    (settled, text)
+        ``settled`` is 1 for a settled start, 0 otherwise.
+    """
+    settle = float(attrs.get("case_settle_time", 0.0) or 0.0)
+    if settle > 0:
+        return 1, (f"settled start: the particles relaxed for {settle:g} s with the paddle at rest before "
+                   "t = 0, so the lattice's start-up adjustment is not in the record")
+    lead = (win.t_start - t_first) / win.period
+    text = ("no settled start: the record begins with the generated lattice's start-up adjustment "
+            f"(a few mm at the gauges); the window starts {lead:.3g} periods into the record")
+    if lead < cfg.spinup_periods:
+        text += f", within the {cfg.spinup_periods:g}-period start-up: its set-up includes the adjustment"
+    return 0, text

@@ -9,6 +9,7 @@ from __future__ import annotations
 from .bed import bed_elevation
 from .definitions import Gauge, GaugeFileError, read_gauges, write_gauges
 from .sampler import PROFILE_FIELDS, GaugeSampler, SamplerParams, surface_offset
+from .still_water import filled_water_level, still_water_sampler
 
 __all__ = [
     "PROFILE_FIELDS",
@@ -17,7 +18,9 @@ __all__ = [
     "GaugeSampler",
     "SamplerParams",
     "bed_elevation",
+    "filled_water_level",
     "read_gauges",
+    "still_water_sampler",
     "surface_offset",
     "write_gauges",
 ]

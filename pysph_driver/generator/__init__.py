@@ -6,7 +6,8 @@ files); ``generate(case) -> (Indat, ParticleSet)``.
 
 from __future__ import annotations
 
-from .core import check_generator_supported, check_overlap, generate, generate_all
+from .core import check_generator_supported, check_overlap, generate, generate_all, generator_refusals
 from .result import Generated
 
-__all__ = ["Generated", "check_generator_supported", "check_overlap", "generate", "generate_all"]
+__all__ = ["Generated", "check_generator_supported", "check_overlap", "generate", "generate_all",
+           "generator_refusals"]

@@ -41,30 +41,39 @@ def _unsupported(case: Case, line: int, what: str) -> UnsupportedOptionError:
     return UnsupportedOptionError(case.path, line, f"{what} is not supported by the generator yet")
 
 
-def _check_supported(case: Case) -> BoxGeometry | BeachGeometry:
+def generator_refusals(case: Case) -> list[UnsupportedOptionError]:
+    """Every option of ``case`` that the generator cannot build, in case-file order of the checks."""
     g = case.geometry
+    if isinstance(g, ExternalGeometry):
+        return []
+    found: list[UnsupportedOptionError] = []
     if case.numerics.i_EoS == 2:
-        raise _unsupported(case, case.line_of("i_EoS"), "the ideal-gas equation of state")
+        found.append(_unsupported(case, case.line_of("i_EoS"), "the ideal-gas equation of state"))
     if g.periodic[2]:
-        raise _unsupported(case, case.line_of("geometry.iperZ"), "Z-periodic boundaries")
+        found.append(_unsupported(case, case.line_of("geometry.iperZ"), "Z-periodic boundaries"))
     if len(g.wavemakers) > 1:
-        raise UnsupportedOptionError(
+        found.append(UnsupportedOptionError(
             case.path, g.wavemakers[1].line,
             "a second wavemaker (SPHysics v2.2 generates its particles but never moves them)",
-        )  # fmt: skip
+        ))  # fmt: skip
     if len(g.gates) > 1:
-        raise UnsupportedOptionError(
+        found.append(UnsupportedOptionError(
             case.path, g.gates[1].line,
             "a second gate (the SPHysics v2.2 solver reads only the first gate; the others never move)",
-        )  # fmt: skip
-    if isinstance(g, BeachGeometry):
-        if g.solitary_wave is not None:
-            raise UnsupportedOptionError(
-                case.path, g.solitary_wave.line,
-                "the solitary wave (i_wave = 1) is broken in SPHysics v2.2 (it uses h before h is set)",
-            )  # fmt: skip
-        return g
-    return g
+        ))  # fmt: skip
+    if isinstance(g, BeachGeometry) and g.solitary_wave is not None:
+        found.append(UnsupportedOptionError(
+            case.path, g.solitary_wave.line,
+            "the solitary wave (i_wave = 1) is broken in SPHysics v2.2 (it uses h before h is set)",
+        ))  # fmt: skip
+    return found
+
+
+def _check_supported(case: Case) -> BoxGeometry | BeachGeometry:
+    refusals = generator_refusals(case)
+    if refusals:
+        raise refusals[0]
+    return case.geometry  # type: ignore[return-value]
 
 
 def check_generator_supported(case: Case) -> None:
@@ -292,4 +301,5 @@ def generate(case: Case, *, legacy_precision: bool = True) -> tuple[Indat, Parti
     return gen.indat, gen.particles
 
 
-__all__ = ["Generated", "check_generator_supported", "check_overlap", "generate", "generate_all"]
+__all__ = ["Generated", "check_generator_supported", "check_overlap", "generate", "generate_all",
+           "generator_refusals"]
