@@ -356,9 +356,9 @@ def resume_run(
     """Continue an interrupted or finished run from its checkpoint, bit-identically.
 
     ``run_dir`` is a run directory of `run_case` or `solve_directory`: its last
-    checkpoint (``sphdrive-checkpoint.npz``, written after every PART file and at
-    the end or stop) is restored, and the run goes on to ``tmax`` (default: an
-    interrupted run's own tmax, or the case's tmax of INDAT for a run that
+    checkpoint (``sphdrive-checkpoint.npz``, written at the start, on the wall clock of
+    `RunControls.checkpoint_interval` and at the end or stop) is restored, and the run
+    goes on to ``tmax`` (default: an interrupted run's own tmax, or the case's tmax of INDAT for a run that
     finished) exactly as if it had never stopped: the same steps, PART
     files numbered on, DT, ENERGY and the NetCDF gauges appended without gaps or
     duplicate times. Outputs written after the checkpoint (by a run killed

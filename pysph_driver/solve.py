@@ -192,12 +192,29 @@ class OutputWriter:
 
     The kernel releases the GIL while it advances, so the files of one output
     are written while the next interval is computed. At most one task waits: a
-    submit first waits for the previous task, and re-raises its error here.
+    submit first waits for the previous task, and re-raises its error here. The
+    files of one output step (PART, gauges, ENERGY, checkpoint) are `add`-ed and
+    submitted together by `flush`, so that the step waits at most once.
     """
 
     def __init__(self) -> None:
         self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="sphdrive-output")
         self._pending: Future[None] | None = None
+        self._batch: list[Callable[[], None]] = []
+
+    def add(self, task: Callable[[], None]) -> None:
+        """Queue ``task`` for the next `flush` (nothing is written yet)."""
+        self._batch.append(task)
+
+    def flush(self) -> None:
+        """Submit the queued tasks as one, after those submitted before."""
+        batch, self._batch = self._batch, []
+        if batch:
+            def run_batch() -> None:
+                for task in batch:
+                    task()
+
+            self.submit(run_batch)
 
     def submit(self, task: Callable[[], None]) -> None:
         """Write ``task``'s files after those submitted before."""
@@ -211,8 +228,9 @@ class OutputWriter:
             pending.result()
 
     def close(self) -> None:
-        """Finish the submitted writes and stop the thread."""
+        """Finish the queued and submitted writes and stop the thread."""
         try:
+            self.flush()
             self.wait()
         finally:
             self._pool.shutdown(wait=True)
@@ -268,7 +286,7 @@ def solve(
         Progress bar on a terminal, plain lines otherwise; ``False`` for silence.
     resume
         Continue from this checkpoint of an earlier run of the same inputs (written to
-        ``sphdrive-checkpoint.npz`` after every PART file and at the end or stop): the
+        ``sphdrive-checkpoint.npz`` at the start, on the checkpoint clock and at the end or stop): the
         run goes on bit-identically to the uninterrupted one, appending to its files.
     legacy
         An SPHysics restart (``i_restartRun`` 1 or 3, `pysph_driver.legacy_restart`):
@@ -397,7 +415,7 @@ def solve(
                 write_body_history(run_dir / BODY_HISTORY, history_text)
             write_summary(run_dir / "run.json", progress_record)
 
-        writer.submit(write)
+        writer.add(write)
 
     def record_gauges(frame: ParticleSet) -> None:
         time_now = solver.time
@@ -408,7 +426,7 @@ def solve(
             recorder.record(time_now, frame)  # type: ignore[union-attr]
             write_summary(run_dir / "run.json", progress_record)
 
-        writer.submit(write)
+        writer.add(write)
 
     def take_checkpoint() -> None:
         # The whole run state between two steps, with the output loop's state (no EPART row).
@@ -424,7 +442,7 @@ def solve(
                                 controls=controls.to_dict(), settle_steps=settle_steps)
         summary.checkpoints += 1
         clock.mark()
-        writer.submit(lambda: write_checkpoint(run_dir / CHECKPOINT, checkpoint))
+        writer.add(lambda: write_checkpoint(run_dir / CHECKPOINT, checkpoint))
 
     ngrab = loop.ngrab
     t_energy = loop.t_energy  # time of the last ENERGY row
@@ -445,6 +463,7 @@ def solve(
             try:
                 if resume is None:  # a run killed before its first checkpoint resumes from here
                     take_checkpoint()
+                    writer.flush()
                 while solver.time < tmax:
                     t_part = indat.trec_ini + (ngrab + 1) * out if controls.part_files else np.inf
                     t_gauge = (indat.trec_ini + (summary.gauge_records + 1) * gauge_dt
@@ -460,6 +479,7 @@ def solve(
                         timed_advance(np.inf, 1)  # DETPART every step (dtrec_det below dt)
                     bar.update(solver.time, solver.itime)
                     record_detail()
+                    writer.flush()
                     if solver.time >= tmax or stop.signal_name:
                         break  # the last step started before the next output time: no output
                     # The step that starts at or after an output time is that output's step.
@@ -482,13 +502,15 @@ def solve(
                         record_gauges(frame)  # type: ignore[arg-type]
                     if energy_due:
                         energy_log = EnergyLog(*np.array(energy_rows).T)
-                        writer.submit(lambda log=energy_log: write_energy(run_dir / "ENERGY", log))
+                        writer.add(lambda log=energy_log: write_energy(run_dir / "ENERGY", log))
                     if clock.due():
                         take_checkpoint()
                     record_detail()
+                    writer.flush()  # the files of this step, written while the kernel goes on
                     bar.update(solver.time, solver.itime)
                 take_checkpoint()  # the end state, or the exact state at a stop
                 record("EPART", ngrab)
+                writer.flush()
                 writer.wait()
             finally:
                 kernel_thread.close()
