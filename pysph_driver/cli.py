@@ -166,7 +166,8 @@ def _gauge_options(parser: argparse.ArgumentParser, default: str) -> None:
                         help=f"gauge CSV (name,x) for in-situ NetCDF gauges ({default})")
     parser.add_argument("--still-water-level", type=float, default=None, metavar="Z",
                         help="still-water level for the gauges [m] (default: the filled water level at "
-                             "the gauges in the generated particles, with a warning where it is not h_SWL)")
+                             "the gauges in the initial particles, IPART or the settled ones with --settle, "
+                             "with a warning where it is not h_SWL)")
 
 
 def _control_options(parser: argparse.ArgumentParser) -> None:

@@ -230,3 +230,22 @@ def test_check_lists_every_unsupported_option_at_once(tmp_path: Path,
     assert err.count("\n") == 1  # one line, as every user error
     assert "2 unsupported option(s)" in err
     assert "two.txt:10: the ideal-gas equation of state" in err and "two.txt:37: a Riemann solver" in err
+
+
+def test_solve_takes_the_same_controls(tmp_path: Path) -> None:
+    case = case_copy(tmp_path, tmax=0.02, out=0.01)
+    assert main(["generate", str(case), "-o", str(tmp_path / "dir")]) == 0
+    gauges = gauge_file(tmp_path)
+    code = main(["solve", str(tmp_path / "dir"), "--out", "0.005", "--no-part", "--gauges", str(gauges),
+                 "--gauge-interval", "0.004", "--checkpoint-interval", "0", "-q"])
+    assert code == 0
+    run = tmp_path / "dir"
+    assert not list(run.glob("PART_*")) and (run / "EPART").is_file()
+    record = json.loads((run / "run.json").read_text())
+    assert record["controls"] == {"out": 0.005, "part_files": False, "gauge_interval": 0.004,
+                                  "checkpoint_interval": 0.0, "settle_time": 0.0}
+    assert len(gauge_times(run)) == record["gauge_records"] in (4, 5)
+    assert record["checkpoints"] > 2  # the start, every output step, the end
+    assert "run.log" in read_manifest(run) and "run completed" in (run / "run.log").read_text()
+    energy = np.loadtxt(run / "ENERGY", ndmin=2)[:, 0]
+    assert len(energy) >= 4  # ENERGY follows --out: rows about 0.005 s apart
