@@ -44,6 +44,7 @@ import json
 import signal
 import threading
 import time as _time
+from collections import deque
 from collections.abc import Callable, Iterator
 from concurrent.futures import Future, ThreadPoolExecutor
 from contextlib import contextmanager
@@ -191,16 +192,19 @@ class OutputWriter:
     """One background thread that writes the output files in submission order.
 
     The kernel releases the GIL while it advances, so the files of one output
-    are written while the next interval is computed. At most one task waits: a
-    submit first waits for the previous task, and re-raises its error here. The
-    files of one output step (PART, gauges, ENERGY, checkpoint) are `add`-ed and
-    submitted together by `flush`, so that the step waits at most once.
+    are written while the next interval is computed. At most ``max_pending``
+    tasks wait (two: an ENERGY row often comes a few steps after a PART file,
+    and must not wait for that PART file to be written); a submit beyond them
+    waits for the oldest, and errors are re-raised here. The files of one output
+    step (PART, gauges, ENERGY, checkpoint) are `add`-ed and submitted together by
+    `flush`.
     """
 
-    def __init__(self) -> None:
+    def __init__(self, max_pending: int = 2) -> None:
         self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="sphdrive-output")
-        self._pending: Future[None] | None = None
+        self._pending: deque[Future[None]] = deque()
         self._batch: list[Callable[[], None]] = []
+        self.max_pending = max_pending
 
     def add(self, task: Callable[[], None]) -> None:
         """Queue ``task`` for the next `flush` (nothing is written yet)."""
@@ -218,14 +222,14 @@ class OutputWriter:
 
     def submit(self, task: Callable[[], None]) -> None:
         """Write ``task``'s files after those submitted before."""
-        self.wait()
-        self._pending = self._pool.submit(task)
+        while self._pending and (self._pending[0].done() or len(self._pending) >= self.max_pending):
+            self._pending.popleft().result()
+        self._pending.append(self._pool.submit(task))
 
     def wait(self) -> None:
         """Block until everything submitted is written; re-raise a writing error."""
-        pending, self._pending = self._pending, None
-        if pending is not None:
-            pending.result()
+        while self._pending:
+            self._pending.popleft().result()
 
     def close(self) -> None:
         """Finish the queued and submitted writes and stop the thread."""
