@@ -249,3 +249,34 @@ def test_solve_takes_the_same_controls(tmp_path: Path) -> None:
     assert "run.log" in read_manifest(run) and "run completed" in (run / "run.log").read_text()
     energy = np.loadtxt(run / "ENERGY", ndmin=2)[:, 0]
     assert len(energy) >= 4  # ENERGY follows --out: rows about 0.005 s apart
+
+
+def test_the_output_writer_lets_two_tasks_wait() -> None:
+    # an ENERGY row a few steps after a PART file must not wait for that PART file to be written
+    import threading
+    import time
+
+    from pysph_driver.solve import OutputWriter
+
+    writer = OutputWriter()
+    release, order = threading.Event(), []
+    writer.submit(lambda: (release.wait(10), order.append("part")))  # a slow PART file
+    writer.add(lambda: order.append("energy"))
+    start = time.monotonic()
+    writer.flush()  # returns at once (not after the 10-s PART file): two tasks may wait
+    assert time.monotonic() - start < 5.0
+    third = threading.Thread(target=writer.submit, args=(lambda: order.append("next"),))
+    third.start()
+    third.join(0.2)
+    assert third.is_alive()  # a third one waits for the oldest
+    release.set()
+    third.join(10)
+    writer.wait()
+    assert order == ["part", "energy", "next"]  # in submission order
+
+    def fail() -> None:
+        raise OSError(28, "No space left on device", "PART_0001")
+
+    writer.submit(fail)
+    with pytest.raises(OSError, match="No space"):
+        writer.close()
