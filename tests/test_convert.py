@@ -9,7 +9,7 @@ import pytest
 import xarray as xr
 
 from pysph_driver.convert import convert_run, profile_path_for
-from pysph_driver.errors import LegacyFormatError
+from pysph_driver.errors import LegacyFormatError, SphdriveWarning
 from pysph_driver.gauges import Gauge, write_gauges
 from pysph_driver.legacy import INDAT_FIELDS, read_run_directory
 from tests.test_netcdf import assert_cf_compliant
@@ -58,13 +58,17 @@ def test_convert_case3_flap_beach(tmp_path: Path) -> None:
 def test_convert_case1_dambreak(tmp_path: Path) -> None:
     # Case1: a 1 m wide, 2 m high water column released at t = 0; frames at t = 0.02, 0.04 s
     gauges = write_gauges([Gauge("column", 0.5), Gauge("mid", 2.0), Gauge("far", 3.5)], tmp_path / "g.csv")
-    eta_path, prof_path = convert_run(CASE1, gauges, tmp_path / "case1.nc")
+    # by default the filled water level: the column's top row (BCC, dz = 0.03 m) is at 1.995 m,
+    # 5 mm below h_SWL = 2.0 m, which a warning says; the scan reads a top row to O(dz/10)
+    with pytest.warns(SphdriveWarning, match="filled water level z = 1.9950 m, -5.0 mm"):
+        eta_path, prof_path = convert_run(CASE1, gauges, tmp_path / "case1.nc")
     with xr.open_dataset(eta_path) as ds:
-        assert ds.attrs["gauge_still_water_level"] == 2.0  # INDAT h_SWL by default
+        level = float(ds.attrs["gauge_still_water_level"])
+        assert level == pytest.approx(1.995, abs=0.1 * 0.03)
         eta = ds.eta.values
         assert np.all(np.abs(eta[:, 0]) < 0.03), eta  # the column top has barely moved
         assert np.all(np.isnan(eta[:, 1:])), "dry gauges report fill"
-        np.testing.assert_allclose(ds.still_water_depth.values, 2.0 - ds.bed_elevation.values)
+        np.testing.assert_allclose(ds.still_water_depth.values, level - ds.bed_elevation.values)
     with xr.open_dataset(prof_path) as ds:
         assert np.all(np.isnan(ds.u.values[:, 1:, :]))
         column = ds.u.values[:, 0, :]

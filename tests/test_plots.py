@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 from pathlib import Path
 
@@ -10,6 +11,7 @@ import pytest
 import xarray as xr
 
 from pysph_driver.analysis import AnalysisConfig, analyze, analyze_files, write_analysis
+from pysph_driver.errors import SphdriveWarning
 from pysph_driver.legacy import write_particle_file
 from pysph_driver.particles import ParticleSet
 from pysph_driver.plots import (
@@ -140,14 +142,16 @@ def test_plots_from_a_real_sf2005_run(sf2005_run: Path, tmp_path: Path) -> None:
         t = ds.time.values
     long_run = t[-1] - t[0] > 3 * 2.42
     period = 2.42 if long_run else (t[-1] - t[0]) / 2  # a mock period for a short run: two in the record
-    ds = analyze_files(
-        sf2005_run / "gauges.nc",
-        tmp_path / "analysis.nc",
-        period=period,
-        n_periods=2,
-        t_start=None if long_run else float(t[0]),
-        config=AnalysisConfig(n_phase_bins=8),
-    )
+    # a short record is analysed from its start, which holds the start-up: analyze warns
+    with pytest.warns(SphdriveWarning, match="start-up") if not long_run else contextlib.nullcontext():
+        ds = analyze_files(
+            sf2005_run / "gauges.nc",
+            tmp_path / "analysis.nc",
+            period=period,
+            n_periods=2,
+            t_start=None if long_run else float(t[0]),
+            config=AnalysisConfig(n_phase_bins=8),
+        )
     assert ds.sizes["gauge"] == 24 and (tmp_path / "analysis.csv").is_file()
     assert np.isfinite(ds.setup).all() and np.isfinite(ds.u_mean).any()
     paths = plot_all(
