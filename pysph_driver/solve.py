@@ -4,7 +4,10 @@ The output timing follows SPHysics (``sphysics_reference.md`` §1.3, §5.1):
 there is no PART file at t = 0 (IPART plays that role); PART_k is written at
 the end of the first step that *starts* at or after ``trec_ini + k*out``; DT
 gets one line per PART file and one for EPART; RESTART is rewritten after
-every PART; VORT_k follows PART_k when ``i_vort = 1``. ENERGY gets a row at
+every PART; VORT_k follows PART_k when ``i_vort = 1``. ``out`` may be
+overridden, PART files left out (gauges only: no PART_####, VORT_#### or
+RESTART, DT holds the EPART row only) and the gauges recorded on a clock of
+their own (`pysph_driver.controls.RunControls`). ENERGY gets a row at
 t = 0 and then, as in SPHysics, at the end of the first step that starts more
 than ``out`` after the previous row (a clock of its own, not aligned with PART).
 DETPART_k (§5.6, `DetailClock`) follows the step that *ends* in [t_sta_det,
@@ -27,6 +30,12 @@ SPHysics; the exact stop state is in the checkpoint), the NetCDF files are close
 at once. ``run.json`` is written when the run starts and after every output
 (``"status": "running"``), so that even after SIGKILL it says how far the run
 got; every other file is written atomically or synced per record.
+
+The checkpoint for ``--resume`` (`pysph_driver.checkpoint`) is taken at the
+start, at the first output step at least ``checkpoint_interval`` wall seconds
+after the previous one, and at the end or stop: copying the kernel state at
+every PART output cost about half of Python's share of the wall time.
+``run.log`` (`pysph_driver.runlog`) gets the progress lines and messages.
 """
 
 from __future__ import annotations
@@ -35,6 +44,7 @@ import json
 import signal
 import threading
 import time as _time
+from collections import deque
 from collections.abc import Callable, Iterator
 from concurrent.futures import Future, ThreadPoolExecutor
 from contextlib import contextmanager
@@ -46,6 +56,7 @@ import numpy as np
 
 from . import __version__
 from .checkpoint import CHECKPOINT, Checkpoint, LoopState, write_checkpoint
+from .controls import CheckpointClock, RunControls
 from .detail import DetailClock
 from .errors import Interrupted, RunDirectoryError
 from .legacy._common import atomic_write_text
@@ -60,7 +71,8 @@ from .motion import GateMotion, PaddleMotion, WedgeMotion
 from .particles import ParticleSet
 from .progress import Progress
 from .rundir import Manifest
-from .vtk_out import VtkSeries, vtp_name
+from .runlog import RunLog
+from .vtk_out import VtkSeries
 
 if TYPE_CHECKING:  # netCDF4 is imported only by runs with gauges
     from .netcdf_out import GaugeRecorder
@@ -96,6 +108,12 @@ class RunSummary:
     last_output: str = ""
     last_output_time: float = 0.0
     files: list[str] = field(default_factory=list)
+    controls: dict = field(default_factory=dict)  # RunControls of the run (output clocks, settling)
+    settle_time: float = 0.0  # simulated seconds of settling before t = 0 (RunControls.settle_time)
+    settle_steps: int = 0  # the steps that settling took
+    still_water_level: float | None = None  # the gauges' still-water level [m]
+    gauge_records: int = 0
+    checkpoints: int = 0  # checkpoints written in this session
 
     def write(self, path: Path) -> None:
         """Write the summary as JSON, atomically."""
@@ -113,6 +131,8 @@ class RunSummary:
             f"{self.wall_s_per_sim_s:.1f} s per simulated s; "
             f"{100 * self.python_share:.1f} % outside the kernel)\n"
             f"particles lost: {self.particles_lost}"
+            + (f"\nsettled start : {self.settle_time:g} s ({self.settle_steps} steps) before t = 0"
+               if self.settle_time > 0 else "")
         )
 
 
@@ -177,28 +197,49 @@ class OutputWriter:
     """One background thread that writes the output files in submission order.
 
     The kernel releases the GIL while it advances, so the files of one output
-    are written while the next interval is computed. At most one task waits: a
-    submit first waits for the previous task, and re-raises its error here.
+    are written while the next interval is computed. At most ``max_pending``
+    tasks wait (two: an ENERGY row often comes a few steps after a PART file,
+    and must not wait for that PART file to be written); a submit beyond them
+    waits for the oldest, and errors are re-raised here. The files of one output
+    step (PART, gauges, ENERGY, checkpoint) are `add`-ed and submitted together by
+    `flush`.
     """
 
-    def __init__(self) -> None:
+    def __init__(self, max_pending: int = 2) -> None:
         self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="sphdrive-output")
-        self._pending: Future[None] | None = None
+        self._pending: deque[Future[None]] = deque()
+        self._batch: list[Callable[[], None]] = []
+        self.max_pending = max_pending
+
+    def add(self, task: Callable[[], None]) -> None:
+        """Queue ``task`` for the next `flush` (nothing is written yet)."""
+        self._batch.append(task)
+
+    def flush(self) -> None:
+        """Submit the queued tasks as one, after those submitted before."""
+        batch, self._batch = self._batch, []
+        if batch:
+            def run_batch() -> None:
+                for task in batch:
+                    task()
+
+            self.submit(run_batch)
 
     def submit(self, task: Callable[[], None]) -> None:
         """Write ``task``'s files after those submitted before."""
-        self.wait()
-        self._pending = self._pool.submit(task)
+        while self._pending and (self._pending[0].done() or len(self._pending) >= self.max_pending):
+            self._pending.popleft().result()
+        self._pending.append(self._pool.submit(task))
 
     def wait(self) -> None:
         """Block until everything submitted is written; re-raise a writing error."""
-        pending, self._pending = self._pending, None
-        if pending is not None:
-            pending.result()
+        while self._pending:
+            self._pending.popleft().result()
 
     def close(self) -> None:
-        """Finish the submitted writes and stop the thread."""
+        """Finish the queued and submitted writes and stop the thread."""
         try:
+            self.flush()
             self.wait()
         finally:
             self._pool.shutdown(wait=True)
@@ -218,6 +259,9 @@ class RunSetup:
     bodies: object | None = None  # FloatingBodies (Floating_Bodies.txt); RESTART/history files if set
     wedge: WedgeMotion | None = None
     vtk: bool = False  # the ParaView series (IPART/PART_####/EPART.vtp + particles.pvd, `vtk_out`)
+    controls: RunControls = field(default_factory=RunControls)
+    log: RunLog | None = None  # run.log of the run directory
+    settle_steps: int = 0  # the steps of a settled start (`pysph_driver.settle`) already taken
 
 
 def solve(
@@ -252,7 +296,7 @@ def solve(
         Progress bar on a terminal, plain lines otherwise; ``False`` for silence.
     resume
         Continue from this checkpoint of an earlier run of the same inputs (written to
-        ``sphdrive-checkpoint.npz`` after every PART file and at the end or stop): the
+        ``sphdrive-checkpoint.npz`` at the start, on the checkpoint clock and at the end or stop): the
         run goes on bit-identically to the uninterrupted one, appending to its files.
     legacy
         An SPHysics restart (``i_restartRun`` 1 or 3, `pysph_driver.legacy_restart`):
@@ -275,33 +319,46 @@ def solve(
     """
     setup = setup or RunSetup()
     run_dir = Path(run_dir)
+    controls = setup.controls
+    log = setup.log
     if threads is not None:
         set_num_threads(threads)
     tmax = indat.tmax if tmax is None else float(tmax)
+    out = controls.interval(indat.out)
+    gauge_dt = controls.gauge_step(indat.out)
     config = SolverConfig.from_indat(indat, **setup.config_overrides)
-    solver = Solver(config, particles, normals=setup.normals, paddle=setup.paddle, gate=setup.gate,
-                    bodies=setup.bodies, wedge=setup.wedge)  # type: ignore[arg-type]
-    loop = LoopState()
-    if resume is not None:
-        if resume.config != asdict(config):
-            changed = sorted(k for k in resume.config if resume.config.get(k) != asdict(config).get(k))
-            raise RunDirectoryError(f"{run_dir}: the inputs differ from those of the checkpoint "
-                                    f"({', '.join(changed) or 'fields'}); it cannot be resumed")
-        solver.restore(resume.real, resume.integer)
-        loop = resume.loop
-    elif legacy is not None:
-        rec = legacy.record
-        solver.set_restart_clock(rec.time, rec.itime, rec.dt)
-        if setup.paddle is not None or setup.gate is not None or setup.wedge is not None:
-            solver.place_boundaries_at(rec.time)
-        loop = LoopState(ngrab=rec.ngrab, t_energy=rec.time, dt_rows=legacy.dt_rows)
+    kernel_thread = KernelThread(get_num_threads())
+    try:
+        settle_steps = resume.settle_steps if resume is not None else setup.settle_steps
+        solver = Solver(config, particles, normals=setup.normals, paddle=setup.paddle, gate=setup.gate,
+                        bodies=setup.bodies, wedge=setup.wedge)  # type: ignore[arg-type]
+        loop = LoopState()
+        if resume is not None:
+            if resume.config != asdict(config):
+                changed = sorted(k for k in resume.config if resume.config.get(k) != asdict(config).get(k))
+                raise RunDirectoryError(f"{run_dir}: the inputs differ from those of the checkpoint "
+                                        f"({', '.join(changed) or 'fields'}); it cannot be resumed")
+            solver.restore(resume.real, resume.integer)
+            loop = resume.loop
+        elif legacy is not None:
+            rec = legacy.record
+            solver.set_restart_clock(rec.time, rec.itime, rec.dt)
+            if setup.paddle is not None or setup.gate is not None or setup.wedge is not None:
+                solver.place_boundaries_at(rec.time)
+            loop = LoopState(ngrab=rec.ngrab, t_energy=rec.time, dt_rows=legacy.dt_rows)
+    except BaseException:
+        kernel_thread.close()
+        raise
     history = [loop.body_history]  # MovingBodyHistory.out so far
     summary = RunSummary(
         run_dir=str(run_dir), np=particles.np, nb=particles.nb, n_fluid=particles.n_fluid,
         threads=get_num_threads(), tmax=tmax, resumed_from=resume.time if resume is not None else None,
+        controls=controls.to_dict(), settle_time=controls.settle_time, settle_steps=settle_steps,
+        still_water_level=getattr(getattr(setup.gauge_recorder, "sampler", None), "still_water_level", None),
     )
     summary.files = list(loop.files)
-    summary.n_part_files = loop.ngrab
+    summary.n_part_files = loop.ngrab if controls.part_files else 0
+    summary.gauge_records = loop.gauge_records
     manifest = Manifest(run_dir)
     manifest.add(["run.json", "ENERGY", CHECKPOINT])
     summary.write(run_dir / "run.json")
@@ -311,22 +368,32 @@ def solve(
     if dt_rows:  # a resumed run: DT as at the checkpoint (a stop's EPART row is dropped)
         write_dt(run_dir / "DT", DtLog(*np.array(dt_rows).T))
     recorder = setup.gauge_recorder
-    bar = Progress(tmax, enabled=progress)
+    bar = Progress(tmax, enabled=progress, log=log.line if log is not None else None)
     writer = OutputWriter()
     vtk = VtkSeries(run_dir, [(float(t), str(n)) for t, n in loop.vtk], manifest.add)  # particles.pvd
     if setup.vtk and resume is None and legacy is None:  # the initial state: IPART's values, at t = 0
-        writer.submit(vtk.task("IPART", solver.time, particles))
-    gauge_records = [loop.gauge_records]  # records in the gauge files once the writer is done
-    if recorder is not None and resume is None:  # the initial state is the first record
+        writer.add(vtk.task("IPART", solver.time, particles))
+    # The gauge files start with the initial state (IPART, or RESTART's particles), which is
+    # not on the gauge clock: record k of the clock is record k + 1 of the files.
+    initial_records = 1 if recorder is not None else 0
+    gauge_last: list[float | None] = [None]  # time of the last gauge record (main thread)
+    if recorder is not None and resume is None:
         def record_initial(gauges: GaugeRecorder = recorder, t: float = solver.time) -> None:
             gauges.record(t, particles, "IPART" if legacy is None else "RESTART")
 
-        writer.submit(record_initial)
-        gauge_records[0] += 1
-    kernel_thread = KernelThread(summary.threads)
+        writer.add(record_initial)
+        summary.gauge_records += 1
+        gauge_last[0] = solver.time
+    writer.flush()
     stop = StopSignals(solver.request_stop)
     wall0 = _time.perf_counter()
     kernel = [0.0]  # wall time inside the Fortran time loop
+    if log is not None:
+        what = f"resumed from t = {resume.time:.6g} s" if resume is not None else "started"
+        log.line(f"sphdrive {__version__}: run {what}, {particles.np} particles, {summary.threads} "
+                 f"thread(s), to t = {tmax:g} s; PART every {out:g} s"
+                 + ("" if controls.part_files else " (not written: --no-part)")
+                 + (f", gauges every {gauge_dt:g} s" if recorder is not None else ""))
 
     def timed_advance(t_end: float, max_steps: int = 2**31 - 1) -> int:
         t0 = _time.perf_counter()
@@ -335,18 +402,18 @@ def solve(
         finally:
             kernel[0] += _time.perf_counter() - t0
 
-    def record(name: str, ngrab: int) -> None:
+    def progress_update() -> dict:
+        summary.sim_time, summary.steps, summary.particles_lost = solver.time, solver.itime, solver.nlost
+        return asdict(summary)
+
+    def record(name: str, ngrab: int, frame: ParticleSet | None = None) -> None:
         # Copies of everything the files need are taken now (the kernel goes on
         # meanwhile); the files are written by the writer thread, in order.
-        frame = solver.particles()
+        frame = solver.particles() if frame is None else frame
         time_now, itime, dt_next = solver.time, solver.itime, solver.dt
-        state = solver.checkpoint()
-        energy_now = [list(map(float, row)) for row in energy_rows]
-        dt_before = [list(map(float, row)) for row in dt_rows]
         dt_rows.append((time_now, *solver.dt_record))
         dt_log = DtLog(*np.array(dt_rows).T)
         bodies = solver.body_state() if setup.bodies is not None else None
-        history_before = history[0]
         if bodies is not None:
             history[0] += format_history_rows(time_now, bodies[:, :6])
         history_text = history[0]
@@ -354,28 +421,18 @@ def solve(
         if indat.i_vort == 1 and name.startswith("PART_"):
             vort = solver.compute_vorticity()
         summary.files.append(name)
-        summary.sim_time, summary.steps, summary.particles_lost = time_now, itime, solver.nlost
         summary.last_output, summary.last_output_time = name, time_now
-        progress_record = asdict(summary)
+        progress_record = progress_update()
         part = name.startswith("PART_")
-        if recorder is not None and part:
-            gauge_records[0] += 1
-        # The loop state after this output (an EPART row is not carried into a resumed run).
-        final = name == "EPART"  # its DT row and history rows are not carried into a resumed run
-        after = LoopState(ngrab=ngrab, t_energy=t_energy, dt_rows=dt_before if final else
-                          [list(map(float, r)) for r in dt_rows], energy_rows=energy_now,
-                          files=[f for f in summary.files if f.startswith("PART_")],
-                          gauge_records=gauge_records[0],  # the final record is rewritten by a resumed run
-                          body_history=history_before if final else history_text,
-                          detail=[detail.t_last, detail.count, detail.last_step],
-                          vtk=[[t, n] for t, n in vtk.entries])  # before this output's own entry
-        checkpoint = Checkpoint(real=state[0], integer=state[1], loop=after, config=asdict(config),
-                                time=time_now, itime=itime, tmax=tmax, gauge_file=setup.gauge_file,
-                                still_water_level=setup.still_water_level, vtk=setup.vtk)
+        final = name == "EPART"
         vtk_due = setup.vtk and (part or final) and vtk.last_time != time_now  # a stop right after a PART
         write_vtk = vtk.task(name, time_now, frame, vort) if vtk_due else None
-        if write_vtk is not None and part:  # a PART's entry is carried into a resumed run, EPART's not
-            after.vtk.append([time_now, vtp_name(name)])
+        # The final state is the gauge files' last record, unless a record was taken at that time.
+        # It comes after the final checkpoint, which does not count it: a resumed run replaces it.
+        final_gauges = final and recorder is not None and gauge_last[0] != time_now
+        if final_gauges:
+            summary.gauge_records += 1
+            gauge_last[0] = time_now
 
         def write() -> None:
             vort_name = [f"VORT_{ngrab:04d}"] if vort is not None else []
@@ -390,17 +447,47 @@ def solve(
                 manifest.add([BODIES_RESTART, BODY_HISTORY])
                 write_floating_bodies_restart(run_dir / BODIES_RESTART, setup.bodies, bodies)  # type: ignore
                 write_body_history(run_dir / BODY_HISTORY, history_text)
-            if recorder is not None and (part or (final and recorder.last_time != time_now)):
-                recorder.record(time_now, frame, name)  # the final state too, unless it is the last PART
-            if write_vtk is not None:  # before this output's checkpoint, which names it
+            if final_gauges:
+                recorder.record(time_now, frame, name)  # type: ignore[union-attr]
+            if write_vtk is not None:
                 write_vtk()
-            write_checkpoint(run_dir / CHECKPOINT, checkpoint)
             write_summary(run_dir / "run.json", progress_record)
 
-        writer.submit(write)
+        writer.add(write)
+
+    def record_gauges(frame: ParticleSet, output: str = "") -> None:
+        # ``output``: the PART file of the same step, if any (the gauge files' ``output`` label).
+        time_now = solver.time
+        summary.gauge_records += 1
+        gauge_last[0] = time_now
+        progress_record = progress_update()
+
+        def write() -> None:
+            recorder.record(time_now, frame, output)  # type: ignore[union-attr]
+            write_summary(run_dir / "run.json", progress_record)
+
+        writer.add(write)
+
+    def take_checkpoint() -> None:
+        # The whole run state between two steps, with the output loop's state (no EPART row).
+        state = solver.checkpoint()
+        after = LoopState(ngrab=ngrab, t_energy=t_energy, dt_rows=[list(map(float, r)) for r in dt_rows],
+                          energy_rows=[list(map(float, row)) for row in energy_rows],
+                          files=[f for f in summary.files if f.startswith("PART_")],
+                          gauge_records=summary.gauge_records, body_history=history[0],
+                          detail=[detail.t_last, detail.count, detail.last_step],
+                          vtk=[[t, n] for t, n in vtk.entries])
+        checkpoint = Checkpoint(real=state[0], integer=state[1], loop=after, config=asdict(config),
+                                time=solver.time, itime=solver.itime, tmax=tmax, gauge_file=setup.gauge_file,
+                                still_water_level=summary.still_water_level, vtk=setup.vtk,
+                                controls=controls.to_dict(), settle_steps=settle_steps)
+        summary.checkpoints += 1
+        clock.mark()
+        writer.add(lambda: write_checkpoint(run_dir / CHECKPOINT, checkpoint))
 
     ngrab = loop.ngrab
     t_energy = loop.t_energy  # time of the last ENERGY row
+    clock = CheckpointClock(controls.checkpoint_interval)
     detail = DetailClock(indat.dtrec_det, indat.t_sta_det, indat.t_end_det, t_last=solver.time)
     if loop.detail:  # a resumed run: the detailed-recording clock as at the checkpoint
         detail.t_last, detail.count, detail.last_step = (loop.detail[0], int(loop.detail[1]),
@@ -415,10 +502,15 @@ def solve(
     try:
         with stop.installed():
             try:
+                if resume is None:  # a run killed before its first checkpoint resumes from here
+                    take_checkpoint()
+                    writer.flush()
                 while solver.time < tmax:
-                    t_part = indat.trec_ini + (ngrab + 1) * indat.out
-                    t_energy_next = t_energy + indat.out
-                    t_stop = min(t_part, np.nextafter(t_energy_next, np.inf), tmax)
+                    t_part = indat.trec_ini + (ngrab + 1) * out if controls.part_files else np.inf
+                    t_gauge = (indat.trec_ini + (summary.gauge_records - initial_records + 1) * gauge_dt
+                               if recorder is not None else np.inf)
+                    t_energy_next = t_energy + out
+                    t_stop = min(t_part, t_gauge, np.nextafter(t_energy_next, np.inf), tmax)
                     t_detail = detail.target(solver.time)
                     if t_detail >= t_stop or solver.time >= t_stop:
                         timed_advance(t_stop)
@@ -428,28 +520,38 @@ def solve(
                         timed_advance(np.inf, 1)  # DETPART every step (dtrec_det below dt)
                     bar.update(solver.time, solver.itime)
                     record_detail()
+                    writer.flush()
                     if solver.time >= tmax or stop.signal_name:
                         break  # the last step started before the next output time: no output
                     # The step that starts at or after an output time is that output's step.
                     part_due = solver.time >= t_part
+                    gauge_due = solver.time >= t_gauge
                     energy_due = solver.time > t_energy_next
-                    if not (part_due or energy_due):
+                    if not (part_due or energy_due or gauge_due):
                         continue  # stopped for a DETPART only
                     if timed_advance(np.inf, 1) == 0:
                         break  # stopped before that step: the stop state is written below
-                    if energy_due:  # first, so that a PART's checkpoint of this step holds the row
+                    if energy_due:  # first, so that a checkpoint of this step holds the row
                         t_energy = solver.time
                         energy_rows.append(solver.energy())
+                    frame = solver.particles() if part_due or gauge_due else None
                     if part_due:
                         ngrab += 1
-                        record(f"PART_{ngrab:04d}", ngrab)
+                        record(f"PART_{ngrab:04d}", ngrab, frame)
                         summary.n_part_files = ngrab
+                    if gauge_due:
+                        record_gauges(frame, f"PART_{ngrab:04d}" if part_due else "")  # type: ignore[arg-type]
                     if energy_due:
                         energy_log = EnergyLog(*np.array(energy_rows).T)
-                        writer.submit(lambda log=energy_log: write_energy(run_dir / "ENERGY", log))
+                        writer.add(lambda log=energy_log: write_energy(run_dir / "ENERGY", log))
+                    if clock.due():
+                        take_checkpoint()
                     record_detail()
+                    writer.flush()  # the files of this step, written while the kernel goes on
                     bar.update(solver.time, solver.itime)
-                record("EPART", ngrab)  # the end state, or the state at a stop
+                take_checkpoint()  # the end state, or the exact state at a stop
+                record("EPART", ngrab)
+                writer.flush()
                 writer.wait()
             finally:
                 kernel_thread.close()
@@ -479,4 +581,8 @@ def solve(
             if solver.time > time0:
                 summary.wall_s_per_sim_s = summary.wall_time_s / (solver.time - time0)
             summary.write(run_dir / "run.json")
+            if log is not None:
+                log.line(f"run {summary.status}" + (f": {summary.error}" if summary.error else ""))
+                log.line(summary.describe())
     return summary
+

@@ -20,7 +20,7 @@ import pysph_driver
 from pysph_driver import cf
 from pysph_driver.analysis import analyze_files
 from pysph_driver.convert import convert_run
-from pysph_driver.gauges import GaugeSampler, read_gauges
+from pysph_driver.gauges import read_gauges, still_water_sampler
 from pysph_driver.legacy import read_run_directory, read_wavemaker
 from pysph_driver.legacy.particles_io import read_particle_file
 from pysph_driver.legacy.text_outputs import read_dt
@@ -87,12 +87,14 @@ def test_record_holds_the_initial_and_the_final_state(run: Path) -> None:
     ds = pysph_driver.open_gauges(run / "gauges.nc")
     # The first record is the initial state; the run samples the generated particles, IPART
     # holds them to 8 digits, so sampling the file agrees to ~1e-10 m (1e-9 m allowed).
-    first = GaugeSampler(gauges, legacy.indat, ipart).sample(ipart)["eta"]
+    # (the run's default still-water level: the filled level of IPART, `gauges.still_water`)
+    sampler = still_water_sampler(gauges, legacy.indat, ipart)
+    first = sampler.sample(ipart)["eta"]
     np.testing.assert_allclose(ds.eta.values[0], first, rtol=0, atol=1e-9)
     # The last is the final state; EPART holds it to 8 digits, so sampling the file agrees
     # to far below a millimetre (1e-6 m: positions differ by ~1e-9 m).
     assert legacy.epart is not None
-    last = GaugeSampler(gauges, legacy.indat, ipart).sample(legacy.epart)["eta"]
+    last = sampler.sample(legacy.epart)["eta"]
     np.testing.assert_allclose(ds.eta.values[-1], last, rtol=0, atol=1e-6)
 
 
