@@ -533,8 +533,9 @@ contains
     end if
     ! The original's near-contact override q = 2.5e-7 (a 2000-fold force) only under
     ! i_compat = 1: it launches a body resting near a wall (Case8 with iBC = 1).
-    if (cfg%i_compat == 1 .and. q < 0.2_wp .and. st%bp_minus(idb) /= idb .and. st%bp_plus(idb) /= idb) &
-         q = 2.5e-7_wp
+    if (cfg%i_compat == 1 .and. q < 0.2_wp .and. st%bp_minus(idb) /= idb .and. st%bp_plus(idb) /= idb) then
+       q = 2.5e-7_wp
+    end if
     epsz = 1.0_wp
     if (cfg%g > 0.0_wp) epsz = 1.0_wp + (st%u(b)**2 + st%w(b)**2) / (2.0_wp * cfg%g * cfg%h_swl)
     epsu = 0.0_wp

@@ -1,6 +1,6 @@
 !> Kinds and mathematical constants shared by every sphdrive module.
 module sph_kinds
-  use iso_fortran_env, only: real64
+  use, intrinsic :: iso_fortran_env, only: real64
   implicit none
   private
 
