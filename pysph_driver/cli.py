@@ -239,8 +239,9 @@ def _analyze(args: argparse.Namespace) -> int:
     ds = analyze_files(args.gauges, out, period=args.period, n_periods=args.periods,
                        t_start=args.start, t_end=args.end)
     attrs = ds.attrs
+    n = int(attrs["analysis_n_periods"])
     print(f"wrote {out} and {out.with_suffix('.csv')}: T = {float(attrs['analysis_period']):.4g} s, "
-          f"{int(attrs['analysis_n_periods'])} periods from t = {float(attrs['analysis_t_start']):.4g} s")
+          f"{n} period{'' if n == 1 else 's'} from t = {float(attrs['analysis_t_start']):.4g} s")
     return 0
 
 

@@ -27,7 +27,7 @@ Examples
 
 from __future__ import annotations
 
-from .core import analyze, analyze_files, profiles_path_for, wavemaker_period
+from .core import analyze, analyze_files, profiles_path_for, run_bathymetry, wavemaker_period
 from .output import SUMMARY_COLUMNS, summary_rows, write_analysis, write_summary_csv
 from .profiles import (
     Turbulence,
@@ -81,6 +81,7 @@ __all__ = [
     "phase_lag_xcorr",
     "profiles_path_for",
     "resolve_window",
+    "run_bathymetry",
     "summary_rows",
     "time_mean_profile",
     "time_seconds",

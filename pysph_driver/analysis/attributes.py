@@ -26,8 +26,14 @@ VARIABLES: dict[str, dict[str, Any]] = {
         "axis": "T",
         "comment": "the window is [analysis_t_start, analysis_t_end) (global attributes)",
     },
+    "bed_x": {"long_name": "position along the flume of the bed profile points", "units": "m"},
     # -- gauge geometry (copied from the gauge file)
     "bed_elevation": {"long_name": "bed elevation above the flume datum z = 0", "units": "m"},
+    "bed_profile": {
+        "long_name": "bed elevation above the flume datum z = 0 along the flume",
+        "units": "m",
+        "comment": "from the run's initial fixed boundary particles, by the method of bed_elevation",
+    },
     "still_water_depth": {
         "standard_name": "sea_floor_depth_below_mean_sea_level",
         "long_name": "still-water depth at the gauge",

@@ -25,7 +25,7 @@ from .profiles import (
 from .waves import celerity, crest_phase, estimate_period, mean_level, phase_average, wave_statistics
 from .window import AnalysisConfig, AnalysisError, Window, resolve_window, time_seconds
 
-__all__ = ["analyze", "analyze_files", "profiles_path_for", "wavemaker_period"]
+__all__ = ["analyze", "analyze_files", "profiles_path_for", "run_bathymetry", "wavemaker_period"]
 
 
 def _var(dims: tuple[str, ...], data: Any, name: str) -> xr.Variable:
@@ -73,6 +73,7 @@ def analyze(
     t_end: float | None = None,
     config: AnalysisConfig | None = None,
     period_source: str | None = None,
+    bathymetry: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None,
 ) -> xr.Dataset:
     """Wave, mean-flow and turbulence statistics per gauge over a window of whole periods.
 
@@ -93,6 +94,9 @@ def analyze(
         :class:`AnalysisConfig` (phase bins, wet-fraction thresholds, ...).
     period_source
         Text for the ``analysis_period_source`` attribute (default ``"given"`` or ``"estimated"``).
+    bathymetry
+        The bed along the flume, ``(x, z_b)`` [m] (:func:`run_bathymetry`), stored as
+        ``bed_profile(bed_x)`` for the figures; ``None``: not stored.
 
     Returns
     -------
@@ -170,6 +174,9 @@ def analyze(
     if profiles_ds is not None:
         data.update(_profile_variables(profiles_ds, m, n, tw, win, cfg, swl + trough, swl + crest, bed))
         coords["z"] = _var(("z",), np.asarray(profiles_ds["z"].values, dtype=np.float64), "z")
+    if bathymetry is not None:
+        coords["bed_x"] = _var(("bed_x",), np.asarray(bathymetry[0], dtype=np.float64), "bed_x")
+        data["bed_profile"] = _var(("bed_x",), np.asarray(bathymetry[1], dtype=np.float64), "bed_profile")
     ds = xr.Dataset(data, coords=coords)
     ds.attrs = _global_attributes(eta_ds.attrs, win, cfg)
     return ds
@@ -309,6 +316,30 @@ def wavemaker_period(directory: str | os.PathLike[str]) -> float | None:
     return float(wm.components[0].Period)
 
 
+def run_bathymetry(
+    directory: str | os.PathLike[str],
+) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None:
+    """The bed along the flume from the run's initial particles (INDAT with IPART, else PART_0001).
+
+    ``None`` when ``directory`` holds no readable INDAT and particle file (e.g. a gauge file
+    moved away from its run): the figures then mark the bed at the gauges only.
+    """
+    from ..gauges.bed import bed_profile
+    from ..legacy import read_indat, read_particle_file
+
+    d = Path(directory)
+    try:
+        indat = read_indat(d / "INDAT")
+        for name in ("IPART", "PART_0001"):
+            if (d / name).is_file():
+                ps = read_particle_file(d / name, indat.nb, indat.nbf, n_particles=indat.np)
+                x, z = bed_profile(ps, float(indat.dx), float(indat.h))
+                return (x, z) if x.size > 1 else None
+    except (OSError, ValueError):
+        return None
+    return None
+
+
 def analyze_files(
     gauges_nc: str | os.PathLike[str],
     out_nc: str | os.PathLike[str] | None = None,
@@ -351,6 +382,7 @@ def analyze_files(
                 t_end=t_end,
                 config=config,
                 period_source=source,
+                bathymetry=run_bathymetry(gauges_nc.parent),
             ).load()
         finally:
             if prof is not None:

@@ -7,7 +7,7 @@ from numpy.typing import NDArray
 
 from ..particles import ParticleSet
 
-__all__ = ["bed_elevation"]
+__all__ = ["bed_elevation", "bed_profile"]
 
 
 def bed_elevation(particles: ParticleSet, x: NDArray[np.float64], dx: float, h: float) -> NDArray[np.float64]:
@@ -57,3 +57,27 @@ def bed_elevation(particles: ParticleSet, x: NDArray[np.float64], dx: float, h: 
         elif sides:
             out[g] = max(s[1] for s in sides)
     return out
+
+
+def bed_profile(
+    particles: ParticleSet, dx: float, h: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The bathymetry along the whole flume: :func:`bed_elevation` every ``dx`` over the fixed boundary.
+
+    The same method as the gauges' bed, so a gauge's ``bed_elevation`` lies on this line
+    (to the linear interpolation between profile points). Side walls show as steps up to
+    their top where no fluid lies above them.
+
+    Returns
+    -------
+    (x, z_b)
+        Increasing x [m] from the first to the last fixed boundary column, and the bed
+        elevation there [m]; points with no boundary particle near are left out.
+    """
+    xb = particles.x[: particles.nbf]
+    if xb.size == 0:
+        return np.empty(0), np.empty(0)
+    x = np.arange(float(xb.min()), float(xb.max()) + 0.5 * dx, dx)
+    z = bed_elevation(particles, x, dx, h)
+    ok = np.isfinite(z)
+    return x[ok], z[ok]

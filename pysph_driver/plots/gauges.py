@@ -10,9 +10,24 @@ from pathlib import Path
 
 import numpy as np
 import xarray as xr
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
 
 from ..analysis.window import time_seconds
-from ._common import FIG3_GAUGES, Formats, MissingDataError, gauge_names, load, new_figure, save, select
+from ._common import (
+    FIG3_GAUGES,
+    GAUGE_LABEL,
+    Formats,
+    MissingDataError,
+    bathymetry,
+    gauge_names,
+    legend,
+    load,
+    n_periods_text,
+    new_figure,
+    save,
+    select,
+)
 
 __all__ = ["plot_gauge_timeseries", "plot_height_setup", "plot_phase_eta", "plot_phase_velocity"]
 
@@ -23,56 +38,71 @@ def _window_text(ds: xr.Dataset) -> str:
     a = ds.attrs
     try:
         return (
-            f"T = {float(a['analysis_period']):.3g} s, {int(a['analysis_n_periods'])} periods, "
+            f"T = {float(a['analysis_period']):.3g} s, {n_periods_text(int(a['analysis_n_periods']))}, "
             f"t = {float(a['analysis_t_start']):.4g}-{float(a['analysis_t_end']):.4g} s"
         )
     except (KeyError, TypeError, ValueError):
         return ""
 
 
+def _draw_bed(ax: Axes, ds: xr.Dataset, order: np.ndarray) -> None:
+    """The bed from the bathymetry (``bed_profile``), the still-water level, the gauges marked on the bed.
+
+    Without a bathymetry in the analysis only the bed under each gauge is marked (no line
+    joins them: the bed between gauges is unknown to the analysis).
+    """
+    x = ds["x"].values[order]
+    bed = ds["bed_elevation"].values[order]
+    swl = float(np.nanmedian(bed + ds["still_water_depth"].values[order]))
+    prof = bathymetry(ds)
+    if prof is not None:
+        bx, bz = prof
+        ax.fill_between(bx, float(bz.min()) - 0.05 * max(float(np.ptp(bz)), 0.1), bz, color="tan",
+                        alpha=0.7, lw=0, label="bed")
+        ax.plot(bx, bz, color="saddlebrown", lw=0.8)
+        ax.plot(x, bed, "|", color="k", ms=6, label="gauges")
+    else:
+        ax.plot(x, bed, "s", color="saddlebrown", ms=3, label="bed at the gauges")
+    ax.axhline(swl, color="tab:blue", lw=1, label="still-water level")
+    names = np.asarray(gauge_names(ds))[order]
+    for xi, zi, name in zip(x, bed, names, strict=True):
+        ax.annotate(name, (xi, zi), fontsize=6, textcoords="offset points", xytext=(0, 4), ha="center",
+                    va="bottom", rotation=90, gid=GAUGE_LABEL)
+
+
 def plot_height_setup(
     analysis: xr.Dataset | PathLike, stem: PathLike, *, formats: Formats = ("png", "pdf")
 ) -> list[Path]:
-    """Wave height and mean water level against x, over the bed profile (the paper's Fig. 2)."""
+    """Wave height and mean water level against x, over the bed profile (the paper's Fig. 2).
+
+    The bed is the run's bathymetry (``bed_profile`` of the analysis); gauge names that would
+    overprint a neighbour's are left out.
+    """
     ds = load(analysis)
     order = np.argsort(ds["x"].values, kind="stable")
     x = ds["x"].values[order]
     fig = new_figure(8.0, 7.5)
-    ax_h, ax_s, ax_b = fig.subplots(3, 1, sharex=True, height_ratios=[3, 2, 1.4])
+    ax_h, ax_s, ax_b = fig.subplots(3, 1, sharex=True, height_ratios=[3, 2, 1.6])
     for var, style, label in (
-        ("H_mean", "o-", "H mean (zero up-crossing)"),
-        ("H_rms", "s--", "H rms"),
-        ("H_phase", "^:", "H of phase average"),
+        ("H_mean", "o-", "mean H (zero up-crossing)"),
+        ("H_rms", "s--", "rms H"),
+        ("H_phase", "^:", "H of the phase average"),
     ):
         if var in ds:
             ax_h.plot(x, ds[var].values[order], style, ms=4, label=label)
-    ax_h.set_ylabel("H [m]")
-    ax_h.legend(fontsize=8)
-    ax_h.set_title(
-        "Wave height and set-up along the flume" + (f"\n{_window_text(ds)}" if _window_text(ds) else ""),
-        fontsize=10,
-    )
+    ax_h.set_ylabel("wave height H [m]")
+    legend(ax_h, fontsize=8)
+    window = _window_text(ds)
+    ax_h.set_title("Wave height and set-up along the flume" + (f"\n{window}" if window else ""), fontsize=10)
     ax_s.axhline(0.0, color="0.6", lw=0.8)
-    ax_s.plot(x, 1e3 * ds["setup"].values[order], "o-", color="tab:red", ms=4, label="mean water level")
+    ax_s.plot(x, 1e3 * ds["setup"].values[order], "o-", color="tab:red", ms=4,
+              label="mean water level above still water")
     ax_s.set_ylabel("set-up [mm]")
-    ax_s.legend(fontsize=8)
-    bed = ds["bed_elevation"].values[order]
-    swl = bed + ds["still_water_depth"].values[order]
-    ax_b.fill_between(x, 0.0, bed, color="tan", alpha=0.7, label="bed")
-    ax_b.plot(x, swl, color="tab:blue", lw=1, label="still-water level")
-    for i, name in zip(order, np.asarray(gauge_names(ds))[order], strict=True):
-        ax_b.annotate(
-            name[-2:],
-            (ds["x"].values[i], ds["bed_elevation"].values[i]),
-            fontsize=6,
-            textcoords="offset points",
-            xytext=(0, 2),
-            ha="center",
-            rotation=90,
-        )
+    legend(ax_s, fontsize=8)
+    _draw_bed(ax_b, ds, order)
     ax_b.set_xlabel("x [m]")
     ax_b.set_ylabel("z [m]")
-    ax_b.legend(fontsize=7, loc="lower left")
+    legend(ax_b, fontsize=7, loc="lower right")
     for ax in (ax_h, ax_s, ax_b):
         ax.grid(alpha=0.3)
     return save(fig, stem, formats)
@@ -85,31 +115,36 @@ def _phase_panels(
     title: str,
     idx: list[int],
     extra: dict[int, tuple[np.ndarray, np.ndarray]] | None = None,
-):  # noqa: ANN202
+) -> Figure:
+    """One panel per gauge, on one common y scale: the phase average over two cycles (and ``extra``)."""
     n = len(idx)
     ncol = 2 if n > 1 else 1
     nrow = math.ceil(n / ncol)
-    fig = new_figure(4.2 * ncol, 2.8 * nrow + 0.6)
-    axes = np.atleast_1d(fig.subplots(nrow, ncol, sharex=True, squeeze=False)).ravel()
+    fig = new_figure(4.2 * ncol, 2.8 * nrow + 0.8)
+    axes = np.atleast_1d(fig.subplots(nrow, ncol, sharex=True, sharey=True, squeeze=False)).ravel()
     names = gauge_names(ds)
     phase = ds["phase"].values
     two = np.concatenate([phase, phase + 1.0])
     for ax, i in zip(axes, idx, strict=False):
         y = ds[var].values[:, i]
-        ax.plot(two, np.concatenate([y, y]), "--", color="tab:red", lw=1.6, label="phase average")
+        ax.plot(two, np.concatenate([y, y]), "--", color="tab:red", lw=1.6, label="phase average (2 cycles)")
         if extra and i in extra:
             ph, val = extra[i]
-            ax.plot(ph, val, color="k", lw=0.8, label="last period (instantaneous)")
+            ax.plot(ph, val, color="k", lw=0.8, label="record, last period of the window")
         ax.axhline(0.0, color="0.6", lw=0.6)
         ax.set_title(f"{names[i]}  x = {float(ds['x'].values[i]):.2f} m", fontsize=9)
-        ax.set_ylabel(ylabel)
         ax.grid(alpha=0.3)
     for ax in axes[len(idx) :]:
         ax.set_visible(False)
-    for ax in axes[-ncol:]:
-        ax.set_xlabel("t / T")
-    axes[0].legend(fontsize=7)
-    fig.suptitle(title + (f"  ({_window_text(ds)})" if _window_text(ds) else ""), fontsize=10)
+    for r in range(nrow):
+        axes[r * ncol].set_ylabel(ylabel)
+    for k, ax in enumerate(axes[: len(idx)]):
+        if k + ncol >= len(idx):  # the lowest visible panel of its column
+            ax.set_xlabel("phase t/T [-]")
+            ax.xaxis.set_tick_params(labelbottom=True)
+    legend(axes[0], fontsize=7)
+    window = _window_text(ds)
+    fig.suptitle(title + (f"\n{window}" if window else ""), fontsize=10)
     return fig
 
 
@@ -144,7 +179,7 @@ def plot_phase_eta(
     ds = load(analysis)
     idx = select(ds, gauges, FIG3_GAUGES, 4)
     extra = _last_period(load(eta), ds, idx) if eta is not None else None
-    fig = _phase_panels(ds, "eta_phase", "eta [m]", "Ensemble-averaged free-surface elevation", idx, extra)
+    fig = _phase_panels(ds, "eta_phase", r"$\eta$ [m]", "Phase-averaged free-surface elevation", idx, extra)
     return save(fig, stem, formats)
 
 
@@ -162,7 +197,7 @@ def plot_phase_velocity(
             "the analysis has no velocity profiles (u_depth_phase); analyse with the profile file"
         )
     idx = select(ds, gauges, FIG3_GAUGES, 4)
-    fig = _phase_panels(ds, "u_depth_phase", "U [m/s]", "Ensemble-averaged depth-averaged velocity", idx)
+    fig = _phase_panels(ds, "u_depth_phase", "U [m/s]", "Phase-averaged depth-averaged velocity", idx)
     return save(fig, stem, formats)
 
 
@@ -181,15 +216,16 @@ def plot_gauge_timeseries(
     e = ds["eta"].transpose("time", "gauge").values
     names = gauge_names(ds)
     fig = new_figure(9.0, 1.5 * len(idx) + 1.0)
-    axes = np.atleast_1d(fig.subplots(len(idx), 1, sharex=True, squeeze=False)).ravel()
+    axes = np.atleast_1d(fig.subplots(len(idx), 1, sharex=True, sharey=True, squeeze=False)).ravel()
     for ax, i in zip(axes, idx, strict=True):
         ax.plot(t, e[:, i], lw=0.8, color="tab:blue")
         if window is not None:
             ax.axvspan(*window, color="tab:orange", alpha=0.15, lw=0)
         ax.axhline(0.0, color="0.6", lw=0.6)
-        ax.set_ylabel("eta [m]", fontsize=8)
+        ax.set_ylabel(r"$\eta$ [m]", fontsize=8)
         ax.set_title(f"{names[i]}  x = {float(ds['x'].values[i]):.2f} m", fontsize=8, loc="left")
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("t [s]")
-    fig.suptitle("Gauge records" + (" (shaded: analysis window)" if window is not None else ""), fontsize=10)
+    fig.suptitle("Free-surface elevation at the gauges" + (" (shaded: analysis window)" if window is not None
+                                                           else ""), fontsize=10)
     return save(fig, stem, formats)

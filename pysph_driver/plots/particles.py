@@ -101,7 +101,10 @@ def plot_particle_speed(
         ax.set_xlim(*xlim)
     ax.set_xlabel("x [m]")
     ax.set_ylabel("z [m]")
-    ax.set_title(_title("SPH particles coloured by speed", t), fontsize=10)
+    what = "SPH particles coloured by speed"
+    if exaggeration != 1.0:
+        what += f" (vertical exaggeration {exaggeration:g}:1)"
+    ax.set_title(_title(what, t), fontsize=10)
     return save(fig, stem, formats)
 
 

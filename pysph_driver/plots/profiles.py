@@ -8,8 +8,23 @@ from pathlib import Path
 
 import numpy as np
 import xarray as xr
+from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 
-from ._common import FIG6_GAUGES, Formats, MissingDataError, gauge_names, load, new_figure, save, select
+from ._common import (
+    FIG6_GAUGES,
+    GAUGE_LABEL,
+    Formats,
+    MissingDataError,
+    bathymetry,
+    gauge_names,
+    legend,
+    load,
+    new_figure,
+    save,
+    select,
+    share_limits,
+)
 
 __all__ = ["plot_mean_profiles", "plot_mean_velocity_vectors", "plot_turbulence_profiles"]
 
@@ -66,20 +81,33 @@ def plot_mean_velocity_vectors(
     )
     ax.quiverkey(q, 0.88, 1.03, ref, f"{ref:g} m/s", labelpos="E", coordinates="axes")
     bed = ds["bed_elevation"].values[idx]
-    swl = bed + ds["still_water_depth"].values[idx]
-    ax.fill_between(x, bed.min() - 0.02, bed, color="tan", alpha=0.6, label="bed")
-    ax.plot(x, swl, color="0.4", lw=0.8, label="still-water level")
-    ax.plot(x, swl + ds["setup"].values[idx], "--", color="tab:green", lw=1, label="mean water level")
+    swl = float(np.nanmedian(bed + ds["still_water_depth"].values[idx]))
+    lo = float(np.nanmin(bed)) - 0.03
+    margin = 0.6 * dx
+    prof = bathymetry(ds)
+    if prof is not None:
+        bx, bz = prof
+        near = (bx >= x.min() - margin) & (bx <= x.max() + margin)
+        ax.fill_between(bx[near], lo, bz[near], color="tan", alpha=0.6, lw=0, label="bed")
+        lo = min(lo, float(bz[near].min()) - 0.01) if near.any() else lo
+    else:
+        ax.plot(x, bed, "s", color="saddlebrown", ms=3, label="bed at the gauges")
+    ax.axhline(swl, color="0.4", lw=0.8, label="still-water level")
+    ax.plot(x, swl + ds["setup"].values[idx], "o--", ms=2.5, color="tab:green", lw=1,
+            label="mean water level (at the gauges)")
     if "z_trough" in ds:
-        ax.plot(x, ds["z_trough"].values[idx], ":", color="k", lw=1, label="trough level")
+        ax.plot(x, ds["z_trough"].values[idx], "o:", ms=2.5, color="k", lw=1,
+                label="trough level (at the gauges)")
     names = gauge_names(ds)
     for xi, i in zip(x, idx, strict=True):
-        ax.annotate(names[i], (xi, bed.min() - 0.015), fontsize=6, ha="center", rotation=90)
+        ax.annotate(names[i], (xi, lo), fontsize=6, ha="center", va="bottom", rotation=90,
+                    textcoords="offset points", xytext=(0, 2), gid=GAUGE_LABEL)
     ax.set_xlabel("x [m]")
     ax.set_ylabel("z [m]")
-    ax.set_title("Time-averaged velocity (red shoreward, blue seaward)", fontsize=10)
-    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
-    ax.set_ylim(bed.min() - 0.03, None)
+    ax.set_title("Time-averaged velocity (red shoreward, blue seaward)", fontsize=10, loc="left")
+    legend(ax, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    ax.set_xlim(x.min() - margin, x.max() + margin)
+    ax.set_ylim(lo, None)
     ax.grid(alpha=0.3)
     return save(fig, stem, formats)
 
@@ -90,31 +118,46 @@ def _profile_row(
     left: tuple[str, str, str, str],
     right: tuple[str, str, str, str],
     title: str,
-):  # noqa: ANN202
-    """One panel per gauge: variable ``left`` on the bottom x axis, ``right`` on a top x axis."""
+) -> Figure:
+    """One panel per gauge on common scales: ``left`` on the bottom x axis, ``right`` on a top x axis.
+
+    ``left`` and ``right`` are (variable, style, colour, axis label with units). The horizontal
+    lines are the mean water level (dashed), the trough level (dotted) and the bed (brown).
+    """
     z = ds["z"].values
     names = gauge_names(ds)
-    fig = new_figure(max(1.35 * len(idx), 5.0), 4.8)
-    axes = np.atleast_1d(fig.subplots(1, len(idx), sharey=True, squeeze=False)).ravel()
+    fig = new_figure(max(1.45 * len(idx), 5.0), 5.0)
+    axes = list(np.atleast_1d(fig.subplots(1, len(idx), sharex=True, sharey=True, squeeze=False)).ravel())
+    tops = []
     for k, (ax, i) in enumerate(zip(axes, idx, strict=True)):
         var, style, color, label = left
-        ax.plot(ds[var].values[i], z, style, color=color, ms=2.5, lw=0.8, label=label)
+        ax.plot(ds[var].values[i], z, style, color=color, ms=2.5, lw=0.8, label=label.split(" [")[0])
         ax.axvline(0.0, color="0.7", lw=0.6)
         ax.tick_params(axis="x", labelsize=6, colors=color)
+        ax.xaxis.set_major_locator(MaxNLocator(3, symmetric=True))
+        ax.set_xlabel(label, fontsize=7, color=color)
         top = ax.twiny()
+        if tops:
+            top.sharex(tops[0])
+        tops.append(top)
         var2, style2, color2, label2 = right
-        top.plot(ds[var2].values[i], z, style2, color=color2, ms=2.5, lw=0.8, label=label2)
+        top.plot(ds[var2].values[i], z, style2, color=color2, ms=2.5, lw=0.8, label=label2.split(" [")[0])
         top.tick_params(axis="x", labelsize=6, colors=color2)
+        top.xaxis.set_major_locator(MaxNLocator(3, symmetric=True))
+        top.set_xlabel(label2, fontsize=7, color=color2)
         swl = float(ds["bed_elevation"].values[i] + ds["still_water_depth"].values[i])
-        ax.axhline(swl + float(ds["setup"].values[i]), color="tab:green", ls="--", lw=0.7)
+        ax.axhline(swl + float(ds["setup"].values[i]), color="tab:green", ls="--", lw=0.7,
+                   label="mean water level")
         if "z_trough" in ds:
-            ax.axhline(float(ds["z_trough"].values[i]), color="k", ls=":", lw=0.7)
-        ax.axhline(float(ds["bed_elevation"].values[i]), color="tan", lw=2)
-        ax.set_xlabel(names[i], fontsize=8)
+            ax.axhline(float(ds["z_trough"].values[i]), color="k", ls=":", lw=0.7, label="trough level")
+        ax.axhline(float(ds["bed_elevation"].values[i]), color="saddlebrown", lw=2, label="bed")
+        ax.set_title(names[i], fontsize=8)
         if k == 0:
             ax.set_ylabel("z [m]")
-            ax.legend(fontsize=6, loc="lower left")
-            top.legend(fontsize=6, loc="lower right")
+        else:
+            ax.yaxis.set_tick_params(labelleft=False)
+    share_limits(tops, "x")
+    legend(fig, *tops, *axes, loc="outside lower center", ncol=5, fontsize=7)
     fig.suptitle(title, fontsize=10)
     return fig
 
@@ -142,8 +185,8 @@ def plot_mean_profiles(
     fig = _profile_row(
         ds,
         idx,
-        ("u_mean", "o-", "tab:blue", "u [m/s]"),
-        ("vorticity_mean", "s-", "m", "vorticity [1/s]"),
+        ("u_mean", "o-", "tab:blue", "mean u [m/s]"),
+        ("vorticity_mean", "s-", "m", "mean vorticity [1/s]"),
         "Time-averaged horizontal velocity (bottom axes) and vorticity (top axes)",
     )
     fig.axes[0].set_ylim(*_ylim(ds, idx, "u_mean"))
@@ -164,8 +207,8 @@ def plot_turbulence_profiles(
     fig = _profile_row(
         ds,
         idx,
-        ("tke", "o-", "tab:orange", "k [m2/s2]"),
-        ("reynolds_stress", "s-", "tab:purple", "u'w' [m2/s2]"),
+        ("tke", "o-", "tab:orange", "k [m²/s²]"),
+        ("reynolds_stress", "s-", "tab:purple", "u'w' [m²/s²]"),
         "Turbulence about the phase average: k (bottom axes) and u'w' (top axes)",
     )
     fig.axes[0].set_ylim(*_ylim(ds, idx, "tke"))
