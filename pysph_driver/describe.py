@@ -119,10 +119,10 @@ def _objects(case: Case) -> list[str]:
         for w in g.walls:
             out.append(f"wall: x = {_g(w.x_wall)} m up to z = {_g(w.z_wall)} m")
     if isinstance(g, BeachGeometry) and g.wedge is not None:
-        w = g.wedge
-        out.append(f"sliding wedge: {_g(w.block_length)} x {_g(w.block_height)} m, "
-                   f"specific weight {_g(w.specific_weight)}, "
-                   f"top {_g(w.big_delta)} m above the SWL")  # fmt: skip
+        wedge = g.wedge
+        out.append(f"sliding wedge: {_g(wedge.block_length)} x {_g(wedge.block_height)} m, "
+                   f"specific weight {_g(wedge.specific_weight)}, "
+                   f"top {_g(wedge.big_delta)} m above the SWL")  # fmt: skip
     for body in g.floating_bodies:
         shape = "square" if body.body_type == 1 else "antifer"
         dims = " x ".join(_g(d) for d in body.dims)

@@ -8,6 +8,7 @@ these; the CLI maps them to one-line messages and distinct exit codes
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 EXIT_CODES: dict[int, str] = {
@@ -125,8 +126,8 @@ class LegacyFormatError(SphdriveError, ValueError):
 
     exit_code = 3
 
-    def __init__(self, file: str | Path, row: int, message: str) -> None:
-        self.file = str(file)
+    def __init__(self, file: str | os.PathLike[str], row: int, message: str) -> None:
+        self.file = os.fspath(file)
         self.row = row
         self.message = message
         super().__init__(f"{self.file}:{row}: {printable(message, 400)}")

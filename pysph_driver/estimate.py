@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import math
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -35,7 +36,7 @@ from .casefile.model import BeachGeometry, BoxGeometry, Case, ExternalGeometry, 
 from .casefile.validate import validate_case
 from .errors import CaseTooLargeError
 from .generator.beach import right_wall
-from .generator.counting import CountingBoundary, LocalMask, count_fill, count_obstacle
+from .generator.counting import CountingBoundary, LocalMask, Mask, count_fill, count_obstacle
 from .generator.fill import FillLattice, fill_top
 from .generator.floating import CLEARANCE as BODY_CLEARANCE
 from .generator.floating import Body, body_particles, make_body
@@ -244,7 +245,8 @@ def _fills(g: BoxGeometry | BeachGeometry) -> list[tuple[Fill, float]]:
 
 
 def _fluid(
-    case: Case, g: BoxGeometry | BeachGeometry, monotone: list, local: list[LocalMask], partner: list = ()
+    case: Case, g: BoxGeometry | BeachGeometry, monotone: list[Mask], local: list[LocalMask],
+    partner: Sequence[Mask] = (),
 ) -> tuple[int, bool, str]:
     n = case.numerics
     if isinstance(g, BoxGeometry) and g.initial == 1 and g.particle_list is not None:

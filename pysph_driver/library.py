@@ -12,13 +12,18 @@ from __future__ import annotations
 
 import os
 from dataclasses import asdict, dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .errors import NumericalInstability, SolverError
 from .particles import COLUMNS, ParticleSet
+
+# Spelt once here: inside Solver, ``np`` is the particle count.
+_F64 = NDArray[np.float64]
+_I32 = NDArray[np.int32]
+_I64 = NDArray[np.int64]
 
 if TYPE_CHECKING:
     from .legacy.indat import Indat
@@ -38,7 +43,7 @@ if "OMP_WAIT_POLICY" not in os.environ:
     os.environ.setdefault("GOMP_SPINCOUNT", "1000")
 
 try:
-    from . import _sphwrap as _wrap
+    from . import _sphwrap as _wrap  # type: ignore[attr-defined]  # f90wrap writes it at build time
 except ImportError as exc:  # pragma: no cover - depends on the installation
     raise ImportError(
         "the compiled sphdrive kernel (pysph_driver._sph) could not be imported; "
@@ -132,7 +137,7 @@ class SolverConfig:
     @classmethod
     def from_indat(cls, indat: Indat, **overrides: float) -> SolverConfig:
         """Map the INDAT record (``sphysics_reference.md`` §4.1) to the solver's names."""
-        values = dict(
+        values: dict[str, Any] = dict(  # int and float fields
             i_kernel=indat.i_kernel,
             i_algorithm=indat.i_algorithm,
             i_density_filter=indat.i_densityFilter,
@@ -366,6 +371,7 @@ class Solver:
         """A copy of a per-particle array (see `STATE_ARRAYS`) in the original particle order."""
         if name not in STATE_ARRAYS and name not in RIEMANN_ARRAYS:
             raise KeyError(f"unknown state array {name!r}; known: {', '.join(STATE_ARRAYS)}")
+        out: NDArray[np.int32] | NDArray[np.float64]
         if name in INT_ARRAYS:
             out = np.zeros(self._np, dtype=np.int32)
             _call(_data.get_int_field, self._handle, _INT_FIELDS[name], self._np, out)
@@ -391,10 +397,8 @@ class Solver:
 
     def particles(self) -> ParticleSet:
         """A copy of the current particles in SPHysics order."""
-        return ParticleSet(
-            *(self.field(c) for c in COLUMNS),
-            nb=self.nb, nbf=self.nbf, nbfm=self.nbfm,
-        )
+        x, z, u, w, rho, p, mass = (self.field(c) for c in COLUMNS)
+        return ParticleSet(x, z, u, w, rho, p, mass, nb=self.nb, nbf=self.nbf, nbfm=self.nbfm)
 
     def _status(self) -> tuple[NDArray[np.float64], NDArray[np.int32]]:
         return _status(self._handle)
@@ -449,7 +453,7 @@ class Solver:
         """Take exactly ``n`` steps."""
         return self.advance(np.inf, n)
 
-    def checkpoint(self) -> tuple[NDArray[np.float64], NDArray[np.int32]]:
+    def checkpoint(self) -> tuple[_F64, _I32]:
         """The complete run state (between steps) as two buffers, for `restore`.
 
         Everything that carries information from one step to the next is in
@@ -489,7 +493,7 @@ class Solver:
         """Evaluate the rates at the current state (no step); see `field`."""
         _call(_api.evaluate_rates, self._handle)
 
-    def compute_vorticity(self) -> NDArray[np.float64]:
+    def compute_vorticity(self) -> _F64:
         """Velocity gradients and vorticity dw/dx - du/dz (seed Eq. 14) at the current state.
 
         Returns the vorticity (zero for boundary particles); the gradients are
@@ -514,13 +518,13 @@ class Solver:
         """
         return bool(_call(_api.apply_pending_filter, self._handle))
 
-    def energy(self) -> NDArray[np.float64]:
+    def energy(self) -> _F64:
         """``[time, Ek, Ep, TE]`` of the fluid then ``[Ek, Ep, TE]`` of the boundaries (ENERGY row)."""
         e = np.zeros(7)
         _call(_data.energy, self._handle, e)
         return e
 
-    def eos(self, rho: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    def eos(self, rho: ArrayLike) -> tuple[_F64, _F64]:
         """Pressure and sound speed of the configured EoS at densities ``rho``."""
         rho = np.ascontiguousarray(rho, dtype=np.float64).ravel()
         p = np.zeros_like(rho)
@@ -528,14 +532,14 @@ class Solver:
         _call(_data.eos_values, self._handle, rho.size, rho, p, cs)
         return p, cs
 
-    def eos_density(self, p: ArrayLike) -> NDArray[np.float64]:
+    def eos_density(self, p: ArrayLike) -> _F64:
         """Density of the configured EoS at pressures ``p``."""
         p = np.ascontiguousarray(p, dtype=np.float64).ravel()
         rho = np.zeros_like(p)
         _call(_data.eos_density, self._handle, p.size, p, rho)
         return rho
 
-    def neighbour_pairs(self, max_pairs: int | None = None) -> NDArray[np.int64]:
+    def neighbour_pairs(self, max_pairs: int | None = None) -> _I64:
         """All pairs (i < j, 0-based) of active particles closer than 2h, from the cell grid."""
         cap = max_pairs or 64 * self.np
         pi = np.zeros(cap, dtype=np.int32)

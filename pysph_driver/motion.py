@@ -94,16 +94,16 @@ def paddle_from_wavemaker(wm: Wavemaker, case_dir: Path | None = None) -> Paddle
     if wm.iopt_wavemaker != 1:
         return None
     comps = wm.components
-    common = dict(
+    table = None
+    if wm.i_paddleType == TABLE:
+        base = case_dir if case_dir is not None else Path(".")
+        table = read_paddle_table(base / wm.paddle_fileName)
+    return PaddleMotion(
         paddle_type=wm.i_paddleType, first=wm.nwavemaker_ini, last=wm.nwavemaker_end,
         amplitude=tuple(c.A_wavemaker for c in comps), period=tuple(c.Period for c in comps),
         twinitial=tuple(c.twinitial for c in comps), paddle_swl=wm.paddle_SWL,
-        flap_length=wm.flap_length, stroke=wm.stroke,
+        flap_length=wm.flap_length, stroke=wm.stroke, table=table,
     )
-    if wm.i_paddleType == TABLE:
-        base = case_dir if case_dir is not None else Path(".")
-        return PaddleMotion(**common, table=read_paddle_table(base / wm.paddle_fileName))
-    return PaddleMotion(**common)
 
 
 def gate_from_record(gate: Gate, zmax: float) -> GateMotion | None:

@@ -20,7 +20,7 @@ import dataclasses
 import os
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, Final
 
 import netCDF4
 import numpy as np
@@ -32,7 +32,7 @@ from .particles import ParticleSet
 
 __all__ = ["FORMAT", "GaugeRecorder", "metadata_from"]
 
-FORMAT = "NETCDF3_64BIT_OFFSET"
+FORMAT: Final = "NETCDF3_64BIT_OFFSET"
 
 
 def metadata_from(params: Any) -> dict[str, Any]:

@@ -7,6 +7,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+FloatArray = NDArray[np.float64]
+"""A float64 array (spelt once here: inside ParticleSet, ``np`` is the particle count)."""
+
 COLUMNS: tuple[str, ...] = ("x", "z", "u", "w", "rho", "p", "mass")
 """Column order of IPART / PART_#### rows (``sphysics_reference.md`` §4.2, §5.1)."""
 
@@ -67,14 +70,15 @@ class ParticleSet:
         """Number of fluid particles."""
         return self.np - self.nb
 
-    def as_table(self) -> NDArray[np.float64]:
+    def as_table(self) -> FloatArray:
         """Return an ``(np, 7)`` array in IPART column order."""
         return np.column_stack([getattr(self, c) for c in COLUMNS])
 
     @classmethod
     def from_table(
-        cls, table: NDArray[np.float64], nb: int, nbf: int, nbfm: int | None = None
+        cls, table: FloatArray, nb: int, nbf: int, nbfm: int | None = None
     ) -> ParticleSet:
         """Build from an ``(np, 7)`` array in IPART column order."""
         t = np.asarray(table, dtype=np.float64)
-        return cls(*(t[:, i].copy() for i in range(7)), nb=nb, nbf=nbf, nbfm=nbfm)
+        x, z, u, w, rho, p, mass = (t[:, i].copy() for i in range(7))
+        return cls(x, z, u, w, rho, p, mass, nb=nb, nbf=nbf, nbfm=nbfm)

@@ -118,7 +118,8 @@ def _removable(
     directory: Path, names: Iterable[str], manifest: frozenset[str]
 ) -> tuple[list[str], list[str]]:
     """Split the entries of ``directory`` into sphdrive's own files and anything else."""
-    own, other = [], []
+    own: list[str] = []
+    other: list[str] = []
     for name in names:
         entry = directory / name
         known = OUTPUT_NAMES.fullmatch(name) or INPUT_NAMES.fullmatch(name) or _TEMPORARY.fullmatch(name)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import shutil
 import warnings
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from .check import case_warnings
 from .errors import InputPathError, SphdriveWarning, UnsupportedOptionError
@@ -18,6 +19,12 @@ from .motion import gate_from_record, paddle_from_wavemaker, paddle_mean_x, wedg
 from .particles import ParticleSet
 from .rundir import Manifest, prepare_output_dir, remove_outputs, require_input_dir
 from .solve import RunSetup, RunSummary, solve
+
+if TYPE_CHECKING:
+    from .casefile.model import Case
+    from .estimate import CaseEstimate
+    from .gauges import GaugeSampler
+    from .netcdf_out import GaugeRecorder
 
 GAUGE_SUFFIX = ".gauges.csv"
 
@@ -37,7 +44,7 @@ def _copy_into(source: Path, run_dir: Path, manifest: Manifest) -> Path:
     return target
 
 
-def check_case_size(case: object, max_particles: int | None = None) -> object:
+def check_case_size(case: Case, max_particles: int | None = None) -> CaseEstimate:
     """The `CaseEstimate` of ``case``, or `CaseTooLargeError` above the limits (see `run_case`)."""
     from .estimate import check_size
 
@@ -53,7 +60,7 @@ def default_gauges(case_file: Path) -> Path | None:
 def gauge_sampler(
     gauges_path: Path, indat: Indat, particles: ParticleSet, paddle_x: float | None,
     still_water_level: float | None = None,
-) -> object:
+) -> GaugeSampler:
     """The `GaugeSampler` of a gauge file; raises `GaugeError` for gauges outside the flume."""
     from .gauges import GaugeSampler, read_gauges
 
@@ -61,7 +68,9 @@ def gauge_sampler(
     return GaugeSampler(gauges, indat, particles, still_water_level=still_water_level)
 
 
-def gauge_recorder(sampler: object, indat: Indat, run_dir: Path, append_after: int | None = None) -> object:
+def gauge_recorder(
+    sampler: GaugeSampler, indat: Indat, run_dir: Path, append_after: int | None = None
+) -> GaugeRecorder:
     """An in-situ `GaugeRecorder` writing ``gauges.nc`` and ``gauges_profiles.nc`` in ``run_dir``."""
     from .netcdf_out import GaugeRecorder, metadata_from
 
@@ -263,7 +272,7 @@ def run_case(
     manifest.add(write_case_directory(generated, run_dir))
     setup = _setup_for_directory(run_dir, generated.indat, zmax=generated.indat.vlz)
     setup.config_overrides["i_compat"] = int(sphysics_compat)
-    if gauges_path is not None:
+    if gauges_path is not None and sampler is not None:
         _copy_into(gauges_path, run_dir, manifest)
         setup.gauge_file, setup.still_water_level = gauges_path.name, still_water_level
         setup.gauge_recorder = gauge_recorder(sampler, generated.indat, run_dir)

@@ -39,7 +39,9 @@ from collections.abc import Callable, Iterator
 from concurrent.futures import Future, ThreadPoolExecutor
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
+from functools import partial
 from pathlib import Path
+from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 
@@ -59,6 +61,11 @@ from .motion import GateMotion, PaddleMotion, WedgeMotion
 from .particles import ParticleSet
 from .progress import Progress
 from .rundir import Manifest
+
+if TYPE_CHECKING:
+    from .netcdf_out import GaugeRecorder
+
+_T = TypeVar("_T")
 
 BODIES_RESTART = "Floating_Bodies.RESTART"
 BODY_HISTORY = "MovingBodyHistory.out"
@@ -128,7 +135,7 @@ class KernelThread:
         self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="sphdrive-kernel")
         self.call(set_num_threads, threads)
 
-    def call(self, func: Callable[..., int], *args: object) -> int:
+    def call(self, func: Callable[..., _T], *args: object) -> _T:
         """``func(*args)`` in the kernel thread; its result or its exception."""
         return self._pool.submit(func, *args).result()
 
@@ -178,9 +185,9 @@ class OutputWriter:
 
     def __init__(self) -> None:
         self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="sphdrive-output")
-        self._pending: Future[None] | None = None
+        self._pending: Future[object] | None = None
 
-    def submit(self, task: Callable[[], None]) -> None:
+    def submit(self, task: Callable[[], object]) -> None:
         """Write ``task``'s files after those submitted before."""
         self.wait()
         self._pending = self._pool.submit(task)
@@ -206,7 +213,7 @@ class RunSetup:
     normals: Normals | None = None
     paddle: PaddleMotion | None = None
     gate: GateMotion | None = None
-    gauge_recorder: object | None = None  # GaugeRecorder: .record(time, particles), .close()
+    gauge_recorder: GaugeRecorder | None = None
     config_overrides: dict = field(default_factory=dict)
     gauge_file: str | None = None  # name of the gauge CSV in the run directory (for --resume)
     still_water_level: float | None = None
@@ -421,7 +428,7 @@ def solve(
                         summary.n_part_files = ngrab
                     if energy_due:
                         energy_log = EnergyLog(*np.array(energy_rows).T)
-                        writer.submit(lambda log=energy_log: write_energy(run_dir / "ENERGY", log))
+                        writer.submit(partial(write_energy, run_dir / "ENERGY", energy_log))
                     record_detail()
                     bar.update(solver.time, solver.itime)
                 record("EPART", ngrab)  # the end state, or the state at a stop

@@ -136,8 +136,7 @@ def analyze(
     setup, wet = mean_level(ew, min_wet_fraction=cfg.min_wet_fraction)
     stats = wave_statistics(tw, ew, level=setup)
     dry = ~np.isfinite(setup)
-    phase_kw = {"t0": win.t_start, "n_bins": nb, "min_fraction": cfg.phase_min_wet_fraction}
-    pa = phase_average(tw, ew, T, **phase_kw)
+    pa = phase_average(tw, ew, T, t0=win.t_start, n_bins=nb, min_fraction=cfg.phase_min_wet_fraction)
     eta_phase = pa.mean
     crest, trough = eta_phase.max(axis=0), eta_phase.min(axis=0)
     c, tau = celerity(x, eta_phase, T, span=cfg.celerity_span)

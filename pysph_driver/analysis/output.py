@@ -66,7 +66,8 @@ def write_summary_csv(ds: xr.Dataset, path: str | os.PathLike[str]) -> Path:
 
 def _encoding(ds: xr.Dataset) -> dict[str, dict[str, object]]:
     enc: dict[str, dict[str, object]] = {}
-    for name, var in ds.variables.items():
+    for key, var in ds.variables.items():
+        name = str(key)
         if name == "gauge_name":
             enc[name] = {"dtype": "S1", "char_dim_name": cf.NAME_STRLEN}
         elif var.dtype.kind == "f":

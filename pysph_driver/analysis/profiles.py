@@ -176,9 +176,8 @@ def turbulence(
     w = np.asarray(w, dtype=np.float64)
     if u.shape != w.shape or u.shape[:1] != t.shape:
         raise AnalysisError(f"u, w must be (time, ...) of one shape: {u.shape}, {w.shape}, t {t.shape}")
-    kw = {"t0": t0, "n_bins": n_bins, "min_fraction": phase_min_fraction}
-    up = phase_average(t, u, period, **kw).mean
-    wp = phase_average(t, w, period, **kw).mean
+    up = phase_average(t, u, period, t0=t0, n_bins=n_bins, min_fraction=phase_min_fraction).mean
+    wp = phase_average(t, w, period, t0=t0, n_bins=n_bins, min_fraction=phase_min_fraction).mean
     du = u - phase_interpolate(up, t, period, t0=t0)
     dw = w - phase_interpolate(wp, t, period, t0=t0)
     stats = [time_mean_profile(v, min_wet_fraction=min_wet_fraction)[0] for v in (du**2, dw**2, du * dw)]

@@ -174,7 +174,7 @@ class PhaseAverage(NamedTuple):
 
     phase: F64
     mean: F64
-    count: F64
+    count: F64  # type: ignore[assignment]  # shadows tuple.count, as the public name it has been
 
 
 def phase_average(

@@ -7,12 +7,13 @@ original ignores it. See :mod:`.tokens` for the record rules.
 
 from __future__ import annotations
 
+import os
 from functools import partial
 from pathlib import Path
 from types import MappingProxyType
 
 from ..errors import CaseFileError
-from .model import BeachGeometry, BoxGeometry, Case, ExternalGeometry, Geometry, Numerics, RunControl
+from .model import BeachGeometry, BoxGeometry, Case, ExternalGeometry, Fill, Geometry, Numerics, RunControl
 from .objects import (
     read_drop,
     read_fill,
@@ -128,7 +129,8 @@ def _read_box(r: RecordReader) -> BoxGeometry:
     initial, _ = r.option(
         G, "initial", "initial condition: 1 set of particles, 2 fill rectangles or 3 drop", (1, 2, 3)
     )
-    correct_pb, fills, plist, drop = 0, (), None, None
+    correct_pb, plist, drop = 0, None, None
+    fills: tuple[Fill, ...] = ()
     if initial == 1:
         plist = read_particle_list(r, G + "particle_list.")
     elif initial == 2:
@@ -259,7 +261,7 @@ def parse_case_text(text: str, filename: str | Path = "<string>") -> Case:
     return Case(numerics, geometry, run, path=str(filename), lines=MappingProxyType(dict(r.line_of)))
 
 
-def parse_case_file(path: str | Path) -> Case:
+def parse_case_file(path: str | os.PathLike[str]) -> Case:
     """Read and parse a case file; see :func:`parse_case_text`.
 
     The file is decoded as UTF-8 (a leading byte-order mark is dropped, as editors on

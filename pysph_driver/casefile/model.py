@@ -22,7 +22,7 @@ from types import MappingProxyType
 
 
 def _line() -> int:
-    return field(default=0, compare=False, repr=False)  # type: ignore[return-value]
+    return field(default=0, compare=False, repr=False)
 
 
 @dataclass(frozen=True)

@@ -83,11 +83,12 @@ def read_obstacle(r: RecordReader, p: str, line: int) -> Obstacle | Trapezoid:
     """``i_obstacleShape`` then OBSTACLE (1) or TRAPEZOID (2)."""
     shape, _ = r.option(p, "i_obstacleShape", "obstacle shape: 1 rectangle or 2 trapezoid", (1, 2))
     if shape == 2:
-        pts = []
+        pts: list[float] = []
         for k, what in enumerate(("start", "top start", "top end", "end"), start=1):
             xz, _ = r.reals(p, (f"x{k}", f"trapezoid {what} x [m]"), (f"z{k}", f"trapezoid {what} z [m]"))
             pts.extend(xz)
-        return Trapezoid(*pts, line=line)
+        x1, z1, x2, z2, x3, z3, x4, z4 = pts
+        return Trapezoid(x1, z1, x2, z2, x3, z3, x4, z4, line=line)
     kind, _ = r.option(p, "iopt_kind", "obstacle kind: 1 solid or 2 solid walls", (1, 2))
     ndens, _ = r.count(p, "ndens", "obstacle point density (spacing = dx/ndens)", 1)
     (x0, x1), _ = r.reals(p, ("XXmin", "obstacle x min [m]"), ("XXmax", "obstacle x max [m]"))

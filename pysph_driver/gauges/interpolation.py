@@ -72,9 +72,11 @@ def kernel_sum_and_averages(
     pairs = grid.pairs(px, pz)
     w, _, _ = _kernel(i_kernel, h, pairs.rx, pairs.rz)
     vw = volume[pairs.particle] * w
-    s = np.bincount(pairs.point, weights=vw, minlength=m).reshape(shape)
+    s = np.bincount(pairs.point, weights=vw, minlength=m).astype(np.float64, copy=False).reshape(shape)
     sums = {
-        name: np.bincount(pairs.point, weights=vw * f[pairs.particle], minlength=m).reshape(shape)
+        name: np.bincount(pairs.point, weights=vw * f[pairs.particle], minlength=m)
+        .astype(np.float64, copy=False)
+        .reshape(shape)
         for name, f in fields.items()
     }
     return s, sums
@@ -103,7 +105,7 @@ def vorticity_at(
     i = index[pairs.point]
     j = pairs.particle
     terms = volume[j] * ((w[j] - w[i]) * gx - (u[j] - u[i]) * gz)
-    return np.bincount(pairs.point, weights=terms, minlength=index.size)
+    return np.bincount(pairs.point, weights=terms, minlength=index.size).astype(np.float64, copy=False)
 
 
 def surface_crossing(s: FloatArray, z: FloatArray, valid: NDArray[np.bool_], threshold: float) -> FloatArray:

@@ -36,7 +36,7 @@ or with a kernel sum below the threshold (in air) are NaN, never 0.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -76,7 +76,9 @@ class SamplerParams:
         """Build from a :class:`SamplerParams`, an ``Indat``, an object with those attributes or a mapping."""
         if isinstance(params, SamplerParams):
             return params
-        get = params.get if isinstance(params, Mapping) else lambda k, d=None: getattr(params, k, d)
+        get: Callable[..., Any] = (
+            params.get if isinstance(params, Mapping) else lambda k, d=None: getattr(params, k, d)
+        )
         try:
             return cls(
                 dx=float(get("dx")), dz=float(get("dz")), h=float(get("h")), i_kernel=int(get("i_kernel")),

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from functools import partial
 
 import numpy as np
 from numpy.typing import NDArray
@@ -43,6 +44,8 @@ def _unsupported(case: Case, line: int, what: str) -> UnsupportedOptionError:
 
 def _check_supported(case: Case) -> BoxGeometry | BeachGeometry:
     g = case.geometry
+    if isinstance(g, ExternalGeometry):  # generator.external builds those
+        raise TypeError("_check_supported is for box and beach geometries")
     if case.numerics.i_EoS == 2:
         raise _unsupported(case, case.line_of("i_EoS"), "the ideal-gas equation of state")
     if g.periodic[2]:
@@ -160,7 +163,7 @@ def generate_all(case: Case, *, legacy_precision: bool = True) -> Generated:
     if paddle is not None:
         wm_range = paddle_particles(paddle, ibc, dx, dz, bnd)
         owners.append((bnd.count, paddle.spec.line))
-        partner_keeps.append(lambda x, z, p=paddle: p.keep_fluid(x, z, dx))
+        partner_keeps.append(partial(paddle.keep_fluid, dx=dx))
     gate_range = (0, 0)
     if g.gates:
         gate_range = gate_particles(g.gates[0], dx, dz, bnd)
@@ -183,7 +186,7 @@ def generate_all(case: Case, *, legacy_precision: bool = True) -> Generated:
         fb_w.append(w)
         bodies.append(body)
         fb_blocks.append(legacy_body(body, k, end))
-        keeps.append(lambda x, z, bd=body: bd.keep_fluid(x, z, dx))
+        keeps.append(partial(body.keep_fluid, dx=dx))
     nb = bnd.count
 
     b = tait_b(n.coef, n.h_SWL)

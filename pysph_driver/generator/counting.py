@@ -25,6 +25,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 from numpy.typing import NDArray
@@ -32,7 +33,7 @@ from numpy.typing import NDArray
 from ..casefile.model import Obstacle, Trapezoid
 from .fill import FillLattice
 from .objects import obstacle_particles, solid_keep, solid_lattice
-from .segments import Boundary, Points
+from .segments import Boundary, PointsLike
 
 Mask = Callable[[NDArray[np.float64], NDArray[np.float64]], NDArray[np.bool_]]
 
@@ -44,7 +45,7 @@ class CountingBoundary(Boundary):
     """A :class:`Boundary` that only counts its particles (no arrays are kept)."""
 
     def add(
-        self, pts: Points, *, chain: bool = False, reverse: bool = False, closed: bool = False
+        self, pts: PointsLike, *, chain: bool = False, reverse: bool = False, closed: bool = False
     ) -> tuple[int, int]:
         """Count a segment; return its ``(first, last + 1)`` 0-based index range."""
         start = self.count
@@ -70,9 +71,24 @@ def count_obstacle(ob: Obstacle | Trapezoid, ibc: int, dx: float, dz: float, b: 
         return
     ni, nk = solid_lattice(ob, dx, dz)
     sx, sz = dx / ob.ndens, dz / ob.ndens
-    x = ob.x_min + np.arange(ni, dtype=np.int64) * sx
+    x = ob.x_min + np.arange(ni, dtype=np.float64) * sx
     lo, hi = true_rows(lambda xs, k: solid_keep(ob, xs, ob.z_min + k * sz), x, nk)
     b.count += int(np.maximum(hi - lo, 0).sum())
+
+
+def _top_test(lat: FillLattice, s: int, xs: NDArray[np.float64], k: NDArray[np.int64]) -> NDArray[np.bool_]:
+    return lat.top_ok(lat.z(k.astype(np.float64), s))
+
+
+def _bed_test(lat: FillLattice, s: int, xs: NDArray[np.float64], k: NDArray[np.int64]) -> NDArray[np.bool_]:
+    return lat.bed_ok(xs, lat.z(k.astype(np.float64), s))
+
+
+def _mask_test(
+    lat: FillLattice, s: int, m: Mask, shift: float, xs: NDArray[np.float64], k: NDArray[np.int64]
+) -> NDArray[np.bool_]:
+    """``m`` at the lattice points, moved back by ``shift`` of a cell (0.5: the partner points)."""
+    return m(xs - shift * lat.dx * s, lat.z(k.astype(np.float64), s) - shift * lat.dz * s)
 
 
 def true_rows(
@@ -125,13 +141,12 @@ def count_fill(
     for sub in lat.sublattices:
         x = lat.x(cols.astype(np.float64), sub)
         tests: list[Callable[[NDArray[np.float64], NDArray[np.int64]], NDArray[np.bool_]]] = [
-            lambda xs, k, s=sub: lat.top_ok(lat.z(k.astype(np.float64), s))
+            partial(_top_test, lat, sub)
         ]
         if lat.has_bed_test(sub):
-            tests.append(lambda xs, k, s=sub: lat.bed_ok(xs, lat.z(k.astype(np.float64), s)))
-        tests += [lambda xs, k, m=m, s=sub: m(xs, lat.z(k.astype(np.float64), s)) for m in monotone]
-        tests += [lambda xs, k, m=m, s=sub: m(xs - 0.5 * lat.dx * s, lat.z(k.astype(np.float64), s)
-                                              - 0.5 * lat.dz * s) for m in partner]  # fmt: skip
+            tests.append(partial(_bed_test, lat, sub))
+        tests += [partial(_mask_test, lat, sub, m, 0.0) for m in monotone]
+        tests += [partial(_mask_test, lat, sub, m, 0.5) for m in partner]
         lo = np.zeros(lat.ni, np.int64)
         hi = np.where(lat.column_ok(x, sub), lat.nk, 0).astype(np.int64)
         for test in tests:

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-from ..casefile.model import BeachGeometry, BoxGeometry, Case
+from typing import Protocol
+
+from ..casefile.model import Case
 from ..legacy.indat import Indat
 from .lattice import GAMMA, RHO0, tait_b
 
@@ -10,7 +12,22 @@ EPS_XSPH = 0.5
 """XSPH epsilon, fixed in SPHysics."""
 
 
-def build_indat(case: Case, g: BoxGeometry | BeachGeometry, np_: int, nb: int, nbf: int) -> Indat:
+class Extent(Protocol):
+    """What :func:`build_indat` reads of a geometry (a box or beach, or an external geometry's extent)."""
+
+    @property
+    def vlx(self) -> float: ...
+    @property
+    def vlz(self) -> float: ...
+    @property
+    def dx(self) -> float: ...
+    @property
+    def dz(self) -> float: ...
+    @property
+    def periodic(self) -> tuple[int, int, int]: ...
+
+
+def build_indat(case: Case, g: Extent, np_: int, nb: int, nbf: int) -> Indat:
     """INDAT of ``case`` with ``np`` particles, ``nb`` boundary and ``nbf`` fixed boundary particles."""
     n, r = case.numerics, case.run
     return Indat(

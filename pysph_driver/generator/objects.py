@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -138,7 +139,7 @@ def solid_lattice(ob: Obstacle, dx: float, dz: float) -> tuple[int, int]:
     return nint((ob.x_max - ob.x_min) / sx) + 1, nint((ob.z_max - ob.z_min) / sz) + 1
 
 
-def solid_keep(ob: Obstacle, x: NDArray[np.float64], z: NDArray[np.float64]) -> NDArray[np.bool_]:
+def solid_keep(ob: Obstacle, x: NDArray[np.floating[Any]], z: NDArray[np.floating[Any]]) -> NDArray[np.bool_]:
     """Lattice points of a solid obstacle inside its (leaning) side faces."""
     lean = 1.0 / math.tan(math.radians(ob.slope_deg)) if abs(ob.slope_deg - 90.0) > 1e-12 else 0.0
     return (x >= ob.x_min + (z - ob.z_min) * lean - 1e-9) & (x <= ob.x_max - (z - ob.z_min) * lean + 1e-9)

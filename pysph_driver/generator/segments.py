@@ -15,9 +15,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 Points = tuple[NDArray[np.float64], NDArray[np.float64]]
+PointsLike = tuple[ArrayLike, ArrayLike]
+"""What :meth:`Boundary.add` takes: x and z, any arrays of reals (converted to float64)."""
 
 
 @dataclass
@@ -31,7 +33,7 @@ class Boundary:
     count: int = 0
 
     def add(
-        self, pts: Points, *, chain: bool = False, reverse: bool = False, closed: bool = False
+        self, pts: PointsLike, *, chain: bool = False, reverse: bool = False, closed: bool = False
     ) -> tuple[int, int]:
         """Append a segment; return its ``(first, last + 1)`` 0-based index range.
 
@@ -55,7 +57,7 @@ class Boundary:
         self.count += n
         return start, self.count
 
-    def add_all(self, segments: list[Points], *, chain: bool = False) -> tuple[int, int]:
+    def add_all(self, segments: list[PointsLike], *, chain: bool = False) -> tuple[int, int]:
         """Append several plain (or forward-chained) segments; return the overall range."""
         start = self.count
         for seg in segments:

@@ -41,7 +41,7 @@ Points = tuple[NDArray[np.float64], NDArray[np.float64]]
 
 
 def _column(x: float, k: NDArray[np.int64], dz: float, shift: float = 0.0) -> Points:
-    return np.full(k.shape, x, dtype=np.float64), (k + shift) * dz
+    return np.full(k.shape, x, dtype=np.float64), (k.astype(np.float64) + shift) * dz
 
 
 def box_walls(g: BoxGeometry, ibc: int, b: Boundary) -> None:

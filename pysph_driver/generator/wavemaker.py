@@ -20,6 +20,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -40,14 +41,14 @@ class Paddle:
     """Type 3: x of the first table row; else ``X_PaddleCentre``."""
     stroke: float
 
-    def x_at(self, z: NDArray[np.float64] | float) -> NDArray[np.float64]:
+    def x_at(self, z: NDArray[np.floating[Any]] | float) -> NDArray[np.float64]:
         """Initial x of the paddle at height ``z``."""
-        z = np.asarray(z, dtype=np.float64)
+        zz = np.asarray(z, dtype=np.float64)
         s = self.spec
         if s.paddle_type == 2:
-            zf = 1.0 + (z - s.paddle_swl) / (s.paddle_swl + s.flap_length)
+            zf = 1.0 + (zz - s.paddle_swl) / (s.paddle_swl + s.flap_length)
             return s.x_centre + 0.5 * self.stroke * zf
-        return np.full(z.shape, self.x_start)
+        return np.full(zz.shape, self.x_start, dtype=np.float64)
 
     def keep_fluid(self, x: NDArray[np.float64], z: NDArray[np.float64], dx: float) -> NDArray[np.bool_]:
         """Mask of fluid points on the right of the paddle (``x > x(z) + dx/2``)."""

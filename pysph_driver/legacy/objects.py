@@ -101,11 +101,11 @@ def read_wavemaker(path: PathLike) -> Wavemaker:
     if iopt != 1:
         rd.expect_end()
         return Wavemaker(iopt)
-    ints = [rd.int(n) for n in ("i_paddleType", "nwavemaker_ini", "nwavemaker_end")]
-    reals = [
+    ptype, first, last = (rd.int(n) for n in ("i_paddleType", "nwavemaker_ini", "nwavemaker_end"))
+    xc, xs, swl, flap, stroke, tw = (
         rd.real(n)
         for n in ("X_PaddleCentre", "X_PaddleStart", "paddle_SWL", "flap_length", "stroke", "twavemaker")
-    ]
+    )
     name = rd.string("paddle_fileName")
     nfreq = rd.int("Nfreq")
     if nfreq < 0:
@@ -115,7 +115,7 @@ def read_wavemaker(path: PathLike) -> Wavemaker:
         for k in range(1, nfreq + 1)
     )
     rd.expect_end()
-    return Wavemaker(iopt, *ints, *reals, name, comps)  # type: ignore[arg-type]
+    return Wavemaker(iopt, ptype, first, last, xc, xs, swl, flap, stroke, tw, name, comps)
 
 
 def write_wavemaker(path: PathLike, wm: Wavemaker) -> Path:
@@ -215,12 +215,12 @@ def read_obstacle(path: PathLike) -> Obstacle:
     """Read ``obstacle`` (§4.4): ``iopt_obst`` then blocks until end of file."""
     rd = ListReader(path)
     iopt = rd.int("iopt_obst")
-    blocks = []
+    blocks: list[RectObstacle] = []
     while not rd.at_end():
         k = len(blocks) + 1
         flag = rd.int(f"iopt_obst of obstacle {k}")
-        vals = [rd.real(f"{n} of obstacle {k}") for n in _OBST_REALS]
-        blocks.append(RectObstacle(*vals, iopt_obst=flag))
+        x0, x1, y0, y1, z0, z1, slope = (rd.real(f"{n} of obstacle {k}") for n in _OBST_REALS)
+        blocks.append(RectObstacle(x0, x1, y0, y1, z0, z1, slope, iopt_obst=flag))
     return Obstacle(iopt, tuple(blocks))
 
 
@@ -288,7 +288,7 @@ def read_floating_bodies(path: PathLike) -> FloatingBodies:
     """Read ``Floating_Bodies.txt`` (§4.4): flag, nbfm, then body blocks until end of file."""
     rd = ListReader(path)
     iopt, nbfm = rd.int("iopt_FloatingBodies"), rd.int("nbfm")
-    bodies = []
+    bodies: list[FloatingBody] = []
     while not rd.at_end():
         k = len(bodies) + 1
         vals: dict[str, int | float] = {}

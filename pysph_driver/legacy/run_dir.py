@@ -100,10 +100,10 @@ def read_run_directory(directory: str | os.PathLike[str]) -> RunDirectory:
         raise LegacyFormatError(
             d / "DT", len(dt) + 2, f"DT has {len(dt)} data lines, too few for PART_{last:04d}"
         )
-    counts = {"nb": indat.nb, "nbf": indat.nbf, "n_particles": indat.np, "nbfm": nbfm}
-    frames = [
-        (float(dt.time[k - 1]), read_particle_file(p, **counts)) for k, p in zip(numbers, parts, strict=True)
-    ]
-    epart = read_particle_file(d / "EPART", **counts) if (d / "EPART").is_file() else None
+    def read(path: Path) -> ParticleSet:
+        return read_particle_file(path, indat.nb, indat.nbf, n_particles=indat.np, nbfm=nbfm)
+
+    frames = [(float(dt.time[k - 1]), read(p)) for k, p in zip(numbers, parts, strict=True)]
+    epart = read(d / "EPART") if (d / "EPART").is_file() else None
     epart_time = float(dt.time[last]) if epart is not None and len(dt) == last + 1 else None
     return RunDirectory(indat, frames, dt, epart, epart_time, parts)

@@ -98,21 +98,20 @@ def plot_all(
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     g = list(gauges) if gauges is not None else None
-    kw = {"formats": formats}
-    paths = plot_height_setup(ds, out / "fig2_height_setup", **kw)
-    paths += plot_phase_eta(ds, out / "fig3_phase_eta", gauges=g, eta=eta, **kw)
+    paths = plot_height_setup(ds, out / "fig2_height_setup", formats=formats)
+    paths += plot_phase_eta(ds, out / "fig3_phase_eta", gauges=g, eta=eta, formats=formats)
     if "u_mean" in ds:
-        paths += plot_phase_velocity(ds, out / "fig5_phase_velocity", gauges=g, **kw)
-        paths += plot_mean_velocity_vectors(ds, out / "fig6_mean_velocity", gauges=g, **kw)
-        paths += plot_mean_profiles(ds, out / "fig7_mean_profiles", gauges=g, **kw)
-        paths += plot_turbulence_profiles(ds, out / "turbulence_profiles", gauges=g, **kw)
+        paths += plot_phase_velocity(ds, out / "fig5_phase_velocity", gauges=g, formats=formats)
+        paths += plot_mean_velocity_vectors(ds, out / "fig6_mean_velocity", gauges=g, formats=formats)
+        paths += plot_mean_profiles(ds, out / "fig7_mean_profiles", gauges=g, formats=formats)
+        paths += plot_turbulence_profiles(ds, out / "turbulence_profiles", gauges=g, formats=formats)
     if eta is not None:
         window = None
         if "analysis_t_start" in ds.attrs:
             window = (float(ds.attrs["analysis_t_start"]), float(ds.attrs["analysis_t_end"]))
-        paths += plot_gauge_timeseries(eta, out / "gauge_timeseries", window=window, **kw)
+        paths += plot_gauge_timeseries(eta, out / "gauge_timeseries", window=window, formats=formats)
     if run_dir is not None:
         snap = find_snapshot(run_dir, snapshot_time)
-        paths += plot_particle_speed(snap, out / "fig1_particles", **kw)
-        paths += plot_velocity_snapshot(snap, out / "fig4_velocity_snapshot", **kw)
+        paths += plot_particle_speed(snap, out / "fig1_particles", formats=formats)
+        paths += plot_velocity_snapshot(snap, out / "fig4_velocity_snapshot", formats=formats)
     return paths

@@ -147,7 +147,7 @@ def _drawn(artist: Artist) -> bool:
     if isinstance(artist, Collection):
         paths = artist.get_paths()
         if paths:
-            return any(len(p.vertices) for p in paths)
+            return any(np.asarray(p.vertices).size for p in paths)
         offsets = np.asarray(artist.get_offsets())
         return bool(offsets.size and np.isfinite(offsets).all(axis=-1).any())
     return True

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import xarray as xr
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
@@ -128,7 +129,7 @@ def _profile_row(
     names = gauge_names(ds)
     fig = new_figure(max(1.45 * len(idx), 5.0), 5.0)
     axes = list(np.atleast_1d(fig.subplots(1, len(idx), sharex=True, sharey=True, squeeze=False)).ravel())
-    tops = []
+    tops: list[Axes] = []
     for k, (ax, i) in enumerate(zip(axes, idx, strict=True)):
         var, style, color, label = left
         ax.plot(ds[var].values[i], z, style, color=color, ms=2.5, lw=0.8, label=label.split(" [")[0])
