@@ -18,10 +18,21 @@ inline_args = ['-fno-semantic-interposition', '--param=max-inline-insns-auto=400
 # unconditionally, so that they vectorise; no floating-point trap is enabled.
 add_project_arguments('-fno-range-check', '-fvisibility=hidden', '-fno-trapping-math', inline_args,
   language: 'fortran')
+# The checked build (-Dchecked=true, its own build directory; .ci/run_checked): bounds and
+# pointer checks, and floating-point traps. -ffpe-trap alone has no effect in an extension
+# module (gfortran sets the traps in a Fortran main program), so sph_build tells sph_api to
+# switch them on around each kernel call; -ftrapping-math undoes -fno-trapping-math above.
+checked = get_option('checked')
+if checked
+  add_project_arguments('-g', '-fcheck=all', '-ffpe-trap=invalid,zero,overflow', '-ftrapping-math',
+    '-fno-lto', language: 'fortran')
+endif
+build_src = configure_file(input: 'fortran/sph_build.f90.in', output: 'sph_build.f90',
+  configuration: {'FPE_TRAPS': checked ? '.true.' : '.false.'})
 add_project_link_arguments(inline_args, language: 'fortran')
 
 # The kernel, in dependency order (meson's scanner orders the .mod files).
-kernel_src = files(
+kernel_src = [build_src] + files(
   'fortran/sph_kinds.f90',
   'fortran/sph_types.f90',
   'fortran/sph_kernel.f90',

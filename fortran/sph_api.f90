@@ -16,6 +16,8 @@ module sph_api
   use sph_handles, only: table, valid_handle, ready, handle_create, handle_destroy
   use sph_floating, only: bodies_allocate, bodies_initialise
   use sph_types, only: kind_floating
+  use sph_build, only: fpe_traps
+  use, intrinsic :: ieee_exceptions, only: ieee_get_halting_mode, ieee_set_halting_mode, ieee_usual
   !$ use omp_lib, only: omp_set_num_threads, omp_get_max_threads
   implicit none
   private
@@ -57,9 +59,13 @@ contains
     integer, intent(in) :: handle
     integer, intent(out) :: ierr
     character(len=512), intent(out) :: errmsg
+    logical :: halting(3)
     errmsg = ''
     if (.not. valid_handle(handle, ierr, errmsg)) return
+    call ieee_get_halting_mode(ieee_usual, halting)
+    if (fpe_traps) call ieee_set_halting_mode(ieee_usual, .true.)  ! checked build only
     call solver_initialise(table(handle)%s, ierr, errmsg)
+    call ieee_set_halting_mode(ieee_usual, halting)
   end subroutine api_initialise
 
   !> Take steps while time < t_end, at most max_steps of them (the time loop
@@ -71,10 +77,14 @@ contains
     integer, intent(out) :: nsteps
     integer, intent(out) :: ierr
     character(len=512), intent(out) :: errmsg
+    logical :: halting(3)
     errmsg = ''
     nsteps = 0
     if (.not. ready(handle, ierr, errmsg)) return
+    call ieee_get_halting_mode(ieee_usual, halting)
+    if (fpe_traps) call ieee_set_halting_mode(ieee_usual, .true.)  ! checked build only
     call solver_advance(table(handle)%s, t_end, max_steps, nsteps, ierr, errmsg)
+    call ieee_set_halting_mode(ieee_usual, halting)
   end subroutine advance
 
   !> Ask a running `advance` of instance `handle` (in another thread) to return
