@@ -46,8 +46,14 @@ def analysis(run_dir: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
         t = ds.time.values
     out = tmp_path_factory.mktemp("analysis") / "analysis.nc"
     # A mock period (two in the 0.3 s record): the figures' geometry, not the waves, is under test.
-    analyze_files(run_dir / "gauges.nc", out, period=float(t[-1] - t[0]) / 2, n_periods=2,
-                  t_start=float(t[0]), config=AnalysisConfig(n_phase_bins=8))
+    analyze_files(
+        run_dir / "gauges.nc",
+        out,
+        period=float(t[-1] - t[0]) / 2,
+        n_periods=2,
+        t_start=float(t[0]),
+        config=AnalysisConfig(n_phase_bins=8),
+    )
     return out
 
 
@@ -64,8 +70,13 @@ def figures(run_dir: Path, analysis: Path, tmp_path_factory: pytest.TempPathFact
     with pytest.MonkeyPatch.context() as mp:
         for module in (gauges, profiles, particles):
             mp.setattr(module, "save", spy)
-        plot_all(analysis, run_dir / "gauges.nc", tmp_path_factory.mktemp("figs"), run_dir=run_dir,
-                 formats=("png",))
+        plot_all(
+            analysis,
+            run_dir / "gauges.nc",
+            tmp_path_factory.mktemp("figs"),
+            run_dir=run_dir,
+            formats=("png",),
+        )
     assert len(kept) == 9, sorted(kept)
     return kept
 
@@ -99,8 +110,15 @@ def test_every_axis_with_numbers_has_a_label_with_units(figures: dict[str, Figur
             for which, axis in (("x", ax.xaxis), ("y", ax.yaxis)):
                 if _shows_tick_labels(axis):
                     label = axis.get_label_text()
-                    shared = [o for o in _axes(fig) if o is not ax and o.get_position().bounds[0]
-                              == ax.get_position().bounds[0]] if which == "x" else []
+                    shared = (
+                        [
+                            o
+                            for o in _axes(fig)
+                            if o is not ax and o.get_position().bounds[0] == ax.get_position().bounds[0]
+                        ]
+                        if which == "x"
+                        else []
+                    )
                     labels = [label] + [o.xaxis.get_label_text() for o in shared]
                     assert any(UNIT.search(lab) for lab in labels), f"{name}: {which} axis {label!r}"
 
@@ -122,12 +140,16 @@ def test_gauge_panels_share_one_scale(figures: dict[str, Figure]) -> None:
 
 
 def _drawn_labels(axes: list[Axes]) -> set[str]:
+    """Labels of the artists that show on the page: a line shows a marker at a finite point, or
+    a segment between two consecutive finite points."""
     labels = set()
     for ax in axes:
         for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
             if isinstance(h, Line2D):
-                xy = np.column_stack([np.asarray(h.get_xdata(), float), np.asarray(h.get_ydata(), float)])
-                if not np.isfinite(xy).all(axis=1).any():
+                x, y = np.asarray(h.get_xdata(), float), np.asarray(h.get_ydata(), float)
+                ok = np.isfinite(x) & np.isfinite(y)
+                marker = h.get_marker() not in (None, "None", "none", "", " ")
+                if not (ok.any() if marker else (ok[1:] & ok[:-1]).any()):
                     continue
             labels.add(lab)
     return labels
@@ -155,8 +177,9 @@ def _bed_fill(ax: Axes) -> np.ndarray:
     return fills[0].get_paths()[0].vertices
 
 
-def test_the_bed_is_the_bathymetry_not_the_gauge_points(run_dir: Path, analysis: Path,
-                                                        figures: dict[str, Figure]) -> None:
+def test_the_bed_is_the_bathymetry_not_the_gauge_points(
+    run_dir: Path, analysis: Path, figures: dict[str, Figure]
+) -> None:
     bx, bz = run_bathymetry(run_dir)
     with xr.open_dataset(analysis) as ds:
         np.testing.assert_array_equal(ds.bed_x.values, bx)
@@ -234,8 +257,8 @@ def test_titles_are_honest_about_the_window(figures: dict[str, Figure]) -> None:
     assert n_periods_text(1) == "1 period" and n_periods_text(10) == "10 periods"
     title = _axes(figures["fig2_height_setup"])[0].get_title()
     assert "2 periods" in title and "T = " in title
-    leg = _axes(figures["fig3_phase_eta"])[0].get_legend()
-    assert "phase average (2 cycles)" in {t.get_text() for t in leg.get_texts()}
+    # Fig. 3 draws the phase average twice over: its label says so.
+    assert "phase average (2 cycles)" in {ln.get_label() for ln in _axes(figures["fig3_phase_eta"])[0].lines}
     assert "vertical exaggeration 4:1" in _axes(figures["fig1_particles"])[0].get_title()
 
 

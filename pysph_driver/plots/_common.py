@@ -137,13 +137,18 @@ def bathymetry(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray] | None:
 
 
 def _drawn(artist: Artist) -> bool:
-    """Whether an artist shows anything: a line with a finite point, a collection with a path."""
+    """Whether an artist shows anything: a line with a finite point where it has markers, else with
+    two consecutive finite points (a segment; a lone point between gaps draws nothing); a
+    collection with a path or an offset."""
     if not artist.get_visible():
         return False
     if isinstance(artist, Line2D):
         x = np.asarray(artist.get_xdata(), dtype=np.float64)
         y = np.asarray(artist.get_ydata(), dtype=np.float64)
-        return bool((np.isfinite(x) & np.isfinite(y)).any())
+        ok = np.isfinite(x) & np.isfinite(y)
+        if artist.get_marker() not in (None, "None", "none", "", " "):
+            return bool(ok.any())
+        return bool((ok[1:] & ok[:-1]).any()) and artist.get_linestyle() not in ("None", "none", "", " ")
     if isinstance(artist, Collection):
         paths = artist.get_paths()
         if paths:

@@ -33,9 +33,14 @@ PROGRAM = textwrap.dedent(
 
 
 def _run(rho: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-u", "-c", PROGRAM.format(rho=rho)], cwd=REPO,
-                          capture_output=True, text=True, timeout=120,
-                          env={"OMP_NUM_THREADS": "1", "PATH": "/usr/bin:/bin"})
+    return subprocess.run(
+        [sys.executable, "-u", "-c", PROGRAM.format(rho=rho)],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env={"OMP_NUM_THREADS": "1", "PATH": "/usr/bin:/bin"},
+    )
 
 
 def test_this_is_the_checked_kernel() -> None:
