@@ -24,7 +24,9 @@ from .runlog import RUN_LOG, RunLog, held_warnings
 from .solve import RunSetup, RunSummary, solve
 from .vtk_out import require_vtk
 
-if TYPE_CHECKING:  # netCDF4 and the gauge code are imported only by runs with gauges
+if TYPE_CHECKING:  # the gauge code (netCDF4) is imported only by runs with gauges
+    from .casefile.model import Case
+    from .estimate import CaseEstimate
     from .gauges import GaugeSampler
     from .netcdf_out import GaugeRecorder
 
@@ -46,7 +48,7 @@ def _copy_into(source: Path, run_dir: Path, manifest: Manifest) -> Path:
     return target
 
 
-def check_case_size(case: object, max_particles: int | None = None) -> object:
+def check_case_size(case: Case, max_particles: int | None = None) -> CaseEstimate:
     """The `CaseEstimate` of ``case``, or `CaseTooLargeError` above the limits (see `run_case`)."""
     from .estimate import check_size
 
@@ -94,7 +96,8 @@ def gauge_recorder(sampler: GaugeSampler, indat: Indat, run_dir: Path, append_af
 
 
 def _start(indat: Indat, particles: ParticleSet, run_dir: Path, setup: RunSetup, gauges: Path | None,
-           paddle_x: float | None, still_water_level: float | None, sampler: object, threads: int | None,
+           paddle_x: float | None, still_water_level: float | None, sampler: GaugeSampler | None,
+           threads: int | None,
            progress: bool | None) -> tuple[ParticleSet, RunSetup]:
     """Settle (if asked), then the gauges: the initial particles and the completed set-up of a new run."""
     from .settle import settle
@@ -105,7 +108,7 @@ def _start(indat: Indat, particles: ParticleSet, run_dir: Path, setup: RunSetup,
         if gauges is not None:  # the still-water level of the settled water
             sampler = gauge_sampler(gauges, indat, particles, paddle_x, still_water_level, what="settled")
     if sampler is not None:
-        setup.still_water_level = sampler.still_water_level  # type: ignore[attr-defined]
+        setup.still_water_level = sampler.still_water_level
         setup.gauge_recorder = gauge_recorder(sampler, indat, run_dir, settle_time=settle_time)
     return particles, setup
 

@@ -49,8 +49,9 @@ from collections.abc import Callable, Iterator
 from concurrent.futures import Future, ThreadPoolExecutor
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
+from functools import partial
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 
@@ -76,6 +77,8 @@ from .vtk_out import VtkSeries
 
 if TYPE_CHECKING:  # netCDF4 is imported only by runs with gauges
     from .netcdf_out import GaugeRecorder
+
+_T = TypeVar("_T")
 
 BODIES_RESTART = "Floating_Bodies.RESTART"
 BODY_HISTORY = "MovingBodyHistory.out"
@@ -153,7 +156,7 @@ class KernelThread:
         self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="sphdrive-kernel")
         self.call(set_num_threads, threads)
 
-    def call(self, func: Callable[..., int], *args: object) -> int:
+    def call(self, func: Callable[..., _T], *args: object) -> _T:
         """``func(*args)`` in the kernel thread; its result or its exception."""
         return self._pool.submit(func, *args).result()
 
@@ -207,11 +210,11 @@ class OutputWriter:
 
     def __init__(self, max_pending: int = 2) -> None:
         self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="sphdrive-output")
-        self._pending: deque[Future[None]] = deque()
-        self._batch: list[Callable[[], None]] = []
+        self._pending: deque[Future[object]] = deque()
+        self._batch: list[Callable[[], object]] = []
         self.max_pending = max_pending
 
-    def add(self, task: Callable[[], None]) -> None:
+    def add(self, task: Callable[[], object]) -> None:
         """Queue ``task`` for the next `flush` (nothing is written yet)."""
         self._batch.append(task)
 
@@ -225,7 +228,7 @@ class OutputWriter:
 
             self.submit(run_batch)
 
-    def submit(self, task: Callable[[], None]) -> None:
+    def submit(self, task: Callable[[], object]) -> None:
         """Write ``task``'s files after those submitted before."""
         while self._pending and (self._pending[0].done() or len(self._pending) >= self.max_pending):
             self._pending.popleft().result()
@@ -543,7 +546,7 @@ def solve(
                         record_gauges(frame, f"PART_{ngrab:04d}" if part_due else "")  # type: ignore[arg-type]
                     if energy_due:
                         energy_log = EnergyLog(*np.array(energy_rows).T)
-                        writer.add(lambda log=energy_log: write_energy(run_dir / "ENERGY", log))
+                        writer.add(partial(write_energy, run_dir / "ENERGY", energy_log))
                     if clock.due():
                         take_checkpoint()
                     record_detail()

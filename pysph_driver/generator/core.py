@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from functools import partial
 
 import numpy as np
 from numpy.typing import NDArray
@@ -169,7 +170,7 @@ def generate_all(case: Case, *, legacy_precision: bool = True) -> Generated:
     if paddle is not None:
         wm_range = paddle_particles(paddle, ibc, dx, dz, bnd)
         owners.append((bnd.count, paddle.spec.line))
-        partner_keeps.append(lambda x, z, p=paddle: p.keep_fluid(x, z, dx))
+        partner_keeps.append(partial(paddle.keep_fluid, dx=dx))
     gate_range = (0, 0)
     if g.gates:
         gate_range = gate_particles(g.gates[0], dx, dz, bnd)
@@ -192,7 +193,7 @@ def generate_all(case: Case, *, legacy_precision: bool = True) -> Generated:
         fb_w.append(w)
         bodies.append(body)
         fb_blocks.append(legacy_body(body, k, end))
-        keeps.append(lambda x, z, bd=body: bd.keep_fluid(x, z, dx))
+        keeps.append(partial(body.keep_fluid, dx=dx))
     nb = bnd.count
 
     b = tait_b(n.coef, n.h_SWL)
