@@ -13,7 +13,7 @@ module sph_ac
   use sph_kinds, only: wp, pi
   use sph_types, only: sph_config, sph_state, kind_fluid, kind_floating
   use sph_kernel, only: kernel_params
-  use sph_neighbours, only: neighbour_list, chunk, load_chunk
+  use sph_neighbours, only: neighbour_list, chunk, jk, load_chunk, list_pad
   use sph_boundary, only: bc_repulsive, repulsive_force
   use sph_riemann, only: riemann_eos, riemann_none, riemann_conservative, riemann_nonconservative, &
        beta_minmod, hllc_solve
@@ -295,7 +295,7 @@ contains
     type(pair_options), intent(in) :: op
     integer, intent(in) :: i
     type(sums), intent(inout) :: sm
-    integer :: jn(chunk)
+    integer(jk) :: jn(chunk)
     real(wp) :: drx(chunk), drz(chunk), rr2(chunk), pw(chunk), frx(chunk), frz(chunk), inr(chunk)
     integer :: k0, kend, m
 
@@ -358,7 +358,7 @@ contains
     type(pair_options), intent(in) :: op
     integer, intent(in) :: i
     type(sums), intent(inout) :: sm
-    integer :: jn(chunk)
+    integer(jk) :: jn(chunk)
     real(wp) :: drx(chunk), drz(chunk), rr2(chunk), pw(chunk), frx(chunk), frz(chunk), inr(chunk)
     integer :: k0, m, k, j, bi, bj, idi, idj
     real(wp) :: mi, mj, vfac, fx, fz, ar, dux, duz, dot, pterm, pvisc, rsum, inv_r2e, lam, ffx, ffz, cfx, cfz
@@ -579,9 +579,10 @@ contains
     real(wp), intent(in) :: eta2
     integer, intent(in) :: i
     type(sums), intent(inout) :: sm
-    integer :: jn(chunk)
+    integer(jk) :: jn(chunk)
     real(wp) :: drx(chunk), drz(chunk), rr2(chunk), pw(chunk), frx(chunk), frz(chunk), inr(chunk)
-    integer :: k0, kend, m, k, j
+    integer :: k0, kend, m, k
+    integer(jk) :: j
     real(wp) :: dux, duz, dot, ar, vm, ui, wi
     ! the fluid neighbours, then the floating-body particles that a wall particle lists
     ! under DBC (none without floating bodies)
@@ -633,18 +634,20 @@ contains
     type(pair_options), intent(in) :: op
     real(wp), intent(in) :: u(*), w(*), rho(*), cs(*), mass(*), vol(*), prs(*), rs(*)
     integer, intent(in) :: i
-    integer, intent(in) :: m, jn(chunk)
+    integer, intent(in) :: m
+    integer(jk), intent(in) :: jn(chunk)
     real(wp), intent(in) :: drx(chunk), drz(chunk), rr2(chunk), pw(chunk)
     real(wp), intent(in) :: frx(chunk), frz(chunk), inr(chunk)
     type(sums), intent(inout) :: sm
-    integer :: k, j
+    integer :: k
+    integer(jk) :: j
     real(wp) :: ui, wi, rhoi, csi, prsi, rsi, fix, fiz, dux, duz, dot, inv_r2e, mj, vj, rhoj
     real(wp) :: pterm, pvisc, mu, cf, xsph, rsum, vf, rinv
     real(wp) :: ax, az, ar, ate, uxs, wxs, wsum, vm
     ui = u(i); wi = w(i); rhoi = rho(i); csi = cs(i); prsi = prs(i); rsi = rs(i)
     ax = 0; az = 0; ar = 0; ate = 0; uxs = 0; wxs = 0; wsum = 0
     vm = -huge(1.0_wp)
-    !$omp simd private(j, fix, fiz, dux, duz, dot, inv_r2e, mj, vj, rhoj, pterm, pvisc, mu, cf, &
+    !$omp simd simdlen(list_pad) private(j, fix, fiz, dux, duz, dot, inv_r2e, mj, vj, rhoj, pterm, pvisc, mu, cf, &
     !$omp& xsph, rsum, vf, rinv) reduction(+:ax, az, ar, ate, uxs, wxs, wsum) reduction(max:vm)
     do k = 1, m
        j = jn(k)
@@ -694,11 +697,13 @@ contains
     type(pair_options), intent(in) :: op
     real(wp), intent(in) :: u(*), w(*), rho(*), mass(*), vol(*), prs(*), rs(*), sxx(*), sxz(*), szz(*)
     integer, intent(in) :: i
-    integer, intent(in) :: m, jn(chunk)
+    integer, intent(in) :: m
+    integer(jk), intent(in) :: jn(chunk)
     real(wp), intent(in) :: drx(chunk), drz(chunk), rr2(chunk), pw(chunk)
     real(wp), intent(in) :: frx(chunk), frz(chunk), inr(chunk)
     type(sums), intent(inout) :: sm
-    integer :: k, j
+    integer :: k
+    integer(jk) :: j
     real(wp) :: ui, wi, rhoi, prsi, rsi, sxxi, sxzi, szzi, fix, fiz, dux, duz, dot, inv_r2e, mj, vj, rhoj
     real(wp) :: pterm, cf, xsph, rsum, vf, lam, sx, sz, four_nu, rinv
     real(wp) :: ax, az, ar, ate, uxs, wxs, wsum, gxx, gxz, gzx, gzz, vm
@@ -707,7 +712,7 @@ contains
     four_nu = 4.0_wp * op%nu
     ax = 0; az = 0; ar = 0; ate = 0; uxs = 0; wxs = 0; wsum = 0; gxx = 0; gxz = 0; gzx = 0; gzz = 0
     vm = -huge(1.0_wp)
-    !$omp simd private(j, fix, fiz, dux, duz, dot, inv_r2e, mj, vj, rhoj, pterm, cf, xsph, rsum, &
+    !$omp simd simdlen(list_pad) private(j, fix, fiz, dux, duz, dot, inv_r2e, mj, vj, rhoj, pterm, cf, xsph, rsum, &
     !$omp& vf, lam, sx, sz, rinv) reduction(+:ax, az, ar, ate, uxs, wxs, wsum, gxx, gxz, gzx, gzz) &
     !$omp& reduction(max:vm)
     do k = 1, m
@@ -813,7 +818,8 @@ contains
   subroutine nonconservative_pairs(op, i, m, jn, drx, drz, rr2, pw, frx, frz, inr, u, w, rho, mass, vol, &
        phi, tg, sxx, sxz, szz, sm)
     type(pair_options), intent(in) :: op
-    integer, intent(in) :: i, m, jn(chunk)
+    integer, intent(in) :: i, m
+    integer(jk), intent(in) :: jn(chunk)
     real(wp), intent(in) :: drx(chunk), drz(chunk), rr2(chunk), pw(chunk), frx(chunk), frz(chunk), inr(chunk)
     real(wp), intent(in) :: u(*), w(*), rho(*), mass(*), vol(*), phi(4, *), tg(8, *), sxx(*), sxz(*), szz(*)
     type(sums), intent(inout) :: sm
@@ -876,7 +882,8 @@ contains
   subroutine conservative_pairs(op, i, m, jn, drx, drz, rr2, pw, frx, frz, inr, u, w, rho, mass, vol, &
        phi, tg, sm)
     type(pair_options), intent(in) :: op
-    integer, intent(in) :: i, m, jn(chunk)
+    integer, intent(in) :: i, m
+    integer(jk), intent(in) :: jn(chunk)
     real(wp), intent(in) :: drx(chunk), drz(chunk), rr2(chunk), pw(chunk), frx(chunk), frz(chunk), inr(chunk)
     real(wp), intent(in) :: u(*), w(*), rho(*), mass(*), vol(*), phi(4, *), tg(8, *)
     type(sums), intent(inout) :: sm
@@ -936,10 +943,12 @@ contains
   !> Gaussian and cubic kernels: a_i -= sum_j m_j (R_i + R_j) (W_ij/W(dp))^4 grad_i W.
   pure subroutine tensile_pairs(kp, m, jn, pw, frx, frz, mass, rsi, rs, ax, az)
     type(kernel_params), intent(in) :: kp
-    integer, intent(in) :: m, jn(chunk)
+    integer, intent(in) :: m
+    integer(jk), intent(in) :: jn(chunk)
     real(wp), intent(in) :: pw(chunk), frx(chunk), frz(chunk), mass(*), rsi, rs(*)
     real(wp), intent(inout) :: ax, az
-    integer :: k, j
+    integer :: k
+    integer(jk) :: j
     real(wp) :: tw, cf, bx, bz
     bx = 0.0_wp; bz = 0.0_wp
     !$omp simd private(j, tw, cf) reduction(+:bx, bz)
@@ -961,7 +970,8 @@ contains
     type(sph_state), intent(in) :: st
     type(ac_work), intent(in) :: wk
     type(pair_options), intent(in) :: op
-    integer, intent(in) :: i, m, jn(chunk)
+    integer, intent(in) :: i, m
+    integer(jk), intent(in) :: jn(chunk)
     real(wp), intent(in) :: drx(chunk), drz(chunk), rr2(chunk), frx(chunk), frz(chunk), inr(chunk)
     type(sums), intent(inout) :: sm
     integer :: k, j, jb

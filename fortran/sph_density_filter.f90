@@ -4,7 +4,7 @@ module sph_density_filter
   use sph_kinds, only: wp
   use sph_types, only: sph_state, kind_fluid
   use sph_kernel, only: kernel_params
-  use sph_neighbours, only: neighbour_list, chunk, load_chunk
+  use sph_neighbours, only: neighbour_list, chunk, jk, load_chunk
   use sph_ac, only: ac_work
   implicit none
   private
@@ -27,9 +27,10 @@ contains
     type(neighbour_list), intent(in) :: nl
     type(ac_work), intent(in) :: wk
     real(wp), intent(inout) :: rho_new(:)
-    integer :: jn(chunk)
+    integer(jk) :: jn(chunk)
     real(wp) :: drx(chunk), drz(chunk), rr2(chunk), pw(chunk), frx(chunk), frz(chunk), inr(chunk)
-    integer :: i, k, k0, kend, m, j
+    integer :: i, k, k0, kend, m
+    integer(jk) :: j
     real(wp) :: num, den
 
     !$omp parallel do schedule(dynamic, 64) private(jn, drx, drz, rr2, pw, frx, frz, inr) &
@@ -67,9 +68,10 @@ contains
     type(neighbour_list), intent(in) :: nl
     type(ac_work), intent(in) :: wk
     real(wp), intent(inout) :: rho_new(:)
-    integer :: jn(chunk)
+    integer(jk) :: jn(chunk)
     real(wp) :: drx(chunk), drz(chunk), rr2(chunk), pw(chunk), frx(chunk), frz(chunk), inr(chunk)
-    integer :: i, k, k0, kend, m, j, pass
+    integer :: i, k, k0, kend, m, pass
+    integer(jk) :: j
     real(wp) :: v, a(3, 3), beta(3), num, a11, a12, a13, a22, a23, a33
 
     !$omp parallel do schedule(dynamic, 64) private(jn, drx, drz, rr2, pw, frx, frz, inr) &

@@ -6,7 +6,7 @@ module sph_gradients
   use sph_kinds, only: wp
   use sph_types, only: sph_config, sph_state, kind_fluid
   use sph_kernel, only: kernel_params
-  use sph_neighbours, only: neighbour_list, chunk, load_chunk
+  use sph_neighbours, only: neighbour_list, chunk, jk, load_chunk
   use sph_boundary, only: bc_repulsive
   use sph_ac, only: ac_work, kc_gradient
   implicit none
@@ -37,9 +37,10 @@ contains
     type(kernel_params), intent(in) :: kp
     type(neighbour_list), intent(in) :: nl
     type(ac_work), intent(in) :: wk
-    integer :: jn(chunk)
+    integer(jk) :: jn(chunk)
     real(wp) :: drx(chunk), drz(chunk), rr2(chunk), pw(chunk), frx(chunk), frz(chunk), inr(chunk)
-    integer :: i, k, k0, kend, m, j
+    integer :: i, k, k0, kend, m
+    integer(jk) :: j
     real(wp) :: vj, gxx, gxz, gzx, gzz, det
 
     !$omp parallel do schedule(dynamic, 64) private(jn, drx, drz, rr2, pw, frx, frz, inr) &
@@ -83,9 +84,10 @@ contains
     type(kernel_params), intent(in) :: kp
     type(neighbour_list), intent(in) :: nl
     type(ac_work), intent(in) :: wk
-    integer :: jn(chunk)
+    integer(jk) :: jn(chunk)
     real(wp) :: drx(chunk), drz(chunk), rr2(chunk), pw(chunk), frx(chunk), frz(chunk), inr(chunk)
-    integer :: i, k, k0, kend, m, j
+    integer :: i, k, k0, kend, m
+    integer(jk) :: j
     real(wp) :: vj, dux, duz, fx, fz, gxx, gxz, gzx, gzz, l11, l12, l21, l22
     logical :: kgc
 

@@ -20,6 +20,7 @@
 !> filters, KGC, velocity gradients) are plain loops over that chunk.
 module sph_neighbours
   use sph_kinds, only: wp
+  use iso_fortran_env, only: int64
   use sph_types, only: sph_state, kind_fluid, kind_floating
   use sph_kernel, only: kernel_params, kernel_gaussian, kernel_quadratic, kernel_cubic, kernel_wendland, &
        wendland_pair, quadratic_pair, cubic_pair, gaussian_pair
@@ -28,8 +29,17 @@ module sph_neighbours
   private
 
   integer, parameter, public :: chunk = 64           !< pair entries per load_chunk
+  !> Kind of the neighbour slots of a chunk (jn): 64-bit like the doubles of the pair data,
+  !> so that the vectorised pair loops run 4 entries per AVX2 vector (a 32-bit index makes
+  !> gfortran process 8 entries per iteration, in twice the registers: measured, many spills).
+  integer, parameter, public :: jk = int64
   integer, parameter, public :: list_interaction = 1
   integer, parameter, public :: list_all = 2
+  !> Under list_interaction, the fluid and the boundary section of every particle are
+  !> padded to a multiple of list_pad entries with the particle itself (r = 0: inr = 0,
+  !> W = grad W = 0, so a padded entry adds exact zeros to every sum): the vectorised
+  !> pair loops (4 doubles per AVX2 vector) then never run their scalar remainder.
+  integer, parameter, public :: list_pad = 4
 
   type, public :: neighbour_list
      logical :: valid = .false.
@@ -94,7 +104,7 @@ contains
     integer, intent(in) :: mode
     logical, intent(in) :: dbc
     real(wp), intent(in) :: rc, skin
-    integer :: i, np, total, nf, nbd
+    integer :: i, np, total, nf, nbd, pad
 
     np = st%np
     nl%n = np
@@ -109,11 +119,14 @@ contains
     call ensure_int(nl%nfl, np)
     call ensure_real(nl%xref, np)
     call ensure_real(nl%zref, np)
+    pad = 1
+    if (mode == list_interaction) pad = list_pad
 
     ! Pass 1: counts (first(i+1) holds the count of i), pass 2: fill.
     !$omp parallel do schedule(dynamic, 256) private(nf, nbd)
     do i = 1, np
        call scan(i, .false., nf, nbd)
+       nf = padded(nf); nbd = padded(nbd)
        nl%nfl(i) = nf
        nl%first(i + 1) = nf + nbd
     end do
@@ -138,6 +151,12 @@ contains
     nl%builds = nl%builds + 1
 
   contains
+
+    !> n rounded up to a multiple of pad.
+    pure integer function padded(n)
+      integer, intent(in) :: n
+      padded = ((n + pad - 1) / pad) * pad
+    end function padded
 
     !> Count (fill = .false.) or store the neighbours of slot i: the columns
     !> kx-1..kx+1 of its cell, rows kz-1..kz+1 (consecutive cells).
@@ -194,6 +213,11 @@ contains
             end if
          end do
       end do
+      if (fill) then
+         ! the padding: entries of i itself up to the section ends
+         nl%j(pf:nl%first(i) + nl%nfl(i) - 1) = i
+         nl%j(pb:nl%first(i + 1) - 1) = i
+      end if
     end subroutine scan
   end subroutine build_list
 
@@ -204,9 +228,10 @@ contains
     type(kernel_params), intent(in) :: kp
     real(wp), intent(in) :: x(*), z(*)
     integer, intent(in) :: i, k0, m
-    integer, intent(out) :: jn(chunk)
+    integer(jk), intent(out) :: jn(chunk)
     real(wp), intent(out) :: drx(chunk), drz(chunk), rr2(chunk), w(chunk), frx(chunk), frz(chunk), inr(chunk)
-    integer :: k, jj
+    integer :: k
+    integer(jk) :: jj
     real(wp) :: xi, zi, ddx, ddz, d2, fac, a, ih, four_h2, lx, half_lx
     xi = x(i); zi = z(i)
     a = kp%a; ih = kp%inv_h; four_h2 = 4.0_wp * kp%h * kp%h
