@@ -13,7 +13,7 @@ module sph_ac
   use sph_kinds, only: wp, pi
   use sph_types, only: sph_config, sph_state, kind_fluid, kind_floating
   use sph_kernel, only: kernel_params
-  use sph_neighbours, only: neighbour_list, chunk, jk, load_chunk, list_pad
+  use sph_neighbours, only: neighbour_list, chunk, jk, load_chunk
   use sph_boundary, only: bc_repulsive, repulsive_force
   use sph_riemann, only: riemann_eos, riemann_none, riemann_conservative, riemann_nonconservative, &
        beta_minmod, hllc_solve
@@ -647,7 +647,7 @@ contains
     ui = u(i); wi = w(i); rhoi = rho(i); csi = cs(i); prsi = prs(i); rsi = rs(i)
     ax = 0; az = 0; ar = 0; ate = 0; uxs = 0; wxs = 0; wsum = 0
     vm = -huge(1.0_wp)
-    !$omp simd simdlen(list_pad) private(j, fix, fiz, dux, duz, dot, inv_r2e, mj, vj, rhoj, pterm, pvisc, mu, cf, &
+    !$omp simd private(j, fix, fiz, dux, duz, dot, inv_r2e, mj, vj, rhoj, pterm, pvisc, mu, cf, &
     !$omp& xsph, rsum, vf, rinv) reduction(+:ax, az, ar, ate, uxs, wxs, wsum) reduction(max:vm)
     do k = 1, m
        j = jn(k)
@@ -712,7 +712,7 @@ contains
     four_nu = 4.0_wp * op%nu
     ax = 0; az = 0; ar = 0; ate = 0; uxs = 0; wxs = 0; wsum = 0; gxx = 0; gxz = 0; gzx = 0; gzz = 0
     vm = -huge(1.0_wp)
-    !$omp simd simdlen(list_pad) private(j, fix, fiz, dux, duz, dot, inv_r2e, mj, vj, rhoj, pterm, cf, xsph, rsum, &
+    !$omp simd private(j, fix, fiz, dux, duz, dot, inv_r2e, mj, vj, rhoj, pterm, cf, xsph, rsum, &
     !$omp& vf, lam, sx, sz, rinv) reduction(+:ax, az, ar, ate, uxs, wxs, wsum, gxx, gxz, gzx, gzz) &
     !$omp& reduction(max:vm)
     do k = 1, m

@@ -1,0 +1,98 @@
+"""Instructions per particle-step of the kernel, counted by callgrind (repeatable on a loaded machine).
+
+Wall-clock timings on the shared 2-core machine vary by a factor of several with the load, and
+``perf stat`` cannot count instructions in its KVM guest. callgrind counts the instructions
+executed inside the kernel's step calls (``--toggle-collect=wrap_sph_api_advance*``: the Fortran
+time loop only, no set-up, no Python) exactly and repeatably, so two builds can be compared on a
+busy machine. The count says nothing about gathers, divisions or cache misses costing more
+cycles than other instructions: confirm a gain with a wall-clock benchmark on an idle machine.
+
+Usage::
+
+    python benchmarks/callgrind_ir.py sf2005 --steps 30      # also: 5k, 20k (the dam break sizes)
+
+Runs one thread, from the initial state, about 1 minute per case under valgrind. Prints the
+instructions per particle-step in the kernel and in ``fluid_sums`` (the fluid pair loops).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+CASES = ("sf2005", "5k", "20k", "200k", "1M")
+
+
+def build_solver(case: str, workdir: Path) -> object:
+    """The solver of a benchmark case at its initial state (SF2005 as `run_case` sets it up in `workdir`)."""
+    from pysph_driver.casefile import parse_case_file, parse_case_text
+    from pysph_driver.generator import generate, generate_all
+    from pysph_driver.library import Solver, SolverConfig
+
+    if case == "sf2005":
+        from pysph_driver.case_dir import write_case_directory
+        from pysph_driver.runner import _setup_for_directory
+
+        gen = generate_all(parse_case_file(REPO / "inputs" / "SF2005.txt"))
+        write_case_directory(gen, workdir)
+        setup = _setup_for_directory(workdir, gen.indat, zmax=gen.indat.vlz)
+        config = SolverConfig.from_indat(gen.indat, **setup.config_overrides)
+        return Solver(config, gen.particles, normals=setup.normals, paddle=setup.paddle, gate=setup.gate,
+                      bodies=setup.bodies, wedge=setup.wedge)  # type: ignore[arg-type]
+    sys.path.insert(0, str(REPO / "benchmarks"))
+    from bench_dambreak import SIZES, case_text
+
+    indat, particles = generate(parse_case_text(case_text(SIZES[case].dx), "bench_case.txt"))
+    return Solver(SolverConfig.from_indat(indat), particles)
+
+
+def worker(case: str, steps: int) -> None:
+    """Step the case (run under valgrind by `main`) and print its particle count."""
+    with tempfile.TemporaryDirectory() as tmp:
+        solver = build_solver(case, Path(tmp))
+        solver.step(steps)  # type: ignore[attr-defined]
+        print(f"np={solver.np}")  # type: ignore[attr-defined]
+
+
+def main() -> int:
+    """Run the worker under callgrind and print the instructions per particle-step."""
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("case", choices=CASES)
+    parser.add_argument("--steps", type=int, default=30)
+    parser.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.worker:
+        worker(args.case, args.steps)
+        return 0
+    env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "callgrind.out"
+        cmd = ["valgrind", "--tool=callgrind", "--toggle-collect=wrap_sph_api_advance*",
+               f"--callgrind-out-file={out}", sys.executable, __file__, args.case, "--steps", str(args.steps),
+               "--worker"]
+        run = subprocess.run(cmd, capture_output=True, text=True, env=env, check=False)
+        found = re.search(r"np=(\d+)", run.stdout)
+        if run.returncode != 0 or found is None or not out.exists():
+            tail = run.stderr[-500:]
+            print(f"callgrind_ir: the run failed (exit {run.returncode}): {tail}", file=sys.stderr)
+            return 1
+        text = out.read_text()
+        total = int(re.search(r"^(?:summary|totals): (\d+)", text, re.MULTILINE).group(1))  # type: ignore[union-attr]
+        annotate = subprocess.run(["callgrind_annotate", str(out)], capture_output=True, text=True,
+                                  check=False).stdout
+    pattern = re.compile(r"^\s*([\d,]+)\s+(?:\([^)]*\)\s+)?\S*:__sph_ac_MOD_fluid_sums\b", re.MULTILINE)
+    fluid = sum(int(m.group(1).replace(",", "")) for m in pattern.finditer(annotate))
+    n = int(found.group(1)) * args.steps
+    print(f"{args.case}: {int(found.group(1))} particles, {args.steps} steps, 1 thread: "
+          f"{total / n:.0f} instructions per particle-step in the kernel, {fluid / n:.0f} in fluid_sums")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
