@@ -20,7 +20,7 @@
 !> filters, KGC, velocity gradients) are plain loops over that chunk.
 module sph_neighbours
   use sph_kinds, only: wp
-  use iso_fortran_env, only: int64
+  use, intrinsic :: iso_fortran_env, only: int64
   use sph_types, only: sph_state, kind_fluid, kind_floating
   use sph_kernel, only: kernel_params, kernel_gaussian, kernel_quadratic, kernel_cubic, kernel_wendland, &
        wendland_pair, quadratic_pair, cubic_pair, gaussian_pair
