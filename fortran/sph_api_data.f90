@@ -15,6 +15,7 @@ module sph_api_data
   use sph_handles, only: table, valid_handle, ready, sized, unknown
   use sph_checkpoint, only: checkpoint_sizes, checkpoint_pack, checkpoint_unpack
   use sph_riemann, only: riemann_eos, hllc_solve, beta_minmod
+  use sph_budget, only: n_terms, n_energies, budget_term_names, budget_energies, budget_reset
   implicit none
   private
 
@@ -23,6 +24,7 @@ module sph_api_data
   public :: energy, kernel_values, eos_values, eos_density, neighbour_pairs, name_count, name_of
   public :: checkpoint_size, checkpoint_get, checkpoint_put, set_restart_clock
   public :: riemann_values, limiter_values
+  public :: budget_get, budget_restart
 
 contains
 
@@ -252,6 +254,43 @@ contains
     end associate
   end subroutine get_status
 
+  !> The energy budget (sph_budget, cfg%i_budget = 1): values(1:10) = [t0 (time of
+  !> the last restart of the budget), time, steps accumulated, largest relative
+  !> mismatch of the terms against the momentum and the continuity rates, Ek, Ep,
+  !> Eel of the fluid, Eel of the dynamic boundary particles, Ewall (potential of the
+  !> fixed repulsive walls) (now)], then the works since t0 of the terms (names:
+  !> table 5 of name_of) [J/m]. n = 10 + the term count.
+  subroutine budget_get(handle, n, values, ierr, errmsg)
+    integer, intent(in) :: handle, n
+    real(wp), intent(out) :: values(n)
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    real(wp) :: e(n_energies)
+    errmsg = ''
+    values = 0.0_wp
+    if (.not. ready(handle, ierr, errmsg)) return
+    if (n /= 5 + n_energies + n_terms) then
+       ierr = err_setup
+       write (errmsg, '(a,i0,a,i0)') 'energy budget: asked for ', n, ' values, it has ', 5 + n_energies + n_terms
+       return
+    end if
+    associate (s => table(handle)%s)
+      call budget_energies(s%cfg, s%st, s%wk%kp%h, e)
+      values(1:5 + n_energies) = [s%wk%bg%t0, s%st%time, s%wk%bg%steps, s%wk%bg%mismatch, s%wk%bg%mismatch_rho, e]
+      values(6 + n_energies:) = s%wk%bg%work
+    end associate
+  end subroutine budget_get
+
+  !> Zero the works of the energy budget and start it at the current time.
+  subroutine budget_restart(handle, ierr, errmsg)
+    integer, intent(in) :: handle
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    errmsg = ''
+    if (.not. ready(handle, ierr, errmsg)) return
+    call budget_reset(table(handle)%s%wk%bg, table(handle)%s%st)
+  end subroutine budget_restart
+
   !> e = [time, Ek, Ep, TE (fluid), Ek, Ep, TE (boundary)] (ENERGY row).
   subroutine energy(handle, e, ierr, errmsg)
     integer, intent(in) :: handle
@@ -388,7 +427,7 @@ contains
   end subroutine eos_density
 
   !> Number of names in table t: 1 real particle fields, 2 integer particle
-  !> fields, 3 integer configuration components, 4 real ones.
+  !> fields, 3 integer configuration components, 4 real ones, 5 energy-budget terms.
   subroutine name_count(t, n)
     integer, intent(in) :: t
     integer, intent(out) :: n
@@ -397,6 +436,7 @@ contains
     case (2); n = size(int_field_names)
     case (3); n = size(config_int_names)
     case (4); n = size(config_real_names)
+    case (5); n = n_terms
     case default; n = 0
     end select
   end subroutine name_count
@@ -414,6 +454,7 @@ contains
     case (2); name = int_field_names(code)
     case (3); name = config_int_names(code)
     case (4); name = config_real_names(code)
+    case (5); name = budget_term_names(code)
     end select
   end subroutine name_of
 

@@ -19,7 +19,7 @@ module sph_checkpoint
   public :: checkpoint_sizes, checkpoint_pack, checkpoint_unpack
 
   !> Bump when the sequence of items changes.
-  integer, parameter, public :: checkpoint_version = 3
+  integer, parameter, public :: checkpoint_version = 4
 
   integer, parameter :: op_count = 0, op_pack = 1, op_unpack = 2
 
@@ -99,7 +99,7 @@ contains
     type(cursor), intent(inout) :: c
     real(wp), intent(inout) :: r(:)
     integer, intent(inout) :: iv(:)
-    integer :: version, flag
+    integer :: version, flag, k
     version = checkpoint_version
     call int_item(c, iv, version)
     associate (st => s%st, nl => s%wk%nl)
@@ -175,6 +175,14 @@ contains
       call real_array(c, r, iv, st%dvoldt); call real_array(c, r, iv, st%masso)
       call real_array(c, r, iv, st%dmassdt); call real_array(c, r, iv, st%mass_ini)
       call real_matrix(c, r, iv, st%tvd_g); call real_matrix(c, r, iv, st%tvd_new)
+    end associate
+    ! energy budget accumulators (version 4; sph_budget, zero unless cfg%i_budget = 1)
+    associate (bg => s%wk%bg)
+      do k = 1, size(bg%work)
+         call real_item(c, r, bg%work(k))
+      end do
+      call real_item(c, r, bg%t0); call real_item(c, r, bg%steps)
+      call real_item(c, r, bg%mismatch); call real_item(c, r, bg%mismatch_rho)
     end associate
   end subroutine walk
 

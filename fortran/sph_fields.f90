@@ -17,10 +17,10 @@ module sph_fields
        'vol', 'dvoldt', 'dmassdt', 'mass_ini']
   character(len=20), parameter, public :: int_field_names(3) = [character(len=20) :: 'iflag', &
        'kind', 'id']
-  character(len=20), parameter, public :: config_int_names(16) = [character(len=20) :: 'i_kernel', &
+  character(len=20), parameter, public :: config_int_names(17) = [character(len=20) :: 'i_kernel', &
        'i_algorithm', 'i_density_filter', 'ndt_filter', 'i_kernel_correction', 'i_viscos', &
        'i_eos', 'ibc', 'ndt_dbc', 'lattice', 'ivar_dt', 'i_periodic_x', 'ndt_verlet', 'i_compat', &
-       'i_riemann', 'i_tvd']
+       'i_riemann', 'i_tvd', 'i_budget']
   character(len=20), parameter, &
        public :: config_real_names(21) = [character(len=20) :: 'viscos_val', 'h_swl', 'coef', &
        'b_tait', 'gamma', 'rho0', 'eps', 'visc_wall', 'dx', 'dz', 'h', 'dt', 'cfl', 'g', 'te0', &
@@ -115,6 +115,7 @@ contains
     case ('i_compat'); p => cfg%i_compat
     case ('i_riemann'); p => cfg%i_riemann
     case ('i_tvd'); p => cfg%i_tvd
+    case ('i_budget'); p => cfg%i_budget
     end select
   end function config_int
 

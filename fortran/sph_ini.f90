@@ -10,6 +10,7 @@ module sph_ini
   use sph_density_filter, only: filter_none, filter_mls
   use sph_step, only: sph_work, algo_predictor_corrector, algo_beeman, algo_symplectic
   use sph_riemann, only: riemann_none, riemann_conservative, riemann_nonconservative
+  use sph_budget, only: budget_supported
   implicit none
   private
   public :: state_allocate, state_initialise
@@ -207,6 +208,8 @@ contains
        write (errmsg, '(a,es12.5)') 'the limiter beta_lim must be a finite number, got ', cfg%beta_lim
     else if (any(.not. (st%rho > 0.0_wp)) .or. any(.not. (st%mass > 0.0_wp))) then
        errmsg = 'every particle needs a positive density and mass'
+    else if (len_trim(budget_supported(cfg)) > 0) then
+       errmsg = budget_supported(cfg)
     else
        ierr = err_ok
     end if

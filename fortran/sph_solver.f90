@@ -12,6 +12,7 @@ module sph_solver
   use sph_ac, only: derived_fields, kc_gradient
   use sph_eos, only: eos_update
   use sph_divide, only: ensure_real
+  use sph_budget, only: budget_filter_jump, budget_reset
   implicit none
   private
 
@@ -51,6 +52,7 @@ contains
     character(len=*), intent(inout) :: errmsg
     s%wk = sph_work()
     call state_initialise(s%cfg, s%st, s%wk, ierr, errmsg)
+    call budget_reset(s%wk%bg, s%st)
     s%ready = (ierr == err_ok)
     s%filter_pending = .false.
   end subroutine solver_initialise
@@ -131,8 +133,11 @@ contains
     type(solver_t), intent(inout) :: s
     integer, intent(out) :: ierr
     character(len=*), intent(inout) :: errmsg
+    real(wp) :: e_before
     call prepare_pair_sums(s, ierr, errmsg)
     if (ierr /= err_ok) return
+    e_before = 0.0_wp
+    if (s%cfg%i_budget == 1) call budget_filter_jump(s%cfg, s%st, s%wk%kp%h, s%wk%bg, 0, e_before)
     call ensure_real(s%wk%scratch, s%st%np)
     if (s%cfg%i_density_filter == filter_mls) then
        call mls_filter(s%st, s%wk%kp, s%wk%nl, s%wk%ac, s%wk%scratch)
@@ -140,6 +145,7 @@ contains
        call shepard_filter(s%st, s%wk%kp, s%wk%nl, s%wk%ac, s%wk%scratch)
     end if
     call eos_update(s%cfg, s%st, 1, s%st%np)
+    if (s%cfg%i_budget == 1) call budget_filter_jump(s%cfg, s%st, s%wk%kp%h, s%wk%bg, 1, e_before)
   end subroutine solver_filter
 
   !> Apply now a density filter that is due after the last step (normally applied

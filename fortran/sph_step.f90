@@ -22,6 +22,7 @@ module sph_step
   use sph_moving, only: move_boundaries, has_motion, has_wedge
   use sph_floating, only: move_bodies, stage_predictor, stage_final
   use sph_riemann, only: riemann_conservative
+  use sph_budget, only: budget_work, budget_accumulate
   implicit none
   private
 
@@ -42,6 +43,7 @@ module sph_step
      integer, allocatable :: perm(:), itmp(:)         !< reorder work arrays
      real(wp), allocatable :: tmp(:)
      integer :: reorders = 0                          !< in-place reorders so far
+     type(budget_work) :: bg                          !< energy budget (cfg%i_budget = 1 only)
   end type sph_work
 
   public :: evaluate, time_step, prepare_neighbours, place_boundaries
@@ -83,14 +85,19 @@ contains
   end subroutine prepare_neighbours
 
   !> One evaluation of the rates at the current state (SPHysics ac + correct).
-  !> `reorder`: the particles may be permuted into cell order first.
-  subroutine evaluate(cfg, st, wk, reorder, ierr, errmsg)
+  !> `reorder`: the particles may be permuted into cell order first. `budget`
+  !> (the half-step evaluation of PC and symplectic with cfg%i_budget = 1): add
+  !> the works of this step to the energy budget (sph_budget), from the state
+  !> and the lagged SPS stresses the rates were computed from; `dbc`: the
+  !> boundary densities are integrated in this step.
+  subroutine evaluate(cfg, st, wk, reorder, ierr, errmsg, budget, dbc)
     type(sph_config), intent(in) :: cfg
     type(sph_state), intent(inout) :: st
     type(sph_work), intent(inout) :: wk
     logical, intent(in) :: reorder
     integer, intent(out) :: ierr
     character(len=*), intent(inout) :: errmsg
+    logical, intent(in), optional :: budget, dbc
     real(wp) :: vmax, csmax
     integer :: imax
 
@@ -101,6 +108,9 @@ contains
     if (cfg%i_kernel_correction == kc_gradient) call kgc_matrices(cfg, st, wk%kp, wk%nl, wk%ac)
     call ac_rates(cfg, st, wk%kp, wk%nl, wk%ac, vmax, csmax, imax)
     st%visc_dt = vmax
+    if (present(budget) .and. present(dbc)) then
+       if (budget) call budget_accumulate(cfg, st, wk%kp, wk%nl, wk%ac%prs, wk%ac%vol, wk%ac%rs, dbc, wk%bg)
+    end if
     if (cfg%i_viscos == visc_laminar_sps) call sps_stress(cfg, st)
     call variable_time_step(cfg, st, csmax, imax)
   end subroutine evaluate
@@ -239,7 +249,7 @@ contains
     call half_step(cfg, st, mo, wk, dbc, ddt_p, ierr, errmsg)
     if (ierr /= err_ok) return
 
-    call evaluate(cfg, st, wk, .false., ierr, errmsg)
+    call evaluate(cfg, st, wk, .false., ierr, errmsg, cfg%i_budget == 1, dbc)
     if (ierr /= err_ok) return
     !$omp parallel do schedule(static)
     do i = 1, st%np
@@ -341,7 +351,7 @@ contains
     call half_step(cfg, st, mo, wk, dbc, ddt_p, ierr, errmsg)
     if (ierr /= err_ok) return
 
-    call evaluate(cfg, st, wk, .false., ierr, errmsg)
+    call evaluate(cfg, st, wk, .false., ierr, errmsg, cfg%i_budget == 1, dbc)
     if (ierr /= err_ok) return
     !$omp parallel do schedule(static) private(epsr)
     do i = 1, st%np

@@ -53,6 +53,8 @@ module sph_types
      integer :: i_riemann = 0           !< 0 none, 1 conservative (Vila), 2 non-conservative (Parshikov)
      integer :: i_tvd = 0               !< 1: MUSCL reconstruction with the beta-minmod limiter
      real(wp) :: beta_lim = 1.0_wp      !< limiter beta
+     !> Energy budget diagnostic (sph_budget; issue 16): 0 off, 1 on (one extra pair loop per step).
+     integer :: i_budget = 0
   end type sph_config
 
   !> Particle classes (`sph_state%kind`), from the SPHysics index ranges of the

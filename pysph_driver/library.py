@@ -128,6 +128,7 @@ class SolverConfig:
     i_riemann: int = 0  # 0 none, 1 conservative (Vila), 2 non-conservative (Parshikov)
     i_tvd: int = 0  # 1: MUSCL reconstruction with the beta-minmod limiter
     beta_lim: float = 1.0
+    i_budget: int = 0  # 1: the energy budget diagnostic (pysph_driver.energy_budget; issue 16)
 
     @classmethod
     def from_indat(cls, indat: Indat, **overrides: float) -> SolverConfig:

@@ -23,6 +23,7 @@ larger is numerical.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -123,8 +124,15 @@ def _mode(k: float, x: NDArray[np.float64], z: NDArray[np.float64]) -> tuple[NDA
     return ch * s_kx, -sh * c_kx, ch * c_kx, sh * s_kx
 
 
-def run_standing_wave(case: StandingWaveCase, tmax: float, sample: float = 0.01) -> StandingWaveResult:
-    """Generate, start and follow the standing wave of ``case`` to ``tmax`` seconds."""
+def run_standing_wave(
+    case: StandingWaveCase, tmax: float, sample: float = 0.01,
+    on_sample: Callable[[Solver], None] | None = None,
+) -> StandingWaveResult:
+    """Generate, start and follow the standing wave of ``case`` to ``tmax`` seconds.
+
+    ``on_sample(solver)``, if given, is called at the start and after every ``sample``
+    seconds (e.g. to read the energy budget, `pysph_driver.energy_budget`).
+    """
     gen = generate_all(parse_case_text(case.case_text(), "<standing wave>"))
     parts, nb = gen.particles, gen.indat.nb
     period = float(np.ptp(parts.x[:nb]) + case.dx)
@@ -144,8 +152,12 @@ def run_standing_wave(case: StandingWaveCase, tmax: float, sample: float = 0.01)
     mass = parts.mass[nb:]
     norm = float(np.sum(mass * (mode_u**2 + mode_w**2)))
     times, amp = [0.0], [1.0]
+    if on_sample is not None:
+        on_sample(solver)
     for i in range(1, int(round(tmax / sample)) + 1):
         solver.advance(i * sample)
+        if on_sample is not None:
+            on_sample(solver)
         xs, zs = solver.field("x")[nb:], solver.field("z")[nb:] - z_bed
         u, w = solver.field("u")[nb:], solver.field("w")[nb:]
         us, ws, uc, wc = _mode(k, xs, zs)
