@@ -84,8 +84,9 @@ def test_terms_that_are_off_do_no_work() -> None:
     # laminar viscosity with nu = 0, no SPS, repulsive bed without wall viscosity, no filter
     _, a, b = _run(dataclasses.replace(COARSE, density_filter=0), **ON, viscos_val=0.0, visc_wall=0.0)
     w = interval(a, b).work
-    for term in ("laminar", "sps", "artificial", "wall_viscosity", "filter", "pressure_wall", "compression_wall",
-                 "compression_bound", "wall_friction", "moving_force", "clamp", "tensile"):
+    off = ("laminar", "sps", "artificial", "wall_viscosity", "filter", "pressure_wall", "compression_wall",
+           "compression_bound", "wall_friction", "moving_force", "clamp", "tensile")
+    for term in off:
         assert w[term] == 0.0, term
     # a repulsive bed without wall viscosity still pushes (and stores energy)
     assert w["wall_force"] != 0.0
