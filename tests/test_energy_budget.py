@@ -146,3 +146,38 @@ def test_budget_off_by_default_and_refused_where_unsupported() -> None:
     with pytest.raises(SphdriveError, match="predictor-corrector or symplectic"):
         _solver(COARSE, i_budget=1, i_algorithm=2)
     assert len(TERMS) == len(set(TERMS)) and "pressure" in TERMS and "filter" in TERMS
+
+
+def test_budget_closes_with_a_moving_boundary() -> None:
+    """A dynamic-boundary piston (12 particles, sphysics_reference.md §6.1) pushing a 10 x 10
+    block of fluid without gravity: the paddle's pressure work is the energy input. Two far
+    fixed particles widen the container (its extent at t = 0): a particle that leaves it
+    takes its energy, which the budget does not count. Measured closure 7e-4 (the DBC's
+    O(dt^2)); 1 % asserted."""
+    from pysph_driver.motion import PISTON, PaddleMotion
+
+    from .conftest import solver_config
+
+    dx = 0.01
+    zb = dx * np.arange(1, 13)
+    xf, zf = np.meshgrid(0.012 + dx * np.arange(10), dx * np.arange(2, 12), indexing="ij")
+    x = np.concatenate([[-0.5, 1.0], np.zeros(12), xf.ravel()])
+    z = np.concatenate([[-0.5, 1.0], zb, zf.ravel()])
+    n = x.size
+    rho = np.full(n, 1000.0)
+    from pysph_driver.particles import ParticleSet
+
+    zero = np.zeros(n)
+    parts = ParticleSet(x, z, zero, zero, rho, zero, rho * dx * dx, nb=14, nbf=2, nbfm=14)
+    paddle = PaddleMotion(paddle_type=PISTON, first=3, last=14, amplitude=(0.02,), period=(0.5,),
+                          twinitial=(0.0,))
+    s = Solver(solver_config(dx=dx, g=0.0, i_budget=1), parts, paddle=paddle)
+    a = read_budget(s)
+    s.advance(0.05)
+    b = read_budget(s)
+    assert s.nlost == 0
+    iv = interval(a, b)
+    assert b.mismatch < 1e-10
+    assert iv.work["pressure_moving"] > 0.0           # the piston pushes the water
+    assert iv.delta_energy > 0.0
+    assert iv.closure < 0.01, (iv.delta_energy, iv.residual)
