@@ -51,6 +51,7 @@ LAMINAR = dict(viscosity=2)
 VARIANTS: dict[str, tuple[str, StandingWaveCase]] = {
     "laminar": ("SF2005 numerics, laminar only", StandingWaveCase(**LAMINAR, overrides=ON)),
     "sps": ("SF2005 numerics (laminar + SPS)", StandingWaveCase(overrides=ON)),
+    "no-filter": ("laminar, no density filter", StandingWaveCase(**LAMINAR, density_filter=0, overrides=ON)),
     "eps0": ("laminar, no XSPH (eps = 0)", StandingWaveCase(**LAMINAR, overrides={**ON, "eps": 0.0})),
     "free-slip": ("laminar, no wall viscosity (free-slip repulsive bed)",
                   StandingWaveCase(**LAMINAR, overrides={**ON, "visc_wall": 0.0})),
@@ -201,19 +202,20 @@ def write_results(names: list[str]) -> None:
             continue
         rows = per_period(name)
         cols = _columns(name == FLUME)
+        wave = name in VARIANTS
         lines += [f"## {name}: {DESCRIPTIONS[name]}", ""]
         head = ["period", "t [s]", *(c[0] for c in cols), "closure", "term mismatch"]
-        if name != FLUME:
+        if wave:
             head[2:2] = ["E_wave [J/m]", "amplitude loss", "dE_wave [J/m]", "to noise: dE - dE_wave"]
         lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
         for r in rows:
             cells = [str(r["period"]), f"{r['t0']:.2f}-{r['t1']:.2f}"]
-            if name != FLUME:
+            if wave:
                 cells += [f"{r['E_wave']:.3f}", f"{100 * r['amp_loss']:.1f}%", f"{r['dE_wave']:+.4f}",
                           f"{r['dE'] - r['dE_wave']:+.4f}"]
             for _, f in cols:
                 v = f(r)
-                pct = f" ({100 * v / r['E_wave']:+.1f}%)" if name != FLUME and abs(v) > 5e-3 * r["E_wave"] else ""
+                pct = f" ({100 * v / r['E_wave']:+.1f}%)" if wave and abs(v) > 5e-3 * r["E_wave"] else ""
                 cells.append(f"{v:+.4f}{pct}")
             cells += [f"{100 * r['closure']:.3f}%", f"{r['mismatch']:.1e}"]
             lines.append("| " + " | ".join(cells) + " |")
@@ -269,9 +271,9 @@ def plot(names: list[str]) -> None:
     fig, axes = plt.subplots(len(present), 1, figsize=(9, 2.4 * len(present)), sharex=False, squeeze=False)
     groups = {"pressure net": ("pressure", "pressure_wall", "pressure_moving", "compression", "compression_wall",
                                "compression_bound"),
-              "viscosity": ("laminar", "sps", "artificial"), "wall (all)": ("wall_force", "wall_stiffness",
-                                                                             "wall_damping", "wall_viscosity",
-                                                                             "wall_friction", "clamp"),
+              "viscosity": ("laminar", "sps", "artificial"),
+              "wall damping (eps_u)": ("wall_damping",),
+              "wall: stiffness, viscosity, DBC": ("wall_stiffness", "wall_viscosity", "wall_friction", "clamp"),
               "filter": ("filter",), "paddle": ("moving_force", "moving_viscosity", "moving_friction")}
     for ax, name in zip(axes[:, 0], present, strict=True):
         d = np.load(DATA / f"{name}.npz")
@@ -284,6 +286,10 @@ def plot(names: list[str]) -> None:
             p = np.diff(d["work"][idx][:, cols].sum(axis=1)) / dt
             if np.abs(p).max() > 1e-6:
                 ax.plot(tm, p, label=label)
+        ew = d["energy"][idx, ENERGIES.index("Ewall")]
+        p = (np.diff(d["work"][idx][:, TERMS.index("wall_force")]) + np.diff(ew)) / dt
+        if np.abs(p).max() > 1e-6:
+            ax.plot(tm, p, label="wall at rest + dEwall/dt")
         e = d["energy"][:, :4].sum(axis=1)
         ax.plot(tm, np.diff(e[idx]) / dt, "k--", lw=1, label="dE/dt")
         ax.set_title(f"{name}: {DESCRIPTIONS[name]}", fontsize=9)
