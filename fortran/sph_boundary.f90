@@ -35,7 +35,8 @@ contains
   !> f = n 1/2 (1 + cos(pi |xi| / db)) A (eps_z + eps_u) (1 - q) / sqrt(q),
   !> q = psi / 2h, psi = r_ij . n, xi = r_ij . t, t = (n_z, -n_x),
   !> A = 0.01 c_i^2 / (beta^2 h) (less c_i u_n / (beta h) when separating),
-  !> beta = coef / 10. (drx, drz) = r_i - r_j, (dux, duz) = v_i - v_j.
+  !> beta = coef / 10, and A >= 0 (i_compat = 1: A may turn negative, an attraction, as in
+  !> SPHysics). (drx, drz) = r_i - r_j, (dux, duz) = v_i - v_j.
   pure subroutine repulsive_force(cfg, cs0, h, drx, drz, dux, duz, ci, zi, nx, nz, dbm, dbp, zb, ub, wb, fx, fz)
     type(sph_config), intent(in) :: cfg
     real(wp), intent(in) :: cs0, h, drx, drz, dux, duz, ci, zi, nx, nz, dbm, dbp, zb, ub, wb
@@ -58,6 +59,12 @@ contains
     beta = cfg%coef / 10.0_wp
     a = 0.01_wp * ci * ci / (beta * beta * h)
     if (un > 0.0_wp) a = a - ci * un / (beta * h)
+    ! The separation term only weakens the repulsion (its damping): once u_n > 0.01 c_i / beta it
+    ! would make A negative, and with the (1 - q)/sqrt(q) profile the wall then pulls a receding
+    ! particle back with a force that diverges at psi -> 0 (SF2005's blow-up at t = 37.5 s: a
+    ! -1.77e4 m/s^2 kick through the bed line, validation/long_run). A >= 0 here; the original's
+    ! attraction under i_compat = 1.
+    if (cfg%i_compat /= 1) a = max(a, 0.0_wp)
     ! Depth factor eps_z and velocity factor eps_u
     dyn = 0.0_wp                              ! |v_b|^2 / (2 g h_SWL); none without gravity
     if (cfg%g > 0.0_wp) dyn = (ub * ub + wb * wb) / (2.0_wp * cfg%g * cfg%h_swl)
