@@ -34,7 +34,7 @@ module sph_budget
   use sph_kinds, only: wp
   use sph_types, only: sph_config, sph_state, kind_fluid, kind_fixed
   use sph_kernel, only: kernel_params
-  use sph_neighbours, only: neighbour_list, chunk, load_chunk, min_image
+  use sph_neighbours, only: neighbour_list, chunk, jk, load_chunk, min_image
   use sph_boundary, only: bc_repulsive, bc_dynamic, repulsive_force
   use sph_divide, only: ensure_real
   implicit none
@@ -328,7 +328,7 @@ contains
     real(wp), intent(in) :: prs(:), vol(:), rs(:)
     integer, intent(in) :: i
     real(wp), intent(out) :: ax(n_terms), az(n_terms), ar(2)
-    integer :: jn(chunk)
+    integer(jk) :: jn(chunk)   ! padded entries (the particle itself, r = 0) add exact zeros
     real(wp) :: drx(chunk), drz(chunk), rr2(chunk), pw(chunk), frx(chunk), frz(chunk), inr(chunk)
     integer :: k0, kend, kfl, m, k, j, tp, tv, tf
     real(wp) :: eta2, fix, fiz, dux, duz, dot, rinv, inv_r2e, rsum, mj, pvisc, lam, sx, sz, cf, tw
@@ -349,7 +349,7 @@ contains
        m = min(chunk, kend - k0 + 1)
        call load_chunk(nl, kp, st%x, st%z, i, k0, m, jn, drx, drz, rr2, pw, frx, frz, inr)
        do k = 1, m
-          j = jn(k)
+          j = int(jn(k))
           fix = frx(k); fiz = frz(k)
           if (cfg%i_kernel_correction == 2) then   ! KGC: L_i grad W (sphysics_reference.md §2.5)
              gx = st%l11(i) * fix + st%l12(i) * fiz
@@ -418,7 +418,7 @@ contains
        call load_chunk(nl, kp, st%x, st%z, i, k0, m, jn, drx, drz, rr2, pw, frx, frz, inr)
        do k = 1, m
           if (inr(k) < 0.5_wp) cycle
-          j = jn(k)
+          j = int(jn(k))
           jfixed = (st%kind(j) == kind_fixed)
           dux = st%u(i) - st%u(j)
           duz = st%w(i) - st%w(j)
