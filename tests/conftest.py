@@ -1,4 +1,8 @@
-"""Shared fixtures: paths to the reference data and a minimal solver set-up."""
+"""Shared fixtures: paths to the reference data and a minimal solver set-up; the test tiers.
+
+Every collected test gets the marker of its module's tier from ``tests/tiers.py``; a module
+without one fails collection with the line to add there.
+"""
 
 from __future__ import annotations
 
@@ -9,6 +13,7 @@ import pytest
 
 from pysph_driver.library import SolverConfig
 from pysph_driver.particles import ParticleSet
+from tests.tiers import TIER_NAMES, TIERS, TierError, module_key, tier_of, untiered_message
 
 REPO = Path(__file__).resolve().parents[1]
 DATA = REPO / "tests" / "data"  # copies of ../shared with their provenance (tests/data/README.md)
@@ -55,3 +60,25 @@ def read_validation_csv(path: Path) -> np.ndarray:
 def case_dir(request: pytest.FixtureRequest) -> Path:
     """Each of the two reference SPHysics run directories."""
     return LEGACY / request.param
+
+
+@pytest.hookimpl(tryfirst=True)  # before -k/-m deselect: every collected module needs a tier
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Mark every test with its module's tier (``tests/tiers.py``); stop on a module without one."""
+    untiered: set[str] = set()
+    for item in items:
+        try:
+            tier = tier_of(item.path)
+        except TierError as err:
+            if module_key(item.path) in TIERS:  # an entry with a wrong tier name
+                raise pytest.UsageError(str(err)) from None
+            untiered.add(module_key(item.path))
+            continue
+        own = {m.name for m in item.iter_markers() if m.name in TIER_NAMES} - {tier}
+        if own:
+            raise pytest.UsageError(
+                f"{item.nodeid}: expected only the tier of tests/tiers.py ({tier}), found also {sorted(own)}"
+            )
+        item.add_marker(getattr(pytest.mark, tier))
+    if untiered:
+        raise pytest.UsageError(untiered_message(sorted(untiered)))

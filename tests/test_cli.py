@@ -151,7 +151,7 @@ def test_vorticity_files_when_requested(tmp_path: Path) -> None:
 
 
 def test_analyze_and_plot(tmp_path: Path) -> None:
-    from tests.test_analysis import T, synthetic
+    from tests.helpers.records import T, synthetic
 
     eta_ds, prof = synthetic(dry=0, x=(1.0, 1.5, 2.0, 2.6))
     eta_ds.to_netcdf(tmp_path / "gauges.nc")

@@ -12,7 +12,7 @@ from pysph_driver.convert import convert_run, profile_path_for
 from pysph_driver.errors import LegacyFormatError
 from pysph_driver.gauges import Gauge, write_gauges
 from pysph_driver.legacy import INDAT_FIELDS, read_run_directory
-from tests.test_netcdf import assert_cf_compliant
+from tests.helpers.netcdf import assert_cf_compliant
 
 from .conftest import LEGACY
 

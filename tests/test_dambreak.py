@@ -14,10 +14,11 @@ import numpy as np
 from pysph_driver.casefile import parse_case_file
 from pysph_driver.generator import generate
 from pysph_driver.library import Solver, SolverConfig
+from tests.helpers.dambreak import A, best_shift
 
 from .conftest import REPO, VALIDATION_DATA, read_validation_csv
 
-A, G = 0.1, 9.81
+G = 9.81
 
 
 def surge_front() -> tuple[np.ndarray, np.ndarray]:
@@ -32,17 +33,6 @@ def surge_front() -> tuple[np.ndarray, np.ndarray]:
         fronts.append(s.field("x")[parts.nb:][active].max() / A)
     assert s.nlost == 0
     return np.array(times), np.array(fronts)
-
-
-def best_shift(t: np.ndarray, z: np.ndarray, exp: np.ndarray) -> tuple[float, float]:
-    window = (exp[:, 0] >= 1.4) & (exp[:, 0] <= 3.0)
-    best = (0.0, np.inf)
-    for shift in np.arange(0.0, 0.5001, 0.01):
-        z_sim = np.interp(exp[window, 0] - shift, t, z)
-        err = np.max(np.abs(z_sim - exp[window, 1]) / exp[window, 1])
-        if err < best[1]:
-            best = (float(shift), float(err))
-    return best
 
 
 def test_surge_front_matches_martin_moyce() -> None:

@@ -28,30 +28,9 @@ from pysph_driver import library
 from pysph_driver.legacy import read_particle_file
 from pysph_driver.legacy.bodies_out import read_body_history
 from pysph_driver.runner import run_case
+from tests.helpers.tanks import tank_case
 
-CASE8 = Path(__file__).parent / "data" / "legacy_sphysics" / "case8_periodic_floating" / "Case8.txt"
 SWL, DZ, B, H, S = 0.31, 0.02, 0.2, 0.1, 0.5
-
-
-def tank_case(path: Path, ibc: int = 2, tmax: float = 1.0) -> Path:
-    """Write the tank case file (see the module docstring) from Case8.txt."""
-    lines = CASE8.read_text().split("\n")
-
-    def setv(n: int, value: str) -> None:
-        comment = lines[n - 1].split("\t", 1)[1] if "\t" in lines[n - 1] else ""
-        lines[n - 1] = value + "\t\t\t" + comment
-
-    # Line 14 follows iBC: ndt_DBCPerform for iBC = 2, the wall viscosity for iBC = 1 (§3.2), which
-    # must not keep Case8's "15" (a wall viscosity of 15 m^2/s blows the tank up in five steps)
-    for n, v in ((11, "0.31"), (12, "10"), (13, str(ibc)), (14, "15" if ibc == 2 else "0"), (16, "1"),
-                 (17, "1.2,0.5"), (18, "0.02,0.02"),
-                 (20, "0,0,0"), (22, "0"), (34, "0.2,0.1"), (35, "0.5"), (36, "0.5,0.26"), (41, "0"),
-                 (53, "0.02,1.18"), (54, "0.02,0.30"), (56, f"{tmax},0.02")):
-        setv(n, v)
-    del lines[41:50]  # the second body
-    del lines[22:29]  # the obstacle
-    path.write_text("\n".join(lines))
-    return path
 
 
 @pytest.fixture(scope="module")

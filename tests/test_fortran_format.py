@@ -17,8 +17,7 @@ from pysph_driver.legacy import (
     parse_fortran_int,
 )
 from pysph_driver.legacy.fortran_format import _format_e_scalar, list_int, list_real
-
-from .legacy_common import (  # noqa: F401
+from tests.helpers.legacy import (  # noqa: F401
     CASES,
     FIXED_FILES,
     LEGACY,

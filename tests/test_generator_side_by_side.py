@@ -27,9 +27,9 @@ from pysph_driver.legacy import (
     read_tsunami_landslide,
     read_wavemaker,
 )
+from tests.helpers.generator import read_ipart, same
 
 from .conftest import LEGACY
-from .test_generator_beach import read_ipart, same
 
 CASES = {
     "case2_gate": ("Case2.txt", (8022, 996, 931, 996)),

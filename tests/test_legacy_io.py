@@ -47,8 +47,7 @@ from pysph_driver.legacy import (
     write_wavemaker,
 )
 from pysph_driver.particles import ParticleSet
-
-from .legacy_common import (  # noqa: F401
+from tests.helpers.legacy import (  # noqa: F401
     CASES,
     FIXED_FILES,
     LEGACY,
@@ -92,8 +91,10 @@ def test_rows_are_7_fields_of_16(case_dir: Path) -> None:
 )
 def test_reference_files_write_read_back(case_dir: Path, tmp_path: Path, name: str, reader, writer) -> None:
     src = case_dir / name
-    if not src.exists():
-        pytest.skip(f"{name} not in {case_dir.name}")
+    if name == "NORMALS.init" and read_indat(case_dir / "INDAT").iBC == 2:
+        # written only for repulsive walls (docs/spec/formats.md §NORMALS): none in the DBC Case1
+        assert not src.exists()
+        return
     data = reader(src)
     writer(tmp_path / name, data)
     again = reader(tmp_path / name)

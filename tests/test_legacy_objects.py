@@ -48,8 +48,7 @@ from pysph_driver.legacy import (
     write_vort,
     write_wavemaker,
 )
-
-from .legacy_common import (  # noqa: F401
+from tests.helpers.legacy import (  # noqa: F401
     CASES,
     FIXED_FILES,
     LEGACY,

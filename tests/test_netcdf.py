@@ -15,9 +15,8 @@ import xarray as xr
 from pysph_driver import __version__, cf
 from pysph_driver.gauges import GaugeSampler
 from pysph_driver.netcdf_out import GaugeRecorder
-from tests.test_gauges import GAUGES, RHO0, flume, params
-
-DEPTH = 0.2
+from tests.helpers.flume import GAUGES, params
+from tests.helpers.netcdf import DEPTH, assert_cf_compliant, frames
 
 # Attribute names of CF-1.8 (Appendix A) and of the NetCDF User Guide that sphdrive may use,
 # plus its own global ones; ``case_*`` and ``gauge_*`` are sphdrive's provenance attributes.
@@ -26,15 +25,6 @@ ALLOWED_ATTRIBUTES = {
     "units", "long_name", "standard_name", "axis", "positive", "calendar", "cf_role", "coordinates",
     "_FillValue", "_Encoding", "sphdrive_version",
 }
-
-
-def frames() -> list:
-    still = flume(lambda x: np.full_like(x, DEPTH))
-    moving = flume(
-        lambda x: DEPTH + 0.02 * np.cos(2 * np.pi * x),
-        u_of=lambda x, z: 0.1 + z, w_of=lambda x, z: 0.05 * z, p_of=lambda x, z: RHO0 * 9.81 * (DEPTH - z),
-    )
-    return [(0.0, still), (0.05, moving)]
 
 
 @pytest.fixture(scope="module")
@@ -48,22 +38,6 @@ def written(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path, list]
         for t, ps in fr:
             samples.append(rec.record(t, ps))
     return d / "g.nc", d / "g_profiles.nc", samples
-
-
-def assert_cf_compliant(*paths: Path) -> None:
-    """Run the IOOS compliance checker's ``cf:1.8`` suite, strict (warnings fail too)."""
-    runner = pytest.importorskip(
-        "compliance_checker.runner",
-        reason="IOOS compliance-checker not installed (pip install compliance-checker)",
-    )
-    runner.CheckSuite().load_all_available_checkers()
-    for path in paths:
-        report = path.with_suffix(".cf.txt")
-        passed, errors = runner.ComplianceChecker.run_checker(
-            str(path), ["cf:1.8"], verbose=1, criteria="strict",
-            output_filename=str(report), output_format="text",
-        )
-        assert passed and not errors, report.read_text()
 
 
 @pytest.mark.filterwarnings("ignore::DeprecationWarning")
@@ -152,7 +126,8 @@ def test_file_survives_a_crash_without_close(tmp_path: Path) -> None:
         f"""
         import os, sys
         sys.path.insert(0, {str(Path(__file__).parents[1])!r})
-        from tests.test_netcdf import frames, GAUGES, DEPTH, params
+        from tests.helpers.flume import GAUGES, params
+        from tests.helpers.netcdf import DEPTH, frames
         from pysph_driver.gauges import GaugeSampler
         from pysph_driver.netcdf_out import GaugeRecorder
         fr = frames()

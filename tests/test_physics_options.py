@@ -11,9 +11,9 @@ import pytest
 from pysph_driver.errors import SolverError
 from pysph_driver.library import Solver, kernel_values
 from pysph_driver.particles import ParticleSet
+from tests.helpers.tanks import tank, tank_config
 
 from .conftest import fluid_particles, solver_config
-from .test_boundaries import tank, tank_config
 
 DX = 0.01
 RHO0 = 1000.0

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
@@ -25,7 +24,7 @@ from pysph_driver.plots import (
     plot_turbulence_profiles,
     plot_velocity_snapshot,
 )
-from tests.test_analysis import T, synthetic
+from tests.helpers.records import T, synthetic
 
 REPO = Path(__file__).resolve().parents[1]
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
@@ -112,10 +111,7 @@ def test_plot_all_without_profiles_or_run(synthetic_files, tmp_path: Path) -> No
 
 @pytest.fixture(scope="module")
 def sf2005_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """A real SF2005 run: ``$SPHDRIVE_SF2005_RUN`` if set, else a 0.3 s run (about 10 s)."""
-    given = os.environ.get("SPHDRIVE_SF2005_RUN")
-    if given:
-        return Path(given)
+    """A real SF2005 run of 0.3 s (about 10 s)."""
     from pysph_driver.runner import run_case
 
     run_dir = tmp_path_factory.mktemp("sf2005") / "run"
@@ -127,8 +123,7 @@ def sf2005_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def test_short_real_run_is_refused_with_the_paddle_period(sf2005_run: Path) -> None:
     with xr.open_dataset(sf2005_run / "gauges.nc") as ds:
         duration = float((ds.time[-1] - ds.time[0]) / np.timedelta64(1, "s"))
-    if duration > 3 * 2.42:
-        pytest.skip("the given run is long enough to analyse with the paddle period")
+    assert duration < 2.42  # the premise: less than one paddle period (T = 2.42 s)
     with pytest.raises(ValueError, match="shorter than one wave period"):
         analyze_files(sf2005_run / "gauges.nc")
 

@@ -15,9 +15,9 @@ from pysph_driver import library
 from pysph_driver.casefile import parse_case_text
 from pysph_driver.generator import generate_all
 from pysph_driver.library import Solver, SolverConfig, _call, _data
+from tests.helpers.dambreak import A, best_shift
 
 from .conftest import REPO, VALIDATION_DATA, read_validation_csv
-from .test_dambreak import A, best_shift
 
 G, RHO0 = 9.81, 1000.0
 

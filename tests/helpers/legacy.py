@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .conftest import LEGACY
+from tests.conftest import LEGACY
 
 CASES = ["case1_dambreak", "case3_flap_beach"]
 FIXED_FILES = ["IPART", "PART_0001", "PART_0002", "EPART", "ENERGY"]
