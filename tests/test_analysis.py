@@ -367,6 +367,7 @@ def test_netcdf_opens_with_xarray_with_nan_in_memory_and_fill_on_disk(
                 assert "units" in var.ncattrs(), var.name
 
 
+@pytest.mark.slow
 @pytest.mark.filterwarnings("ignore::DeprecationWarning")
 def test_netcdf_passes_the_cf_checker(written: tuple[Path, Path]) -> None:
     from tests.helpers.netcdf import assert_cf_compliant

@@ -16,6 +16,7 @@ from .conftest import solver_config
 RHO0, G = 1000.0, 9.81
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("ibc", "kernel"), [(1, 2), (2, 5)], ids=["repulsive-quadratic", "dynamic-wendland"])
 def test_still_tank_keeps_every_particle_inside_for_10_s(ibc: int, kernel: int) -> None:
     # 0.3 x 0.2 m of water at dx = 0.02 m, c0 = 10 sqrt(g h) = 14 m/s, alpha = 0.1, 10 s
@@ -195,6 +196,7 @@ def test_periodic_slab_wraps_and_conserves_momentum_to_round_off(algorithm: int)
     assert s.field("z")[nb:].min() > 2.6 * dx  # the slab never touched the bed
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("algorithm", [1, 2, 3, 4], ids=["pc", "verlet", "symplectic", "beeman"])
 def test_periodic_channel_on_a_bed_keeps_its_particles_and_momentum(algorithm: int) -> None:
     # Water 8 rows deep on the bed, hydrostatic, g = 9.81, u = 0.1 m/s, alpha = 0.001,

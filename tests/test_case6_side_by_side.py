@@ -60,6 +60,7 @@ def case6_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return run
 
 
+@pytest.mark.slow
 def test_part_files_dt_and_energy(case6_run: Path, legacy_dir: Path) -> None:
     ref = legacy_dir / CASE
     indat = read_indat(ref / "INDAT")
@@ -85,6 +86,7 @@ def test_part_files_dt_and_energy(case6_run: Path, legacy_dir: Path) -> None:
     np.testing.assert_allclose(e_ours[1:, 3], e_ref[1:, 3], rtol=0.01, atol=0.002 * abs(e_ref[1, 3]))
 
 
+@pytest.mark.slow
 def test_bodies_positions_velocities_angles(case6_run: Path, legacy_dir: Path) -> None:
     ref = legacy_dir / CASE
     theirs = read_floating_bodies(ref / "Floating_Bodies.RESTART")

@@ -39,6 +39,7 @@ def test_version_and_help(capsys: pytest.CaptureFixture[str]) -> None:
         assert command in capsys.readouterr().out
 
 
+@pytest.mark.slow
 def test_run_writes_legacy_outputs_and_refuses_to_overwrite(tmp_path: Path) -> None:
     out = tmp_path / "db"
     res = run_cli("run", str(DAMBREAK), "-o", str(out), "--tmax", "0.045", "--threads", "1")
@@ -62,6 +63,7 @@ def test_run_writes_legacy_outputs_and_refuses_to_overwrite(tmp_path: Path) -> N
     assert "Traceback" not in again.stderr
 
 
+@pytest.mark.slow
 def test_bad_case_file_is_one_line_exit_2(tmp_path: Path) -> None:
     lines = DAMBREAK.read_text().splitlines()
     lines[1] = "x5\t\t\tKernel"            # garbled integer on line 2
@@ -93,6 +95,7 @@ def test_unsupported_option_names_its_line(tmp_path: Path) -> None:
     assert not (tmp_path / "r").exists()
 
 
+@pytest.mark.slow
 def test_check_generate_solve_convert(tmp_path: Path) -> None:
     res = run_cli("check", str(DAMBREAK))
     assert res.returncode == 0 and "kernel: Wendland quintic" in res.stdout
@@ -136,6 +139,7 @@ def test_solver_blow_up_reports_time_step_particle_and_keeps_outputs(tmp_path: P
     assert '"completed": false' in summary and "numerical instability" in summary
 
 
+@pytest.mark.slow
 def test_vorticity_files_when_requested(tmp_path: Path) -> None:
     text = DAMBREAK.read_text().replace("0 \t\t\tVorticity printing", "1 \t\t\tVorticity printing")
     assert "1 \t\t\tVorticity printing" in text
@@ -150,6 +154,7 @@ def test_vorticity_files_when_requested(tmp_path: Path) -> None:
     shutil.rmtree(out)
 
 
+@pytest.mark.slow
 def test_analyze_and_plot(tmp_path: Path) -> None:
     from tests.helpers.records import T, synthetic
 

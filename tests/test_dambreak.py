@@ -10,6 +10,7 @@ customary single time shift for the experiment's gate-opening delay: the shift d
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from pysph_driver.casefile import parse_case_file
 from pysph_driver.generator import generate
@@ -35,6 +36,7 @@ def surge_front() -> tuple[np.ndarray, np.ndarray]:
     return np.array(times), np.array(fronts)
 
 
+@pytest.mark.slow
 def test_surge_front_matches_martin_moyce() -> None:
     path = VALIDATION_DATA / "martin_moyce_1952_n2_2_a2.25in_table_surge.csv"
     exp = read_validation_csv(path)

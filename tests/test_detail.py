@@ -83,6 +83,7 @@ def _detail_times(run: Path, part_time: float) -> np.ndarray:
     return np.delete(t, np.argmin(np.abs(t - part_time)))
 
 
+@pytest.mark.slow
 def test_detpart_names_times_and_dt_order(runs: dict[str, Path]) -> None:
     every, interval = runs["every"], runs["interval"]
     part_time = read_dt(runs["none"] / "DT").time[0]
@@ -108,6 +109,7 @@ def test_detpart_names_times_and_dt_order(runs: dict[str, Path]) -> None:
     np.testing.assert_allclose(_detail_times(interval, part_time), expected, rtol=0, atol=1e-12)
 
 
+@pytest.mark.slow
 def test_detpart_format_and_no_effect_on_the_run(runs: dict[str, Path]) -> None:
     indat = read_indat(CASE1 / "INDAT")
     first = runs["interval"] / "DETPART_0001"

@@ -98,6 +98,7 @@ def test_gauge_outside_the_flume_is_exit_2_before_anything_is_written(
     assert code == 2 and one_line(err) and "no such gauge file" in err
 
 
+@pytest.mark.slow
 def test_analyze_given_a_run_directory_or_a_profiles_file(
     finished_run: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
@@ -114,6 +115,7 @@ def test_analyze_given_a_run_directory_or_a_profiles_file(
     assert code == 2 and one_line(err) and "is a directory" in err
 
 
+@pytest.mark.slow
 def test_convert_into_a_missing_folder_is_exit_4(
     finished_run: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

@@ -55,6 +55,7 @@ def slide(tmp_path: Path, mu: float, tmax: float) -> np.ndarray:
     return read_body_history(tmp_path / "run" / "MovingBodyHistory.out").of_body(1)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("mu", [0.1, 0.3])
 def test_sliding_body_decelerates_as_coulomb(mu: float, tmp_path: Path) -> None:
     t_stop = U0 / (mu * G)
@@ -76,6 +77,7 @@ def test_sliding_body_decelerates_as_coulomb(mu: float, tmp_path: Path) -> None:
     assert np.all(np.abs(u[late]) < 0.01 * U0)
 
 
+@pytest.mark.slow
 def test_friction_two_threads_same_bits(tmp_path: Path) -> None:
     before = library.get_num_threads()
     try:
@@ -90,6 +92,7 @@ def test_friction_two_threads_same_bits(tmp_path: Path) -> None:
         library.set_num_threads(before)
 
 
+@pytest.mark.slow
 def test_no_friction_keeps_sliding(tmp_path: Path) -> None:
     h = slide(tmp_path, 0.0, 0.1)
     u = h[:, 3]

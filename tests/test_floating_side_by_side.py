@@ -49,6 +49,7 @@ def case8_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return run
 
 
+@pytest.mark.slow
 def test_part_files_and_energy(case8_run: Path, legacy_dir: Path) -> None:
     ref = legacy_dir / CASE
     indat = read_indat(ref / "INDAT")
@@ -72,6 +73,7 @@ def test_part_files_and_energy(case8_run: Path, legacy_dir: Path) -> None:
     np.testing.assert_allclose(e_ours[:, 5], e_ref[:, 5], rtol=0.01)      # boundary potential
 
 
+@pytest.mark.slow
 def test_bodies_positions_velocities_angles(case8_run: Path, legacy_dir: Path) -> None:
     ref = legacy_dir / CASE
     theirs = read_floating_bodies(ref / "Floating_Bodies.RESTART")

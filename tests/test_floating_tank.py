@@ -41,6 +41,7 @@ def tank_history(tmp_path_factory: pytest.TempPathFactory) -> np.ndarray:
     return read_body_history(d / "run" / "MovingBodyHistory.out").of_body(1)
 
 
+@pytest.mark.slow
 def test_body_stays_at_its_equilibrium_draught(tank_history: np.ndarray) -> None:
     t, x, z, th = tank_history[:, 0], tank_history[:, 1], tank_history[:, 2], tank_history[:, 6]
     z_eq = SWL - S * H + H / 2
@@ -63,6 +64,7 @@ def heave_period(t: np.ndarray, z: np.ndarray) -> float:
     return crossings[2] - crossings[0]
 
 
+@pytest.mark.slow
 def test_heave_period(tank_history: np.ndarray) -> None:
     period = heave_period(tank_history[:, 0], tank_history[:, 2])
     mass, k, added = 1000 * S * B * H, 1000 * 9.81 * B, 1000 * math.pi * B**2 / 8
@@ -81,6 +83,7 @@ def repulsive_tank(tmp_path_factory: pytest.TempPathFactory) -> tuple[np.ndarray
             read_particle_file(d / "run" / "EPART"))
 
 
+@pytest.mark.slow
 def test_repulsive_walls_body_floats_on_its_standoff(repulsive_tank: tuple[np.ndarray, np.ndarray]) -> None:
     # Under iBC = 1 the fluid carries the body from a standoff: the wall force keeps the first fluid
     # row a gap ~ dx below the body particles (DBC particles carry the pressure themselves). So the
@@ -111,6 +114,7 @@ def test_repulsive_walls_body_floats_on_its_standoff(repulsive_tank: tuple[np.nd
     assert np.all(np.abs(th) < 1e-3)
 
 
+@pytest.mark.slow
 def test_repulsive_walls_heave_period(repulsive_tank: tuple[np.ndarray, np.ndarray]) -> None:
     # The standoff is a spring in series with the hydrostatic one: the support force F = p B of the
     # fluid row under the body scales as (1 - q)/sqrt(q) (§2.10), q = gap/2h, so its stiffness is
@@ -148,6 +152,7 @@ def test_two_threads_give_the_same_bits(ibc: int, tmp_path: Path) -> None:
         library.set_num_threads(before)
 
 
+@pytest.mark.slow
 def test_a_resumed_run_with_a_body_is_the_uninterrupted_run(tmp_path: Path) -> None:
     from pysph_driver.runner import resume_run
 

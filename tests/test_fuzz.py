@@ -13,6 +13,8 @@ import importlib.util
 import sys
 from pathlib import Path
 
+import pytest
+
 from .conftest import REPO
 
 BUDGET = 200
@@ -28,6 +30,7 @@ def _fuzzer():  # noqa: ANN202 - the module of a script outside the package
     return module
 
 
+@pytest.mark.slow
 def test_mutated_inputs_give_clean_errors(tmp_path: Path) -> None:
     fuzz = _fuzzer()
     result = fuzz.fuzz(BUDGET, None, tmp_path, derandomize=True, shrink_budget=20, quiet=True,

@@ -36,6 +36,7 @@ def settled() -> dict:
                 dx=indat.dx, h=indat.h, solver=s, mass0=mass0, nlost=s.nlost)
 
 
+@pytest.mark.slow
 def test_pressure_is_hydrostatic_away_from_the_surface(settled: dict) -> None:
     # The SPH free surface lies half a spacing above the top particle row, so the
     # hydrostatic reference is p = rho0 g (H - z) with H = top row + dz/2. Layers are
@@ -58,6 +59,7 @@ def test_pressure_is_hydrostatic_away_from_the_surface(settled: dict) -> None:
     assert checked >= 8
 
 
+@pytest.mark.slow
 def test_water_is_nearly_at_rest_and_nothing_is_lost(settled: dict) -> None:
     # After settling the largest particle speed stays below 2 % of sqrt(g H) (a WCSPH
     # tank with dynamic boundaries keeps a small acoustic jitter; 0.6 % is typical here).

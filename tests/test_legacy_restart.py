@@ -39,6 +39,7 @@ def max_diff(a: Path, b: Path, cols: slice) -> float:
     return float(np.abs(read_particle_file(a)[:, cols] - read_particle_file(b)[:, cols]).max())
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("mode", [1, 3])
 def test_restart_continues_the_run_to_output_precision(tmp_path: Path, mode: int) -> None:
     case = REPO / "inputs" / "dambreak.txt"
@@ -87,6 +88,7 @@ def test_a_piston_paddle_is_placed_once_unless_compat(tmp_path: Path) -> None:
             np.testing.assert_allclose(b, a, atol=1e-6)
 
 
+@pytest.mark.slow
 def test_restart_refusals_and_mode_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     case = REPO / "inputs" / "dambreak.txt"
     run_case(case, tmp_path / "r", tmax=0.045, progress=False)

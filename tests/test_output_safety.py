@@ -82,6 +82,7 @@ def test_case_files_folder_and_its_parents_are_refused(workdir: Path, capsys: py
         assert listing(workdir) == before
 
 
+@pytest.mark.slow
 def test_overwrite_replaces_only_sphdrive_files(workdir: Path, capsys: pytest.CaptureFixture[str]) -> None:
     run = workdir / "runs" / "db"
     code, err = cli(capsys, "run", "dambreak.txt", "-o", str(run), "--tmax", "0.065")
@@ -107,6 +108,7 @@ def test_overwrite_replaces_only_sphdrive_files(workdir: Path, capsys: pytest.Ca
     assert (workdir / "notes.txt").read_text() == "my notes\n"
 
 
+@pytest.mark.slow
 def test_a_symlink_in_the_run_directory_is_not_followed_or_removed(
     workdir: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
@@ -118,6 +120,7 @@ def test_a_symlink_in_the_run_directory_is_not_followed_or_removed(
     assert (workdir / "notes.txt").read_text() == "my notes\n" and (run / "PART_0009").is_symlink()
 
 
+@pytest.mark.slow
 def test_solve_twice_in_place_refuses_then_replaces_the_outputs(
     workdir: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
@@ -138,6 +141,7 @@ def test_solve_twice_in_place_refuses_then_replaces_the_outputs(
     assert {n: (case / n).read_bytes() for n in inputs} == inputs  # the inputs are never removed
 
 
+@pytest.mark.slow
 def test_solve_into_a_new_directory(workdir: Path, capsys: pytest.CaptureFixture[str]) -> None:
     case = workdir / "case"
     assert cli(capsys, "generate", "dambreak.txt", "-o", str(case))[0] == 0

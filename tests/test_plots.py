@@ -74,12 +74,14 @@ def part_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
         plot_turbulence_profiles,
     ],
 )
+@pytest.mark.slow
 def test_each_analysis_figure_writes_png_and_pdf(func, synthetic_files, tmp_path: Path) -> None:  # noqa: ANN001
     ds, nc, _ = synthetic_files
     assert_figures(func(ds, tmp_path / "fig"))
     assert_figures(func(nc, tmp_path / "from_file", formats=("png",)), n=1)  # from the NetCDF file too
 
 
+@pytest.mark.slow
 def test_phase_eta_with_the_instantaneous_record_and_chosen_gauges(synthetic_files, tmp_path: Path) -> None:  # noqa: ANN001
     ds, _, gauges = synthetic_files
     assert_figures(plot_phase_eta(ds, tmp_path / "f3", gauges=["G02", 5, "G13"], eta=gauges))
@@ -87,11 +89,13 @@ def test_phase_eta_with_the_instantaneous_record_and_chosen_gauges(synthetic_fil
         plot_phase_eta(ds, tmp_path / "bad", gauges=["G99"])
 
 
+@pytest.mark.slow
 def test_gauge_timeseries(synthetic_files, tmp_path: Path) -> None:  # noqa: ANN001
     _, _, gauges = synthetic_files
     assert_figures(plot_gauge_timeseries(gauges, tmp_path / "ts", window=(4.0, 24.0)))
 
 
+@pytest.mark.slow
 def test_particle_figures(part_file: Path, tmp_path: Path) -> None:
     nb = 100
     assert_figures(plot_particle_speed(part_file, tmp_path / "f1", nb=nb, nbf=nb))
@@ -100,6 +104,7 @@ def test_particle_figures(part_file: Path, tmp_path: Path) -> None:
         plot_particle_speed(part_file, tmp_path / "x")
 
 
+@pytest.mark.slow
 def test_plot_all_without_profiles_or_run(synthetic_files, tmp_path: Path) -> None:  # noqa: ANN001
     eta_ds, _ = synthetic()
     paths = plot_all(analyze(eta_ds, period=T), None, tmp_path, formats=("png",))

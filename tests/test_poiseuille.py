@@ -119,6 +119,7 @@ def profiles() -> list[tuple[float, np.ndarray, np.ndarray, np.ndarray]]:
     return out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("k", [0, 1, 2], ids=["t=0.25tau", "t=tau", "t=4tau"])
 def test_couette_start_up_follows_the_series(profiles: list, k: int) -> None:
     # Row-averaged u against the series at the rows' mean heights, within 5 % of V0
@@ -130,6 +131,7 @@ def test_couette_start_up_follows_the_series(profiles: list, k: int) -> None:
     assert err < 0.05, f"t = {t:.3f} s: max |u - u_exact| = {err:.3f} V0"
 
 
+@pytest.mark.slow
 def test_couette_flow_stays_one_dimensional(profiles: list) -> None:
     # By symmetry every particle of a row moves at the same speed: the spread within a
     # row stays at round-off (measured 8e-14 V0; bound 1e-9 V0), and the velocity grows
@@ -139,6 +141,7 @@ def test_couette_flow_stays_one_dimensional(profiles: list) -> None:
         assert np.all(np.diff(ur) > 0), t
 
 
+@pytest.mark.slow
 def test_couette_steady_state_is_linear(profiles: list) -> None:
     # At t = 4 tau the transient is exp(-4) = 2 % of its initial size near the centre:
     # the profile is a straight line with slope V0 / L within 4 %, and u(L/2) = V0/2

@@ -61,6 +61,7 @@ def assert_same_run(a: Path, b: Path) -> None:
                 assert np.array_equal(va, vb, equal_nan=nan), (nc, var)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["sf2005_mini", "kgc_symplectic_sps"])
 def test_a_finished_run_resumed_to_a_later_tmax_is_the_uninterrupted_run(tmp_path: Path, name: str) -> None:
     case = case_copy(tmp_path, name, tmax=0.05, out=0.01)
@@ -106,6 +107,7 @@ def _start(run: Path, tmax: float) -> subprocess.Popen[str]:
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL], ids=["SIGINT", "SIGKILL"])
 def test_a_stopped_or_killed_run_resumes_bit_identically(tmp_path: Path, sig: signal.Signals) -> None:
     (tmp_path / "g.csv").write_text("name,x\nG1,0.05\nG2,0.3\n")

@@ -171,6 +171,7 @@ def start(text: str, **overrides: float) -> tuple[Solver, int, float]:
     return Solver(config, gen.particles, normals=gen.normals), gen.indat.nb, gen.indat.dx
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("solver_kind", [1, 2], ids=["conservative", "nonconservative"])
 def test_still_tank_stays_hydrostatic(solver_kind: int) -> None:
     # 0.36 m x 0.28 m of water at dx = 0.02 m, repulsive walls, MUSCL (beta = 1.3), symplectic,
@@ -216,6 +217,7 @@ def test_still_tank_stays_hydrostatic(solver_kind: int) -> None:
         assert s.field("mass")[nb:].sum() == pytest.approx(m0, rel=1e-9)
 
 
+@pytest.mark.slow
 def test_dam_break_front_follows_martin_moyce() -> None:
     # Martin & Moyce's n^2 = 2 column (a = 0.1 m, 2a high) at dx = a/20 as tests/test_dambreak.py,
     # with repulsive walls and the conservative Riemann solver with MUSCL (Case7's options:

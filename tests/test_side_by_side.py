@@ -22,6 +22,7 @@ INPUTS = ("INDAT", "IPART", "NORMALS.init", "wavemaker", "gate", "Floating_Bodie
           "Tsunami_Landslide.txt", "Benchmark_4_run30.txt", "FocusWavePaddle.dat")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["case1_dambreak", "case3_flap_beach", "case4_wedge"])
 def test_reproduces_reference_part_files(name: str, legacy_dir: Path, tmp_path: Path) -> None:
     ref = legacy_dir / name
@@ -53,6 +54,7 @@ def test_reproduces_reference_part_files(name: str, legacy_dir: Path, tmp_path: 
     np.testing.assert_allclose(e_ours[:n, 2], e_ref[:n, 2], rtol=0.01)
 
 
+@pytest.mark.slow
 def test_case7_riemann_paddle_reproduces_part_and_epart(legacy_dir: Path, tmp_path: Path) -> None:
     # Case7: conservative Riemann solver (Vila) with MUSCL (beta_lim = 1.3), symplectic,
     # cubic kernel, laminar viscosity, repulsive walls, the prescribed paddle of

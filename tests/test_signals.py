@@ -64,6 +64,7 @@ def check_files_readable(run: Path) -> tuple[dict, int]:
     return summary, len(parts)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("sig", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)],
                          ids=["SIGINT", "SIGTERM"])
 def test_signal_stops_within_a_step_with_a_final_state(
@@ -93,6 +94,7 @@ def test_signal_stops_within_a_step_with_a_final_state(
     assert read_particle_file(run / "EPART").shape[0] == read_indat(run / "INDAT").np
 
 
+@pytest.mark.slow
 def test_sigkill_leaves_readable_files_and_a_progress_record(tmp_path: Path) -> None:
     proc, run = start_run(tmp_path)
     time.sleep(0.3)

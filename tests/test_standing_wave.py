@@ -45,15 +45,18 @@ def test_sound_coefficient_sets_the_tait_b() -> None:
     assert b[1] == pytest.approx(4 * b[0], rel=1e-12)
 
 
+@pytest.mark.slow
 def test_standing_wave_starts_as_the_mode(wendland) -> None:
     assert wendland.amplitude[0] == 1.0
     assert wendland.n_fluid == 123 * 17
 
 
+@pytest.mark.slow
 def test_standing_wave_period_follows_linear_dispersion(wendland) -> None:
     assert wendland.period_sph == pytest.approx(wendland.period_theory, rel=0.04)
 
 
+@pytest.mark.slow
 def test_standing_wave_damping_is_bounded(wendland) -> None:
     # t = 0, T/2, T, 3T/2 (and 2T since the periodic floor no longer doubles x = 0 and x = N dx)
     assert wendland.peaks.size >= 4

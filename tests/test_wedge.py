@@ -77,6 +77,7 @@ def test_wedge_follows_its_table(solver: tuple[Solver, WedgeMotion], t: float) -
     s.place_boundaries_at(0.0)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("compat", [False, True])
 def test_run_moves_the_wedge_as_the_table(tmp_path: Path, compat: bool) -> None:
     for f in ("INDAT", "IPART", "NORMALS.init", "wavemaker", "gate", "Floating_Bodies.txt",

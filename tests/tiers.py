@@ -15,9 +15,10 @@ module missing from the table fails collection with the line to add):
 - ``regression``: agreement with frozen references: ``tests/regression`` (the pre-rewrite
   kernel) and the side-by-side runs against the original SPHysics outputs.
 
-Orthogonal to the tiers, ``@pytest.mark.slow`` marks the tests that take more than about
-two seconds each on an idle core (set where the test is); ``python -m pytest -m "not slow"``
-is the fast loop, and the default run (CI) runs everything.
+Orthogonal to the tiers, ``@pytest.mark.slow`` (set on the test itself) marks the tests that
+take seconds each: 2.5 s or more in ``--durations`` (setup included) of a full run on the
+shared 2-core VM. ``python -m pytest -m "not slow"`` is the fast loop; the default run (CI)
+runs everything.
 """
 
 from __future__ import annotations

@@ -27,6 +27,7 @@ def restore_threads():  # noqa: ANN201 - a fixture
     library.set_num_threads(before)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_two_threads_give_the_same_bits_as_one(name: str, restore_threads: None) -> None:
     library.set_num_threads(1)
