@@ -28,30 +28,9 @@ from pysph_driver import library
 from pysph_driver.legacy import read_particle_file
 from pysph_driver.legacy.bodies_out import read_body_history
 from pysph_driver.runner import run_case
+from tests.helpers.tanks import tank_case
 
-CASE8 = Path(__file__).parent / "data" / "legacy_sphysics" / "case8_periodic_floating" / "Case8.txt"
 SWL, DZ, B, H, S = 0.31, 0.02, 0.2, 0.1, 0.5
-
-
-def tank_case(path: Path, ibc: int = 2, tmax: float = 1.0) -> Path:
-    """Write the tank case file (see the module docstring) from Case8.txt."""
-    lines = CASE8.read_text().split("\n")
-
-    def setv(n: int, value: str) -> None:
-        comment = lines[n - 1].split("\t", 1)[1] if "\t" in lines[n - 1] else ""
-        lines[n - 1] = value + "\t\t\t" + comment
-
-    # Line 14 follows iBC: ndt_DBCPerform for iBC = 2, the wall viscosity for iBC = 1 (§3.2), which
-    # must not keep Case8's "15" (a wall viscosity of 15 m^2/s blows the tank up in five steps)
-    for n, v in ((11, "0.31"), (12, "10"), (13, str(ibc)), (14, "15" if ibc == 2 else "0"), (16, "1"),
-                 (17, "1.2,0.5"), (18, "0.02,0.02"),
-                 (20, "0,0,0"), (22, "0"), (34, "0.2,0.1"), (35, "0.5"), (36, "0.5,0.26"), (41, "0"),
-                 (53, "0.02,1.18"), (54, "0.02,0.30"), (56, f"{tmax},0.02")):
-        setv(n, v)
-    del lines[41:50]  # the second body
-    del lines[22:29]  # the obstacle
-    path.write_text("\n".join(lines))
-    return path
 
 
 @pytest.fixture(scope="module")
@@ -62,6 +41,7 @@ def tank_history(tmp_path_factory: pytest.TempPathFactory) -> np.ndarray:
     return read_body_history(d / "run" / "MovingBodyHistory.out").of_body(1)
 
 
+@pytest.mark.slow
 def test_body_stays_at_its_equilibrium_draught(tank_history: np.ndarray) -> None:
     t, x, z, th = tank_history[:, 0], tank_history[:, 1], tank_history[:, 2], tank_history[:, 6]
     z_eq = SWL - S * H + H / 2
@@ -84,6 +64,7 @@ def heave_period(t: np.ndarray, z: np.ndarray) -> float:
     return crossings[2] - crossings[0]
 
 
+@pytest.mark.slow
 def test_heave_period(tank_history: np.ndarray) -> None:
     period = heave_period(tank_history[:, 0], tank_history[:, 2])
     mass, k, added = 1000 * S * B * H, 1000 * 9.81 * B, 1000 * math.pi * B**2 / 8
@@ -102,6 +83,7 @@ def repulsive_tank(tmp_path_factory: pytest.TempPathFactory) -> tuple[np.ndarray
             read_particle_file(d / "run" / "EPART"))
 
 
+@pytest.mark.slow
 def test_repulsive_walls_body_floats_on_its_standoff(repulsive_tank: tuple[np.ndarray, np.ndarray]) -> None:
     # Under iBC = 1 the fluid carries the body from a standoff: the wall force keeps the first fluid
     # row a gap ~ dx below the body particles (DBC particles carry the pressure themselves). So the
@@ -132,6 +114,7 @@ def test_repulsive_walls_body_floats_on_its_standoff(repulsive_tank: tuple[np.nd
     assert np.all(np.abs(th) < 1e-3)
 
 
+@pytest.mark.slow
 def test_repulsive_walls_heave_period(repulsive_tank: tuple[np.ndarray, np.ndarray]) -> None:
     # The standoff is a spring in series with the hydrostatic one: the support force F = p B of the
     # fluid row under the body scales as (1 - q)/sqrt(q) (§2.10), q = gap/2h, so its stiffness is
@@ -169,6 +152,7 @@ def test_two_threads_give_the_same_bits(ibc: int, tmp_path: Path) -> None:
         library.set_num_threads(before)
 
 
+@pytest.mark.slow
 def test_a_resumed_run_with_a_body_is_the_uninterrupted_run(tmp_path: Path) -> None:
     from pysph_driver.runner import resume_run
 

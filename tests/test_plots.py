@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import contextlib
-import os
 from pathlib import Path
 
 import numpy as np
@@ -27,7 +26,7 @@ from pysph_driver.plots import (
     plot_turbulence_profiles,
     plot_velocity_snapshot,
 )
-from tests.test_analysis import T, synthetic
+from tests.helpers.records import T, synthetic
 
 REPO = Path(__file__).resolve().parents[1]
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
@@ -77,12 +76,14 @@ def part_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
         plot_turbulence_profiles,
     ],
 )
+@pytest.mark.slow
 def test_each_analysis_figure_writes_png_and_pdf(func, synthetic_files, tmp_path: Path) -> None:  # noqa: ANN001
     ds, nc, _ = synthetic_files
     assert_figures(func(ds, tmp_path / "fig"))
     assert_figures(func(nc, tmp_path / "from_file", formats=("png",)), n=1)  # from the NetCDF file too
 
 
+@pytest.mark.slow
 def test_phase_eta_with_the_instantaneous_record_and_chosen_gauges(synthetic_files, tmp_path: Path) -> None:  # noqa: ANN001
     ds, _, gauges = synthetic_files
     assert_figures(plot_phase_eta(ds, tmp_path / "f3", gauges=["G02", 5, "G13"], eta=gauges))
@@ -90,11 +91,13 @@ def test_phase_eta_with_the_instantaneous_record_and_chosen_gauges(synthetic_fil
         plot_phase_eta(ds, tmp_path / "bad", gauges=["G99"])
 
 
+@pytest.mark.slow
 def test_gauge_timeseries(synthetic_files, tmp_path: Path) -> None:  # noqa: ANN001
     _, _, gauges = synthetic_files
     assert_figures(plot_gauge_timeseries(gauges, tmp_path / "ts", window=(4.0, 24.0)))
 
 
+@pytest.mark.slow
 def test_particle_figures(part_file: Path, tmp_path: Path) -> None:
     nb = 100
     assert_figures(plot_particle_speed(part_file, tmp_path / "f1", nb=nb, nbf=nb))
@@ -103,6 +106,7 @@ def test_particle_figures(part_file: Path, tmp_path: Path) -> None:
         plot_particle_speed(part_file, tmp_path / "x")
 
 
+@pytest.mark.slow
 def test_plot_all_without_profiles_or_run(synthetic_files, tmp_path: Path) -> None:  # noqa: ANN001
     eta_ds, _ = synthetic()
     paths = plot_all(analyze(eta_ds, period=T), None, tmp_path, formats=("png",))
@@ -114,10 +118,7 @@ def test_plot_all_without_profiles_or_run(synthetic_files, tmp_path: Path) -> No
 
 @pytest.fixture(scope="module")
 def sf2005_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """A real SF2005 run: ``$SPHDRIVE_SF2005_RUN`` if set, else a 0.3 s run (about 10 s)."""
-    given = os.environ.get("SPHDRIVE_SF2005_RUN")
-    if given:
-        return Path(given)
+    """A real SF2005 run of 0.3 s (about 10 s)."""
     from pysph_driver.runner import run_case
 
     run_dir = tmp_path_factory.mktemp("sf2005") / "run"
@@ -129,8 +130,7 @@ def sf2005_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def test_short_real_run_is_refused_with_the_paddle_period(sf2005_run: Path) -> None:
     with xr.open_dataset(sf2005_run / "gauges.nc") as ds:
         duration = float((ds.time[-1] - ds.time[0]) / np.timedelta64(1, "s"))
-    if duration > 3 * 2.42:
-        pytest.skip("the given run is long enough to analyse with the paddle period")
+    assert duration < 2.42  # the premise: less than one paddle period (T = 2.42 s)
     with pytest.raises(ValueError, match="shorter than one wave period"):
         analyze_files(sf2005_run / "gauges.nc")
 
