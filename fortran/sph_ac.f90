@@ -36,8 +36,8 @@ module sph_ac
      real(wp), allocatable :: rs(:)    !< tensile-correction coefficient R
      real(wp), allocatable :: best_f(:)  !< per thread: the largest |a|^2 ...
      integer, allocatable :: best_id(:)  !< ... and its particle (original index)
-     !> Riemann SPH: the 4 reconstructed variables of every particle (sphysics_reference.md
-     !> §2.12): (u, w, rho, e) non-conservative, (rho, rho u, rho w, E) conservative.
+     !> Riemann SPH: the 4 reconstructed variables of every particle (
+     !> docs/spec/riemann.md §riemann): (u, w, rho, e) non-conservative, (rho, rho u, rho w, E) conservative.
      real(wp), allocatable :: phi(:, :)
   end type ac_work
 
@@ -46,7 +46,7 @@ module sph_ac
      real(wp) :: h = 0.0_wp, eta2 = 0.0_wp, alpha = 0.0_wp, nu = 0.0_wp
      real(wp) :: visc_wall = 0.0_wp, cs0 = 0.0_wp, eps = 0.0_wp
      logical :: laminar = .false., repulsive = .false., kgc = .false., kc = .false., tensile = .false.
-     ! Riemann SPH (sphysics_reference.md §2.12)
+     ! Riemann SPH (docs/spec/riemann.md §riemann)
      integer :: riemann = riemann_none
      logical :: tvd = .false., compat = .false.
      real(wp) :: beta = 1.0_wp
@@ -60,11 +60,11 @@ module sph_ac
      real(wp) :: gxx = 0.0_wp, gxz = 0.0_wp, gzx = 0.0_wp, gzz = 0.0_wp
      real(wp) :: vmax = -huge(1.0_wp)
      ! Riemann SPH, conservative: volume and mass sums; the wall force, laminar
-     ! viscosity and wall viscosity as accelerations (sphysics_reference.md §2.12)
+     ! viscosity and wall viscosity as accelerations (docs/spec/riemann.md §riemann)
      real(wp) :: av = 0.0_wp, am = 0.0_wp, bx = 0.0_wp, bz = 0.0_wp, lx = 0.0_wp, lz = 0.0_wp
      real(wp) :: vx = 0.0_wp, vz = 0.0_wp
      real(wp) :: tg(8) = 0.0_wp   !< MUSCL gradients (d/dx, d/dz of the 4 variables)
-     ! floating particle, iBC = 1: bed friction on its body and its contacts (§2.13)
+     ! floating particle, iBC = 1: bed friction on its body and its contacts (docs/spec/bodies.md §friction)
      real(wp) :: frx = 0.0_wp, frz = 0.0_wp
      integer :: nc = 0
   end type sums
@@ -74,7 +74,7 @@ module sph_ac
 contains
 
   !> P/rho^2, m/rho and the tensile coefficient R (Monaghan 2000;
-  !> sphysics_reference.md §2.2) of every particle.
+  !> docs/spec/numerics.md §pairs) of every particle.
   subroutine derived_fields(st, wk)
     type(sph_state), intent(in) :: st
     type(ac_work), intent(inout) :: wk
@@ -107,7 +107,7 @@ contains
   !> energy; the repulsive wall force for iBC = 1; and the velocity gradient
   !> (with KGC if selected; laminar and SPS only). Needs `derived_fields` and, for KGC, the L
   !> matrices of this state. Gravity is added to the fluid's dw/dt. Returns
-  !> the reductions of the time step (sphysics_reference.md §2.8): vmax =
+  !> the reductions of the time step (docs/spec/numerics.md §timestep): vmax =
   !> max r.v/(r^2 + eta^2) over the SPH pairs, csmax = max cs over the active
   !> fluid, and imax, the original index of the fluid particle with the largest
   !> pair force |a|^2 (gravity excluded; the smallest index of equal ones).
@@ -215,11 +215,11 @@ contains
     if (op%compat .and. op%repulsive .and. st%fb%n > 0) vmax = max(vmax, boundary_pair_vmax(st, op%h, op%eta2))
     fmax = maxval(wk%best_f)
     imax = minval(wk%best_id, mask=(wk%best_f == fmax))
-    ! The MUSCL gradients of this evaluation are used by the next one (§2.12).
+    ! The MUSCL gradients of this evaluation are used by the next one (docs/spec/riemann.md §riemann).
     if (op%tvd) st%tvd_g = st%tvd_new
   end subroutine ac_rates
 
-  !> The reconstructed variables of every particle (sphysics_reference.md §2.12):
+  !> The reconstructed variables of every particle (docs/spec/riemann.md §riemann):
   !> (u, w, rho, e) for the non-conservative, (rho, rho u, rho w, E) with
   !> E = rho (e + |v|^2/2) for the conservative formulation.
   subroutine riemann_fields(op, st, wk)
@@ -252,7 +252,7 @@ contains
     end if
   end subroutine riemann_fields
 
-  !> Conservative formulation (Vila; sphysics_reference.md §2.12, SPHysics'
+  !> Conservative formulation (Vila; docs/spec/riemann.md §vila, SPHysics'
   !> correct_Conservative): the pair sums times V_i give dV/dt, dM/dt, dQ/dt
   !> and d(VE)/dt; the wall force (an acceleration) enters dQ/dt as M_i f.
   !> The laminar and wall viscosities are accelerations too, so they enter as
@@ -320,7 +320,7 @@ contains
        end if
     end do
     if (op%kc) then
-       ! Kernel (Shepard) correction of XSPH (sphysics_reference.md §2.5)
+       ! Kernel (Shepard) correction of XSPH (docs/spec/numerics.md §corrections)
        sm%wsum = sm%wsum + kp%adh * wk%vol(i)
        if (sm%wsum >= 0.1_wp) then
           sm%uxs = sm%uxs / sm%wsum
@@ -336,7 +336,7 @@ contains
     end if
   end subroutine fluid_sums
 
-  !> Floating-body particle i (sphysics_reference.md §2.13): the pair forces on it
+  !> Floating-body particle i (docs/spec/bodies.md §bodies): the pair forces on it
   !> (forces, not accelerations: dudt, dwdt of a floating particle hold the force
   !> [N/m]; the body sums them, sph_floating), gathered from i's side only.
   !> iBC = 2: F_i = -m_i sum_j m_j (P_i/rho_i^2 + P_j/rho_j^2 + Pi_ij + R f^4) grad_i W
@@ -346,8 +346,8 @@ contains
   !> i_compat = 1 they are kept and the viscous term is added without the factor m_i,
   !> as the original does (an acceleration added to a force).
   !> iBC = 1: the reaction -m_j (f_j + a_v) of the repulsive force and wall viscosity
-  !> that fluid neighbour j receives from i (§2.10, the same arithmetic with the
-  !> operands swapped), and the boundary-boundary contact force of §2.13 with the
+  !> that fluid neighbour j receives from i (docs/spec/numerics.md §repulsive, the same arithmetic with the
+  !> operands swapped), and the boundary-boundary contact force of docs/spec/bodies.md §contact with the
   !> particles of walls and other bodies (no friction model, see sph_floating).
   subroutine floating_sums(cfg, st, kp, nl, wk, op, i, sm)
     type(sph_config), intent(in) :: cfg
@@ -445,8 +445,8 @@ contains
   end subroutine floating_sums
 
   !> i_compat = 1, iBC = 1 with floating bodies: SPHysics' floating-body routines also
-  !> sweep the boundary-boundary cells (sphysics_reference.md §2.13), and every pair they
-  !> visit enters the viscous time-step metric max r.v/(r^2 + eta^2) (§2.8), the pairs
+  !> sweep the boundary-boundary cells (docs/spec/bodies.md §bodies), and every pair they
+  !> visit enters the viscous time-step metric max r.v/(r^2 + eta^2) (docs/spec/numerics.md §timestep), the pairs
   !> of a moving boundary particle (paddle, wedge, body) with any other boundary
   !> particle included (measured: Case6's DT dt2 of the original is reproduced only with
   !> the paddle-wall pairs). Pairs of two fixed particles give 0. A brute-force sweep
@@ -486,7 +486,7 @@ contains
   end function body_of
 
   !> The boundary-boundary contact force per unit mass of the partner, on floating
-  !> particle a from boundary particle b, with b's normal (sphysics_reference.md §2.13,
+  !> particle a from boundary particle b, with b's normal (docs/spec/bodies.md §contact,
   !> steps 1-6), and the bed friction of the pair: (ffx, ffz) = phi t_b [N/m] on a's
   !> body (already included in (fx, fz) as ffx/m_a), phi = -sgn(u_par) chi min(F_d, F_s)
   !> for r < 1, ... min(F_d, F_s + (F_d - F_s)(r - 1)) for r < 2, ... F_d beyond, with
@@ -545,7 +545,7 @@ contains
     fn = amp * (epsz + epsu) * (1.0_wp - q) / sqrt(q) * vnorm
     fx = 0.5_wp * (1.0_wp + cos(pi * abs(xi) / db)) * fn * nx
     fz = 0.5_wp * (1.0_wp + cos(pi * abs(xi) / db)) * fn * nz
-    ! bed friction (§2.13): along b's tangent t_b = (n_z, -n_x)
+    ! bed friction (docs/spec/bodies.md §friction): along b's tangent t_b = (n_z, -n_x)
     ka = body_of(st, ida)
     if (ka == 0) return
     chi = 1.0_wp - abs(xi) / db
@@ -608,7 +608,7 @@ contains
     end do
   end subroutine boundary_sums
 
-  !> KGC: grad W -> L_i grad W for the chunk (sphysics_reference.md §2.5).
+  !> KGC: grad W -> L_i grad W for the chunk (docs/spec/numerics.md §corrections).
   pure subroutine correct_gradients(st, i, m, frx, frz)
     type(sph_state), intent(in) :: st
     integer, intent(in) :: i, m
@@ -761,7 +761,7 @@ contains
     sm%vmax = max(sm%vmax, vm)
   end subroutine laminar_pairs
 
-  !> The Riemann problem of the fluid pair (i, j) (sphysics_reference.md §2.12):
+  !> The Riemann problem of the fluid pair (i, j) (docs/spec/riemann.md §riemann):
   !> the left state is i, the right j, n = (x_j - x_i)/r. With MUSCL (op%tvd)
   !> the states are reconstructed from the lagged gradients gi, gj with the
   !> beta-minmod limiter; conservative (cons): rho_L = rho_i + s_rho, u_L = u_i +
@@ -811,7 +811,7 @@ contains
     w_a = un_a * nz + ut_a * nx
   end subroutine pair_problem
 
-  !> Non-conservative Riemann SPH (Parshikov; sphysics_reference.md §2.12) over
+  !> Non-conservative Riemann SPH (Parshikov; docs/spec/riemann.md §parshikov) over
   !> the fluid neighbours, with G_j = 2 V_j grad_i W: dv_i/dt -= (p_A/rho_i) G_j,
   !> drho_i/dt -= rho_i (v_A - v_i).G_j, de_i/dt -= (p_A/rho_i)(v_A - v_i).G_j;
   !> plus the laminar viscosity and SPS stress, XSPH, the velocity gradient and
@@ -873,7 +873,7 @@ contains
     end do
   end subroutine nonconservative_pairs
 
-  !> Conservative Riemann SPH (Vila; sphysics_reference.md §2.12) over the
+  !> Conservative Riemann SPH (Vila; docs/spec/riemann.md §vila) over the
   !> fluid neighbours, G_j = 2 V_j grad_i W, sums to be multiplied by V_i
   !> (`conservative_rates`): a_M -= rho_A (v_A - v0).G_j; a_V -= V_j v_ij.grad_i W;
   !> a_Q -= p_A G_j + rho_A v_A ((v_A - v0).G_j) (the flux rho v (x) (v - v0) of the
@@ -940,7 +940,7 @@ contains
     end do
   end subroutine conservative_pairs
 
-  !> Tensile correction (Monaghan 2000; sphysics_reference.md §2.2) of the
+  !> Tensile correction (Monaghan 2000; docs/spec/numerics.md §pairs) of the
   !> Gaussian and cubic kernels: a_i -= sum_j m_j (R_i + R_j) (W_ij/W(dp))^4 grad_i W.
   pure subroutine tensile_pairs(kp, m, jn, pw, frx, frz, mass, rsi, rs, ax, az)
     type(kernel_params), intent(in) :: kp
@@ -965,7 +965,7 @@ contains
   end subroutine tensile_pairs
 
   !> Fluid particle i next to repulsive boundary particles: the wall force and
-  !> the wall viscosity on the fluid particle only (sphysics_reference.md §2.10).
+  !> the wall viscosity on the fluid particle only (docs/spec/numerics.md §repulsive).
   subroutine wall_pairs(cfg, st, wk, op, i, m, jn, drx, drz, rr2, frx, frz, inr, sm)
     type(sph_config), intent(in) :: cfg
     type(sph_state), intent(in) :: st

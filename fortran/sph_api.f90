@@ -205,7 +205,7 @@ contains
     end associate
   end subroutine set_gate
 
-  !> Configure the Raichlen sliding wedge (sphysics_reference.md §6.5): particles
+  !> Configure the Raichlen sliding wedge (docs/spec/motion.md §wedge): particles
   !> first..last (original 1-based) slide down the slope `slope` (= tan beta) by
   !> the displacement x(t) of the table (t(k), x(k) [m]), n rows, t increasing.
   subroutine set_wedge(handle, first, last, slope, n, t, x, ierr, errmsg)
@@ -276,7 +276,7 @@ contains
   end subroutine evaluate_rates
 
 
-  !> Floating bodies (sphysics_reference.md §2.13, Floating_Bodies.txt §4.4), after
+  !> Floating bodies (docs/spec/bodies.md §bodies, Floating_Bodies.txt docs/spec/formats.md §objects), after
   !> api_initialise: body k owns the boundary particles last(k-1)+1 .. last(k)
   !> (last(0) = nbfm, last(n) = nb); mass [kg/m], inertia [kg m], friction
   !> coefficient, centre (xc, zc), velocity (u, w) and spin om as in the file:
@@ -363,7 +363,7 @@ contains
   end subroutine get_floating_bodies
   !> Apply now the density filter that is due after the last step, if any
   !> (applied = 1), instead of at the start of the next `advance`: for outputs
-  !> that SPHysics writes after the filter (DETPART, sphysics_reference.md §1.3).
+  !> that SPHysics writes after the filter (DETPART, docs/spec/clocks.md §loop).
   subroutine apply_pending_filter(handle, applied, ierr, errmsg)
     integer, intent(in) :: handle
     integer, intent(out) :: applied

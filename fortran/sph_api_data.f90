@@ -331,7 +331,7 @@ contains
     end do
   end subroutine kernel_values
 
-  !> The HLLC solver of Riemann SPH (sphysics_reference.md §2.12) for n pair-frame
+  !> The HLLC solver of Riemann SPH (docs/spec/riemann.md §hllc) for n pair-frame
   !> problems, for tests: left(4, n) and right(4, n) hold rho, u_n, u_t and the
   !> specific internal energy e of each side; xi(n) the sampling speeds. out(9, n):
   !> the sampled rho, u_n, u_t, e and p, then u*, p*, S_L, S_R; ok(n) = 0 where no
@@ -365,7 +365,7 @@ contains
     end do
   end subroutine riemann_values
 
-  !> The beta-minmod limiter (sphysics_reference.md §2.12) at n slope pairs, for
+  !> The beta-minmod limiter (docs/spec/riemann.md §muscl) at n slope pairs, for
   !> tests: di, dj the half-distance slopes of i and j, d = phi_j - phi_i.
   subroutine limiter_values(beta, n, di, dj, d, si, sj, ierr, errmsg)
     real(wp), intent(in) :: beta
@@ -546,7 +546,7 @@ contains
   end subroutine checkpoint_put
 
   !> Continue instance `handle` (just initialised from the restart particles) as
-  !> SPHysics' restart does (sphysics_reference.md §5.5): the clock of RESTART (time,
+  !> SPHysics' restart does (docs/spec/clocks.md §legacy-restart): the clock of RESTART (time,
   !> steps taken, next time step), the Verlet previous-step values set to the current
   !> ones; the Beeman histories stay zero, e and p, c were reset by api_initialise.
   subroutine set_restart_clock(handle, time, itime, dt, ierr, errmsg)

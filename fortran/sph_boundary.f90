@@ -1,4 +1,4 @@
-!> Boundary treatments (sphysics_reference.md §2.4, §2.10).
+!> Boundary treatments (docs/spec/numerics.md §dbc, docs/spec/numerics.md §repulsive).
 !>
 !> Dynamic boundary particles (iBC = 2; Dalrymple & Knio 2001, Crespo et al.
 !> 2007): they take part in every pair term but are not moved by the
@@ -31,7 +31,7 @@ contains
   end function dbc_step_due
 
   !> Repulsive wall force per unit mass on fluid particle i from boundary
-  !> particle j (sphysics_reference.md §2.10, SPHysics monaghanBC):
+  !> particle j (docs/spec/numerics.md §repulsive, SPHysics monaghanBC):
   !> f = n 1/2 (1 + cos(pi |xi| / db)) A (eps_z + eps_u) (1 - q) / sqrt(q),
   !> q = psi / 2h, psi = r_ij . n, xi = r_ij . t, t = (n_z, -n_x),
   !> A = 0.01 c_i^2 / (beta^2 h) (less c_i u_n / (beta h) when separating),
@@ -88,7 +88,7 @@ contains
   !> updateNormals): n = (-dz, dx)/|d| with d = (r_{i+1} - r_i) + (r_i - r_{i-1});
   !> an end point, whose pointer is itself, mirrors the other side. A pointer
   !> beyond the boundary particles (the original's last wedge particle points to
-  !> particle nb + 1, a fluid particle; §6.5) counts as the particle itself, or,
+  !> particle nb + 1, a fluid particle; docs/spec/motion.md §wedge) counts as the particle itself, or,
   !> with `outside` true (i_compat = 1), is followed as SPHysics does.
   subroutine update_normals(st, n1, n2, outside)
     type(sph_state), intent(inout) :: st
@@ -118,8 +118,9 @@ contains
        dm = sqrt((st%x(sj) - st%x(sm))**2 + (st%z(sj) - st%z(sm))**2)
        dp = sqrt((st%x(sp) - st%x(sj))**2 + (st%z(sp) - st%z(sj))**2)
        ! A neighbour on top of the particle (a body corner, where two faces each hold the corner
-       ! point, §6.4, linked into one chain) spans nothing: it counts as a chain end, whose
-       ! spacing mirrors the other side (§2.10), as for a pointer to itself. Otherwise that side
+       ! point, docs/spec/generator.md §body-particles, linked into one chain) spans nothing:
+       ! it counts as a chain end, whose spacing mirrors the other side
+       ! (docs/spec/numerics.md §repulsive), as for a pointer to itself. Otherwise that side
        ! of the particle would exert no force at all (xi = 0 takes the minus side), which made
        ! the forces on a symmetric body asymmetric.
        if (jm == j .or. .not. dm > 0.0_wp) dm = dp

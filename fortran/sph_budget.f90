@@ -1,4 +1,4 @@
-!> Energy budget (issue 16 item 1; wave_damping.md §4 "per-term power budget"):
+!> Energy budget (issue 16 item 1; wave_damping.md docs/spec/formats.md §inputs "per-term power budget"):
 !> the work of every term of the momentum and continuity equations, summed over
 !> the steps, against the change of E = kinetic + potential + elastic energy.
 !>
@@ -11,7 +11,7 @@
 !> in its own loop over the neighbour list (sph_neighbours::load_chunk; the hot
 !> loops of sph_ac are not touched) with the pair arithmetic of sph_ac (seed
 !> Eq. 4-6, 10, Lo & Shao laminar viscosity, Monaghan tensile term) and of
-!> sph_boundary::repulsive_force (sphysics_reference.md §2.10), and checks that
+!> sph_boundary::repulsive_force (docs/spec/numerics.md §repulsive), and checks that
 !> the terms add up to the rates of sph_ac (`mismatch`).
 !>
 !> Why the accounting is exact per step: both integrators end the step with
@@ -53,7 +53,8 @@ module sph_budget
   integer, parameter, public :: bt_sps = 10              !< SPS stress, fluid-fluid (Eq. 10)
   integer, parameter, public :: bt_wall_friction = 11    !< DBC: viscosity (AV/laminar/SPS) of fixed-wall pairs
   integer, parameter, public :: bt_moving_friction = 12  !< DBC: ... of moving-boundary pairs
-  integer, parameter, public :: bt_wall_force = 13       !< iBC = 1: fixed walls' force at v_ij = 0, c_i = c0 (§2.10)
+  integer, parameter, public :: bt_wall_force = 13       !< iBC = 1: fixed walls' force at v_ij = 0, c_i = c0
+  ! (docs/spec/numerics.md §repulsive)
   integer, parameter, public :: bt_wall_stiffness = 14   !< ... its change with c_i = c(rho_i) (A ~ c_i^2)
   integer, parameter, public :: bt_wall_damping = 15     !< ... its velocity-dependent rest (eps_u, separation)
   integer, parameter, public :: bt_moving_force = 16     !< iBC = 1: repulsive force of moving boundaries
@@ -106,7 +107,7 @@ contains
   end function budget_supported
 
   !> Elastic (internal) energy per unit mass e(rho) = int_rho0^rho p/rho'^2 drho'
-  !> of the barotropic EoS (sphysics_reference.md §2.3): Tait (seed Eq. 8)
+  !> of the barotropic EoS (docs/spec/numerics.md §eos): Tait (seed Eq. 8)
   !> e = B/rho0 [((rho/rho0)^(gamma-1) - 1)/(gamma-1) - (1 - rho0/rho)], Morris
   !> e = c0^2 [ln(rho/rho0) - (1 - rho0/rho)]; written with expm1/log1p so that
   !> the O(delta^2) value keeps its digits (delta = rho/rho0 - 1 ~ 1e-2).
@@ -351,7 +352,7 @@ contains
        do k = 1, m
           j = int(jn(k))
           fix = frx(k); fiz = frz(k)
-          if (cfg%i_kernel_correction == 2) then   ! KGC: L_i grad W (sphysics_reference.md §2.5)
+          if (cfg%i_kernel_correction == 2) then   ! KGC: L_i grad W (docs/spec/numerics.md §corrections)
              gx = st%l11(i) * fix + st%l12(i) * fiz
              gz = st%l21(i) * fix + st%l22(i) * fiz
              fix = gx; fiz = gz
@@ -412,7 +413,7 @@ contains
        end do
     end do
     if (.not. repulsive) return
-    ! Repulsive walls (iBC = 1, sphysics_reference.md §2.10): force and wall viscosity
+    ! Repulsive walls (iBC = 1, docs/spec/numerics.md §repulsive): force and wall viscosity
     do k0 = kfl, nl%first(i + 1) - 1, chunk
        m = min(chunk, nl%first(i + 1) - k0)
        call load_chunk(nl, kp, st%x, st%z, i, k0, m, jn, drx, drz, rr2, pw, frx, frz, inr)

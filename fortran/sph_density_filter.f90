@@ -1,4 +1,4 @@
-!> Density filters (SPHysics densityFilter_*; sphysics_reference.md §2.9).
+!> Density filters (SPHysics densityFilter_*; docs/spec/numerics.md §filters).
 !> Both act over fluid-fluid pairs only: the fluid part of the neighbour list.
 module sph_density_filter
   use sph_kinds, only: wp

@@ -1,4 +1,4 @@
-!> Cell grid and cell order (SPHysics ini_divide/divide; sphysics_reference.md §2.6).
+!> Cell grid and cell order (SPHysics ini_divide/divide; docs/spec/numerics.md §neighbours).
 !>
 !> The active particles are binned into square cells of side >= the list
 !> radius by a counting sort in O(N + cells). Cells are numbered with z

@@ -1,4 +1,4 @@
-!> Energy sums (SPHysics energy; sphysics_reference.md §5.3).
+!> Energy sums (SPHysics energy; docs/spec/formats.md §ENERGY).
 module sph_energy
   use sph_kinds, only: wp
   use sph_types, only: sph_config, sph_state, kind_fluid
@@ -20,7 +20,7 @@ contains
     real(wp) :: m
     logical :: compat_mass
     ! Conservative Riemann SPH: the evolved mass M; SPHysics (i_compat = 1) sums the
-    ! initial masses (sphysics_reference.md §2.12, "ENERGY still uses the initial m").
+    ! initial masses (docs/spec/riemann.md §riemann, "ENERGY still uses the initial m").
     compat_mass = (cfg%i_riemann == 1 .and. cfg%i_compat == 1 .and. size(st%mass_ini) == st%np)
     e = 0.0_wp
     e(1) = st%time

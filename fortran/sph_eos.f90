@@ -1,4 +1,4 @@
-!> Equations of state (sphysics_reference.md §2.3), chosen by i_EoS.
+!> Equations of state (docs/spec/numerics.md §eos), chosen by i_EoS.
 module sph_eos
   use sph_kinds, only: wp
   use sph_types, only: sph_config, sph_state

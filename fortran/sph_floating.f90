@@ -1,4 +1,4 @@
-!> Rigid-body motion of floating bodies (sphysics_reference.md §2.13; SPHysics
+!> Rigid-body motion of floating bodies (docs/spec/bodies.md §bodies; SPHysics
 !> rigid_body_motion / movingObjects, implemented from the reference text).
 !>
 !> The pair loops (sph_ac, floating_sums) leave in dudt, dwdt of every floating
@@ -89,7 +89,7 @@ contains
     end associate
   end subroutine bodies_initialise
 
-  !> Minimum image of an x separation in an X-periodic domain (§2.13 step 5).
+  !> Minimum image of an x separation in an X-periodic domain (docs/spec/bodies.md §body-update).
   pure real(wp) function arm_x(st, ax) result(a)
     type(sph_state), intent(in) :: st
     real(wp), intent(in) :: ax
@@ -142,7 +142,7 @@ contains
     if (st%fb%n == 0) return
     call reduce_forces(st)
     if (cfg%i_compat == 1) then
-       ! The original (§2.13 "When the update runs"): not in the first step of a run;
+       ! The original (docs/spec/bodies.md §body-update): not in the first step of a run;
        ! PC and symplectic after both evaluations, Beeman at the end only, Verlet never.
        if (st%itime == 0) return
        select case (cfg%i_algorithm)
@@ -161,7 +161,7 @@ contains
     if (cfg%ibc == bc_repulsive) call update_normals(st, st%nbfm + 1, st%nb)
   end subroutine move_bodies
 
-  !> iBC = 1 bed friction (sphysics_reference.md §2.13, update step 3): the body's
+  !> iBC = 1 bed friction (docs/spec/bodies.md §friction): the body's
   !> "non-friction force per contact particle" N = (F - F_fric)/n_c from this
   !> evaluation's contacts (F = pair forces + M g, F_fric the friction of the contacts,
   !> summed per body in a fixed order), or N = F - F_fric without contacts, where the
@@ -284,7 +284,7 @@ contains
     end associate
   end subroutine place_rigid
 
-  !> The original's update by hdt = dt/2 (§2.13 "Update", steps 1-5), in the
+  !> The original's update by hdt = dt/2 (docs/spec/bodies.md §body-update), in the
   !> anticlockwise sign of this module (the original's Omega is -om).
   subroutine compat_update(cfg, st, hdt)
     type(sph_config), intent(in) :: cfg

@@ -30,7 +30,7 @@ contains
   !> For each fluid particle, L = G^-1 with G_ba = sum_j V_j (r_j - r_i)_a dW_ij/dx_b,
   !> so that sum_j V_j (f_j - f_i) L grad W = grad f exactly for linear f.
   !> L = I where G is ill-conditioned (|det G| <= 0.01 or |G_xx|, |G_zz| <= 0.25;
-  !> sphysics_reference.md §2.5), for boundary and for inactive particles.
+  !> docs/spec/numerics.md §corrections), for boundary and for inactive particles.
   subroutine kgc_matrices(cfg, st, kp, nl, wk)
     type(sph_config), intent(in) :: cfg
     type(sph_state), intent(inout) :: st

@@ -121,7 +121,7 @@ contains
     st%err_time = 0.0_wp; st%err_step = 0; st%err_particle = 0
   end subroutine state_initialise
 
-  !> Riemann-solver SPH (sphysics_reference.md §2.12): size its arrays; the
+  !> Riemann-solver SPH (docs/spec/riemann.md §riemann): size its arrays; the
   !> conservative formulation starts from V = m/rho and M = m (so e keeps its
   !> initial value and E = rho (e + |v|^2/2)); the MUSCL gradients start at zero.
   subroutine riemann_initialise(cfg, st)

@@ -1,4 +1,4 @@
-!> The four SPHysics 2-D smoothing kernels (sphysics_reference.md §2.1).
+!> The four SPHysics 2-D smoothing kernels (docs/spec/numerics.md §kernels).
 !>
 !> All have compact support 2h. `kernel_eval` returns W and grad_i W for the
 !> pair vector r_ij = r_i - r_j. The variant is chosen once, at set-up.
@@ -60,7 +60,7 @@ contains
     call kernel_eval(kp, 0.0_wp, 0.0_wp, 0.0_wp, kp%adh, gx, gz)
     kp%inv_wdp = 0.0_wp
     if (kp%tensile) then
-       ! W at the reference spacing of the tensile correction (sphysics_reference.md §7):
+       ! W at the reference spacing of the tensile correction (docs/spec/options.md §constants):
        ! q^2 = 0.5 for the Gaussian, q = 1/1.5 for the cubic spline.
        if (i_kernel == kernel_gaussian) then
           call kernel_eval(kp, sqrt(0.5_wp) * h, 0.0_wp, 0.5_wp * h * h, wdp, gx, gz)

@@ -1,6 +1,6 @@
 !> Prescribed motion of boundary particles: wavemaker paddles and gates
-!> (SPHysics movingObjects / movingPaddle / movingGate; sphysics_reference.md
-!> §6.1-6.2). Positions are functions of time from the initial positions
+!> (SPHysics movingObjects / movingPaddle / movingGate;
+!> docs/spec/motion.md §paddles, docs/spec/motion.md §gate). Positions are functions of time from the initial positions
 !> xb0, zb0, so there is no drift from accumulated increments.
 module sph_moving
   use sph_kinds, only: wp, pi
@@ -30,7 +30,7 @@ contains
   end function has_wedge
 
   !> Displacement X(t) of the Raichlen wedge along x and its rate dX/dt
-  !> (sphysics_reference.md §6.5): linear interpolation in the table, X(t) =
+  !> (docs/spec/motion.md §wedge): linear interpolation in the table, X(t) =
   !> X_{k-1} + (t - t_{k-1}) / (t_k - t_{k-1}) (X_k - X_{k-1}) for t_{k-1} < t <= t_k;
   !> before the table X = X_1, after it X = X_last, with dX/dt = 0 there. The
   !> particles sit at x = x0 - X, z = z0 - X tan(beta) and move at u = -dX/dt,
@@ -118,7 +118,7 @@ contains
   end subroutine paddle_motion
 
   !> Type-3 paddle: X = x(t) - x_1 and U = u(t), interpolated linearly in the
-  !> (time, x, u) rows as SPHysics does (sphysics_reference.md §6.1, §4.5): the
+  !> (time, x, u) rows as SPHysics does (docs/spec/motion.md §paddles, docs/spec/formats.md §external): the
   !> table is taken as read, without sorting, and t is looked up in every
   !> interval (t_{k-1}, t_k]; when several hold t (a table whose times restart,
   !> as Case7's FocusWavePaddle.dat) the last one in the file is used, and an

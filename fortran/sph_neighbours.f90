@@ -11,8 +11,8 @@
 !> neighbours first (nfl(i) of them), then its boundary neighbours. Which pairs
 !> are listed (`list_interaction`): a fluid particle lists every particle, a
 !> boundary particle only fluid ones and only under dynamic boundaries
-!> (boundary-boundary pairs are never computed, sphysics_reference.md §1.4),
-!> except a floating-body particle, which lists every particle (§2.13).
+!> (boundary-boundary pairs are never computed, docs/spec/numerics.md §neighbours),
+!> except a floating-body particle, which lists every particle (docs/spec/bodies.md §bodies).
 !> `list_all` lists every pair (neighbour search tests).
 !>
 !> `load_chunk` turns up to `chunk` list entries of one particle into pair
@@ -172,7 +172,7 @@ contains
       if (c == 0) return
       ifluid = (st%kind(i) == kind_fluid)
       ! A floating-body particle lists every neighbour, for both boundary treatments: its
-      ! body's force sums all pair terms (sphysics_reference.md §2.13).
+      ! body's force sums all pair terms (docs/spec/bodies.md §bodies).
       ifloat = (st%kind(i) == kind_floating)
       if (mode == list_interaction .and. .not. ifluid .and. .not. dbc .and. .not. ifloat) return
       kx = (c - 1) / cg%ncz + 1

@@ -1,5 +1,5 @@
 !> Riemann-solver SPH: the state arithmetic of one fluid pair
-!> (sphysics_reference.md §2.12): the beta-minmod limiter of the MUSCL
+!> (docs/spec/riemann.md §riemann): the beta-minmod limiter of the MUSCL
 !> reconstruction and the HLLC solver (Toro 2009, ch. 10) in the pair frame,
 !> sampled at xi = v0.n. Implemented from the reference text; the pair sums
 !> that use it live in sph_ac.
@@ -23,7 +23,7 @@ module sph_riemann
 
 contains
 
-  !> beta-minmod limiter of the MUSCL slopes (§2.12): di, dj are the slopes
+  !> beta-minmod limiter of the MUSCL slopes (docs/spec/riemann.md §muscl): di, dj are the slopes
   !> grad(phi_i).(x_j - x_i)/2 and grad(phi_j).(x_j - x_i)/2, d = phi_j - phi_i;
   !> returns the increments si, sj with phi_L = phi_i + si, phi_R = phi_j - sj.
   pure subroutine beta_minmod(beta, di, dj, d, si, sj)
@@ -54,7 +54,7 @@ contains
     si = s; sj = s
   end subroutine beta_minmod
 
-  !> HLLC (Toro 2009 §10.4; sphysics_reference.md §2.12) for the pair-frame
+  !> HLLC (Toro 2009 §10.4; docs/spec/riemann.md §hllc) for the pair-frame
   !> states K = L, R: density rho, normal and tangential velocity un, ut and
   !> total energy per volume en = rho (e + |v|^2/2). The star estimate is the
   !> two-rarefaction one for Tait and the acoustic one for Morris and the
@@ -110,7 +110,7 @@ contains
   end subroutine hllc_solve
 
   !> q_K of the wave speed S_K = u_K -/+ c_K q_K: 1 for a rarefaction (p* <= p_K),
-  !> else the shock factor of the ideal gas or of water (§2.12).
+  !> else the shock factor of the ideal gas or of water (docs/spec/riemann.md §riemann).
   pure real(wp) function shock_factor(re, rk, pk, ck, pstar, rstar) result(q)
     type(riemann_eos), intent(in) :: re
     real(wp), intent(in) :: rk, pk, ck, pstar, rstar

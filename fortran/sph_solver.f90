@@ -150,7 +150,7 @@ contains
 
   !> Apply now a density filter that is due after the last step (normally applied
   !> at the start of the next `solver_advance`), so that outputs written after the
-  !> filter of a step (SPHysics' DETPART, sphysics_reference.md §1.3 items 5-7) see
+  !> filter of a step (SPHysics' DETPART, docs/spec/clocks.md §loop items 5-7) see
   !> the filtered state. `applied` tells whether one was due.
   subroutine solver_flush_filter(s, applied, ierr, errmsg)
     type(solver_t), intent(inout) :: s

@@ -1,4 +1,4 @@
-!> Time integration (SPHysics step_*; sphysics_reference.md §2.7):
+!> Time integration (SPHysics step_*; docs/spec/numerics.md §integrators):
 !> predictor-corrector, Verlet, symplectic and Beeman, chosen by i_algorithm.
 !> Each evaluation (`evaluate`) runs check_limits, the neighbour-list check (a
 !> rebuild, with the particles reordered into cell order at the start of a
@@ -124,7 +124,7 @@ contains
     if (.not. has_motion(mo)) return
     call move_boundaries(mo, st, t)
     if (cfg%ibc == bc_repulsive .and. st%nbfm > st%nbf .and. cfg%i_compat == 1 .and. has_wedge(mo)) then
-       ! SPHysics computes the wedge normals once (getdata) and never updates them (§6.5)
+       ! SPHysics computes the wedge normals once (getdata) and never updates them (docs/spec/motion.md §wedge)
        call update_normals(st, st%nbf + 1, mo%wedge_first - 1)
        call update_normals(st, mo%wedge_last + 1, st%nbfm)
        return
@@ -173,7 +173,7 @@ contains
     real(wp), intent(in) :: dt, dt_next
     if (cfg%i_compat == 1 .and. cfg%ivar_dt == 1 .and. (cfg%i_algorithm == algo_predictor_corrector &
          .or. cfg%i_algorithm == algo_symplectic)) then
-       ! SPHysics' clock (sphysics_reference.md §1.3 step 3): its PC and symplectic steps
+       ! SPHysics' clock (docs/spec/clocks.md §loop step 3): its PC and symplectic steps
        ! replace dt by the next step's before `time += dt`, so the clock runs ahead of the
        ! integrated time by dt_{n+1} - dt_1 (behind when the input dt is the larger)
        st%time = st%time + dt_next
@@ -442,7 +442,7 @@ contains
     call move_bodies(cfg, st, stage_final, dt)
     call finish_step(cfg, st, dt, min(ddt_p, st%dt_new))
   end subroutine step_beeman
-  !> Conservative Riemann SPH (sphysics_reference.md §2.12): the derived fields
+  !> Conservative Riemann SPH (docs/spec/riemann.md §riemann): the derived fields
   !> of particle i from its conserved variables: rho = M/V, v = Q/M,
   !> e = (VE)/M - |v|^2/2, then p and cs.
   pure subroutine derive_conservative(cfg, st, i, qx, qz, en)
@@ -458,7 +458,7 @@ contains
   end subroutine derive_conservative
 
   !> The first half of the conservative predictor-corrector and symplectic
-  !> steps (§2.12): evaluate at t^n, save the state and move V, M, Q = Mv,
+  !> steps (docs/spec/riemann.md §riemann): evaluate at t^n, save the state and move V, M, Q = Mv,
   !> VE = M (e + |v|^2/2) and x (with XSPH) of the fluid to t^n + dt/2.
   subroutine half_step_conservative(cfg, st, mo, wk, ddt_p, ierr, errmsg)
     type(sph_config), intent(in) :: cfg
@@ -492,10 +492,10 @@ contains
     end do
     !$omp end parallel do
     call place_boundaries(cfg, st, mo, st%time + half)
-    call move_bodies(cfg, st, stage_predictor, st%dt)   ! forces of the first evaluation (§2.13)
+    call move_bodies(cfg, st, stage_predictor, st%dt)   ! forces of the first evaluation (docs/spec/bodies.md §bodies)
   end subroutine half_step_conservative
 
-  !> Conservative predictor-corrector (§2.12): phi^{n+1} = 2 phi^{n+1/2} - phi^n
+  !> Conservative predictor-corrector (docs/spec/riemann.md §riemann): phi^{n+1} = 2 phi^{n+1/2} - phi^n
   !> for V, M, Q, VE and x (with XSPH), phi^{n+1/2} from the rates at the half step.
   subroutine step_pc_conservative(cfg, st, mo, wk, ierr, errmsg)
     type(sph_config), intent(in) :: cfg
@@ -534,7 +534,7 @@ contains
     call finish_step(cfg, st, dt, min(ddt_p, st%dt_new))
   end subroutine step_pc_conservative
 
-  !> Conservative symplectic step (§2.12): after the half step,
+  !> Conservative symplectic step (docs/spec/riemann.md §riemann): after the half step,
   !> V = V^n (2 + eps_V dt)/(2 - eps_V dt) with eps_V = (dV/dt)/V at the half step,
   !> M = M^n (2 M' + dt dM/dt)/(2 M' - dt dM/dt) (M' at the half step),
   !> Q = Q^n + dt dQ/dt, x = x^n + dt/2 (v^n + v^{n+1}) (no XSPH), VE = (VE)' + dt/2 d(VE)/dt.

@@ -1,4 +1,4 @@
-!> Variable time step (SPHysics variable_time_step; sphysics_reference.md §2.8).
+!> Variable time step (SPHysics variable_time_step; docs/spec/numerics.md §timestep).
 module sph_timestep
   use sph_kinds, only: wp
   use sph_types, only: sph_config, sph_state
@@ -26,7 +26,7 @@ contains
     if (imax < huge(1)) then
        s = st%slot(imax)
        amag = sqrt(st%dudt(s)**2 + st%dwdt(s)**2)
-       ! Conservative Riemann SPH: the rates are forces dQ/dt (§2.12): |F_k|/M_k
+       ! Conservative Riemann SPH: the rates are forces dQ/dt (docs/spec/riemann.md §riemann): |F_k|/M_k
        if (cfg%i_riemann == 1) amag = amag / st%mass(s)
     else
        amag = cfg%g

@@ -7,7 +7,7 @@ module sph_types
   implicit none
   private
 
-  !> Run configuration: the INDAT parameters (sphysics_reference.md §4.1) the
+  !> Run configuration: the INDAT parameters (docs/spec/formats.md §INDAT) the
   !> solver uses, plus sphdrive's own safety limits. Defaults are SPHysics'.
   type, public :: sph_config
      integer :: i_kernel = 2            !< 1 Gaussian, 2 quadratic, 3 cubic spline, 5 Wendland quintic
@@ -32,14 +32,14 @@ module sph_types
      real(wp) :: dz = 0.0_wp            !< particle spacing in z [m]
      real(wp) :: h = 0.0_wp             !< smoothing length [m]
      real(wp) :: dt = 1.0e-4_wp         !< initial (or fixed) time step [s]
-     integer :: ivar_dt = 1             !< 1 variable time step (sphysics_reference.md §2.8)
+     integer :: ivar_dt = 1             !< 1 variable time step (docs/spec/numerics.md §timestep)
      real(wp) :: cfl = 0.2_wp           !< CFL number
      real(wp) :: g = 9.81_wp            !< gravity magnitude [m/s2], acting in -z
      integer :: i_periodic_x = 0        !< 1: X-periodic domain
      integer :: ndt_verlet = 40         !< Verlet: every n-th step is an Euler step
      real(wp) :: te0 = 0.0_wp           !< initial thermal energy (ideal gas) [J/kg]
      !> 0: correct (sphdrive's default); 1: reproduce the original SPHysics' recorded
-     !> defects (sphysics_reference.md, "known defects"), for side-by-side comparisons.
+     !> defects (docs/spec/compat.md §defects), for side-by-side comparisons.
      integer :: i_compat = 0
      ! Safety limits of sphdrive (not in SPHysics).
      real(wp) :: rho_min_ratio = 0.5_wp   !< instability if rho < ratio*rho0
@@ -49,7 +49,7 @@ module sph_types
      ! Neighbour list of sphdrive (not in SPHysics): radius (1 + skin) 2h, rebuilt when a
      ! particle has moved more than half the skin since the last build.
      real(wp) :: skin = 0.1_wp            !< skin as a fraction of the support 2h
-     ! Riemann-solver SPH (sphysics_reference.md §2.12).
+     ! Riemann-solver SPH (docs/spec/riemann.md §riemann).
      integer :: i_riemann = 0           !< 0 none, 1 conservative (Vila), 2 non-conservative (Parshikov)
      integer :: i_tvd = 0               !< 1: MUSCL reconstruction with the beta-minmod limiter
      real(wp) :: beta_lim = 1.0_wp      !< limiter beta
@@ -65,9 +65,9 @@ module sph_types
   integer, parameter, public :: kind_floating = 3
   integer, parameter, public :: kind_fluid = 4
 
-  !> Floating bodies (sphysics_reference.md §2.13): body k owns the boundary
+  !> Floating bodies (docs/spec/bodies.md §bodies): body k owns the boundary
   !> particles of original indices first(k)..last(k) (a block of nbfm+1..nb,
-  !> §1.2). The spin om is anticlockwise-positive (x right, z up), the
+  !> docs/spec/generator.md §layout). The spin om is anticlockwise-positive (x right, z up), the
   !> generator's convention; under i_compat = 1 the solver reads and writes the
   !> original's clockwise-positive value (its sign is flipped at the API).
   type, public :: sph_bodies
@@ -80,7 +80,7 @@ module sph_types
      real(wp), allocatable :: fx0(:), fz0(:), tq0(:)   !< ... of the first evaluation of the step
      real(wp), allocatable :: nfx(:), nfz(:)           !< iBC = 1: non-friction force per contact particle
      !> iBC = 1, by original index, of the last evaluation: the bed-friction force of the particle's
-     !> contacts on its body [N/m] and their count (sphysics_reference.md §2.13); not carried over steps
+     !> contacts on its body [N/m] and their count (docs/spec/bodies.md §bodies); not carried over steps
      real(wp), allocatable :: pfx(:), pfz(:)
      integer, allocatable :: pnc(:)
      integer, allocatable :: body(:)                   !< original index -> body (0: not floating)
@@ -145,7 +145,7 @@ module sph_types
      real(wp), allocatable :: xb0(:), zb0(:)
      ! Floating bodies (none unless set through the API).
      type(sph_bodies) :: fb
-     ! Riemann-solver SPH (sphysics_reference.md §2.12). Conservative formulation:
+     ! Riemann-solver SPH (docs/spec/riemann.md §riemann). Conservative formulation:
      ! `mass` is the evolved mass M, `vol` the evolved volume V, dudt/dwdt hold the
      ! momentum rates dQ/dt = d(Mv)/dt (a force, gravity included) and dtedt the
      ! total-energy rate d(VE)/dt; e stays in `te`. mass_ini is the mass at t = 0.
@@ -156,7 +156,7 @@ module sph_types
   end type sph_state
 
   !> Prescribed motion of the forced-moving boundary particles
-  !> (sphysics_reference.md §6.1-6.2).
+  !> (docs/spec/motion.md §paddles, docs/spec/motion.md §gate).
   type, public :: sph_motion
      integer :: paddle_type = 0         !< 0 none, 1 piston, 2 piston-flap, 3 piston from a table
      integer :: paddle_first = 0, paddle_last = -1
@@ -169,7 +169,7 @@ module sph_types
      integer :: gate_first = 0, gate_last = -1
      real(wp) :: gate_vx = 0.0_wp, gate_vz = 0.0_wp, gate_t0 = 0.0_wp
      real(wp) :: gate_zmax = huge(1.0_wp)  !< gate particles stop rising at this z [m]
-     ! Raichlen sliding wedge (sphysics_reference.md §6.5): particles wedge_first..wedge_last
+     ! Raichlen sliding wedge (docs/spec/motion.md §wedge): particles wedge_first..wedge_last
      ! slide down the slope tan(beta) = wedge_slope by X(t), the table (wedge_t, wedge_x [m]).
      integer :: wedge_first = 0, wedge_last = -1
      real(wp) :: wedge_slope = 0.0_wp

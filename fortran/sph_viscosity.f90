@@ -1,5 +1,5 @@
 !> Sub-particle-scale turbulence (SPS; seed Eq. 10-12; Gotoh et al. 2001,
-!> Dalrymple & Rogers 2006; sphysics_reference.md §2.2).
+!> Dalrymple & Rogers 2006; docs/spec/numerics.md §pairs).
 !>
 !> The artificial and laminar viscous terms are pair terms and live in the
 !> pair loop (sph_ac); this module turns the velocity gradient of the last

@@ -1,4 +1,4 @@
-"""Write a generated case as a legacy SPHysics case directory (``sphysics_reference.md`` §4).
+"""Write a generated case as a legacy SPHysics case directory (docs/spec/formats.md §inputs).
 
 ``generate_case_directory(case_file, out_dir)`` = parse + validate + generate +
 :func:`write_case_directory`: INDAT, IPART, NORMALS.init (iBC = 1), wavemaker,
@@ -60,7 +60,8 @@ def write_case_directory(generated: Generated, out_dir: PathLike) -> list[Path]:
         write_floating_bodies(out / "Floating_Bodies.txt", g.floating_bodies),
         write_tsunami_landslide(out / "Tsunami_Landslide.txt", g.tsunami),
     ]
-    if g.indat.i_restartRun == 2:  # §4.4: a zero RESTART for a new run with checkpointing
+    if g.indat.i_restartRun == 2:  # docs/spec/formats.md §objects: a zero RESTART for a new run with
+    # checkpointing
         files.append(write_restart(out / "RESTART", Restart(0, 0.0, 0, g.indat.dt)))
     if g.paddle_file is not None:
         target = out / g.wavemaker.paddle_fileName

@@ -108,7 +108,7 @@ def sound_speed(case: Case) -> float | None:
 def cfl_time_step(case: Case) -> float | None:
     """The solver's time-step limit at rest: ``CFL min(sqrt(h/g), h/c0)`` [s].
 
-    The variable time step of the solver (``sph_timestep``, ``sphysics_reference.md`` §2.8)
+    The variable time step of the solver (``sph_timestep``, docs/spec/numerics.md §timestep)
     is ``CFL min(sqrt(h/|a|), h/(cs_max + h visc_dt))``; at the start |a| is about g and
     cs_max = c0, and both terms only shrink as the flow develops, so a fixed dt above
     this value is above the limit from the first step on.

@@ -1,4 +1,5 @@
-"""The clock of the detailed recording (``DETPART_####``; ``sphysics_reference.md`` §1.3, §5.6).
+"""The clock of the detailed recording (``DETPART_####``; docs/spec/clocks.md §loop,
+docs/spec/clocks.md §detail).
 
 SPHysics adds each step's dt to ``tdetail`` and, after the step's PART, filter and
 ENERGY handling, writes ``DETPART_<i4.4 counter>`` when ``t_sta_det <= time <=

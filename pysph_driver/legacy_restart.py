@@ -1,6 +1,6 @@
 """SPHysics' own restarts: ``i_restartRun`` 1 and 3 (and a resubmitted mode 2).
 
-As the original does it (``sphysics_reference.md`` §5.5): RESTART gives itime,
+As the original does it (docs/spec/clocks.md §legacy-restart): RESTART gives itime,
 time, ngrab and dt; when itime > 0 the particles come from PART_<ngrab>, else
 from IPART; the run goes on from that time with that dt, PART files numbered on
 from ngrab + 1, the filter phase from itime; e is reset to 0 and p, c are

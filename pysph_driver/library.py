@@ -137,7 +137,7 @@ class SolverConfig:
 
     @classmethod
     def from_indat(cls, indat: Indat, **overrides: float) -> SolverConfig:
-        """Map the INDAT record (``sphysics_reference.md`` §4.1) to the solver's names."""
+        """Map the INDAT record (docs/spec/formats.md §INDAT) to the solver's names."""
         values: dict[str, Any] = dict(  # int and float fields
             i_kernel=indat.i_kernel,
             i_algorithm=indat.i_algorithm,
@@ -171,7 +171,7 @@ class SolverConfig:
             beta_lim=indat.beta_lim if indat.iRiemannSolver > 0 else 1.0,
         )
         if indat.iRiemannSolver > 0:
-            # SPHysics runs a Riemann solver without a density filter (sphysics_reference.md §2.12)
+            # SPHysics runs a Riemann solver without a density filter (docs/spec/riemann.md §riemann)
             values["i_density_filter"] = 0
         values.update(overrides)
         return cls(**values)
@@ -478,7 +478,8 @@ class Solver:
         _call(_data.checkpoint_put, self._handle, r.size, iv.size, r, iv)
 
     def set_restart_clock(self, time: float, itime: int, dt: float) -> None:
-        """Continue as SPHysics' restart does (RESTART's time, steps and next dt; §5.5)."""
+        """Continue as SPHysics' restart does (RESTART's time, steps and next dt;
+        docs/spec/clocks.md §legacy-restart)."""
         _call(_data.set_restart_clock, self._handle, float(time), int(itime), float(dt))
 
     def request_stop(self, stop: bool = True) -> None:
@@ -515,7 +516,7 @@ class Solver:
         """Apply now a density filter due after the last step (else applied before the next one).
 
         SPHysics filters after the PART output of a step and before its DETPART output
-        (``sphysics_reference.md`` §1.3); returns whether a filter was due.
+        (docs/spec/clocks.md §loop); returns whether a filter was due.
         """
         return bool(_call(_api.apply_pending_filter, self._handle))
 

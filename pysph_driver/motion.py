@@ -1,7 +1,8 @@
 """Prescribed boundary motion (paddles, gates) for the solver, from the SPHysics object files.
 
 The solver takes the motion as plain parameters; this module translates the
-``wavemaker`` and ``gate`` records (``sphysics_reference.md`` §4.4, §6.1-6.2)
+``wavemaker`` and ``gate`` records (docs/spec/formats.md §objects, docs/spec/motion.md §paddles,
+docs/spec/motion.md §gate)
 into them and reads a type-3 paddle's motion table.
 """
 
@@ -59,8 +60,9 @@ class GateMotion:
 def read_paddle_table(path: Path) -> NDArray[np.float64]:
     """Read a type-3 paddle file: one ``time x u`` row per line, until the end of the file.
 
-    The rows are kept in file order, as SPHysics reads them (``sphysics_reference.md`` §4.5,
-    §6.1): their times need not increase (Case7's ``FocusWavePaddle.dat`` restarts at 0.40 s
+    The rows are kept in file order, as SPHysics reads them (docs/spec/formats.md §external,
+    docs/spec/motion.md §paddles): their times need not increase (Case7's ``FocusWavePaddle.dat`` restarts at
+    0.40 s
     after row 401); the solver looks a time up in every interval of consecutive rows and
     uses the last that holds it (``sph_moving::table_motion``).
 
@@ -123,14 +125,14 @@ def paddle_mean_x(case_dir: Path) -> float | None:
 
 
 WEDGE_TABLE = "Benchmark_4_run30.txt"
-"""The wedge motion table's name, hard-coded in SPHysics (``sphysics_reference.md`` §4.5)."""
+"""The wedge motion table's name, hard-coded in SPHysics (docs/spec/formats.md §external)."""
 
 
 @dataclass(frozen=True)
 class WedgeMotion:
     """The Raichlen wedge: particles ``first..last`` (1-based) slide down a slope ``tan(beta)``.
 
-    ``table`` is ``(n, 2)``: time [s] and displacement X along -x [m] (§6.5).
+    ``table`` is ``(n, 2)``: time [s] and displacement X along -x [m] (docs/spec/motion.md §wedge).
     """
 
     first: int
@@ -177,7 +179,7 @@ def read_wedge_table(path: Path) -> NDArray[np.float64]:
 def wedge_from_directory(case_dir: Path, nbf: int, nbfm: int) -> WedgeMotion | None:
     """The wedge of a case directory (``Tsunami_Landslide.txt`` and its table), or ``None``.
 
-    As in SPHysics, the forced-moving particles ``nbf+1..nbfm`` are the wedge (§6.5).
+    As in SPHysics, the forced-moving particles ``nbf+1..nbfm`` are the wedge (docs/spec/motion.md §wedge).
     """
     from .legacy.objects import read_tsunami_landslide
 

@@ -11,7 +11,7 @@ FloatArray = NDArray[np.float64]
 """A float64 array (spelt once here: inside ParticleSet, ``np`` is the particle count)."""
 
 COLUMNS: tuple[str, ...] = ("x", "z", "u", "w", "rho", "p", "mass")
-"""Column order of IPART / PART_#### rows (``sphysics_reference.md`` §4.2, §5.1)."""
+"""Column order of IPART / PART_#### rows (docs/spec/formats.md §IPART, docs/spec/formats.md §PART)."""
 
 
 @dataclass

@@ -151,7 +151,8 @@ def _setup_for_directory(case_dir: Path, indat: Indat, zmax: float) -> RunSetup:
 
 
 def _nbfm(case_dir: Path, indat: Indat) -> int:
-    """The last forced-moving particle: ``nb`` less the floating bodies' particles (§1.2)."""
+    """The last forced-moving particle: ``nb`` less the floating bodies' particles
+    (docs/spec/generator.md §layout)."""
     from .legacy.objects import read_floating_bodies
 
     path = case_dir / "Floating_Bodies.txt"

@@ -1,6 +1,6 @@
 """The output loop of a run: the solver advances in Fortran, Python writes the files.
 
-The output timing follows SPHysics (``sphysics_reference.md`` §1.3, §5.1):
+The output timing follows SPHysics (docs/spec/clocks.md §loop, docs/spec/formats.md §PART):
 there is no PART file at t = 0 (IPART plays that role); PART_k is written at
 the end of the first step that *starts* at or after ``trec_ini + k*out``; DT
 gets one line per PART file and one for EPART; RESTART is rewritten after
@@ -10,7 +10,7 @@ RESTART, DT holds the EPART row only) and the gauges recorded on a clock of
 their own (`pysph_driver.controls.RunControls`). ENERGY gets a row at
 t = 0 and then, as in SPHysics, at the end of the first step that starts more
 than ``out`` after the previous row (a clock of its own, not aligned with PART).
-DETPART_k (§5.6, `DetailClock`) follows the step that *ends* in [t_sta_det,
+DETPART_k (docs/spec/clocks.md §detail, `DetailClock`) follows the step that *ends* in [t_sta_det,
 t_end_det] at least dtrec_det after the previous one (or the start), after
 that step's PART, filter and ENERGY; it adds a DT row but leaves RESTART alone.
 The density filter of a step runs after that step's outputs. Every file is
@@ -446,7 +446,8 @@ def solve(
                 write_restart(run_dir / "RESTART", Restart(itime, time_now, ngrab, dt_next))
             if vort is not None:
                 write_vort(run_dir / f"VORT_{ngrab:04d}", vort)
-            if bodies is not None:  # §5.4: rewritten at every output, like the original
+            if bodies is not None:  # docs/spec/formats.md §misc-outputs: rewritten at every output, like the
+            # original
                 manifest.add([BODIES_RESTART, BODY_HISTORY])
                 write_floating_bodies_restart(run_dir / BODIES_RESTART, setup.bodies, bodies)  # type: ignore
                 write_body_history(run_dir / BODY_HISTORY, history_text)
@@ -497,7 +498,7 @@ def solve(
                                                          int(loop.detail[2]))
 
     def record_detail() -> None:
-        # DETPART comes after the step's PART, filter and ENERGY (§1.3 items 4-7).
+        # DETPART comes after the step's PART, filter and ENERGY (docs/spec/clocks.md §loop items 4-7).
         if detail.due(solver.time, solver.itime):
             solver.apply_pending_filter()
             record(detail.mark(solver.time, solver.itime), ngrab)
@@ -543,7 +544,8 @@ def solve(
                         record(f"PART_{ngrab:04d}", ngrab, frame)
                         summary.n_part_files = ngrab
                     if gauge_due:
-                        record_gauges(frame, f"PART_{ngrab:04d}" if part_due else "")  # type: ignore[arg-type]
+                        record_gauges(frame, f"PART_{ngrab:04d}" if part_due else "")  # type:
+                        # ignore[arg-type]
                     if energy_due:
                         energy_log = EnergyLog(*np.array(energy_rows).T)
                         writer.add(partial(write_energy, run_dir / "ENERGY", energy_log))

@@ -55,7 +55,7 @@ def check_indat_supported(indat: Indat, source: Path | str) -> None:
     if riemann not in (0, 1, 2):
         refuse("iRiemannSolver", f"unknown Riemann solver iRiemannSolver = {riemann} (expected 0, 1 or 2)")
     if riemann != 0:
-        # what SPHysics' generator refuses (sphysics_reference.md §2.12), and dynamic boundaries
+        # what SPHysics' generator refuses (docs/spec/riemann.md §riemann), and dynamic boundaries
         if indat.iBC != 1:
             refuse("iBC", "a Riemann solver needs repulsive boundaries (iBC = 1): SPHysics has no Riemann "
                           "pair terms for dynamic ones")

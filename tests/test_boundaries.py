@@ -1,5 +1,6 @@
 """Boundary conditions: still tanks with repulsive (iBC = 1) and dynamic (iBC = 2) walls,
-and the X-periodic channel (sphysics_reference.md §2.4, §2.10, §2.11).
+and the X-periodic channel (docs/spec/numerics.md §dbc, docs/spec/numerics.md §repulsive,
+docs/spec/numerics.md §periodic).
 """
 
 from __future__ import annotations

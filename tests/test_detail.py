@@ -1,4 +1,5 @@
-"""Detailed recording: DETPART_#### files (``sphysics_reference.md`` §1.3 item 7, §5.1, §5.6)."""
+"""Detailed recording: DETPART_#### files (docs/spec/clocks.md §loop item 7, docs/spec/formats.md §PART,
+docs/spec/clocks.md §detail)."""
 
 from __future__ import annotations
 

@@ -149,7 +149,7 @@ def test_budget_off_by_default_and_refused_where_unsupported() -> None:
 
 
 def test_budget_closes_with_a_moving_boundary() -> None:
-    """A dynamic-boundary piston (12 particles, sphysics_reference.md §6.1) pushing a 10 x 10
+    """A dynamic-boundary piston (12 particles, docs/spec/motion.md §paddles) pushing a 10 x 10
     block of fluid without gravity: the paddle's pressure work is the energy input. Two far
     fixed particles widen the container (its extent at t = 0): a particle that leaves it
     takes its energy, which the budget does not count. Measured closure 7e-4 (the DBC's

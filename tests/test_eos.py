@@ -1,4 +1,4 @@
-"""Tait equation of state (seed Eq. 8; sphysics_reference.md §2.3)."""
+"""Tait equation of state (seed Eq. 8; docs/spec/numerics.md §eos)."""
 
 from __future__ import annotations
 

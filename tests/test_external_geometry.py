@@ -1,6 +1,6 @@
 """External geometry (``i_geometry = 3``): the particles of INI_POS_VEL, set up as SPHYSICSgen2D does.
 
-``sphysics_reference.md`` §6.6: every particle gets rho0, p = 0 and m = vnorm rho0 dx dz;
+docs/spec/generator.md §other-inputs: every particle gets rho0, p = 0 and m = vnorm rho0 dx dz;
 the boundary particles are hydrostatic below the highest of them, with m = rho dx dz;
 iBC = 1 gets default normal chains. The dam break's own generated particles, written as
 an INI_POS_VEL file, must come back with those values, and the case must run.

@@ -1,4 +1,4 @@
-"""Bed friction of floating bodies under repulsive walls (sphysics_reference.md §2.13; issue 12 item 2).
+"""Bed friction of floating bodies under repulsive walls (docs/spec/bodies.md §friction; issue 12 item 2).
 
 A square body B x H = 0.2 x 0.1 m (specific weight 1, M = 20 kg/m) rests on the flat bed of the
 closed tank of test_floating_tank (iBC = 1, dx = 0.02 m, a small water block far to the right, so

@@ -5,12 +5,13 @@ and run by the original to t = 0.06 s (``tests/data/legacy_sphysics/case8_period
 ``sphdrive solve --sphysics-compat`` on that directory must reproduce its PART files (fluid
 positions RMS < 0.05 dx), its ENERGY rows within 1 % and its bodies within 1 %. The original's
 ``MovingBodyHistory.out`` is empty, so the bodies are compared at EPART: the centre, velocity and
-spin of its ``Floating_Bodies.RESTART`` (written at EPART, §5.4) against the last rows of our
+spin of its ``Floating_Bodies.RESTART`` (written at EPART, docs/spec/formats.md §misc-outputs) against the
+last rows of our
 ``MovingBodyHistory.out``; the angle, which the original does not record, against the rotation of
 its EPART body particles relative to IPART (a least-squares fit). Body 1 falls freely in air,
 body 2 tips off the corner of the obstacle (contact with the wall particles). Under
 ``--sphysics-compat`` the clock runs as the original's (ahead of the integrated time by
-dt_{n+1} - dt_1, sphysics_reference.md §1.3), so the EPART times agree; measured: body 1's W
+dt_{n+1} - dt_1, docs/spec/clocks.md §loop), so the EPART times agree; measured: body 1's W
 within 1e-4 relative.
 """
 
@@ -105,5 +106,6 @@ def test_restart_file_is_written_in_the_original_layout(tmp_path: Path, legacy_d
     ref = legacy_dir / CASE / "Floating_Bodies.RESTART"
     write_floating_bodies_restart(tmp_path / "r", read_floating_bodies(ref))
     assert (tmp_path / "r").read_bytes() == ref.read_bytes()
-    write_floating_bodies_restart(tmp_path / "none", None)  # no bodies: two lines 0 (§5.4)
+    write_floating_bodies_restart(tmp_path / "none", None)  # no bodies: two lines 0
+    # (docs/spec/formats.md §misc-outputs)
     assert (tmp_path / "none").read_text() == "           0\n           0\n"

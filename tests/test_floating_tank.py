@@ -117,7 +117,8 @@ def test_repulsive_walls_body_floats_on_its_standoff(repulsive_tank: tuple[np.nd
 @pytest.mark.slow
 def test_repulsive_walls_heave_period(repulsive_tank: tuple[np.ndarray, np.ndarray]) -> None:
     # The standoff is a spring in series with the hydrostatic one: the support force F = p B of the
-    # fluid row under the body scales as (1 - q)/sqrt(q) (§2.10), q = gap/2h, so its stiffness is
+    # fluid row under the body scales as (1 - q)/sqrt(q) (docs/spec/numerics.md §repulsive), q = gap/2h, so
+    # its stiffness is
     # k_c = F (1/(2 gap) + 1/(2h (1 - q))). Measured: gap 0.019 m, k_c ~ 5.8 kN/m against
     # k = rho g B = 1.96 kN/m, expected T = 0.84 s (0.72 s without the standoff); measured 0.975 s
     # (from t = 0.3 s, after the initial rise; 0.85 s with the rise), 16 % long.

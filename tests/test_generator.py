@@ -180,7 +180,8 @@ def _box_case(initial_lines: list[str]) -> str:
 
 
 def test_particle_set() -> None:
-    # §6.6: the listed positions and velocities, rho0, 0 Pa, mass vnorm rho0 dx dz (BCC: 0.5)
+    # docs/spec/generator.md §other-inputs: the listed positions and velocities, rho0, 0 Pa, mass vnorm rho0
+    # dx dz (BCC: 0.5)
     text = _box_case(["1", "2", "1.0, 0.5", "0.1, -0.2", "2.0, 1.0", "0.0, 0.3"])
     case = parse_case_text(text, "set.txt")
     _, p = generate(case)
@@ -193,7 +194,8 @@ def test_particle_set() -> None:
 
 
 def test_drop() -> None:
-    # §6.6: cell centres within R, each followed (BCC) by the point half a cell up and right
+    # docs/spec/generator.md §other-inputs: cell centres within R, each followed (BCC) by the point half a
+    # cell up and right
     text = _box_case(["3", "2.0, 2.0", "0.2", "0.5, -1.0"])
     case = parse_case_text(text, "drop.txt")
     indat, p = generate(case)

@@ -172,7 +172,8 @@ def test_case7_prescribed_paddle_and_trapezoid() -> None:
 
 
 def test_case4_wedge() -> None:
-    # The original's Case4 (Raichlen wedge, §6.5): every IPART row, the object files and the
+    # The original's Case4 (Raichlen wedge, docs/spec/motion.md §wedge): every IPART row, the object files and
+    # the
     # wedge's initial positions as written by SPHYSICSgen2D; NORMALS.init differs only in the
     # last wedge particle's i_plus1 (the original's points to particle nb + 1, a fluid particle).
     ref = LEGACY / "case4_wedge"

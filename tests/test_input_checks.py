@@ -24,7 +24,8 @@ DEMO = LEGACY / "demo_cases"
 DEMO_NAMES = ["Case1", "Case2", "Case3", "Case4", "Case6", "Case7", "Case8"]
 CASE1_DIR = LEGACY / "case1_dambreak"
 
-# Every integer item of the grammar (sphysics_reference.md §1.5, §3.2), with its smallest value.
+# Every integer item of the grammar (docs/spec/options.md §codes, docs/spec/casefile.md §grammar), with its
+# smallest value.
 OPTIONS = {
     "i_restartRun", "i_kernel", "i_algorithm", "i_densityFilter", "i_kernelcorrection", "i_viscos",
     "i_vort", "i_EoS", "iBC", "i_geometry", "lattice", "i_obstacleShape", "iopt_kind", "i_paddleType",

@@ -1,4 +1,4 @@
-"""The four time integrators (sphysics_reference.md §2.7; validation_reference.md §6.5).
+"""The four time integrators (docs/spec/numerics.md §integrators; validation_reference.md §6.5).
 
 Case: a free 16 x 16 patch of water (dx = 0.01 m, no walls, g = 0) set spinning as
 one cell of a Taylor-Green vortex, u = U sin(pi x / L) cos(pi z / L),

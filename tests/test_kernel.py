@@ -1,4 +1,4 @@
-"""The four SPHysics kernels (sphysics_reference.md §2.1; seed Eq. 3)."""
+"""The four SPHysics kernels (docs/spec/numerics.md §kernels; seed Eq. 3)."""
 
 from __future__ import annotations
 

@@ -159,7 +159,8 @@ CASE3_DOC = dict(
 
 def test_read_indat_case3_documented_values() -> None:
     indat = read_indat(LEGACY / "case3_flap_beach" / "INDAT")
-    # the reference run was shortened by hand: line 31 reads "0.15" instead of the generated 5.0 (§4.1)
+    # the reference run was shortened by hand: line 31 reads "0.15" instead of the generated 5.0
+    # (docs/spec/formats.md §INDAT)
     assert indat == Indat(**{**CASE3_DOC, "tmax": 0.15})
     assert all(isinstance(getattr(indat, n), int) for n in ("np", "nb", "nbf", "iBC", "ndt_FilterPerform"))
 

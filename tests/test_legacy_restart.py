@@ -1,11 +1,12 @@
 """SPHysics' own restarts (``i_restartRun`` 1, 3, and a resubmitted 2) work as in the original.
 
-``sphysics_reference.md`` §5.5: the run continues from RESTART's step, time and dt and
+docs/spec/clocks.md §legacy-restart: the run continues from RESTART's step, time and dt and
 from PART_<ngrab>; PART numbering goes on; DT is appended to (1, 3; the earlier EPART
 line stays) or recreated (2); ENERGY starts again at the restart time. PART files hold 8
 significant digits, so the continuation matches an uninterrupted run only to about that
 precision: the original itself differs by up to 3e-7 m, 1.4e-5 m/s and 1.6e-3 kg/m3
-after 0.02 s on Case2 (§5.5). The tolerances below are those bounds times about 3, for
+after 0.02 s on Case2 (docs/spec/clocks.md §legacy-restart). The tolerances below are those bounds times about
+3, for
 0.04 s of continuation. A piston paddle is placed correctly by default; under
 ``--sphysics-compat`` it is displaced twice, as in the original.
 """
@@ -25,7 +26,7 @@ from pysph_driver.runner import run_case, solve_directory
 
 from .conftest import REPO
 
-RESTART_LINE = 37  # i_restartRun in INDAT (sphysics_reference.md §4.1)
+RESTART_LINE = 37  # i_restartRun in INDAT (docs/spec/formats.md §INDAT)
 
 
 def set_mode(run: Path, mode: int) -> None:

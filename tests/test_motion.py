@@ -1,4 +1,5 @@
-"""Prescribed boundary motion: paddles and gates follow their formulas (sphysics_reference.md §6.1-6.2).
+"""Prescribed boundary motion: paddles and gates follow their formulas (docs/spec/motion.md §paddles,
+docs/spec/motion.md §gate).
 
 The positions are functions of time from the initial positions (no accumulated
 increments), so they must match the closed forms to round-off at any time:

@@ -1,6 +1,7 @@
 """Physics options: SPS turbulence, density filters, kernel corrections, vorticity,
 the Morris and ideal-gas equations of state, and every option code
-(sphysics_reference.md §1.5, §2.2-2.5, §2.9).
+(docs/spec/options.md §codes, docs/spec/numerics.md §pairs, docs/spec/numerics.md §eos,
+docs/spec/numerics.md §dbc, docs/spec/numerics.md §corrections, docs/spec/numerics.md §filters).
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The repulsive wall force (iBC = 1, sphysics_reference.md §2.10) on a single particle next to a bed.
+"""The repulsive wall force (iBC = 1, docs/spec/numerics.md §repulsive) on a single particle next to a bed.
 
 The wall force's strength is A = 0.01 c_i^2 / (beta^2 h), less c_i u_n / (beta h) while the particle
 moves away from the wall (u_n > 0). SPHysics lets A turn negative once u_n > 0.01 c_i / beta

@@ -1,5 +1,5 @@
 """Riemann-solver SPH (``iRiemannSolver`` 1 conservative/Vila, 2 non-conservative/Parshikov;
-sphysics_reference.md §2.12): the HLLC solver and the beta-minmod limiter against hand-computed
+docs/spec/riemann.md §riemann): the HLLC solver and the beta-minmod limiter against hand-computed
 values, the refusals, a still tank, a dam break against Martin & Moyce, and thread-count
 independence.
 """
@@ -125,7 +125,7 @@ def test_hllc_reports_a_nan_state() -> None:
 
 # ---------------------------------------------------------------- the beta-minmod limiter
 
-# (beta, D_i, D_j, D = phi_j - phi_i) -> (s_i, s_j), worked by hand from §2.12
+# (beta, D_i, D_j, D = phi_j - phi_i) -> (s_i, s_j), worked by hand from docs/spec/riemann.md §muscl
 LIMITER_CASES = [
     (1.3, 0.1, 0.12, 0.5, 0.12, 0.12),      # D_j > 0: s = max(0, min(.13, .12), min(.1, .156)) = .12 <= D
     (1.3, -0.1, 0.2, 0.3, 0.0, 0.0),        # opposite signs: s = 0

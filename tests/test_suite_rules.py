@@ -27,6 +27,8 @@ REPO = TESTS_DIR.parent
 OUTSIDE_ALLOWED = {
     ("tests/test_exit_codes.py", "/proc/sphdrive-test"):
         "an output directory that cannot be created, to provoke the error; nothing is read there",
+    ("tests/checked/check_fpe_traps.py", "/usr/bin:/bin"):
+        "the system PATH of a child process (a minimal environment); no file is read from it",
 }
 
 

@@ -1,4 +1,5 @@
-"""The Raichlen sliding wedge in the solver (``sphysics_reference.md`` §6.5, §6.2, §4.5)."""
+"""The Raichlen sliding wedge in the solver (docs/spec/motion.md §wedge, docs/spec/motion.md §gate,
+docs/spec/formats.md §external)."""
 
 from __future__ import annotations
 
@@ -94,5 +95,5 @@ def test_run_moves_the_wedge_as_the_table(tmp_path: Path, compat: bool) -> None:
     j = slice(indat.nbf, indat.nb)
     np.testing.assert_allclose(part[j, 0], x0[j, 0] - big_x, atol=1e-7)  # printed to 8 digits
     np.testing.assert_allclose(part[j, 1], x0[j, 1] - 0.5 * big_x, atol=1e-6)
-    ref = read_particle_file(CASE4 / "PART_0001")  # the original lags one step (§5.1)
+    ref = read_particle_file(CASE4 / "PART_0001")  # the original lags one step (docs/spec/formats.md §PART)
     assert np.abs(part[j, 0] - ref[j, 0]).max() < 1e-4

@@ -1,4 +1,4 @@
-"""Parser of SPHysics 2-D case files: the exact read order of SPHYSICSgen2D (§3.2).
+"""Parser of SPHysics 2-D case files: the exact read order of SPHYSICSgen2D (docs/spec/casefile.md §grammar).
 
 Main items 1-12, then the BOX / BEACH block (nothing for external geometry),
 then main items 13-21. Anything after the precision line is ignored, as the

@@ -1,4 +1,4 @@
-"""Typed model of an SPHysics 2-D case file (``sphysics_reference.md`` §3.2).
+"""Typed model of an SPHysics 2-D case file (docs/spec/casefile.md §grammar).
 
 Frozen dataclasses, one per block of the grammar. Names follow SPHysics where
 the solver or INDAT uses them (``i_kernel``, ``ndt_FilterPerform``, ``tmax``...).
@@ -122,7 +122,7 @@ class WaveComponent:
 
 @dataclass(frozen=True)
 class Wavemaker:
-    """A wavemaker paddle (§6.1)."""
+    """A wavemaker paddle (docs/spec/motion.md §paddles)."""
 
     paddle_type: int
     """1 piston, 2 piston-flap, 3 piston with prescribed motion."""
@@ -142,7 +142,7 @@ class Wavemaker:
 
 @dataclass(frozen=True)
 class Gate:
-    """A moving gate (§6.2)."""
+    """A moving gate (docs/spec/motion.md §gate)."""
 
     x_wall: float
     z_min: float

@@ -1,4 +1,4 @@
-"""Readers of the sub-blocks of the case-file grammar (``sphysics_reference.md`` §3.2).
+"""Readers of the sub-blocks of the case-file grammar (docs/spec/casefile.md §grammar).
 
 FILL, WALL, OBSTACLE, TRAPEZOID, WAVEMAKER, GATE, WEDGE, FLOATING_BODY, WAVE and
 the BOX ``initial = 1`` / ``initial = 3`` particle sets. Each reader takes the
@@ -98,7 +98,8 @@ def read_obstacle(r: RecordReader, p: str, line: int) -> Obstacle | Trapezoid:
 
 
 def read_wavemaker(r: RecordReader, p: str, line: int) -> Wavemaker:
-    """WAVEMAKER with its ``Nfreq`` frequency blocks (§3.2, §6.1)."""
+    """WAVEMAKER with its ``Nfreq`` frequency blocks (docs/spec/casefile.md §grammar,
+    docs/spec/motion.md §paddles)."""
     ptype, _ = r.option(p, "i_paddleType", "paddle type: 1 piston, 2 piston-flap or 3 prescribed", (1, 2, 3))
     x_centre, _ = r.real(p, "X_PaddleCentre", "paddle centre x [m]")
     swl = flap = 0.0
@@ -153,7 +154,7 @@ def read_wedge(r: RecordReader, p: str, line: int, ibc: int) -> Wedge:
 
 
 def read_floating_body(r: RecordReader, p: str, line: int) -> FloatingBody:
-    """FLOATING_BODY: type line then 7 lines (§3.2)."""
+    """FLOATING_BODY: type line then 7 lines (docs/spec/casefile.md §grammar)."""
     btype, _ = r.option(p, "i_FB_type", "floating body type: 1 square or 2 antifer", (1, 2))
     if btype == 1:
         dims, _ = r.reals(p, ("Xdim", "body x size [m]"), ("Zdim", "body z size [m]"))

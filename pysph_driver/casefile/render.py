@@ -1,6 +1,6 @@
 """Render a :class:`~.model.Case` as SPHysics 2-D case-file text.
 
-One line per read statement, in the order of §3.2: the values (comma
+One line per read statement, in the order of docs/spec/casefile.md §grammar: the values (comma
 separated), a TAB, then a comment label like those of the demo files. Reals are
 written with Python's shortest round-trip ``repr`` so ``parse(render(case)) ==
 case`` exactly. Line ends are ``\\n``.
@@ -37,7 +37,7 @@ class _Writer:
         self.lines: list[str] = []
 
     def __call__(self, comment: str, *values: int | float | str) -> None:
-        # A blank before the TAB: FTN95 needs a space after each number (sphysics_reference.md §3.1).
+        # A blank before the TAB: FTN95 needs a space after each number (docs/spec/casefile.md §records).
         self.lines.append(",".join(_fmt(v) for v in values) + " \t\t" + comment)
 
 

@@ -1,4 +1,4 @@
-"""Record reader for SPHysics case files (``sphysics_reference.md`` §3.1).
+"""Record reader for SPHysics case files (docs/spec/casefile.md §records).
 
 Every prompt of SPHYSICSgen2D is one Fortran list-directed ``read(*,*)``: it
 consumes one record (line), takes the first *k* values (separated by blanks,

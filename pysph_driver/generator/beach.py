@@ -1,4 +1,4 @@
-"""Bed and walls of the BEACH geometry (``sphysics_reference.md`` §1.2, §6.3).
+"""Bed and walls of the BEACH geometry (docs/spec/generator.md §layout, docs/spec/generator.md §beach).
 
 With ``N = nint(vlx/dx)``, ``N1 = nint(vlx1/dx)``, ``L = nint(vlz/dz)`` and the
 slope ``tan(beta)``:

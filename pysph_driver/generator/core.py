@@ -1,8 +1,9 @@
 """Particle generation for SPHysics cases: the SPHYSICSgen2D stage.
 
 ``generate_all(case) -> Generated`` builds every file the solver reads
-(``sphysics_reference.md`` §1.2, §4, §6); ``generate(case)`` returns only
-``(Indat, ParticleSet)``. Index order (§1.2): fixed BPs (walls / bed,
+(docs/spec/generator.md §layout, docs/spec/formats.md §inputs, docs/spec/generator.md §generator);
+``generate(case)`` returns only
+``(Indat, ParticleSet)``. Index order (docs/spec/generator.md §layout): fixed BPs (walls / bed,
 obstacles, trapezoids) ``1..nbf``; forced-moving BPs (wavemaker, gate, wedge)
 ``nbf+1..nbfm``; floating bodies ``nbfm+1..nb``; fluid ``nb+1..np``.
 """

@@ -1,6 +1,6 @@
 """External geometry (``i_geometry = 3``): the particles come from ``INI_POS_VEL``.
 
-As SPHYSICSgen2D does it (``sphysics_reference.md`` §6.6): the file, beside the
+As SPHYSICSgen2D does it (docs/spec/generator.md §other-inputs): the file, beside the
 case file, holds ``np nb nbf`` / ``dx dz`` / ``lattice`` / then ``np`` lines
 ``x z u w`` (boundary particles first, fixed ones first among them). Every
 particle gets rho0, p = 0 and the mass vnorm rho0 dx dz (vnorm 1 for SC, 1/2

@@ -1,4 +1,4 @@
-"""Fluid particles of a fill rectangle (``fill_part``; ``sphysics_reference.md`` §6.3).
+"""Fluid particles of a fill rectangle (``fill_part``; docs/spec/generator.md §beach).
 
 The lattice is anchored at ``x = XXmin`` and at ``z = k dz`` (k = 0, 1, ...);
 ``ZZmin`` does not move it. A lattice point is kept when

@@ -1,15 +1,18 @@
-"""Floating bodies: squares and antifer blocks (``sphysics_reference.md`` §1.2, §4.2, §4.4).
+"""Floating bodies: squares and antifer blocks (docs/spec/generator.md §layout, docs/spec/formats.md §IPART,
+docs/spec/formats.md §objects).
 
 A body is the closed outline of its cross-section, side by side, each side
 sampled with ``n = nint(side / dx)`` intervals and ``n + 1`` points (so every
 corner appears twice: this reproduces the demo Case6 count), rotated
 by ``angle_deg`` about its centre of gravity. For iBC = 1 each side is its own forward
-chain whose end points point to themselves (§6.4; the original's Case6 NORMALS.init).
+chain whose end points point to themselves (docs/spec/generator.md §body-particles; the original's Case6
+NORMALS.init).
 A square's outline lies on the lattice
-(§6.4): corners ``x0 = nint(x_BL/dx) dx``, ``x1 = nint((x_BL + X)/dx) dx``,
+(docs/spec/generator.md §body-particles): corners ``x0 = nint(x_BL/dx) dx``, ``x1 = nint((x_BL + X)/dx) dx``,
 ``z0 = max(nint(z_BL/dz) dz, z_BL)``, ``z1 = z0 + (nint((z_BL + Z)/dz) - nint(z_BL/dz)) dz``
 (the original's Case8 IPART rows 1055-1128); its mass, centre and inertia, and the
-fluid clearance, use the input sizes. The antifer's lattice rules of §6.4 are not
+fluid clearance, use the input sizes. The antifer's lattice rules of docs/spec/generator.md §body-particles
+are not
 implemented: its outline runs through the input corners. For iBC = 1 the outline is a
 closed chain run clockwise, so the normals point out of the body into the
 fluid. Its particles move rigidly: ``u = U - Omega (z - Zc)``, ``w = W + Omega (x - Xc)``.

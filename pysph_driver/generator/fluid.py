@@ -1,4 +1,5 @@
-"""Fluid particles of the fill regions, with object clearances, densities and masses (§4.2, §6.3)."""
+"""Fluid particles of the fill regions, with object clearances, densities and masses
+(docs/spec/formats.md §IPART, docs/spec/generator.md §beach)."""
 
 from __future__ import annotations
 
@@ -91,7 +92,8 @@ def boundary_state(
     b: float,
     legacy_precision: bool,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Boundary densities and pressures: ``rho0, 0``, or hydrostatic inside the last fill (§4.2,
+    """Boundary densities and pressures: ``rho0, 0``, or hydrostatic inside the last fill
+    (docs/spec/formats.md §IPART,
     bounds in :func:`in_water_box`)."""
     rho = np.full(len(x), 1000.0)
     p = np.zeros(len(x))

@@ -1,4 +1,4 @@
-"""Moving gates (``sphysics_reference.md`` §6.2, §4.4).
+"""Moving gates (docs/spec/motion.md §gate, docs/spec/formats.md §objects).
 
 Two columns whatever the iBC: ``(Xwall, k dz)`` for ``k = nint(ZZmin/dz)..nint(ZZmax/dz)``
 and ``(Xwall + dx/2, (k + 1/2) dz)`` for the same ``k`` with ``(k + 1/2) dz <= ZZmax``

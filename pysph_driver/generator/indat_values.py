@@ -1,4 +1,4 @@
-"""The 47 INDAT values of a generated case (``sphysics_reference.md`` §4.1)."""
+"""The 47 INDAT values of a generated case (docs/spec/formats.md §INDAT)."""
 
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """BOX fluid that is not a fill: a set of particles (``initial = 1``) and a drop (``initial = 3``).
 
-``sphysics_reference.md`` §6.6:
+docs/spec/generator.md §other-inputs:
 
 * particle set: the listed ``x, z, u, w``; ``rho = rho0``, ``p = 0``; the boundary
   densities are not corrected;

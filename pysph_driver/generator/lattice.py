@@ -1,7 +1,7 @@
 """Fortran rounding helpers and float32 emulation used by the generator.
 
 SPHYSICSgen2D computes positions in double precision but densities, pressures
-and masses in default (single-precision) REAL (``sphysics_reference.md`` §1.2);
+and masses in default (single-precision) REAL (docs/spec/generator.md §layout);
 :func:`hydrostatic` reproduces that so generated rows match a legacy IPART.
 """
 
@@ -38,7 +38,7 @@ def tait_b(coef: float, h_swl: float) -> float:
 def hydrostatic(
     z: NDArray[np.float64], z_top: float, b: float, legacy_precision: bool = True, boundary: bool = False
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Initial density and pressure under a free surface at ``z_top`` (§4.2).
+    """Initial density and pressure under a free surface at ``z_top`` (docs/spec/formats.md §IPART).
 
     ``rho = rho0 (1 + rho0 g (Zt - z) / B)^(1/gamma)``, ``p = B ((rho/rho0)^gamma - 1)``.
 

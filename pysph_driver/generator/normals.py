@@ -1,4 +1,4 @@
-"""``NORMALS.init`` for the repulsive boundary (iBC = 1; ``sphysics_reference.md`` §4.3).
+"""``NORMALS.init`` for the repulsive boundary (iBC = 1; docs/spec/formats.md §NORMALS).
 
 For boundary particle ``i`` with neighbour pointers ``i_minus1``, ``i_plus1`` the
 tangent is ``t = r(i_plus1) - r(i_minus1)`` and the unit normal, pointing into

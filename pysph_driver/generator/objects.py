@@ -1,4 +1,5 @@
-"""Fixed obstacles: rectangles and trapezoids (``sphysics_reference.md`` §3.2, §4.4, §6.3).
+"""Fixed obstacles: rectangles and trapezoids (docs/spec/casefile.md §grammar, docs/spec/formats.md §objects,
+docs/spec/generator.md §beach).
 
 Rectangle (``i_obstacleShape = 1``), spacing ``dxi = dx/ndens``, ``dzi = dz/ndens``;
 the side faces lean inwards by ``slope_deg`` (90 = vertical), so the top runs from
@@ -30,7 +31,7 @@ upwards; for iBC = 2 a second row ``dz/2``
 below at the mid-points (not checked against the original). Fluid is kept only above
 ``z_trap(x) + 0.75 dz`` over ``x1 <= x <= x4``, with the given corners.
 
-The ``obstacle`` file lists only rectangles (§4.4), slope in radians.
+The ``obstacle`` file lists only rectangles (docs/spec/formats.md §objects), slope in radians.
 The Case7 trapezoid (iBC = 1) and the Case8 obstacle (iBC = 2) are checked against the original.
 """
 

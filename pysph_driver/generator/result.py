@@ -13,7 +13,7 @@ from ..particles import ParticleSet
 
 @dataclass
 class Generated:
-    """A generated case (``sphysics_reference.md`` §4).
+    """A generated case (docs/spec/formats.md §inputs).
 
     Attributes
     ----------

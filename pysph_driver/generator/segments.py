@@ -1,4 +1,5 @@
-"""Boundary particles as ordered segments with neighbour pointers (§1.2, §4.3).
+"""Boundary particles as ordered segments with neighbour pointers (docs/spec/generator.md §layout,
+docs/spec/formats.md §NORMALS).
 
 Each generator routine appends *segments* (a run of boundary particles) to a
 :class:`Boundary`. For the repulsive boundary (iBC = 1) a segment can be a

@@ -1,4 +1,5 @@
-"""Boundary-particle layouts of the BOX geometry (``sphysics_reference.md`` §1.2, §6.3).
+"""Boundary-particle layouts of the BOX geometry (docs/spec/generator.md §layout,
+docs/spec/generator.md §beach).
 
 Dynamic boundaries (iBC = 2) use two staggered layers; the repulsive boundary
 (iBC = 1) one layer. With ``N = nint(vlx/dx)``, ``L = nint(vlz/dz)`` and the
@@ -22,7 +23,7 @@ inner floor runs over ``i = 1..N`` (it takes the right wall's foot), the outer o
 The iBC = 1 periodic floor (``i = 1..N``) follows the same rule, unchecked.
 
 Extra walls (``Xwall / Zwall``) are vertical columns from the floor to ``Zwall``,
-laid out like a gate (§6.2): ``(Xwall, k dz)`` for floor < ``k dz`` <= Zwall and,
+laid out like a gate (docs/spec/motion.md §gate): ``(Xwall, k dz)`` for floor < ``k dz`` <= Zwall and,
 for iBC = 2, ``(Xwall + dx/2, (k + 1/2) dz)``. Also not checked against a reference.
 """
 

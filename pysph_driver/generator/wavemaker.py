@@ -1,4 +1,4 @@
-"""Wavemaker paddles at their initial positions (``sphysics_reference.md`` §6.1, §4.4).
+"""Wavemaker paddles at their initial positions (docs/spec/motion.md §paddles, docs/spec/formats.md §objects).
 
 * piston (type 1): ``x = X_PaddleCentre``;
 * piston-flap (type 2): full extension,

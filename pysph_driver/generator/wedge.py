@@ -1,4 +1,5 @@
-"""The Raichlen sliding wedge (BEACH only; ``sphysics_reference.md`` §6.5, §6.2, §4.4).
+"""The Raichlen sliding wedge (BEACH only; docs/spec/motion.md §wedge, docs/spec/motion.md §gate,
+docs/spec/formats.md §objects).
 
 With ``bslope = tan(beta)`` (single precision), ``x_b = (int(vlx1/dx) + 1) dx`` the
 first slope point, ``top = h_SWL + bigDelta``,
@@ -112,7 +113,8 @@ def wedge_particles(p: PlacedWedge, ibc: int, b: Boundary) -> tuple[int, int]:
 
 
 def initial_positions_text(x: NDArray[np.float64], z: NDArray[np.float64]) -> str:
-    """``Benchmark_4_initialPositions.dat``: x, z of each wedge BP, format ``(3e18.10)`` (§4.4)."""
+    """``Benchmark_4_initialPositions.dat``: x, z of each wedge BP, format ``(3e18.10)``
+    (docs/spec/formats.md §objects)."""
     from ..legacy.fortran_format import format_e
 
     return format_e(np.column_stack([x, z]), 18, 10) if len(x) else ""

@@ -1,4 +1,5 @@
-"""Readers and writers of the legacy SPHysics 2-D files (``sphysics_reference.md`` §4, §5).
+"""Readers and writers of the legacy SPHysics 2-D files (docs/spec/formats.md §inputs,
+docs/spec/formats.md §outputs).
 
 Pure Python/numpy; every reader raises :class:`~pysph_driver.errors.LegacyFormatError`
 (file, 1-based row, what is wrong) for malformed input, every writer replaces its

@@ -1,6 +1,7 @@
-"""Floating-body outputs of the solver: ``Floating_Bodies.RESTART`` and ``MovingBodyHistory.out`` (§5.4).
+"""Floating-body outputs of the solver: ``Floating_Bodies.RESTART`` and ``MovingBodyHistory.out``
+(docs/spec/formats.md §misc-outputs).
 
-``Floating_Bodies.RESTART`` has the layout of ``Floating_Bodies.txt`` (§4.4,
+``Floating_Bodies.RESTART`` has the layout of ``Floating_Bodies.txt`` (docs/spec/formats.md §objects,
 list-directed) with the current centre, velocity and spin; the original rewrites
 it at every PART/DETPART/EPART output, also when there are no bodies (then two
 lines ``0``). Its reals are written as the original's default REALs (``G16.9``
@@ -8,7 +9,7 @@ of the single-precision value), also the centre: kind_XZ is not recorded in
 INDAT, so a double-precision case's 17-digit centre is not reproduced.
 
 ``MovingBodyHistory.out`` is opened and never written by the original (0 bytes,
-§5.4). sphdrive writes one line per body and output, ``format(e16.8, i8,
+docs/spec/formats.md §misc-outputs). sphdrive writes one line per body and output, ``format(e16.8, i8,
 6e16.8)``: time, body number, X, Z, U, W, Omega (anticlockwise-positive) and the
 angle turned since the start (anticlockwise, rad).
 """

@@ -1,6 +1,6 @@
 """gfortran-compatible number formatting and parsing for the legacy SPHysics files.
 
-Implemented from the output of gfortran 12 (``sphysics_reference.md`` §4, §5); no
+Implemented from the output of gfortran 12 (docs/spec/formats.md §inputs, docs/spec/formats.md §outputs); no
 SPHysics source is used.
 
 Edit descriptors reproduced exactly:

@@ -1,6 +1,6 @@
 """The INDAT file: 47 solver parameters, one free-format value per line.
 
-The order is the contract of ``sphysics_reference.md`` §4.1. Reading and writing
+The order is the contract of docs/spec/formats.md §INDAT. Reading and writing
 are implemented below; the field order is defined once, by the dataclass.
 """
 
@@ -14,7 +14,7 @@ from ..errors import LegacyFormatError
 from ._common import ListReader, atomic_write_text
 from .fortran_format import format_es, list_int, list_real_exact
 
-# (name, python type) in file order; 47 entries (sphysics_reference.md §4.1).
+# (name, python type) in file order; 47 entries (docs/spec/formats.md §INDAT).
 INDAT_FIELDS: tuple[tuple[str, type], ...] = (
     ("i_kernel", int),
     ("i_algorithm", int),
@@ -68,7 +68,7 @@ INDAT_FIELDS: tuple[tuple[str, type], ...] = (
 
 @dataclass(frozen=True)
 class Indat:
-    """The 47 INDAT values, named as in SPHysics (``sphysics_reference.md`` §4.1)."""
+    """The 47 INDAT values, named as in SPHysics (docs/spec/formats.md §INDAT)."""
 
     i_kernel: int
     i_algorithm: int
@@ -124,11 +124,11 @@ assert tuple(f.name for f in fields(Indat)) == tuple(n for n, _ in INDAT_FIELDS)
 
 # --------------------------------------------------------------------------- reading and writing
 
-_ES_FIELDS = frozenset({"dx", "dy", "dz"})  # written as ES13.7 by SPHysicsgen (§4.1)
+_ES_FIELDS = frozenset({"dx", "dy", "dz"})  # written as ES13.7 by SPHysicsgen (docs/spec/formats.md §INDAT)
 
 
 def read_indat(path: str | os.PathLike[str]) -> Indat:
-    """Read an INDAT file: 47 free-format values, one per line, in the order of §4.1.
+    """Read an INDAT file: 47 free-format values, one per line, in the order of docs/spec/formats.md §INDAT.
 
     Integer fields accept integral real text (``5123.``, ``1.0E+03``); blank
     lines are skipped as Fortran's list-directed read does.

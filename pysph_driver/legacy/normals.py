@@ -1,4 +1,4 @@
-"""``NORMALS.init`` (iBC = 1 only, §4.3): boundary normals and neighbour pointers.
+"""``NORMALS.init`` (iBC = 1 only, docs/spec/formats.md §NORMALS): boundary normals and neighbour pointers.
 
 Written as ``(2(e16.8,' '),4(i6,' '),4(e16.8,' '))`` with 8 items per line
 (2 reals, 4 integers, 2 reals; a trailing blank); read free-format.
@@ -63,7 +63,7 @@ _NORMAL_INTS = frozenset({"iabs", "irank", "i_minus1", "i_plus1"})
 
 
 def read_normals(path: PathLike, nb: int | None = None) -> Normals:
-    """Read ``NORMALS.init``: 8 free-format values per line, ``nb`` lines (§4.3).
+    """Read ``NORMALS.init``: 8 free-format values per line, ``nb`` lines (docs/spec/formats.md §NORMALS).
 
     Raises
     ------

@@ -1,4 +1,5 @@
-"""Object files written by SPHysicsgen (§4.4); ``NORMALS.init`` (§4.3) is re-exported from ``normals``.
+"""Object files written by SPHysicsgen (docs/spec/formats.md §objects); ``NORMALS.init``
+(docs/spec/formats.md §NORMALS) is re-exported from ``normals``.
 
 ``wavemaker``, ``gate``, ``obstacle``, ``Floating_Bodies.txt`` (also
 ``Floating_Bodies.RESTART``), ``Tsunami_Landslide.txt`` and ``matlabin`` are
@@ -95,7 +96,8 @@ class Wavemaker:
 
 
 def read_wavemaker(path: PathLike) -> Wavemaker:
-    """Read ``wavemaker`` (§4.4); ``LegacyFormatError`` on a missing, bad or extra value."""
+    """Read ``wavemaker`` (docs/spec/formats.md §objects); ``LegacyFormatError`` on a missing, bad or extra
+    value."""
     rd = ListReader(path)
     iopt = rd.int("iopt_wavemaker")
     if iopt != 1:
@@ -142,7 +144,8 @@ def write_wavemaker(path: PathLike, wm: Wavemaker) -> Path:
 class Gate:
     """The ``gate`` file: particle range, velocity (``VXgate VZgate`` on one line), start time.
 
-    ``extra_lines`` keeps further gates' blocks verbatim; the solver ignores them (§4.4).
+    ``extra_lines`` keeps further gates' blocks verbatim; the solver ignores them
+    (docs/spec/formats.md §objects).
     """
 
     iopt_gate: int
@@ -155,7 +158,7 @@ class Gate:
 
 
 def read_gate(path: PathLike) -> Gate:
-    """Read ``gate`` (§4.4); only the first gate is interpreted."""
+    """Read ``gate`` (docs/spec/formats.md §objects); only the first gate is interpreted."""
     rd = ListReader(path)
     iopt = rd.int("iopt_gate")
     if iopt != 1:
@@ -212,7 +215,7 @@ _OBST_DOUBLE = frozenset({"XXmin", "XXmax", "ZZmax"})  # double precision in the
 
 
 def read_obstacle(path: PathLike) -> Obstacle:
-    """Read ``obstacle`` (§4.4): ``iopt_obst`` then blocks until end of file."""
+    """Read ``obstacle`` (docs/spec/formats.md §objects): ``iopt_obst`` then blocks until end of file."""
     rd = ListReader(path)
     iopt = rd.int("iopt_obst")
     blocks: list[RectObstacle] = []
@@ -285,7 +288,8 @@ _FB_INTS = frozenset({"i_num_FB", "nb_FB"})
 
 
 def read_floating_bodies(path: PathLike) -> FloatingBodies:
-    """Read ``Floating_Bodies.txt`` (§4.4): flag, nbfm, then body blocks until end of file."""
+    """Read ``Floating_Bodies.txt`` (docs/spec/formats.md §objects): flag, nbfm, then body blocks until end of
+    file."""
     rd = ListReader(path)
     iopt, nbfm = rd.int("iopt_FloatingBodies"), rd.int("nbfm")
     bodies: list[FloatingBody] = []
@@ -322,7 +326,7 @@ class TsunamiLandslide:
 
 
 def read_tsunami_landslide(path: PathLike) -> TsunamiLandslide:
-    """Read ``Tsunami_Landslide.txt`` (§4.4)."""
+    """Read ``Tsunami_Landslide.txt`` (docs/spec/formats.md §objects)."""
     rd = ListReader(path)
     iopt = rd.int("iopt_RaichlenWedge")
     result = TsunamiLandslide(iopt, rd.real("bslope")) if iopt == 1 else TsunamiLandslide(iopt)
@@ -353,7 +357,7 @@ class Matlabin:
 
 
 def read_matlabin(path: PathLike) -> Matlabin:
-    """Read ``matlabin`` (§4.4)."""
+    """Read ``matlabin`` (docs/spec/formats.md §objects)."""
     rd = ListReader(path)
     vals = {f.name: rd.int(f.name) if f.type in (int, "int") else rd.real(f.name) for f in fields(Matlabin)}
     rd.expect_end()

@@ -1,6 +1,7 @@
 """IPART, PART_####, EPART and DETPART_####: one particle per line, ``format(7e16.8)``.
 
-Columns ``x z u w rho p mass`` (§4.2, §5.1); rows in SPHysics index order
+Columns ``x z u w rho p mass`` (docs/spec/formats.md §IPART, docs/spec/formats.md §PART); rows in SPHysics
+index order
 (boundary particles first). Reading is strict on the fixed 16-character
 fields, as SPHysics' formatted read is; trailing blanks and CRLF are allowed.
 """

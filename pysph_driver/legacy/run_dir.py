@@ -1,4 +1,5 @@
-"""A SPHysics run directory: INDAT + PART_#### files, with times from DT (§5.1, §5.2)."""
+"""A SPHysics run directory: INDAT + PART_#### files, with times from DT (docs/spec/formats.md §PART,
+docs/spec/formats.md §DT)."""
 
 from __future__ import annotations
 
@@ -71,7 +72,7 @@ def read_run_directory(directory: str | os.PathLike[str]) -> RunDirectory:
 
     Particle counts come from INDAT (``np``, ``nb``, ``nbf``) and ``nbfm``
     from ``Floating_Bodies.txt`` when present. DT data line k gives the time
-    of PART_k (§5.2).
+    of PART_k (docs/spec/formats.md §DT).
 
     Raises
     ------

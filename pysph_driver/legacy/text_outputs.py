@@ -1,4 +1,5 @@
-"""Solver text outputs: ``DT``, ``ENERGY``, ``RESTART`` and ``VORT_####`` (§5.2–§5.4)."""
+"""Solver text outputs: ``DT``, ``ENERGY``, ``RESTART`` and ``VORT_####`` (docs/spec/formats.md §DT,
+docs/spec/formats.md §ENERGY, docs/spec/formats.md §misc-outputs)."""
 
 from __future__ import annotations
 

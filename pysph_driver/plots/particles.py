@@ -33,7 +33,7 @@ class Snapshot:
 def find_snapshot(run_dir: PathLike, time: float | None = None) -> Snapshot:
     """The PART_#### of ``run_dir`` closest to ``time`` (default: 15 s, the paper's; the last if earlier).
 
-    PART_k's time is DT data line k (``sphysics_reference.md`` §5.2); without DT, ``k * out``.
+    PART_k's time is DT data line k (docs/spec/formats.md §DT); without DT, ``k * out``.
     Raises ``FileNotFoundError`` if there is no INDAT or no PART file.
     """
     run_dir = Path(run_dir)

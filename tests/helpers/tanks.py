@@ -101,7 +101,8 @@ def tank_case(path: Path, ibc: int = 2, tmax: float = 1.0) -> Path:
         comment = lines[n - 1].split("\t", 1)[1] if "\t" in lines[n - 1] else ""
         lines[n - 1] = value + "\t\t\t" + comment
 
-    # Line 14 follows iBC: ndt_DBCPerform for iBC = 2, the wall viscosity for iBC = 1 (§3.2), which
+    # Line 14 follows iBC: ndt_DBCPerform for iBC = 2, the wall viscosity for iBC = 1
+    # (docs/spec/casefile.md §grammar), which
     # must not keep Case8's "15" (a wall viscosity of 15 m^2/s blows the tank up in five steps)
     for n, v in ((11, "0.31"), (12, "10"), (13, str(ibc)), (14, "15" if ibc == 2 else "0"), (16, "1"),
                  (17, "1.2,0.5"), (18, "0.02,0.02"),

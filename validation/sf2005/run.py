@@ -155,26 +155,33 @@ still-water shoreline at 8.60 m); dx = {indat.dx} m, h = {indat.h:.4f} m.
 | H at gauge 1 (x = 1.1 m) | {H[g12[0]]:.4f} m | 0.105 m | {pct(H[g12[0]], 0.105)} |
 | H at gauge 2 (x = 2.4 m, shoaled by 1-2 %) | {H[g12[1]]:.4f} m | 0.105 m | {pct(H[g12[1]], 0.105)} |
 | wave period at gauges 1-2 | {T_sph[0]:.3f}, {T_sph[1]:.3f} s | 2.42 s | {pct(T_sph.mean(), T0)} |
-| crest speed on the flat bed (x = 0.9-1.8 m) | {c_flat:.3f} m/s | {c_linear:.3f} m/s (linear dispersion) | {pct(c_flat, c_linear)} |
+| crest speed on the flat bed (x = 0.9-1.8 m) | {c_flat:.3f} m/s | {c_linear:.3f} m/s (linear dispersion) |
+{pct(c_flat, c_linear)} |
 
 ## Breaking (validation_reference.md §4)
 
 | quantity | sphdrive | expected band |
 |---|---|---|
-| break point (max H, 0.1-m gauges) from the toe | {x_b - X_TOE:.2f} m (x = {x_b - X_PADDLE:.2f} m) | 3.3-4.4 m |
+| break point (max H, 0.1-m gauges) from the toe | {x_b - X_TOE:.2f} m (x = {x_b - X_PADDLE:.2f} m) | 3.3-4.4
+m |
 | depth at breaking h_b | {h_b:.3f} m | 0.12-0.17 m |
 | breaker height H_b | {H_b:.4f} m | 0.12-0.16 m |
 | breaker index H_b/h_b | {H_b / h_b:.2f} | 0.78-1.07 |
-| mean level on the flat bed (x = 0.9-1.8 m) | {1000 * offshore:.1f} mm | ≈ 0 (slightly negative in a closed flume) |
-| set-down near breaking, relative to SWL / to the flat-bed level | {1000 * setdown:.1f} / {1000 * (setdown - offshore):.1f} mm | -5 to -9 mm |
-| lowest mean level at x = {xd[setup_min_i] - X_PADDLE:.2f} m, then rising to | {1000 * setup_last:.1f} mm at x = {setup_last_x - X_PADDLE:.2f} m | rising to 20-40 mm near the shoreline |
+| mean level on the flat bed (x = 0.9-1.8 m) | {1000 * offshore:.1f} mm | ≈ 0 (slightly negative in a closed
+flume) |
+| set-down near breaking, relative to SWL / to the flat-bed level | {1000 * setdown:.1f} / {1000 * (setdown -
+offshore):.1f} mm | -5 to -9 mm |
+| lowest mean level at x = {xd[setup_min_i] - X_PADDLE:.2f} m, then rising to | {1000 * setup_last:.1f} mm at
+x = {setup_last_x - X_PADDLE:.2f} m | rising to 20-40 mm near the shoreline |
 
 ## Surf-zone kinematics (issue 6, the paper's Table 3 and text)
 
 | quantity | sphdrive | paper |
 |---|---|---|
-| depth-averaged undertow below trough, x = 6.0-7.2 m | {und_lo:+.3f} to {und_hi:+.3f} m/s | 0.016-0.023 m/s seaward |
-| crest celerity / sqrt(g d), inner surf (x = 6.8-7.6 m, dense gauges) | {c_inner / np.sqrt(G * d_inner):.2f} ({c_inner:.3f} m/s, d = {d_inner:.3f} m) | 0.70-0.80 |
+| depth-averaged undertow below trough, x = 6.0-7.2 m | {und_lo:+.3f} to {und_hi:+.3f} m/s | 0.016-0.023 m/s
+seaward |
+| crest celerity / sqrt(g d), inner surf (x = 6.8-7.6 m, dense gauges) | {c_inner / np.sqrt(G * d_inner):.2f}
+({c_inner:.3f} m/s, d = {d_inner:.3f} m) | 0.70-0.80 |
 | the same from the per-gauge estimate (0.5-m span), G21-G23 | {np.nanmean(cr[inner]):.2f} | 0.70-0.80 |
 | mass-transport velocity above trough, near breaking (G08, G10) | {mt_break:+.3f} m/s | ≈ 0.27 m/s |
 | same, inner surf (G21-G23) | {np.nanmean(mt[inner]):+.3f} m/s | ≈ 0.55 m/s |
