@@ -263,8 +263,10 @@ def warn_if_busy(cores: list[float | None]) -> None:
     """Print a warning when other processes used the cores during some measurement."""
     busy = [c for c in cores if c is not None and c > 0.1]
     if busy:
-        print(f"# WARNING: other processes used up to {max(busy):.2f} cores during a measurement "
-              "('others' column): rerun on an idle machine, or with --repeat")
+        print(
+            f"# WARNING: other processes used up to {max(busy):.2f} cores during a measurement "
+            "('others' column): rerun on an idle machine, or with --repeat"
+        )
 
 
 # ----------------------------------------------------------------------------------------------
@@ -385,7 +387,12 @@ def run_measurement(
     spec = json.dumps({"text": text, "threads": threads, "steps": steps, "warmup": warmup})
     proc = subprocess.run(
         [sys.executable, str(Path(__file__).resolve()), "--worker"],
-        input=spec, capture_output=True, text=True, env=env, timeout=timeout, check=False,
+        input=spec,
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=timeout,
+        check=False,
     )
     if proc.returncode != 0:
         raise RuntimeError(f"sphdrive measurement failed (exit {proc.returncode}):\n{proc.stderr[-4000:]}")
@@ -476,8 +483,12 @@ def plot(rows: list[dict[str, Any]], path: Path, machine: dict[str, Any], date: 
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for threads in sorted({r["threads"] for r in rows}):
         sel = sorted((r for r in rows if r["threads"] == threads), key=lambda r: r["particles"])
-        ax.plot([r["particles"] for r in sel], [r["particle_steps_per_s"] / 1e6 for r in sel], "o-",
-                label=f"{threads} thread{'s' if threads > 1 else ''}")
+        ax.plot(
+            [r["particles"] for r in sel],
+            [r["particle_steps_per_s"] / 1e6 for r in sel],
+            "o-",
+            label=f"{threads} thread{'s' if threads > 1 else ''}",
+        )
     ax.set_xscale("log")
     ax.set_ylim(bottom=0)
     ax.set_xlabel("particles (fluid + boundary)")
@@ -503,15 +514,34 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", nargs="+", default=list(SIZES), choices=list(SIZES))
     parser.add_argument("--threads", type=int, nargs="+", default=[1, 2])
-    parser.add_argument("--steps", type=int, default=None, help="timed steps for every size "
-                        "(default per size: " + ", ".join(f"{k} {v.steps}" for k, v in SIZES.items()) + ")")
-    parser.add_argument("--warmup", type=int, default=None, help="untimed steps first (default per size: "
-                        + ", ".join(f"{k} {v.warmup}" for k, v in SIZES.items()) + ")")
-    parser.add_argument("--wait-policy", choices=list(WAIT_POLICIES), default="default",
-                        help="OMP_WAIT_POLICY of the measuring subprocess (default: leave the environment; "
-                        "sphdrive then sets GOMP_SPINCOUNT=1000 unless it is set)")
-    parser.add_argument("--repeat", type=int, default=1,
-                        help="measure each size and thread count this many times, keep the fastest")
+    parser.add_argument(
+        "--steps",
+        type=int,
+        default=None,
+        help="timed steps for every size "
+        "(default per size: " + ", ".join(f"{k} {v.steps}" for k, v in SIZES.items()) + ")",
+    )
+    parser.add_argument(
+        "--warmup",
+        type=int,
+        default=None,
+        help="untimed steps first (default per size: "
+        + ", ".join(f"{k} {v.warmup}" for k, v in SIZES.items())
+        + ")",
+    )
+    parser.add_argument(
+        "--wait-policy",
+        choices=list(WAIT_POLICIES),
+        default="default",
+        help="OMP_WAIT_POLICY of the measuring subprocess (default: leave the environment; "
+        "sphdrive then sets GOMP_SPINCOUNT=1000 unless it is set)",
+    )
+    parser.add_argument(
+        "--repeat",
+        type=int,
+        default=1,
+        help="measure each size and thread count this many times, keep the fastest",
+    )
     parser.add_argument("--json", type=Path, default=None, help="also write the results here")
     parser.add_argument("--plot", type=Path, default=None, help="also plot M particle-steps/s to this PNG")
     args = parser.parse_args()
@@ -521,8 +551,11 @@ def main() -> None:
     print(f"# sphdrive dam-break benchmark, {date}")
     print(f"# machine: {machine['description']}")
     print("# others = cores used by other processes during the measurement (0 on an idle machine)")
-    print(f"{'size':>5} {'particles':>9} {'threads':>7} {'steps':>5} {'Mpart-steps/s':>13} "
-          f"{'wall/sim s':>10} {'wall s':>7} {'B/particle':>10} {'others':>6}", flush=True)
+    print(
+        f"{'size':>5} {'particles':>9} {'threads':>7} {'steps':>5} {'Mpart-steps/s':>13} "
+        f"{'wall/sim s':>10} {'wall s':>7} {'B/particle':>10} {'others':>6}",
+        flush=True,
+    )
     rows: list[dict[str, Any]] = []
     for size in args.sizes:
         s = SIZES[size]
@@ -532,8 +565,9 @@ def main() -> None:
             runs = []
             for _ in range(args.repeat):
                 others = OtherCpu()
-                runs.append(run_measurement(case_text(s.dx), threads, steps, warmup,
-                                            WAIT_POLICIES[args.wait_policy]))
+                runs.append(
+                    run_measurement(case_text(s.dx), threads, steps, warmup, WAIT_POLICIES[args.wait_policy])
+                )
                 runs[-1]["other_cpu_cores"] = others.cores()
             r = max(runs, key=lambda run: run["particle_steps_per_s"])
             r["repeats_particle_steps_per_s"] = [run["particle_steps_per_s"] for run in runs]
@@ -541,10 +575,13 @@ def main() -> None:
             r["size"] = size
             r["dx"] = s.dx
             rows.append(r)
-            print(f"{size:>5} {r['particles']:>9} {r['threads']:>7} {steps:>5} "
-                  f"{r['particle_steps_per_s'] / 1e6:>13.3f} {r['wall_s_per_sim_s']:>10.1f} "
-                  f"{r['wall_s']:>7.2f} {r['bytes_per_particle']:>10.0f} "
-                  f"{fmt_cores(r['other_cpu_cores']):>6}", flush=True)
+            print(
+                f"{size:>5} {r['particles']:>9} {r['threads']:>7} {steps:>5} "
+                f"{r['particle_steps_per_s'] / 1e6:>13.3f} {r['wall_s_per_sim_s']:>10.1f} "
+                f"{r['wall_s']:>7.2f} {r['bytes_per_particle']:>10.0f} "
+                f"{fmt_cores(r['other_cpu_cores']):>6}",
+                flush=True,
+            )
     slopes = scaling(rows)
     memory = memory_fit(rows)
     policies = sorted({str(r["omp_wait_policy"]) for r in rows})
@@ -554,10 +591,15 @@ def main() -> None:
     for threads, sl in slopes.items():
         slope = "n/a" if sl["slope"] is None else f"{sl['slope']:+.3f}"
         mem = memory[threads]
-        mem_txt = ("n/a" if mem["bytes_per_particle"] is None else
-                   f"{mem['bytes_per_particle']:.0f} B/particle + {mem['fixed_bytes'] / 2**20:.1f} MiB fixed")
-        print(f"# {threads} thread(s): log-log slope of cost per particle-step vs particles {slope}, "
-              f"spread {sl['spread'] * 100:.1f} % over {sl['sizes']} sizes; memory fit {mem_txt}")
+        mem_txt = (
+            "n/a"
+            if mem["bytes_per_particle"] is None
+            else f"{mem['bytes_per_particle']:.0f} B/particle + {mem['fixed_bytes'] / 2**20:.1f} MiB fixed"
+        )
+        print(
+            f"# {threads} thread(s): log-log slope of cost per particle-step vs particles {slope}, "
+            f"spread {sl['spread'] * 100:.1f} % over {sl['sizes']} sizes; memory fit {mem_txt}"
+        )
     if not all(r["peak_reset"] for r in rows):
         print("# note: the peak-RSS mark could not be reset; bytes/particle may be underestimated")
     if args.json:
@@ -567,10 +609,14 @@ def main() -> None:
             "machine": machine,
             "threads": args.threads,
             "repeat": args.repeat,
-            "sizes": {k: {"dx": SIZES[k].dx,
-                          "steps": args.steps if args.steps is not None else SIZES[k].steps,
-                          "warmup": args.warmup if args.warmup is not None else SIZES[k].warmup}
-                      for k in args.sizes},
+            "sizes": {
+                k: {
+                    "dx": SIZES[k].dx,
+                    "steps": args.steps if args.steps is not None else SIZES[k].steps,
+                    "warmup": args.warmup if args.warmup is not None else SIZES[k].warmup,
+                }
+                for k in args.sizes
+            },
             "wait_policy": {"option": args.wait_policy, "effective": policies},
             "results": rows,
             "slopes": slopes,

@@ -112,8 +112,15 @@ import bench_dambreak as bd  # noqa: E402  (the sibling benchmark: sphdrive meas
 PYSPH_SPEC = "pysph==1.0b2"
 """The PySPH release measured."""
 PYSPH_PINS: tuple[str, ...] = (
-    "numpy==2.4.6", "Cython==3.3.2", "cyarray==1.2", "compyle==0.9.1", "mako==1.4.3",
-    "pytools==2026.1.1", "Beaker==1.14.1", "setuptools", "wheel",
+    "numpy==2.4.6",
+    "Cython==3.3.2",
+    "cyarray==1.2",
+    "compyle==0.9.1",
+    "mako==1.4.3",
+    "pytools==2026.1.1",
+    "Beaker==1.14.1",
+    "setuptools",
+    "wheel",
 )
 """PySPH's build and run-time requirements, installed first; PySPH is then built against them
 (``--no-build-isolation``), so that its compiled modules match the venv (versions that built
@@ -212,14 +219,20 @@ def ensure_pysph_venv(cache: Path, reinstall: bool = False) -> dict[str, Any]:
         if proc.returncode != 0:
             raise RuntimeError(f"PySPH venv: {' '.join(cmd)} failed:\n{(proc.stdout + proc.stderr)[-4000:]}")
     install_s = time.perf_counter() - t0
-    probe = ("import json, numpy, Cython, compyle, cyarray, pysph; print(json.dumps({"
-             "'pysph': pysph.__version__, 'numpy': numpy.__version__, 'Cython': Cython.__version__, "
-             "'compyle': compyle.__version__, 'cyarray': cyarray.__version__}))")
+    probe = (
+        "import json, numpy, Cython, compyle, cyarray, pysph; print(json.dumps({"
+        "'pysph': pysph.__version__, 'numpy': numpy.__version__, 'Cython': Cython.__version__, "
+        "'compyle': compyle.__version__, 'cyarray': cyarray.__version__}))"
+    )
     proc = subprocess.run([py, "-c", probe], capture_output=True, text=True, env=env, check=False)
     if proc.returncode != 0:
         raise RuntimeError(f"PySPH venv: import check failed:\n{proc.stderr[-4000:]}")
-    info = {**wanted, "versions": json.loads(proc.stdout.strip().splitlines()[-1]), "install_s": install_s,
-            "created": datetime.datetime.now().astimezone().isoformat(timespec="seconds")}
+    info = {
+        **wanted,
+        "versions": json.loads(proc.stdout.strip().splitlines()[-1]),
+        "install_s": install_s,
+        "created": datetime.datetime.now().astimezone().isoformat(timespec="seconds"),
+    }
     marker.write_text(json.dumps(info, indent=2) + "\n")
     return {**info, "python": py, "reused": False}
 
@@ -262,8 +275,16 @@ def pysph_env(threads: int, wait_policy: str | None) -> dict[str, str]:
     return env
 
 
-def run_pysph(python: str, driver: Path, out: Path, dx: float, threads: int, max_steps: int,
-              wait_policy: str | None, timeout: float = 3600) -> PysphRun:
+def run_pysph(
+    python: str,
+    driver: Path,
+    out: Path,
+    dx: float,
+    threads: int,
+    max_steps: int,
+    wait_policy: str | None,
+    timeout: float = 3600,
+) -> PysphRun:
     """Run the dam_break_2d example once and parse its log and info files.
 
     Parameters
@@ -296,13 +317,36 @@ def run_pysph(python: str, driver: Path, out: Path, dx: float, threads: int, max
     """
     if out.exists():
         shutil.rmtree(out)  # a repeat: PySPH would append to the old log
-    cmd = [python, str(driver), "--openmp", "--dx", repr(dx), "--max-steps", str(max_steps), "--tf", "1000",
-           "-q", "--pfreq", str(10**9), "-d", str(out)]
-    proc = subprocess.run(cmd, capture_output=True, text=True, env=pysph_env(threads, wait_policy),
-                          cwd=out.parent, timeout=timeout, check=False)
+    cmd = [
+        python,
+        str(driver),
+        "--openmp",
+        "--dx",
+        repr(dx),
+        "--max-steps",
+        str(max_steps),
+        "--tf",
+        "1000",
+        "-q",
+        "--pfreq",
+        str(10**9),
+        "-d",
+        str(out),
+    ]
+    proc = subprocess.run(
+        cmd,
+        capture_output=True,
+        text=True,
+        env=pysph_env(threads, wait_policy),
+        cwd=out.parent,
+        timeout=timeout,
+        check=False,
+    )
     if proc.returncode != 0:
-        raise RuntimeError(f"PySPH run failed (exit {proc.returncode}): {' '.join(cmd)}\n"
-                           f"{(proc.stdout + proc.stderr)[-4000:]}")
+        raise RuntimeError(
+            f"PySPH run failed (exit {proc.returncode}): {' '.join(cmd)}\n"
+            f"{(proc.stdout + proc.stderr)[-4000:]}"
+        )
     log = (out / "dam_break_2d.log").read_text()
     info = json.loads((out / "dam_break_2d.info").read_text())
     block = re.search(r"No of particles:\n(.*?)\n-{10}", log, flags=re.DOTALL)
@@ -310,15 +354,31 @@ def run_pysph(python: str, driver: Path, out: Path, dx: float, threads: int, max
     setup = re.search(r"Setup took: (\S+) secs", log)
     if block is None or not writes or setup is None or not info.get("completed"):
         raise RuntimeError(f"cannot parse PySPH's output in {out}")
-    particles = {name: int(n) for name, n in re.findall(r"^\s*(\w+): (\d+)$", block.group(1), flags=re.M)
-                 if name != "Total"}
-    return PysphRun(particles=particles, count=int(writes[-1][1]), t=float(writes[-1][0]),
-                    cpu_time=float(info["cpu_time"]), setup_s=float(setup.group(1)),
-                    compiled="Compiling code at" in log)
+    particles = {
+        name: int(n)
+        for name, n in re.findall(r"^\s*(\w+): (\d+)$", block.group(1), flags=re.M)
+        if name != "Total"
+    }
+    return PysphRun(
+        particles=particles,
+        count=int(writes[-1][1]),
+        t=float(writes[-1][0]),
+        cpu_time=float(info["cpu_time"]),
+        setup_s=float(setup.group(1)),
+        compiled="Compiling code at" in log,
+    )
 
 
-def measure_pysph(python: str, driver: Path, work: Path, dx: float, threads: int, steps: int, warmup: int,
-                  wait_policy: str | None) -> dict[str, Any]:
+def measure_pysph(
+    python: str,
+    driver: Path,
+    work: Path,
+    dx: float,
+    threads: int,
+    steps: int,
+    warmup: int,
+    wait_policy: str | None,
+) -> dict[str, Any]:
     """Particle-steps/s of PySPH from a short and a long run (their difference).
 
     Parameters
@@ -464,22 +524,42 @@ def main() -> None:
     """Command-line entry point."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--threads", type=int, nargs="+", default=[1, 2])
-    parser.add_argument("--dx", type=float, nargs="+", default=[0.03, 0.015],
-                        help="particle spacing(s) [m], >= 0.002 (0.03: 3.9 k PySPH particles, 0.015: 12 k)")
+    parser.add_argument(
+        "--dx",
+        type=float,
+        nargs="+",
+        default=[0.03, 0.015],
+        help="particle spacing(s) [m], >= 0.002 (0.03: 3.9 k PySPH particles, 0.015: 12 k)",
+    )
     parser.add_argument("--steps", type=int, default=2000, help="timed steps (each side)")
     parser.add_argument("--warmup", type=int, default=100, help="untimed steps first (each side)")
-    parser.add_argument("--wait-policy", choices=list(WAIT_POLICIES), default="active",
-                        help="OMP_WAIT_POLICY for both sides (default: active; 'default' leaves the "
-                        "environment: sphdrive then spins briefly, PySPH's libgomp spins longer, "
-                        "then sleeps)")
-    parser.add_argument("--repeat", type=int, default=1,
-                        help="measure each side this many times (alternating), keep the fastest of each")
+    parser.add_argument(
+        "--wait-policy",
+        choices=list(WAIT_POLICIES),
+        default="active",
+        help="OMP_WAIT_POLICY for both sides (default: active; 'default' leaves the "
+        "environment: sphdrive then spins briefly, PySPH's libgomp spins longer, "
+        "then sleeps)",
+    )
+    parser.add_argument(
+        "--repeat",
+        type=int,
+        default=1,
+        help="measure each side this many times (alternating), keep the fastest of each",
+    )
     parser.add_argument("--json", type=Path, default=None, help="also write the results here")
     parser.add_argument("--reinstall", action="store_true", help="rebuild the cached PySPH venv")
-    parser.add_argument("--cache", type=Path, default=None,
-                        help="cache directory (default: $SPHDRIVE_BENCH_CACHE or ~/.cache/sphdrive-bench)")
-    parser.add_argument("--pysph-as-shipped", action="store_true",
-                        help="run dam_break_2d unchanged (h and m of dx = 0.03 at every --dx)")
+    parser.add_argument(
+        "--cache",
+        type=Path,
+        default=None,
+        help="cache directory (default: $SPHDRIVE_BENCH_CACHE or ~/.cache/sphdrive-bench)",
+    )
+    parser.add_argument(
+        "--pysph-as-shipped",
+        action="store_true",
+        help="run dam_break_2d unchanged (h and m of dx = 0.03 at every --dx)",
+    )
     args = parser.parse_args()
     wait_policy = WAIT_POLICIES[args.wait_policy]
 
@@ -490,13 +570,19 @@ def main() -> None:
     scheme = "wcsph (WCSPHScheme, WendlandQuintic, PECIntegrator)"
     print(f"# sphdrive vs PySPH dam break, {date}")
     print(f"# machine: {machine['description']}")
-    print(f"# PySPH {versions['pysph']} (numpy {versions['numpy']}, Cython {versions['Cython']}), "
-          f"pysph.examples.dam_break_2d, scheme {scheme}"
-          f"{', as shipped' if args.pysph_as_shipped else ', h = 1.3 dx and m = rho0 dx^2 reset'}")
-    print(f"# PySPH venv: {venv['python']} ({'reused' if venv['reused'] else 'created'}; "
-          f"install took {venv['install_s']:.0f} s)")
-    print("# others = cores used by other processes while PySPH / sphdrive ran (0 on an idle machine)",
-          flush=True)
+    print(
+        f"# PySPH {versions['pysph']} (numpy {versions['numpy']}, Cython {versions['Cython']}), "
+        f"pysph.examples.dam_break_2d, scheme {scheme}"
+        f"{', as shipped' if args.pysph_as_shipped else ', h = 1.3 dx and m = rho0 dx^2 reset'}"
+    )
+    print(
+        f"# PySPH venv: {venv['python']} ({'reused' if venv['reused'] else 'created'}; "
+        f"install took {venv['install_s']:.0f} s)"
+    )
+    print(
+        "# others = cores used by other processes while PySPH / sphdrive ran (0 on an idle machine)",
+        flush=True,
+    )
 
     rows: list[dict[str, Any]] = []
     with tempfile.TemporaryDirectory(prefix="sphdrive-bench-peer-") as tmp:
@@ -504,39 +590,61 @@ def main() -> None:
         driver = work / "pysph_dam_break_2d.py"
         driver.write_text(_DRIVER.format(patch=not args.pysph_as_shipped))
         warm = run_pysph(venv["python"], driver, work / "warm", args.dx[0], 1, 2, wait_policy)
-        print(f"# PySPH warm-up run: setup {warm.setup_s:.1f} s "
-              f"({'compiled its generated code' if warm.compiled else 'compile cache was warm'})")
-        print(f"{'dx':>6} {'thr':>3} | {'PySPH fluid+bound':>17} {'Mp-steps/s':>10} {'wall/sim':>8} | "
-              f"{'sphdrive fluid+bound':>20} {'Mp-steps/s':>10} {'wall/sim':>8} | "
-              f"{'ratio':>5} {'per eval':>8} {'others':>9}", flush=True)
+        print(
+            f"# PySPH warm-up run: setup {warm.setup_s:.1f} s "
+            f"({'compiled its generated code' if warm.compiled else 'compile cache was warm'})"
+        )
+        print(
+            f"{'dx':>6} {'thr':>3} | {'PySPH fluid+bound':>17} {'Mp-steps/s':>10} {'wall/sim':>8} | "
+            f"{'sphdrive fluid+bound':>20} {'Mp-steps/s':>10} {'wall/sim':>8} | "
+            f"{'ratio':>5} {'per eval':>8} {'others':>9}",
+            flush=True,
+        )
         for threads in args.threads:
             for dx in args.dx:
                 p_runs, s_runs = [], []
                 for _ in range(args.repeat):  # alternating, so that a busy spell hits both sides
                     others = bd.OtherCpu()
-                    p_runs.append(measure_pysph(venv["python"], driver, work, dx, threads, args.steps,
-                                                args.warmup, wait_policy))
+                    p_runs.append(
+                        measure_pysph(
+                            venv["python"], driver, work, dx, threads, args.steps, args.warmup, wait_policy
+                        )
+                    )
                     p_runs[-1]["other_cpu_cores"] = others.cores()
                     others = bd.OtherCpu()
                     s_runs.append(measure_sphdrive(dx, threads, args.steps, args.warmup, wait_policy))
                     s_runs[-1]["other_cpu_cores"] = others.cores()
                 p, s = best(p_runs), best(s_runs)
                 ratio = s["particle_steps_per_s"] / p["particle_steps_per_s"]
-                rows.append({"dx": dx, "threads": threads, "pysph": p, "sphdrive": s, "ratio": ratio,
-                             "ratio_per_evaluation": 2 * ratio})
-                print(f"{dx:>6g} {threads:>3} | {p['fluid']:>8}+{p['boundary']:<8} "
-                      f"{p['particle_steps_per_s'] / 1e6:>10.3f} {p['wall_s_per_sim_s']:>8.1f} | "
-                      f"{s['fluid']:>10}+{s['boundary']:<9} {s['particle_steps_per_s'] / 1e6:>10.3f} "
-                      f"{s['wall_s_per_sim_s']:>8.1f} | {ratio:>5.2f} {2 * ratio:>8.2f} "
-                      f"{bd.fmt_cores(p['other_cpu_cores']):>4}/{bd.fmt_cores(s['other_cpu_cores']):<4}",
-                      flush=True)
-    print(f"# OMP_WAIT_POLICY: PySPH {sorted({r['pysph']['omp_wait_policy'] for r in rows})}, "
-          f"sphdrive {sorted({str(r['sphdrive']['omp_wait_policy']) for r in rows})} "
-          f"(--wait-policy {args.wait_policy})")
+                rows.append(
+                    {
+                        "dx": dx,
+                        "threads": threads,
+                        "pysph": p,
+                        "sphdrive": s,
+                        "ratio": ratio,
+                        "ratio_per_evaluation": 2 * ratio,
+                    }
+                )
+                print(
+                    f"{dx:>6g} {threads:>3} | {p['fluid']:>8}+{p['boundary']:<8} "
+                    f"{p['particle_steps_per_s'] / 1e6:>10.3f} {p['wall_s_per_sim_s']:>8.1f} | "
+                    f"{s['fluid']:>10}+{s['boundary']:<9} {s['particle_steps_per_s'] / 1e6:>10.3f} "
+                    f"{s['wall_s_per_sim_s']:>8.1f} | {ratio:>5.2f} {2 * ratio:>8.2f} "
+                    f"{bd.fmt_cores(p['other_cpu_cores']):>4}/{bd.fmt_cores(s['other_cpu_cores']):<4}",
+                    flush=True,
+                )
+    print(
+        f"# OMP_WAIT_POLICY: PySPH {sorted({r['pysph']['omp_wait_policy'] for r in rows})}, "
+        f"sphdrive {sorted({str(r['sphdrive']['omp_wait_policy']) for r in rows})} "
+        f"(--wait-policy {args.wait_policy})"
+    )
     print(f"# sphdrive package: {', '.join(sorted({r['sphdrive']['sphdrive'] for r in rows}))}")
     bd.warn_if_busy([r[side]["other_cpu_cores"] for r in rows for side in ("pysph", "sphdrive")])
-    print("# ratio = sphdrive / PySPH particle-steps/s; 'per eval' = 2 x ratio (sphdrive's predictor-"
-          "corrector evaluates the rates twice per step, PySPH's PEC once)")
+    print(
+        "# ratio = sphdrive / PySPH particle-steps/s; 'per eval' = 2 x ratio (sphdrive's predictor-"
+        "corrector evaluates the rates twice per step, PySPH's PEC once)"
+    )
     if args.json:
         payload = {
             "benchmark": "peer",
@@ -547,12 +655,23 @@ def main() -> None:
             "steps": args.steps,
             "warmup": args.warmup,
             "repeat": args.repeat,
-            "pysph": {"versions": versions, "spec": PYSPH_SPEC, "pins": list(PYSPH_PINS),
-                      "example": "pysph.examples.dam_break_2d", "scheme": scheme,
-                      "as_shipped": args.pysph_as_shipped, "install_s": venv["install_s"],
-                      "warm_setup_s": warm.setup_s, "warm_compiled": warm.compiled},
-            "geometry": {"column_m": [COLUMN_W, COLUMN_H], "tank_m": [TANK_W, TANK_H], "hdx": HDX,
-                         "c0_m_s": C0},
+            "pysph": {
+                "versions": versions,
+                "spec": PYSPH_SPEC,
+                "pins": list(PYSPH_PINS),
+                "example": "pysph.examples.dam_break_2d",
+                "scheme": scheme,
+                "as_shipped": args.pysph_as_shipped,
+                "install_s": venv["install_s"],
+                "warm_setup_s": warm.setup_s,
+                "warm_compiled": warm.compiled,
+            },
+            "geometry": {
+                "column_m": [COLUMN_W, COLUMN_H],
+                "tank_m": [TANK_W, TANK_H],
+                "hdx": HDX,
+                "c0_m_s": C0,
+            },
             "wait_policy": args.wait_policy,
             "results": rows,
         }

@@ -67,8 +67,9 @@ def measure(tmax: float, threads: int, dx: float) -> dict:
     """One short run; the numbers of its run.json."""
     with tempfile.TemporaryDirectory(prefix="sphdrive-bench-") as tmp:
         case = case_with_dx(dx, Path(tmp))
-        summary = run_case(case, Path(tmp) / "run", tmax=tmax, threads=threads, overwrite=True,
-                           progress=False)
+        summary = run_case(
+            case, Path(tmp) / "run", tmax=tmax, threads=threads, overwrite=True, progress=False
+        )
     return {
         "dx": dx,
         "particles": summary.np,
@@ -94,15 +95,19 @@ def main() -> None:
     rows = []
     waits = {k: os.environ[k] for k in ("OMP_WAIT_POLICY", "GOMP_SPINCOUNT") if k in os.environ}
     print(f"# sphdrive SF2005 benchmark on {machine()}, waiting threads: {waits}")
-    print(f"{'particles':>9} {'threads':>7} {'steps':>6} {'Mpart-steps/s':>13} {'wall/sim s':>10} "
-          f"{'python %':>8} {'wall s':>7}")
+    print(
+        f"{'particles':>9} {'threads':>7} {'steps':>6} {'Mpart-steps/s':>13} {'wall/sim s':>10} "
+        f"{'python %':>8} {'wall s':>7}"
+    )
     for threads in args.threads:
         r = measure(args.tmax, threads, args.dx)
         rows.append(r)
         rate = r["particle_steps_per_s"] / 1e6
-        print(f"{r['particles']:>9} {r['threads']:>7} {r['steps']:>6} {rate:>13.2f} "
-              f"{r['wall_s_per_sim_s']:>10.2f} {100 * r['python_share']:>8.2f} {r['wall_s']:>7.2f}",
-              flush=True)
+        print(
+            f"{r['particles']:>9} {r['threads']:>7} {r['steps']:>6} {rate:>13.2f} "
+            f"{r['wall_s_per_sim_s']:>10.2f} {100 * r['python_share']:>8.2f} {r['wall_s']:>7.2f}",
+            flush=True,
+        )
     if args.json:
         args.json.write_text(json.dumps({"machine": machine(), "results": rows}, indent=2) + "\n")
 

@@ -43,8 +43,15 @@ def build_solver(case: str, workdir: Path) -> object:
         write_case_directory(gen, workdir)
         setup = _setup_for_directory(workdir, gen.indat, zmax=gen.indat.vlz)
         config = SolverConfig.from_indat(gen.indat, **setup.config_overrides)
-        return Solver(config, gen.particles, normals=setup.normals, paddle=setup.paddle, gate=setup.gate,
-                      bodies=setup.bodies, wedge=setup.wedge)  # type: ignore[arg-type]
+        return Solver(
+            config,
+            gen.particles,
+            normals=setup.normals,
+            paddle=setup.paddle,
+            gate=setup.gate,
+            bodies=setup.bodies,
+            wedge=setup.wedge,
+        )  # type: ignore[arg-type]
     sys.path.insert(0, str(REPO / "benchmarks"))
     from bench_dambreak import SIZES, case_text
 
@@ -73,9 +80,18 @@ def main() -> int:
     env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "callgrind.out"
-        cmd = ["valgrind", "--tool=callgrind", "--toggle-collect=wrap_sph_api_advance*",
-               f"--callgrind-out-file={out}", sys.executable, __file__, args.case, "--steps", str(args.steps),
-               "--worker"]
+        cmd = [
+            "valgrind",
+            "--tool=callgrind",
+            "--toggle-collect=wrap_sph_api_advance*",
+            f"--callgrind-out-file={out}",
+            sys.executable,
+            __file__,
+            args.case,
+            "--steps",
+            str(args.steps),
+            "--worker",
+        ]
         run = subprocess.run(cmd, capture_output=True, text=True, env=env, check=False)
         found = re.search(r"np=(\d+)", run.stdout)
         if run.returncode != 0 or found is None or not out.exists():
@@ -84,13 +100,16 @@ def main() -> int:
             return 1
         text = out.read_text()
         total = int(re.search(r"^(?:summary|totals): (\d+)", text, re.MULTILINE).group(1))  # type: ignore[union-attr]
-        annotate = subprocess.run(["callgrind_annotate", str(out)], capture_output=True, text=True,
-                                  check=False).stdout
+        annotate = subprocess.run(
+            ["callgrind_annotate", str(out)], capture_output=True, text=True, check=False
+        ).stdout
     pattern = re.compile(r"^\s*([\d,]+)\s+(?:\([^)]*\)\s+)?\S*:__sph_ac_MOD_fluid_sums\b", re.MULTILINE)
     fluid = sum(int(m.group(1).replace(",", "")) for m in pattern.finditer(annotate))
     n = int(found.group(1)) * args.steps
-    print(f"{args.case}: {int(found.group(1))} particles, {args.steps} steps, 1 thread: "
-          f"{total / n:.0f} instructions per particle-step in the kernel, {fluid / n:.0f} in fluid_sums")
+    print(
+        f"{args.case}: {int(found.group(1))} particles, {args.steps} steps, 1 thread: "
+        f"{total / n:.0f} instructions per particle-step in the kernel, {fluid / n:.0f} in fluid_sums"
+    )
     return 0
 
 

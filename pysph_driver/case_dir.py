@@ -61,7 +61,7 @@ def write_case_directory(generated: Generated, out_dir: PathLike) -> list[Path]:
         write_tsunami_landslide(out / "Tsunami_Landslide.txt", g.tsunami),
     ]
     if g.indat.i_restartRun == 2:  # docs/spec/formats.md §objects: a zero RESTART for a new run with
-    # checkpointing
+        # checkpointing
         files.append(write_restart(out / "RESTART", Restart(0, 0.0, 0, g.indat.dt)))
     if g.paddle_file is not None:
         target = out / g.wavemaker.paddle_fileName

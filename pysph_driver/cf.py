@@ -87,48 +87,81 @@ class VariableSpec:
 
 
 _TIME = VariableSpec(
-    "time", ("time",),
-    {"standard_name": "time", "long_name": "simulated time", "units": TIME_UNITS, "calendar": CALENDAR,
-     "axis": "T", "comment": "time since the start of the simulation; the reference date is nominal"},
+    "time",
+    ("time",),
+    {
+        "standard_name": "time",
+        "long_name": "simulated time",
+        "units": TIME_UNITS,
+        "calendar": CALENDAR,
+        "axis": "T",
+        "comment": "time since the start of the simulation; the reference date is nominal",
+    },
 )
 _GAUGE_NAME = VariableSpec(
-    "gauge", ("gauge", NAME_STRLEN),
-    {"long_name": "gauge name", "cf_role": "timeseries_id", "_Encoding": "utf-8"}, dtype="S1",
+    "gauge",
+    ("gauge", NAME_STRLEN),
+    {"long_name": "gauge name", "cf_role": "timeseries_id", "_Encoding": "utf-8"},
+    dtype="S1",
 )
 """Named after its dimension, so that xarray makes the names the ``gauge`` index (``sel(gauge="G1")``)."""
 _OUTPUT = VariableSpec(
-    "output", ("time", OUTPUT_STRLEN),
-    {"long_name": "legacy output of the record: IPART (the initial state), PART_#### or EPART (the final "
-                  "state, not on the output clock)", "_Encoding": "utf-8"}, dtype="S1",
+    "output",
+    ("time", OUTPUT_STRLEN),
+    {
+        "long_name": "legacy output of the record: IPART (the initial state), PART_#### or EPART (the final "
+        "state, not on the output clock)",
+        "_Encoding": "utf-8",
+    },
+    dtype="S1",
 )
 _X = VariableSpec(
-    "x", ("gauge",),
+    "x",
+    ("gauge",),
     {"long_name": "gauge position along the flume (x of the SPHysics domain)", "units": "m"},
 )
 _BED = VariableSpec(
-    "bed_elevation", ("gauge",),
-    {"long_name": "bed elevation above the flume datum z = 0 (highest fixed boundary particle, interpolated)",
-     "units": "m", "coordinates": "x"},
+    "bed_elevation",
+    ("gauge",),
+    {
+        "long_name": (
+            "bed elevation above the flume datum z = 0 (highest fixed boundary particle, interpolated)"
+        ),
+        "units": "m",
+        "coordinates": "x",
+    },
 )
 _DEPTH = VariableSpec(
-    "still_water_depth", ("gauge",),
-    {"standard_name": "sea_floor_depth_below_mean_sea_level", "long_name": "still-water depth at the gauge",
-     "units": "m", "positive": "down", "coordinates": "x",
-     "comment": "still-water level minus bed elevation; the still-water level stands for mean sea level"},
+    "still_water_depth",
+    ("gauge",),
+    {
+        "standard_name": "sea_floor_depth_below_mean_sea_level",
+        "long_name": "still-water depth at the gauge",
+        "units": "m",
+        "positive": "down",
+        "coordinates": "x",
+        "comment": "still-water level minus bed elevation; the still-water level stands for mean sea level",
+    },
 )
 _ETA = VariableSpec(
-    "eta", ("time", "gauge"),
-    {"standard_name": "sea_surface_height_above_mean_sea_level",
-     "long_name": "free-surface elevation above the still-water level", "units": "m", "coordinates": "x",
-     "comment": (
-         "z where the SPH kernel sum sum_j V_j W(r - r_j) over fluid particles first drops below "
-         "the threshold going up a vertical line (spacing dz/4), plus a calibration offset that makes a "
-         "flat still lattice read its top particle row, minus the still-water level; fill where dry"
-     )},
+    "eta",
+    ("time", "gauge"),
+    {
+        "standard_name": "sea_surface_height_above_mean_sea_level",
+        "long_name": "free-surface elevation above the still-water level",
+        "units": "m",
+        "coordinates": "x",
+        "comment": (
+            "z where the SPH kernel sum sum_j V_j W(r - r_j) over fluid particles first drops below "
+            "the threshold going up a vertical line (spacing dz/4), plus a calibration offset that makes a "
+            "flat still lattice read its top particle row, minus the still-water level; fill where dry"
+        ),
+    },
     fill=True,
 )
 _Z = VariableSpec(
-    "z", ("z",),
+    "z",
+    ("z",),
     {"long_name": "height above the flume datum z = 0", "units": "m", "axis": "Z", "positive": "up"},
 )
 _PROFILE_COMMENT = (
@@ -150,8 +183,12 @@ _W = _profile(
     "w", {"standard_name": "upward_sea_water_velocity", "long_name": "vertical velocity", "units": "m s-1"}
 )
 _P = _profile(
-    "p", {"standard_name": "sea_water_pressure_due_to_sea_water",
-          "long_name": "pressure relative to the free surface (SPHysics equation of state)", "units": "Pa"},
+    "p",
+    {
+        "standard_name": "sea_water_pressure_due_to_sea_water",
+        "long_name": "pressure relative to the free surface (SPHysics equation of state)",
+        "units": "Pa",
+    },
 )
 _VORT = _profile(
     "vorticity", {"long_name": "vorticity about the across-flume axis, dw/dx - du/dz", "units": "s-1"}
@@ -160,7 +197,17 @@ _VORT = _profile(
 ETA_VARIABLES: tuple[VariableSpec, ...] = (_TIME, _OUTPUT, _GAUGE_NAME, _X, _BED, _DEPTH, _ETA)
 """Variables of the ``timeSeries`` file, in writing order."""
 PROFILE_VARIABLES: tuple[VariableSpec, ...] = (
-    _TIME, _OUTPUT, _GAUGE_NAME, _X, _BED, _DEPTH, _Z, _U, _W, _P, _VORT
+    _TIME,
+    _OUTPUT,
+    _GAUGE_NAME,
+    _X,
+    _BED,
+    _DEPTH,
+    _Z,
+    _U,
+    _W,
+    _P,
+    _VORT,
 )
 """Variables of the ``timeSeriesProfile`` file, in writing order."""
 
@@ -258,8 +305,12 @@ def paddle_attributes(wavemaker: Any) -> dict[str, Any]:
         "paddle_n_frequencies": np.int32(len(comps)),
     }
     if comps:
-        for key, name in (("amplitude", "A_wavemaker"), ("period", "Period"), ("phase", "phase"),
-                          ("component_start_time", "twinitial")):
+        for key, name in (
+            ("amplitude", "A_wavemaker"),
+            ("period", "Period"),
+            ("phase", "phase"),
+            ("component_start_time", "twinitial"),
+        ):
             attrs[f"paddle_{key}"] = np.array([getattr(c, name) for c in comps], dtype=np.float64)
     if wavemaker.i_paddleType == 3:
         attrs["paddle_motion_file"] = str(wavemaker.paddle_fileName)

@@ -36,13 +36,13 @@ FORMAT_VERSION = 1
 class LoopState:
     """Where the output loop of a run stands (`pysph_driver.solve`)."""
 
-    ngrab: int = 0                      #: PART files written
-    t_energy: float = 0.0               #: time of the last ENERGY row [s]
-    dt_rows: list[list[float]] = field(default_factory=list)      #: DT rows of the PART files
+    ngrab: int = 0  #: PART files written
+    t_energy: float = 0.0  #: time of the last ENERGY row [s]
+    dt_rows: list[list[float]] = field(default_factory=list)  #: DT rows of the PART files
     energy_rows: list[list[float]] = field(default_factory=list)  #: ENERGY rows
-    files: list[str] = field(default_factory=list)                #: PART files, in order
-    gauge_records: int = 0              #: records in gauges.nc
-    body_history: str = ""              #: MovingBodyHistory.out so far (floating bodies)
+    files: list[str] = field(default_factory=list)  #: PART files, in order
+    gauge_records: int = 0  #: records in gauges.nc
+    body_history: str = ""  #: MovingBodyHistory.out so far (floating bodies)
     detail: list[float] = field(default_factory=list)  #: DETPART clock: last time, count, last step
     vtk: list[list[float | str]] = field(default_factory=list)  #: (time, VTP file) of particles.pvd
 
@@ -62,16 +62,23 @@ class Checkpoint:
     still_water_level: float | None = None
     vtk: bool = False  #: the run writes the VTK series (--vtk)
     controls: dict[str, Any] | None = None  #: RunControls.to_dict() (None: a checkpoint without them)
-    settle_steps: int = 0                #: steps of the settled start before t = 0
+    settle_steps: int = 0  #: steps of the settled start before t = 0
 
 
 def write_checkpoint(path: Path, cp: Checkpoint) -> Path:
     """Write ``cp`` to ``path`` atomically (a temporary file renamed over it)."""
     path = Path(path)
     meta = {
-        "format_version": FORMAT_VERSION, "loop": cp.loop.__dict__, "config": cp.config, "time": cp.time,
-        "itime": cp.itime, "tmax": cp.tmax, "gauge_file": cp.gauge_file,
-        "still_water_level": cp.still_water_level, "vtk": cp.vtk, "controls": cp.controls,
+        "format_version": FORMAT_VERSION,
+        "loop": cp.loop.__dict__,
+        "config": cp.config,
+        "time": cp.time,
+        "itime": cp.itime,
+        "tmax": cp.tmax,
+        "gauge_file": cp.gauge_file,
+        "still_water_level": cp.still_water_level,
+        "vtk": cp.vtk,
+        "controls": cp.controls,
         "settle_steps": cp.settle_steps,
     }
     tmp = path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
@@ -97,8 +104,10 @@ def read_checkpoint(path: Path) -> Checkpoint:
     """
     path = Path(path)
     if not path.is_file():
-        raise InputPathError(f"{path.parent} has no checkpoint ({path.name}): only runs of this sphdrive "
-                             "version that reached their first output can be resumed")
+        raise InputPathError(
+            f"{path.parent} has no checkpoint ({path.name}): only runs of this sphdrive "
+            "version that reached their first output can be resumed"
+        )
     try:
         with np.load(path, allow_pickle=False) as data:
             meta = json.loads(str(data["meta"]))
@@ -107,11 +116,18 @@ def read_checkpoint(path: Path) -> Checkpoint:
         if meta.get("format_version") != FORMAT_VERSION:
             raise ValueError(f"format version {meta.get('format_version')}")
         return Checkpoint(
-            real=real, integer=integer, loop=LoopState(**meta["loop"]), config=meta["config"],
-            time=float(meta["time"]), itime=int(meta["itime"]), tmax=float(meta["tmax"]),
-            gauge_file=meta.get("gauge_file"), still_water_level=meta.get("still_water_level"),
+            real=real,
+            integer=integer,
+            loop=LoopState(**meta["loop"]),
+            config=meta["config"],
+            time=float(meta["time"]),
+            itime=int(meta["itime"]),
+            tmax=float(meta["tmax"]),
+            gauge_file=meta.get("gauge_file"),
+            still_water_level=meta.get("still_water_level"),
             vtk=bool(meta.get("vtk", False)),
-            controls=meta.get("controls"), settle_steps=int(meta.get("settle_steps", 0)),
+            controls=meta.get("controls"),
+            settle_steps=int(meta.get("settle_steps", 0)),
         )
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise InputPathError(f"{path} is not a readable sphdrive checkpoint ({exc})") from None

@@ -80,8 +80,9 @@ def convert_run(
     eta_path = Path(out_path)
     prof_path = profile_path_for(eta_path)
     history = f"sphdrive convert {Path(run_dir)} --gauges {Path(gauges_path)} -o {eta_path}"
-    with GaugeRecorder(eta_path, prof_path, sampler, run.indat, history=history,
-                       attributes=paddle) as recorder:
+    with GaugeRecorder(
+        eta_path, prof_path, sampler, run.indat, history=history, attributes=paddle
+    ) as recorder:
         for name, time, particles in _records(Path(run_dir), run):
             recorder.record(time, particles, name)
     return eta_path, prof_path
@@ -115,10 +116,19 @@ def _records(run_dir: Path, run: RunDirectory) -> list[tuple[str, float, Particl
     first = run.frames[0][1]
     out: list[tuple[str, float, ParticleSet]] = []
     if (run_dir / "IPART").is_file() and run.frames[0][0] > 0:
-        out.append(("IPART", 0.0, read_particle_file(run_dir / "IPART", first.nb, first.nbf,
-                                                     n_particles=first.np, nbfm=first.nbfm)))
-    out += [(path.name, time, particles) for (time, particles), path in zip(run.frames, run.part_files,
-                                                                             strict=True)]
+        out.append(
+            (
+                "IPART",
+                0.0,
+                read_particle_file(
+                    run_dir / "IPART", first.nb, first.nbf, n_particles=first.np, nbfm=first.nbfm
+                ),
+            )
+        )
+    out += [
+        (path.name, time, particles)
+        for (time, particles), path in zip(run.frames, run.part_files, strict=True)
+    ]
     if run.epart is not None and run.epart_time is not None and run.epart_time > out[-1][1]:
         out.append(("EPART", run.epart_time, run.epart))
     return out
@@ -173,8 +183,10 @@ def convert_vtk(
     if out.is_dir() and out.resolve() == source.resolve():  # in place: only our own VTK files go
         old = sorted(n for n in os.listdir(out) if _VTK_NAMES.fullmatch(n))
         if old and not overwrite:
-            raise RunDirectoryError(f"{out} holds the VTK files of an earlier convert ({', '.join(old[:3])}"
-                                    f"{' ...' if len(old) > 3 else ''}); pass --overwrite to replace them")
+            raise RunDirectoryError(
+                f"{out} holds the VTK files of an earlier convert ({', '.join(old[:3])}"
+                f"{' ...' if len(old) > 3 else ''}); pass --overwrite to replace them"
+            )
         for name in old:
             (out / name).unlink()
     else:
@@ -182,7 +194,10 @@ def convert_vtk(
     series = VtkSeries(out, record=Manifest(out).add)
     for name, time, particles in _records(source, run):
         vort_path = source / f"VORT_{name[5:]}"
-        vort = read_vort(vort_path, n_particles=particles.np) if name.startswith("PART_") and \
-            vort_path.is_file() else None
+        vort = (
+            read_vort(vort_path, n_particles=particles.np)
+            if name.startswith("PART_") and vort_path.is_file()
+            else None
+        )
         series.task(name, time, particles, vort)()
     return out / PVD_NAME

@@ -62,7 +62,12 @@ TERM_DESCRIPTIONS: dict[str, str] = {
 #: Term groups whose sum is conservative for the SPHysics scheme (pressure work against
 #: the elastic energy); their net is reported as one "pressure (net)" entry.
 PRESSURE_GROUP: tuple[str, ...] = (
-    "pressure", "pressure_wall", "pressure_moving", "compression", "compression_wall", "compression_bound",
+    "pressure",
+    "pressure_wall",
+    "pressure_moving",
+    "compression",
+    "compression_wall",
+    "compression_bound",
 )
 
 
@@ -142,11 +147,16 @@ def read_budget(solver: Solver) -> BudgetReading:
         raise ValueError("the energy budget is off: build the solver with SolverConfig(i_budget=1)")
     values = np.zeros(5 + len(ENERGIES) + len(TERMS))
     _call(_data.budget_get, solver._handle, values.size, values)
-    energy = dict(zip(ENERGIES, (float(v) for v in values[5:5 + len(ENERGIES)]), strict=True))
-    work = dict(zip(TERMS, (float(v) for v in values[5 + len(ENERGIES):]), strict=True))
+    energy = dict(zip(ENERGIES, (float(v) for v in values[5 : 5 + len(ENERGIES)]), strict=True))
+    work = dict(zip(TERMS, (float(v) for v in values[5 + len(ENERGIES) :]), strict=True))
     return BudgetReading(
-        t0=float(values[0]), time=float(values[1]), steps=int(values[2]), mismatch=float(values[3]),
-        mismatch_rho=float(values[4]), energy=energy, work=work,
+        t0=float(values[0]),
+        time=float(values[1]),
+        steps=int(values[2]),
+        mismatch=float(values[3]),
+        mismatch_rho=float(values[4]),
+        energy=energy,
+        work=work,
     )
 
 
@@ -161,7 +171,10 @@ def interval(a: BudgetReading, b: BudgetReading) -> BudgetInterval:
         raise ValueError("the two readings belong to different budget starts")
     parts = {k: b.energy[k] - a.energy[k] for k in a.energy}
     return BudgetInterval(
-        t_start=a.time, t_end=b.time, delta_energy=b.total_energy - a.total_energy, delta_parts=parts,
+        t_start=a.time,
+        t_end=b.time,
+        delta_energy=b.total_energy - a.total_energy,
+        delta_parts=parts,
         work={k: b.work[k] - a.work[k] for k in TERMS},
     )
 

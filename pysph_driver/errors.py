@@ -35,8 +35,9 @@ def printable(text: str, limit: int = 60) -> str:
     control character or binary junk is shown (``\\ufeff``, ``\\x00``) and
     never written raw to the terminal.
     """
-    out = "".join(c if c.isascii() and c.isprintable() else c.encode("unicode_escape").decode("ascii")
-                  for c in text)
+    out = "".join(
+        c if c.isascii() and c.isprintable() else c.encode("unicode_escape").decode("ascii") for c in text
+    )
     return out if len(out) <= limit else out[: limit - 3] + "..."
 
 

@@ -245,7 +245,10 @@ def _fills(g: BoxGeometry | BeachGeometry) -> list[tuple[Fill, float]]:
 
 
 def _fluid(
-    case: Case, g: BoxGeometry | BeachGeometry, monotone: list[Mask], local: list[LocalMask],
+    case: Case,
+    g: BoxGeometry | BeachGeometry,
+    monotone: list[Mask],
+    local: list[LocalMask],
     partner: Sequence[Mask] = (),
 ) -> tuple[int, bool, str]:
     n = case.numerics
@@ -310,8 +313,14 @@ def _rough(case: Case, g: BoxGeometry | BeachGeometry) -> CaseEstimate:
     cell = g.dx * g.dz / (2 if n.lattice == 2 else 1)
     fluid = sum(max(f.x_max - f.x_min, 0.0) * max(fill_top(f, g.dz, n.h_SWL) - max(f.z_min, 0.0), 0.0)
                 for f, _ in _fills(g)) / cell  # fmt: skip
-    return CaseEstimate(boundary, 0, 0, round(fluid), exact=False,
-                        note="too many to count: fill areas and wall lengths over the particle spacing")
+    return CaseEstimate(
+        boundary,
+        0,
+        0,
+        round(fluid),
+        exact=False,
+        note="too many to count: fill areas and wall lengths over the particle spacing",
+    )
 
 
 def check_size(

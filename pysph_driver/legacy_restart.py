@@ -42,8 +42,8 @@ __all__ = ["LegacyRestart", "legacy_restart", "restart_particles"]
 class LegacyRestart:
     """Where a legacy restart continues from."""
 
-    record: Restart                  #: the RESTART file
-    dt_rows: list[list[float]]       #: DT rows kept (modes 1 and 3), in order
+    record: Restart  #: the RESTART file
+    dt_rows: list[list[float]]  #: DT rows kept (modes 1 and 3), in order
 
 
 def legacy_restart(case_dir: Path, indat: Indat, overwrite: bool) -> LegacyRestart | None:
@@ -64,11 +64,14 @@ def legacy_restart(case_dir: Path, indat: Indat, overwrite: bool) -> LegacyResta
     path = case_dir / "RESTART"
     if mode in (1, 3):
         if overwrite:
-            raise RunDirectoryError(f"{case_dir}: i_restartRun = {mode} continues the earlier run's outputs; "
-                                    "--overwrite would remove them (set i_restartRun to 0 for a new run)")
+            raise RunDirectoryError(
+                f"{case_dir}: i_restartRun = {mode} continues the earlier run's outputs; "
+                "--overwrite would remove them (set i_restartRun to 0 for a new run)"
+            )
         if not path.is_file():
-            raise InputPathError(f"{case_dir}: i_restartRun = {mode} needs the RESTART file of an "
-                                 "earlier run")
+            raise InputPathError(
+                f"{case_dir}: i_restartRun = {mode} needs the RESTART file of an earlier run"
+            )
     elif mode != 2 or overwrite or not path.is_file():
         return None
     record = read_restart(path)
@@ -76,12 +79,19 @@ def legacy_restart(case_dir: Path, indat: Indat, overwrite: bool) -> LegacyResta
         return None  # the generator's zero RESTART: a new run
     bodies = case_dir / "Floating_Bodies.txt"
     if bodies.is_file() and read_floating_bodies(bodies).iopt_FloatingBodies == 1:
-        raise UnsupportedOptionError(case_dir / "INDAT", 37, (
-            "an SPHysics restart with floating bodies (from Floating_Bodies.RESTART) is not supported yet; "
-            "`sphdrive run --resume RUNDIR` continues such a run exactly"))
+        raise UnsupportedOptionError(
+            case_dir / "INDAT",
+            37,
+            (
+                "an SPHysics restart with floating bodies (from Floating_Bodies.RESTART) "
+                "is not supported yet; "
+                "`sphdrive run --resume RUNDIR` continues such a run exactly"
+            ),
+        )
     if record.itime > 0 and not (case_dir / f"PART_{record.ngrab:04d}").is_file():
-        raise InputPathError(f"{case_dir}: RESTART names PART_{record.ngrab:04d} (step {record.itime}), "
-                             "which is missing")
+        raise InputPathError(
+            f"{case_dir}: RESTART names PART_{record.ngrab:04d} (step {record.itime}), which is missing"
+        )
     rows: list[list[float]] = []
     if mode in (1, 3) and (case_dir / "DT").is_file():
         log = read_dt(case_dir / "DT")
@@ -101,8 +111,9 @@ def restart_particles(
     rec = restart.record
     if rec.itime == 0:
         return ipart
-    part = read_particle_file(case_dir / f"PART_{rec.ngrab:04d}", nb=ipart.nb, nbf=ipart.nbf,
-                              nbfm=ipart.nbfm, n_particles=indat.np)
+    part = read_particle_file(
+        case_dir / f"PART_{rec.ngrab:04d}", nb=ipart.nb, nbf=ipart.nbf, nbfm=ipart.nbfm, n_particles=indat.np
+    )
     if compat_piston:
         return part
     cols = {c: np.array(getattr(part, c)) for c in ("x", "z", "u", "w", "rho", "p", "mass")}

@@ -50,7 +50,7 @@ except ImportError as exc:  # pragma: no cover - depends on the installation
         "install the package with `pip install .` (needs gfortran): " + str(exc)
     ) from exc
 
-_api = _wrap.sph_api        # life cycle, time loop, motion
+_api = _wrap.sph_api  # life cycle, time loop, motion
 _data = _wrap.sph_api_data  # configuration, fields, status, utilities
 
 
@@ -70,10 +70,34 @@ _CONFIG_INT = _names(3)
 _CONFIG_REAL = _names(4)
 
 STATE_ARRAYS: tuple[str, ...] = (
-    "x", "z", "u", "w", "rho", "p", "mass", "cs", "te", "iflag",
-    "dudt", "dwdt", "drhodt", "dtedt", "xcor", "zcor",
-    "dudx", "dudz", "dwdx", "dwdz", "vort", "sps_xx", "sps_xz", "sps_zz",
-    "l11", "l12", "l21", "l22",
+    "x",
+    "z",
+    "u",
+    "w",
+    "rho",
+    "p",
+    "mass",
+    "cs",
+    "te",
+    "iflag",
+    "dudt",
+    "dwdt",
+    "drhodt",
+    "dtedt",
+    "xcor",
+    "zcor",
+    "dudx",
+    "dudz",
+    "dwdx",
+    "dwdz",
+    "vort",
+    "sps_xx",
+    "sps_xz",
+    "sps_zz",
+    "l11",
+    "l12",
+    "l21",
+    "l22",
 )
 """Per-particle arrays of the Fortran state (`Solver.field`, `Solver.set_field`)."""
 
@@ -307,9 +331,13 @@ class Solver:
                 raise SolverError(
                     f"NORMALS.init has {len(normals.i_minus1)} rows for {particles.nb} boundary particles"
                 )
-            _call(_data.set_boundary_pointers, h, particles.nb,
-                  np.ascontiguousarray(normals.i_minus1, dtype=np.int32),
-                  np.ascontiguousarray(normals.i_plus1, dtype=np.int32))
+            _call(
+                _data.set_boundary_pointers,
+                h,
+                particles.nb,
+                np.ascontiguousarray(normals.i_minus1, dtype=np.int32),
+                np.ascontiguousarray(normals.i_plus1, dtype=np.int32),
+            )
         _call(_api.api_initialise, h)
         if paddle is not None:
             self._set_paddle(paddle)
@@ -317,8 +345,16 @@ class Solver:
             _call(_api.set_gate, h, gate.first, gate.last, gate.vx, gate.vz, gate.t0, gate.zmax)
         if wedge is not None:
             t = np.ascontiguousarray(wedge.table, dtype=np.float64)
-            _call(_api.set_wedge, h, wedge.first, wedge.last, float(wedge.slope), len(t), t[:, 0].copy(),
-                  t[:, 1].copy())
+            _call(
+                _api.set_wedge,
+                h,
+                wedge.first,
+                wedge.last,
+                float(wedge.slope),
+                len(t),
+                t[:, 0].copy(),
+                t[:, 1].copy(),
+            )
         self.n_bodies = 0
         if bodies is not None and bodies.iopt_FloatingBodies == 1 and bodies.bodies:
             self._set_bodies(bodies)
@@ -330,8 +366,20 @@ class Solver:
             return np.array([float(getattr(x, name)) for x in b])
 
         last = np.array([x.nb_FB for x in b], dtype=np.int32)
-        _call(_api.set_floating_bodies, self._handle, len(b), last, col("bigMass"), col("bigInertiaYY"),
-              col("friction_coeff"), col("Box_XC"), col("Box_ZC"), col("bigU"), col("bigW"), col("bigOmega"))
+        _call(
+            _api.set_floating_bodies,
+            self._handle,
+            len(b),
+            last,
+            col("bigMass"),
+            col("bigInertiaYY"),
+            col("friction_coeff"),
+            col("Box_XC"),
+            col("Box_ZC"),
+            col("bigU"),
+            col("bigW"),
+            col("bigOmega"),
+        )
         self.n_bodies = len(b)
 
     def body_state(self) -> NDArray[np.float64]:
@@ -359,10 +407,20 @@ class Solver:
             out[: len(values)] = values
             return out
 
-        _call(_api.set_paddle, self._handle, paddle.paddle_type, paddle.first, paddle.last, paddle.paddle_swl,
-              paddle.flap_length, paddle.stroke, len(paddle.period) if paddle.paddle_type != 3 else n,
-              arr(paddle.amplitude), arr(paddle.period) if paddle.paddle_type != 3 else np.ones(n),
-              arr(paddle.twinitial))
+        _call(
+            _api.set_paddle,
+            self._handle,
+            paddle.paddle_type,
+            paddle.first,
+            paddle.last,
+            paddle.paddle_swl,
+            paddle.flap_length,
+            paddle.stroke,
+            len(paddle.period) if paddle.paddle_type != 3 else n,
+            arr(paddle.amplitude),
+            arr(paddle.period) if paddle.paddle_type != 3 else np.ones(n),
+            arr(paddle.twinitial),
+        )
         if paddle.paddle_type == 3 and paddle.table is not None:
             t = np.ascontiguousarray(paddle.table, dtype=np.float64)
             _call(_api.set_paddle_table, self._handle, len(t), t[:, 0].copy(), t[:, 1].copy(), t[:, 2].copy())

@@ -101,10 +101,16 @@ def paddle_from_wavemaker(wm: Wavemaker, case_dir: Path | None = None) -> Paddle
         base = case_dir if case_dir is not None else Path(".")
         table = read_paddle_table(base / wm.paddle_fileName)
     return PaddleMotion(
-        paddle_type=wm.i_paddleType, first=wm.nwavemaker_ini, last=wm.nwavemaker_end,
-        amplitude=tuple(c.A_wavemaker for c in comps), period=tuple(c.Period for c in comps),
-        twinitial=tuple(c.twinitial for c in comps), paddle_swl=wm.paddle_SWL,
-        flap_length=wm.flap_length, stroke=wm.stroke, table=table,
+        paddle_type=wm.i_paddleType,
+        first=wm.nwavemaker_ini,
+        last=wm.nwavemaker_end,
+        amplitude=tuple(c.A_wavemaker for c in comps),
+        period=tuple(c.Period for c in comps),
+        twinitial=tuple(c.twinitial for c in comps),
+        paddle_swl=wm.paddle_SWL,
+        flap_length=wm.flap_length,
+        stroke=wm.stroke,
+        table=table,
     )
 
 

@@ -143,8 +143,13 @@ class GaugeRecorder:
         try:
             ds.setncatts(cf.global_attributes(feature_type, metadata, extra=extra, history=history))
             strlen = max(len(n) for n in s.names)
-            sizes = {"time": None, "gauge": s.n_gauges, cf.NAME_STRLEN: strlen, "z": s.z.size,
-                     cf.OUTPUT_STRLEN: cf.OUTPUT_STRLEN_SIZE}
+            sizes = {
+                "time": None,
+                "gauge": s.n_gauges,
+                cf.NAME_STRLEN: strlen,
+                "z": s.z.size,
+                cf.OUTPUT_STRLEN: cf.OUTPUT_STRLEN_SIZE,
+            }
             used = {d for spec in specs for d in spec.dims}
             for dim, size in sizes.items():
                 if dim in used:

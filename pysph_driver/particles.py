@@ -75,9 +75,7 @@ class ParticleSet:
         return np.column_stack([getattr(self, c) for c in COLUMNS])
 
     @classmethod
-    def from_table(
-        cls, table: FloatArray, nb: int, nbf: int, nbfm: int | None = None
-    ) -> ParticleSet:
+    def from_table(cls, table: FloatArray, nb: int, nbf: int, nbfm: int | None = None) -> ParticleSet:
         """Build from an ``(np, 7)`` array in IPART column order."""
         t = np.asarray(table, dtype=np.float64)
         x, z, u, w, rho, p, mass = (t[:, i].copy() for i in range(7))

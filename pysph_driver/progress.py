@@ -24,8 +24,13 @@ class Progress:
         Prefix of the plain lines (e.g. ``"settling: "``).
     """
 
-    def __init__(self, tmax: float, enabled: bool | None = None, log: Callable[[str], None] | None = None,
-                 label: str = "") -> None:
+    def __init__(
+        self,
+        tmax: float,
+        enabled: bool | None = None,
+        log: Callable[[str], None] | None = None,
+        label: str = "",
+    ) -> None:
         self.tmax = tmax
         self.log = log
         self.label = label
@@ -37,8 +42,12 @@ class Progress:
         if self.enabled and self.tty:
             from tqdm import tqdm
 
-            self._bar = tqdm(total=tmax, unit="s sim", bar_format=(
-                "{l_bar}{bar}| {n:.3f}/{total:.3f} s [{elapsed}<{remaining}{postfix}]"), file=sys.stderr)
+            self._bar = tqdm(
+                total=tmax,
+                unit="s sim",
+                bar_format=("{l_bar}{bar}| {n:.3f}/{total:.3f} s [{elapsed}<{remaining}{postfix}]"),
+                file=sys.stderr,
+            )
 
     def update(self, sim_time: float, steps: int) -> None:
         """Report that the run has reached ``sim_time`` after ``steps`` steps."""
@@ -54,8 +63,10 @@ class Progress:
         if decile > self._last_line:
             self._last_line = decile
             eta = max(wall * (self.tmax - sim_time) / sim_time, 0.0) if sim_time > 0 else float("nan")
-            line = (f"{self.label}t = {sim_time:.4f} / {self.tmax:.4f} s, {steps} steps, {rate:.0f} steps/s, "
-                    f"ETA {eta:.0f} s")
+            line = (
+                f"{self.label}t = {sim_time:.4f} / {self.tmax:.4f} s, {steps} steps, {rate:.0f} steps/s, "
+                f"ETA {eta:.0f} s"
+            )
             if self.log is not None:
                 self.log(line)
             if self.enabled and self._bar is None:

@@ -78,8 +78,11 @@ class Manifest:
             if not new and self.path.exists():
                 return
             self._names |= new
-            atomic_write_text(self.path, json.dumps(
-                {"written_by": "sphdrive", "files": sorted(self._names | {MANIFEST})}, indent=1) + "\n")
+            atomic_write_text(
+                self.path,
+                json.dumps({"written_by": "sphdrive", "files": sorted(self._names | {MANIFEST})}, indent=1)
+                + "\n",
+            )
 
     @property
     def names(self) -> frozenset[str]:
@@ -107,12 +110,15 @@ def _refuse_protected(directory: Path, protect: Iterable[Path]) -> None:
     cwd = Path.cwd().resolve()
     if _is_within(cwd, resolved):
         what = "the current directory" if cwd == resolved else "a folder above the current directory"
-        raise RunDirectoryError(f"{directory} is {what}; sphdrive will not replace it, choose a new "
-                                "directory for the run")
+        raise RunDirectoryError(
+            f"{directory} is {what}; sphdrive will not replace it, choose a new directory for the run"
+        )
     for path in protect:
         if _is_within(Path(path).resolve(), resolved):
-            raise RunDirectoryError(f"{directory} holds {path}, an input of this run; sphdrive will not "
-                                    "replace it, choose a new directory for the run")
+            raise RunDirectoryError(
+                f"{directory} holds {path}, an input of this run; sphdrive will not "
+                "replace it, choose a new directory for the run"
+            )
 
 
 def _removable(
@@ -157,14 +163,18 @@ def prepare_output_dir(directory: Path | str, overwrite: bool, protect: Iterable
         entries = sorted(os.listdir(directory))
         if entries:
             if not overwrite:
-                raise RunDirectoryError(f"{directory} exists and is not empty; choose another directory "
-                                        "or pass --overwrite to replace the earlier run's files")
+                raise RunDirectoryError(
+                    f"{directory} exists and is not empty; choose another directory "
+                    "or pass --overwrite to replace the earlier run's files"
+                )
             _refuse_protected(directory, protect)
             own, other = _removable(directory, entries, frozenset(read_manifest(directory)))
             if other:
                 shown = ", ".join(other[:5]) + (f" and {len(other) - 5} more" if len(other) > 5 else "")
-                raise RunDirectoryError(f"{directory} holds files that sphdrive did not write ({shown}); "
-                                        "nothing was deleted, choose a new directory for the run")
+                raise RunDirectoryError(
+                    f"{directory} holds files that sphdrive did not write ({shown}); "
+                    "nothing was deleted, choose a new directory for the run"
+                )
             _check_writable(directory)
             for name in own:
                 (directory / name).unlink(missing_ok=True)
@@ -202,8 +212,11 @@ def require_input_dir(directory: Path | str, needs: Iterable[str] = ("INDAT",)) 
 
 def stale_outputs(directory: Path) -> list[str]:
     """The files of an earlier run's outputs in ``directory`` (`OUTPUT_NAMES`), sorted."""
-    return sorted(n for n in os.listdir(directory)
-                  if (OUTPUT_NAMES.fullmatch(n) or _TEMPORARY.fullmatch(n)) and (directory / n).is_file())
+    return sorted(
+        n
+        for n in os.listdir(directory)
+        if (OUTPUT_NAMES.fullmatch(n) or _TEMPORARY.fullmatch(n)) and (directory / n).is_file()
+    )
 
 
 def remove_outputs(directory: Path, overwrite: bool) -> None:
@@ -218,8 +231,10 @@ def remove_outputs(directory: Path, overwrite: bool) -> None:
     old = stale_outputs(directory)
     if old and not overwrite:
         shown = ", ".join(old[:4]) + (f" and {len(old) - 4} more" if len(old) > 4 else "")
-        raise RunDirectoryError(f"{directory} holds the outputs of an earlier run ({shown}); pass "
-                                "--overwrite to replace them or -o DIR to write the new run elsewhere")
+        raise RunDirectoryError(
+            f"{directory} holds the outputs of an earlier run ({shown}); pass "
+            "--overwrite to replace them or -o DIR to write the new run elsewhere"
+        )
     _check_writable(directory)
     for name in old:
         (directory / name).unlink(missing_ok=True)

@@ -33,8 +33,18 @@ if TYPE_CHECKING:  # the gauge code (netCDF4) is imported only by runs with gaug
 GAUGE_SUFFIX = ".gauges.csv"
 
 # The legacy inputs of a case directory that `solve -o` copies into the new run directory.
-_CASE_INPUTS = ("INDAT", "IPART", "NORMALS.init", "wavemaker", "gate", "obstacle", "matlabin",
-                "Floating_Bodies.txt", "Tsunami_Landslide.txt", "Benchmark_4_run30.txt")
+_CASE_INPUTS = (
+    "INDAT",
+    "IPART",
+    "NORMALS.init",
+    "wavemaker",
+    "gate",
+    "obstacle",
+    "matlabin",
+    "Floating_Bodies.txt",
+    "Tsunami_Landslide.txt",
+    "Benchmark_4_run30.txt",
+)
 
 
 def _copy_into(source: Path, run_dir: Path, manifest: Manifest) -> Path:
@@ -62,8 +72,12 @@ def default_gauges(case_file: Path) -> Path | None:
 
 
 def gauge_sampler(
-    gauges_path: Path, indat: Indat, particles: ParticleSet, paddle_x: float | None,
-    still_water_level: float | None = None, what: str = "filled",
+    gauges_path: Path,
+    indat: Indat,
+    particles: ParticleSet,
+    paddle_x: float | None,
+    still_water_level: float | None = None,
+    what: str = "filled",
 ) -> GaugeSampler:
     """The `GaugeSampler` of a gauge file; raises `GaugeError` for gauges outside the flume.
 
@@ -76,8 +90,14 @@ def gauge_sampler(
     return still_water_sampler(gauges, indat, particles, still_water_level, what=what)
 
 
-def gauge_recorder(sampler: GaugeSampler, indat: Indat, run_dir: Path, append_after: int | None = None,
-                   settle_time: float = 0.0, wavemaker: Wavemaker | None = None) -> GaugeRecorder:
+def gauge_recorder(
+    sampler: GaugeSampler,
+    indat: Indat,
+    run_dir: Path,
+    append_after: int | None = None,
+    settle_time: float = 0.0,
+    wavemaker: Wavemaker | None = None,
+) -> GaugeRecorder:
     """An in-situ `GaugeRecorder` writing ``gauges.nc`` and ``gauges_profiles.nc`` in ``run_dir``.
 
     ``settle_time`` (a settled start, `pysph_driver.settle`) is written with INDAT's
@@ -91,14 +111,28 @@ def gauge_recorder(sampler: GaugeSampler, indat: Indat, run_dir: Path, append_af
     if wavemaker is None and (run_dir / "wavemaker").is_file():
         wavemaker = read_wavemaker(run_dir / "wavemaker")
     metadata = {**metadata_from(indat), "settle_time": float(settle_time)}
-    return GaugeRecorder(run_dir / "gauges.nc", run_dir / "gauges_profiles.nc", sampler, metadata,
-                         append_after=append_after, attributes=paddle_attributes(wavemaker))
+    return GaugeRecorder(
+        run_dir / "gauges.nc",
+        run_dir / "gauges_profiles.nc",
+        sampler,
+        metadata,
+        append_after=append_after,
+        attributes=paddle_attributes(wavemaker),
+    )
 
 
-def _start(indat: Indat, particles: ParticleSet, run_dir: Path, setup: RunSetup, gauges: Path | None,
-           paddle_x: float | None, still_water_level: float | None, sampler: GaugeSampler | None,
-           threads: int | None,
-           progress: bool | None) -> tuple[ParticleSet, RunSetup]:
+def _start(
+    indat: Indat,
+    particles: ParticleSet,
+    run_dir: Path,
+    setup: RunSetup,
+    gauges: Path | None,
+    paddle_x: float | None,
+    still_water_level: float | None,
+    sampler: GaugeSampler | None,
+    threads: int | None,
+    progress: bool | None,
+) -> tuple[ParticleSet, RunSetup]:
     """Settle (if asked), then the gauges: the initial particles and the completed set-up of a new run."""
     from .settle import settle
 
@@ -113,8 +147,9 @@ def _start(indat: Indat, particles: ParticleSet, run_dir: Path, setup: RunSetup,
     return particles, setup
 
 
-def _solve_logged(run_dir: Path, manifest: Manifest, early: list,
-                  call: Callable[[RunLog], RunSummary]) -> RunSummary:
+def _solve_logged(
+    run_dir: Path, manifest: Manifest, early: list, call: Callable[[RunLog], RunSummary]
+) -> RunSummary:
     """``call(log)`` with ``run.log`` of ``run_dir`` open (appended), the ``early`` warnings first."""
     manifest.add([RUN_LOG])
     with RunLog(run_dir / RUN_LOG) as log, log.warnings_logged():
@@ -130,8 +165,9 @@ def read_ipart(case_dir: Path, indat: Indat) -> ParticleSet:
         from .legacy.objects import read_floating_bodies
 
         nbfm = read_floating_bodies(case_dir / "Floating_Bodies.txt").nbfm or indat.nbf
-    return read_particle_file(case_dir / "IPART", nb=indat.nb, nbf=indat.nbf, nbfm=max(nbfm, indat.nbf),
-                              n_particles=indat.np)
+    return read_particle_file(
+        case_dir / "IPART", nb=indat.nb, nbf=indat.nbf, nbfm=max(nbfm, indat.nbf), n_particles=indat.np
+    )
 
 
 def _setup_for_directory(case_dir: Path, indat: Indat, zmax: float) -> RunSetup:
@@ -224,8 +260,9 @@ def solve_directory(
     indat = read_indat(case_dir / "INDAT")
     check_directory_supported(case_dir, indat)
     if indat.i_restartRun in (1, 3) and output is None and controls is not None and controls.settle_time > 0:
-        raise InputPathError("a settled start (--settle) cannot be combined with an SPHysics restart "
-                             "(i_restartRun 1 or 3)")
+        raise InputPathError(
+            "a settled start (--settle) cannot be combined with an SPHysics restart (i_restartRun 1 or 3)"
+        )
     restart = legacy_restart(case_dir, indat, overwrite) if output is None else None
     if output is None and restart is None:
         remove_outputs(case_dir, overwrite)
@@ -238,8 +275,9 @@ def solve_directory(
     generated = particles  # IPART: the still water of the gauges' default level
     if restart is not None:
         piston = setup.paddle is not None and setup.paddle.paddle_type == 1
-        particles = restart_particles(case_dir, indat, particles, restart,
-                                      compat_piston=sphysics_compat and piston)
+        particles = restart_particles(
+            case_dir, indat, particles, restart, compat_piston=sphysics_compat and piston
+        )
     setup.controls = controls or RunControls()
     gauges_path = Path(gauges) if gauges is not None else None
     paddle_x = paddle_mean_x(case_dir)
@@ -256,10 +294,21 @@ def solve_directory(
 
     def call(log: RunLog) -> RunSummary:
         setup.log = log
-        start, _ = _start(indat, particles, case_dir, setup, gauges_path, paddle_x, still_water_level,
-                          sampler, threads, progress)
-        return solve(indat, start, case_dir, setup, tmax=tmax, threads=threads, progress=progress,
-                     legacy=restart)
+        start, _ = _start(
+            indat,
+            particles,
+            case_dir,
+            setup,
+            gauges_path,
+            paddle_x,
+            still_water_level,
+            sampler,
+            threads,
+            progress,
+        )
+        return solve(
+            indat, start, case_dir, setup, tmax=tmax, threads=threads, progress=progress, legacy=restart
+        )
 
     return _solve_logged(case_dir, Manifest(case_dir), early, call)
 
@@ -330,9 +379,15 @@ def run_case(
     case = parse_case_file(case_file)
     check_case_supported(case)
     if case.numerics.i_restartRun in (1, 3):
-        raise UnsupportedOptionError(case_file, case.line_of("i_restartRun"), (
-            f"i_restartRun = {case.numerics.i_restartRun} restarts an earlier run in its own directory: "
-            "set it in that run's INDAT and use `sphdrive solve RUNDIR` (or `sphdrive run --resume RUNDIR`)"))
+        raise UnsupportedOptionError(
+            case_file,
+            case.line_of("i_restartRun"),
+            (
+                f"i_restartRun = {case.numerics.i_restartRun} restarts an earlier run in its own directory: "
+                "set it in that run's INDAT and use `sphdrive solve RUNDIR` "
+                "(or `sphdrive run --resume RUNDIR`)"
+            ),
+        )
     estimate = check_case_size(case, max_particles)
     with held_warnings() as early:
         for text in case_warnings(case, estimate):
@@ -350,8 +405,9 @@ def run_case(
             level = generated.indat.h_SWL if settling and still_water_level is None else still_water_level
             sampler = gauge_sampler(gauges_path, generated.indat, generated.particles, paddle_x, level)
     protect = [p for p in (case_file, gauges_path, generated.paddle_file) if p is not None]
-    run_dir = prepare_output_dir(Path(run_dir) if run_dir else Path("runs") / case_file.stem, overwrite,
-                                 protect=protect)
+    run_dir = prepare_output_dir(
+        Path(run_dir) if run_dir else Path("runs") / case_file.stem, overwrite, protect=protect
+    )
     manifest = Manifest(run_dir)
     _copy_into(case_file, run_dir, manifest)
     manifest.add(write_case_directory(generated, run_dir))
@@ -365,8 +421,18 @@ def run_case(
 
     def call(log: RunLog) -> RunSummary:
         setup.log = log
-        start, _ = _start(generated.indat, generated.particles, run_dir, setup, gauges_path, paddle_x,
-                          still_water_level, sampler, threads, progress)
+        start, _ = _start(
+            generated.indat,
+            generated.particles,
+            run_dir,
+            setup,
+            gauges_path,
+            paddle_x,
+            still_water_level,
+            sampler,
+            threads,
+            progress,
+        )
         return solve(generated.indat, start, run_dir, setup, tmax=tmax, threads=threads, progress=progress)
 
     return _solve_logged(run_dir, manifest, early, call)
@@ -408,8 +474,10 @@ def resume_run(
         tmax = cp.tmax if cp.time < cp.tmax else indat.tmax
     tmax = float(tmax)
     if not tmax > cp.time:
-        raise RunDirectoryError(f"{run_dir}: the run already reached t = {cp.time:.6g} s "
-                                f"(tmax {cp.tmax:g} s); give a larger --tmax to continue it")
+        raise RunDirectoryError(
+            f"{run_dir}: the run already reached t = {cp.time:.6g} s "
+            f"(tmax {cp.tmax:g} s); give a larger --tmax to continue it"
+        )
     check_directory_supported(run_dir, indat)
     particles = read_ipart(run_dir, indat)
     setup = _setup_for_directory(run_dir, indat, zmax=indat.vlz)
@@ -419,20 +487,34 @@ def resume_run(
         require_vtk()
     setup.controls = RunControls.from_dict(cp.controls)
     if cp.gauge_file is not None:
-        sampler = gauge_sampler(run_dir / cp.gauge_file, indat, particles, paddle_mean_x(run_dir),
-                                cp.still_water_level)
+        sampler = gauge_sampler(
+            run_dir / cp.gauge_file, indat, particles, paddle_mean_x(run_dir), cp.still_water_level
+        )
         setup.gauge_file, setup.still_water_level = cp.gauge_file, cp.still_water_level
-        setup.gauge_recorder = gauge_recorder(sampler, indat, run_dir, append_after=cp.loop.gauge_records,
-                                              settle_time=setup.controls.settle_time)
-    later = [p for p in run_dir.iterdir() if p.name in ("EPART", "EPART.vtp") or (
-        p.name[:5] in ("PART_", "VORT_") and p.name[5:].removesuffix(".vtp").isdigit()
-        and int(p.name[5:].removesuffix(".vtp")) > cp.loop.ngrab)]
+        setup.gauge_recorder = gauge_recorder(
+            sampler,
+            indat,
+            run_dir,
+            append_after=cp.loop.gauge_records,
+            settle_time=setup.controls.settle_time,
+        )
+    later = [
+        p
+        for p in run_dir.iterdir()
+        if p.name in ("EPART", "EPART.vtp")
+        or (
+            p.name[:5] in ("PART_", "VORT_")
+            and p.name[5:].removesuffix(".vtp").isdigit()
+            and int(p.name[5:].removesuffix(".vtp")) > cp.loop.ngrab
+        )
+    ]
     for path in later:  # outputs of the earlier run after its checkpoint
         path.unlink()
 
     def call(log: RunLog) -> RunSummary:
         setup.log = log
-        return solve(indat, particles, run_dir, setup, tmax=tmax, threads=threads, progress=progress,
-                     resume=cp)
+        return solve(
+            indat, particles, run_dir, setup, tmax=tmax, threads=threads, progress=progress, resume=cp
+        )
 
     return _solve_logged(run_dir, Manifest(run_dir), [], call)

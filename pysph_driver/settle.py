@@ -32,7 +32,11 @@ __all__ = ["settle"]
 
 
 def settle(
-    indat: Indat, particles: ParticleSet, setup: RunSetup, *, threads: int | None = None,
+    indat: Indat,
+    particles: ParticleSet,
+    setup: RunSetup,
+    *,
+    threads: int | None = None,
     progress: bool | None = None,
 ) -> tuple[ParticleSet, int]:
     """The particles after ``setup.controls.settle_time`` simulated seconds with the boundaries at rest.
@@ -62,14 +66,17 @@ def settle(
     """
     settle_time, log = setup.controls.settle_time, setup.log
     if setup.bodies is not None and getattr(setup.bodies, "iopt_FloatingBodies", 0) == 1:
-        raise InputPathError("a settled start (--settle) is not supported with floating bodies: their "
-                             "state in Floating_Bodies.txt would no longer match the settled particles")
+        raise InputPathError(
+            "a settled start (--settle) is not supported with floating bodies: their "
+            "state in Floating_Bodies.txt would no longer match the settled particles"
+        )
     if log is not None:
         log.line(f"settling: {settle_time:g} s with the paddle, gate and wedge at rest")
     config = SolverConfig.from_indat(indat, **setup.config_overrides)
     kernel_thread = KernelThread(get_num_threads() if threads is None else threads)
-    bar = Progress(settle_time, enabled=progress, log=log.line if log is not None else None,
-                   label="settling: ")
+    bar = Progress(
+        settle_time, enabled=progress, log=log.line if log is not None else None, label="settling: "
+    )
     try:
         settler = Solver(config, particles, normals=setup.normals)
         stop = StopSignals(settler.request_stop)

@@ -134,8 +134,11 @@ class RunSummary:
             f"{self.wall_s_per_sim_s:.1f} s per simulated s; "
             f"{100 * self.python_share:.1f} % outside the kernel)\n"
             f"particles lost: {self.particles_lost}"
-            + (f"\nsettled start : {self.settle_time:g} s ({self.settle_steps} steps) before t = 0"
-               if self.settle_time > 0 else "")
+            + (
+                f"\nsettled start : {self.settle_time:g} s ({self.settle_steps} steps) before t = 0"
+                if self.settle_time > 0
+                else ""
+            )
         )
 
 
@@ -196,6 +199,7 @@ class StopSignals:
             for sig, handler in old.items():
                 signal.signal(sig, handler)
 
+
 class OutputWriter:
     """One background thread that writes the output files in submission order.
 
@@ -222,6 +226,7 @@ class OutputWriter:
         """Submit the queued tasks as one, after those submitted before."""
         batch, self._batch = self._batch, []
         if batch:
+
             def run_batch() -> None:
                 for task in batch:
                     task()
@@ -333,14 +338,23 @@ def solve(
     kernel_thread = KernelThread(get_num_threads())
     try:
         settle_steps = resume.settle_steps if resume is not None else setup.settle_steps
-        solver = Solver(config, particles, normals=setup.normals, paddle=setup.paddle, gate=setup.gate,
-                        bodies=setup.bodies, wedge=setup.wedge)  # type: ignore[arg-type]
+        solver = Solver(
+            config,
+            particles,
+            normals=setup.normals,
+            paddle=setup.paddle,
+            gate=setup.gate,
+            bodies=setup.bodies,  # type: ignore[arg-type]
+            wedge=setup.wedge,
+        )
         loop = LoopState()
         if resume is not None:
             if resume.config != asdict(config):
                 changed = sorted(k for k in resume.config if resume.config.get(k) != asdict(config).get(k))
-                raise RunDirectoryError(f"{run_dir}: the inputs differ from those of the checkpoint "
-                                        f"({', '.join(changed) or 'fields'}); it cannot be resumed")
+                raise RunDirectoryError(
+                    f"{run_dir}: the inputs differ from those of the checkpoint "
+                    f"({', '.join(changed) or 'fields'}); it cannot be resumed"
+                )
             solver.restore(resume.real, resume.integer)
             loop = resume.loop
         elif legacy is not None:
@@ -354,9 +368,16 @@ def solve(
         raise
     history = [loop.body_history]  # MovingBodyHistory.out so far
     summary = RunSummary(
-        run_dir=str(run_dir), np=particles.np, nb=particles.nb, n_fluid=particles.n_fluid,
-        threads=get_num_threads(), tmax=tmax, resumed_from=resume.time if resume is not None else None,
-        controls=controls.to_dict(), settle_time=controls.settle_time, settle_steps=settle_steps,
+        run_dir=str(run_dir),
+        np=particles.np,
+        nb=particles.nb,
+        n_fluid=particles.n_fluid,
+        threads=get_num_threads(),
+        tmax=tmax,
+        resumed_from=resume.time if resume is not None else None,
+        controls=controls.to_dict(),
+        settle_time=controls.settle_time,
+        settle_steps=settle_steps,
         still_water_level=getattr(getattr(setup.gauge_recorder, "sampler", None), "still_water_level", None),
     )
     summary.files = list(loop.files)
@@ -381,6 +402,7 @@ def solve(
     initial_records = 1 if recorder is not None else 0
     gauge_last: list[float | None] = [None]  # time of the last gauge record (main thread)
     if recorder is not None and resume is None:
+
         def record_initial(gauges: GaugeRecorder = recorder, t: float = solver.time) -> None:
             gauges.record(t, particles, "IPART" if legacy is None else "RESTART")
 
@@ -393,10 +415,12 @@ def solve(
     kernel = [0.0]  # wall time inside the Fortran time loop
     if log is not None:
         what = f"resumed from t = {resume.time:.6g} s" if resume is not None else "started"
-        log.line(f"sphdrive {__version__}: run {what}, {particles.np} particles, {summary.threads} "
-                 f"thread(s), to t = {tmax:g} s; PART every {out:g} s"
-                 + ("" if controls.part_files else " (not written: --no-part)")
-                 + (f", gauges every {gauge_dt:g} s" if recorder is not None else ""))
+        log.line(
+            f"sphdrive {__version__}: run {what}, {particles.np} particles, {summary.threads} "
+            f"thread(s), to t = {tmax:g} s; PART every {out:g} s"
+            + ("" if controls.part_files else " (not written: --no-part)")
+            + (f", gauges every {gauge_dt:g} s" if recorder is not None else "")
+        )
 
     def timed_advance(t_end: float, max_steps: int = 2**31 - 1) -> int:
         t0 = _time.perf_counter()
@@ -447,7 +471,7 @@ def solve(
             if vort is not None:
                 write_vort(run_dir / f"VORT_{ngrab:04d}", vort)
             if bodies is not None:  # docs/spec/formats.md §misc-outputs: rewritten at every output, like the
-            # original
+                # original
                 manifest.add([BODIES_RESTART, BODY_HISTORY])
                 write_floating_bodies_restart(run_dir / BODIES_RESTART, setup.bodies, bodies)  # type: ignore
                 write_body_history(run_dir / BODY_HISTORY, history_text)
@@ -475,16 +499,31 @@ def solve(
     def take_checkpoint() -> None:
         # The whole run state between two steps, with the output loop's state (no EPART row).
         state = solver.checkpoint()
-        after = LoopState(ngrab=ngrab, t_energy=t_energy, dt_rows=[list(map(float, r)) for r in dt_rows],
-                          energy_rows=[list(map(float, row)) for row in energy_rows],
-                          files=[f for f in summary.files if f.startswith("PART_")],
-                          gauge_records=summary.gauge_records, body_history=history[0],
-                          detail=[detail.t_last, detail.count, detail.last_step],
-                          vtk=[[t, n] for t, n in vtk.entries])
-        checkpoint = Checkpoint(real=state[0], integer=state[1], loop=after, config=asdict(config),
-                                time=solver.time, itime=solver.itime, tmax=tmax, gauge_file=setup.gauge_file,
-                                still_water_level=summary.still_water_level, vtk=setup.vtk,
-                                controls=controls.to_dict(), settle_steps=settle_steps)
+        after = LoopState(
+            ngrab=ngrab,
+            t_energy=t_energy,
+            dt_rows=[list(map(float, r)) for r in dt_rows],
+            energy_rows=[list(map(float, row)) for row in energy_rows],
+            files=[f for f in summary.files if f.startswith("PART_")],
+            gauge_records=summary.gauge_records,
+            body_history=history[0],
+            detail=[detail.t_last, detail.count, detail.last_step],
+            vtk=[[t, n] for t, n in vtk.entries],
+        )
+        checkpoint = Checkpoint(
+            real=state[0],
+            integer=state[1],
+            loop=after,
+            config=asdict(config),
+            time=solver.time,
+            itime=solver.itime,
+            tmax=tmax,
+            gauge_file=setup.gauge_file,
+            still_water_level=summary.still_water_level,
+            vtk=setup.vtk,
+            controls=controls.to_dict(),
+            settle_steps=settle_steps,
+        )
         summary.checkpoints += 1
         clock.mark()
         writer.add(lambda: write_checkpoint(run_dir / CHECKPOINT, checkpoint))
@@ -494,8 +533,11 @@ def solve(
     clock = CheckpointClock(controls.checkpoint_interval)
     detail = DetailClock(indat.dtrec_det, indat.t_sta_det, indat.t_end_det, t_last=solver.time)
     if loop.detail:  # a resumed run: the detailed-recording clock as at the checkpoint
-        detail.t_last, detail.count, detail.last_step = (loop.detail[0], int(loop.detail[1]),
-                                                         int(loop.detail[2]))
+        detail.t_last, detail.count, detail.last_step = (
+            loop.detail[0],
+            int(loop.detail[1]),
+            int(loop.detail[2]),
+        )
 
     def record_detail() -> None:
         # DETPART comes after the step's PART, filter and ENERGY (docs/spec/clocks.md §loop items 4-7).
@@ -511,8 +553,11 @@ def solve(
                     writer.flush()
                 while solver.time < tmax:
                     t_part = indat.trec_ini + (ngrab + 1) * out if controls.part_files else np.inf
-                    t_gauge = (indat.trec_ini + (summary.gauge_records - initial_records + 1) * gauge_dt
-                               if recorder is not None else np.inf)
+                    t_gauge = (
+                        indat.trec_ini + (summary.gauge_records - initial_records + 1) * gauge_dt
+                        if recorder is not None
+                        else np.inf
+                    )
                     t_energy_next = t_energy + out
                     t_stop = min(t_part, t_gauge, np.nextafter(t_energy_next, np.inf), tmax)
                     t_detail = detail.target(solver.time)
@@ -544,8 +589,8 @@ def solve(
                         record(f"PART_{ngrab:04d}", ngrab, frame)
                         summary.n_part_files = ngrab
                     if gauge_due:
-                        record_gauges(frame, f"PART_{ngrab:04d}" if part_due else "")  # type:
-                        # ignore[arg-type]
+                        assert frame is not None  # taken above for a gauge step
+                        record_gauges(frame, f"PART_{ngrab:04d}" if part_due else "")
                     if energy_due:
                         energy_log = EnergyLog(*np.array(energy_rows).T)
                         writer.add(partial(write_energy, run_dir / "ENERGY", energy_log))
@@ -590,4 +635,3 @@ def solve(
                 log.line(f"run {summary.status}" + (f": {summary.error}" if summary.error else ""))
                 log.line(summary.describe())
     return summary
-

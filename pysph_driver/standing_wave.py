@@ -64,21 +64,45 @@ class StandingWaveCase:
         length = self.wavelength - self.dx  # period = last bed particle + dx
         wall_line = "1.0e-5\t\t\tWall viscosity" if self.boundary == 1 else "1\t\t\tndt_DBCPerform"
         lines = [
-            "0\t\t\tnew run", f"{self.kernel}\t\t\tKernel", "1\t\t\tPredictor-corrector",
+            "0\t\t\tnew run",
+            f"{self.kernel}\t\t\tKernel",
+            "1\t\t\tPredictor-corrector",
             f"{self.density_filter}\t\t\tDensity filter",
             *([f"{self.filter_period}\t\t\tndt_FilterPerform"] if self.density_filter else []),
-            "0\t\t\tKernel correction", f"{self.viscosity}\t\t\tViscosity treatment",
-            "1.0e-6\t\t\tViscosity value", "0\t\t\tVorticity", "1\t\t\tTait",
-            f"{self.depth}\t\t\th_SWL", f"{self.sound_coefficient:g}\t\t\tcoef",
+            "0\t\t\tKernel correction",
+            f"{self.viscosity}\t\t\tViscosity treatment",
+            "1.0e-6\t\t\tViscosity value",
+            "0\t\t\tVorticity",
+            "1\t\t\tTait",
+            f"{self.depth}\t\t\th_SWL",
+            f"{self.sound_coefficient:g}\t\t\tcoef",
             f"{self.boundary}\t\t\tBoundary conditions",
-            wall_line, "1\t\t\tBOX", "1\t\t\tSC", f"{length},{self.depth + 0.3}\t\tLX, LZ",
-            f"{self.dx},{self.dx}\t\tdx, dz", "0\t\t\tbeta", "1,0,0\t\t\tPeriodic X",
-            "0\t\t\tno wall", "0\t\t\tno obstacle", "0\t\t\tno wavemaker", "0\t\t\tno gate",
-            "0\t\t\tno floating body", "2\t\t\tfill rectangles", "0\t\t\tno pressure correction",
-            f"0.0,{length}\t\tXMin, XMax", f"{self.dx},{self.depth}\t\tZMin, ZMax", "0\t\t\tno more regions",
-            "1.0,0.1\t\t\ttmax, out", "0.0\t\t\tfirst output", "0.0005,1.0,-1.0\t\tdetailed recording off",
-            "0.0001,1\t\t\tdt, variable", "0.2\t\t\tCFL", f"{self.h_coefficient}\t\t\th coefficient",
-            "0\t\t\tno Riemann solver", "1\t\t\tgfortran", "2\t\t\tdouble",
+            wall_line,
+            "1\t\t\tBOX",
+            "1\t\t\tSC",
+            f"{length},{self.depth + 0.3}\t\tLX, LZ",
+            f"{self.dx},{self.dx}\t\tdx, dz",
+            "0\t\t\tbeta",
+            "1,0,0\t\t\tPeriodic X",
+            "0\t\t\tno wall",
+            "0\t\t\tno obstacle",
+            "0\t\t\tno wavemaker",
+            "0\t\t\tno gate",
+            "0\t\t\tno floating body",
+            "2\t\t\tfill rectangles",
+            "0\t\t\tno pressure correction",
+            f"0.0,{length}\t\tXMin, XMax",
+            f"{self.dx},{self.depth}\t\tZMin, ZMax",
+            "0\t\t\tno more regions",
+            "1.0,0.1\t\t\ttmax, out",
+            "0.0\t\t\tfirst output",
+            "0.0005,1.0,-1.0\t\tdetailed recording off",
+            "0.0001,1\t\t\tdt, variable",
+            "0.2\t\t\tCFL",
+            f"{self.h_coefficient}\t\t\th coefficient",
+            "0\t\t\tno Riemann solver",
+            "1\t\t\tgfortran",
+            "2\t\t\tdouble",
         ]
         return "\n".join(lines) + "\n"
 
@@ -125,7 +149,9 @@ def _mode(k: float, x: NDArray[np.float64], z: NDArray[np.float64]) -> tuple[NDA
 
 
 def run_standing_wave(
-    case: StandingWaveCase, tmax: float, sample: float = 0.01,
+    case: StandingWaveCase,
+    tmax: float,
+    sample: float = 0.01,
     on_sample: Callable[[Solver], None] | None = None,
 ) -> StandingWaveResult:
     """Generate, start and follow the standing wave of ``case`` to ``tmax`` seconds.
@@ -178,6 +204,15 @@ def run_standing_wave(
     gamma = float(-np.polyfit(pt, np.log(pa), 1)[0]) if pt.size > 1 else float("nan")
     period_sph = float(2 * np.mean(np.diff(pt))) if pt.size > 1 else float("nan")
     return StandingWaveResult(
-        case=case, period_theory=2 * np.pi / omega, period_sph=period_sph, times=t, amplitude=a,
-        peak_times=pt, peaks=pa, gamma=gamma, group_velocity=cg, n_fluid=int(x.size), steps=solver.itime,
+        case=case,
+        period_theory=2 * np.pi / omega,
+        period_sph=period_sph,
+        times=t,
+        amplitude=a,
+        peak_times=pt,
+        peaks=pa,
+        gamma=gamma,
+        group_velocity=cg,
+        n_fluid=int(x.size),
+        steps=solver.itime,
     )

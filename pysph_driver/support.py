@@ -25,8 +25,11 @@ def case_refusals(case: Case) -> list[UnsupportedOptionError]:
         found.append(UnsupportedOptionError(path, line if line is not None else case.line_of(key), what))
 
     if run.iRiemannSolver != 0 and case.numerics.iBC != 1:
-        refuse("iRiemannSolver", f"a Riemann solver (iRiemannSolver = {run.iRiemannSolver}) needs repulsive "
-                                 "boundaries (iBC = 1): SPHysics has no Riemann pair terms for dynamic ones")
+        refuse(
+            "iRiemannSolver",
+            f"a Riemann solver (iRiemannSolver = {run.iRiemannSolver}) needs repulsive "
+            "boundaries (iBC = 1): SPHysics has no Riemann pair terms for dynamic ones",
+        )
     return found
 
 
@@ -57,15 +60,21 @@ def check_indat_supported(indat: Indat, source: Path | str) -> None:
     if riemann != 0:
         # what SPHysics' generator refuses (docs/spec/riemann.md §riemann), and dynamic boundaries
         if indat.iBC != 1:
-            refuse("iBC", "a Riemann solver needs repulsive boundaries (iBC = 1): SPHysics has no Riemann "
-                          "pair terms for dynamic ones")
+            refuse(
+                "iBC",
+                "a Riemann solver needs repulsive boundaries (iBC = 1): SPHysics has no Riemann "
+                "pair terms for dynamic ones",
+            )
         if indat.i_viscos == 1:
             refuse("i_viscos", "a Riemann solver cannot use artificial viscosity (i_viscos = 1)")
         if riemann == 1 and indat.i_viscos == 3:
             refuse("i_viscos", "the conservative Riemann solver cannot use SPS (i_viscos = 3)")
         if riemann == 1 and indat.i_algorithm not in (1, 3):
-            refuse("i_algorithm", "the conservative Riemann solver needs the predictor-corrector or "
-                                  "symplectic integrator (i_algorithm = 1 or 3)")
+            refuse(
+                "i_algorithm",
+                "the conservative Riemann solver needs the predictor-corrector or "
+                "symplectic integrator (i_algorithm = 1 or 3)",
+            )
         if indat.iTVD not in (0, 1):
             refuse("iTVD", f"iTVD must be 0 or 1, got {indat.iTVD}")
 

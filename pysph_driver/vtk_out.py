@@ -108,8 +108,10 @@ def _polydata(particles: ParticleSet, time: float, vorticity: NDArray[np.float64
     # One vertex cell per particle: offsets 0..n, connectivity 0..n-1 (64-bit ids).
     from vtkmodules.util.numpy_support import numpy_to_vtkIdTypeArray
 
-    verts.SetData(numpy_to_vtkIdTypeArray(np.arange(n + 1, dtype=np.int64), deep=True),
-                  numpy_to_vtkIdTypeArray(np.arange(n, dtype=np.int64), deep=True))
+    verts.SetData(
+        numpy_to_vtkIdTypeArray(np.arange(n + 1, dtype=np.int64), deep=True),
+        numpy_to_vtkIdTypeArray(np.arange(n, dtype=np.int64), deep=True),
+    )
     poly = vtkPolyData()
     poly.SetPoints(points)
     poly.SetVerts(verts)
@@ -182,9 +184,11 @@ def write_pvd(path: str | os.PathLike[str], entries: Sequence[tuple[float, str]]
 
     Times are written with 17 significant digits (round-trip exact).
     """
-    lines = ['<?xml version="1.0"?>',
-             '<VTKFile type="Collection" version="1.0" byte_order="LittleEndian" header_type="UInt64">',
-             "  <Collection>"]
+    lines = [
+        '<?xml version="1.0"?>',
+        '<VTKFile type="Collection" version="1.0" byte_order="LittleEndian" header_type="UInt64">',
+        "  <Collection>",
+    ]
     for time, name in entries:
         lines.append(f'    <DataSet timestep="{float(time):.17g}" group="" part="0" file={quoteattr(name)}/>')
     lines += ["  </Collection>", "</VTKFile>", ""]
@@ -239,8 +243,9 @@ class VtkSeries:
     entries: list[tuple[float, str]] = field(default_factory=list)
     record: Callable[[list[str]], None] | None = None
 
-    def task(self, output: str, time: float, particles: ParticleSet,
-             vorticity: NDArray[np.float64] | None = None) -> Callable[[], None]:
+    def task(
+        self, output: str, time: float, particles: ParticleSet, vorticity: NDArray[np.float64] | None = None
+    ) -> Callable[[], None]:
         """Add ``output``'s entry now; the callable returned writes its VTP file and the PVD.
 
         The entry is added at once (in the caller's thread, in output order); the files

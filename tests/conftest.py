@@ -27,11 +27,30 @@ def solver_config(**overrides: float) -> SolverConfig:
     h_swl = overrides.pop("h_swl", 0.2)
     coef = overrides.pop("coef", 10.0)
     values = dict(
-        i_kernel=5, i_algorithm=1, i_density_filter=0, ndt_filter=30, i_kernel_correction=0,
-        i_viscos=1, viscos_val=0.1, i_eos=1, h_swl=h_swl, coef=coef,
-        b_tait=coef**2 * 1000.0 * 9.81 * h_swl / 7.0, gamma=7.0, rho0=1000.0, eps=0.5, ibc=2,
-        visc_wall=0.0, ndt_dbc=1, lattice=1, dx=dx, dz=dx, h=0.92 * np.sqrt(2.0) * dx, dt=1e-4,
-        ivar_dt=1, cfl=0.2,
+        i_kernel=5,
+        i_algorithm=1,
+        i_density_filter=0,
+        ndt_filter=30,
+        i_kernel_correction=0,
+        i_viscos=1,
+        viscos_val=0.1,
+        i_eos=1,
+        h_swl=h_swl,
+        coef=coef,
+        b_tait=coef**2 * 1000.0 * 9.81 * h_swl / 7.0,
+        gamma=7.0,
+        rho0=1000.0,
+        eps=0.5,
+        ibc=2,
+        visc_wall=0.0,
+        ndt_dbc=1,
+        lattice=1,
+        dx=dx,
+        dz=dx,
+        h=0.92 * np.sqrt(2.0) * dx,
+        dt=1e-4,
+        ivar_dt=1,
+        cfl=0.2,
     )
     values.update(overrides)
     return SolverConfig(**values)
@@ -41,8 +60,17 @@ def fluid_particles(x: np.ndarray, z: np.ndarray, dx: float, nb: int = 0) -> Par
     """Particles at rest with density rho0 and mass rho0 dx^2 (the first nb are boundaries)."""
     n = len(x)
     rho = np.full(n, 1000.0)
-    return ParticleSet(np.asarray(x, float), np.asarray(z, float), np.zeros(n), np.zeros(n), rho,
-                       np.zeros(n), rho * dx * dx, nb=nb, nbf=nb)
+    return ParticleSet(
+        np.asarray(x, float),
+        np.asarray(z, float),
+        np.zeros(n),
+        np.zeros(n),
+        rho,
+        np.zeros(n),
+        rho * dx * dx,
+        nb=nb,
+        nbf=nb,
+    )
 
 
 @pytest.fixture

@@ -98,8 +98,11 @@ def test_thread_count_can_be_set() -> None:
 
 def test_fortran_library_code_has_no_stop_common_or_io() -> None:
     # design.md §3-4: no stop/error stop, no COMMON, no print or file I/O; implicit none everywhere.
-    forbidden = re.compile(r"^\s*((error\s+)?stop\b|common\s*/|print\b|open\s*\(|read\s*\(\s*\d|"
-                           r"write\s*\(\s*(\*|\d))", re.IGNORECASE)
+    forbidden = re.compile(
+        r"^\s*((error\s+)?stop\b|common\s*/|print\b|open\s*\(|read\s*\(\s*\d|"
+        r"write\s*\(\s*(\*|\d))",
+        re.IGNORECASE,
+    )
     sources = sorted((REPO / "fortran").glob("*.f90"))
     assert sources
     for path in sources:

@@ -28,8 +28,16 @@ from pysph_driver.legacy import read_dt, read_energy, read_floating_bodies, read
 from pysph_driver.legacy.bodies_out import read_body_history
 from pysph_driver.runner import solve_directory
 
-INPUTS = ("INDAT", "IPART", "NORMALS.init", "wavemaker", "gate", "Floating_Bodies.txt",
-          "Tsunami_Landslide.txt", "obstacle")
+INPUTS = (
+    "INDAT",
+    "IPART",
+    "NORMALS.init",
+    "wavemaker",
+    "gate",
+    "Floating_Bodies.txt",
+    "Tsunami_Landslide.txt",
+    "obstacle",
+)
 CASE = "case6_floating_riemann"
 # Body 2's horizontal velocity, drift and spin differ from the original's by 2.6 %, 2.8 % and
 # 1.03 % at EPART (at PART_0001, fitted from the body particles' velocities, they agree to 1e-3, as
@@ -69,11 +77,13 @@ def test_part_files_dt_and_energy(case6_run: Path, legacy_dir: Path) -> None:
         ours, theirs = read_particle_file(case6_run / part), read_particle_file(ref / part)
         assert ours.shape == theirs.shape
         d = np.hypot(ours[:, 0] - theirs[:, 0], ours[:, 1] - theirs[:, 1])
-        rms = np.sqrt(np.mean(d[indat.nb:] ** 2))
-        print(f"{part}: fluid RMS {rms / indat.dx:.2e} dx, body particles max "
-              f"{d[nbfm:indat.nb].max() / indat.dx:.2e} dx")
+        rms = np.sqrt(np.mean(d[indat.nb :] ** 2))
+        print(
+            f"{part}: fluid RMS {rms / indat.dx:.2e} dx, body particles max "
+            f"{d[nbfm : indat.nb].max() / indat.dx:.2e} dx"
+        )
         assert rms < 0.05 * indat.dx
-        assert d[:indat.nb].max() < 0.05 * indat.dx      # walls, paddle and the bodies' particles
+        assert d[: indat.nb].max() < 0.05 * indat.dx  # walls, paddle and the bodies' particles
     dt_ours, dt_ref = read_dt(case6_run / "DT"), read_dt(ref / "DT")
     assert len(dt_ours) == len(dt_ref) == 2
     np.testing.assert_allclose(dt_ours.time, dt_ref.time, rtol=1e-4)
@@ -81,8 +91,8 @@ def test_part_files_dt_and_energy(case6_run: Path, legacy_dir: Path) -> None:
     e_ref = read_energy(ref / "ENERGY").as_table()
     assert len(e_ours) == len(e_ref) == 2
     np.testing.assert_allclose(e_ours[:, 0], e_ref[:, 0], rtol=0.01)
-    np.testing.assert_allclose(e_ours[1:, 1], e_ref[1:, 1], rtol=0.01)    # fluid kinetic
-    np.testing.assert_allclose(e_ours[:, 2], e_ref[:, 2], rtol=0.01)      # fluid potential
+    np.testing.assert_allclose(e_ours[1:, 1], e_ref[1:, 1], rtol=0.01)  # fluid kinetic
+    np.testing.assert_allclose(e_ours[:, 2], e_ref[:, 2], rtol=0.01)  # fluid potential
     np.testing.assert_allclose(e_ours[1:, 3], e_ref[1:, 3], rtol=0.01, atol=0.002 * abs(e_ref[1, 3]))
 
 
@@ -99,20 +109,30 @@ def test_bodies_positions_velocities_angles(case6_run: Path, legacy_dir: Path) -
     for k, (body, mine, b0) in enumerate(zip(theirs.bodies, ours.bodies, start.bodies, strict=True), start=1):
         rows = history.of_body(k)
         assert len(rows) == 2  # PART_0001, EPART
-        np.testing.assert_allclose(rows[-1][1:6], [mine.Box_XC, mine.Box_ZC, mine.bigU, mine.bigW,
-                                                   mine.bigOmega], rtol=1e-6, atol=1e-7)
+        np.testing.assert_allclose(
+            rows[-1][1:6],
+            [mine.Box_XC, mine.Box_ZC, mine.bigU, mine.bigW, mine.bigOmega],
+            rtol=1e-6,
+            atol=1e-7,
+        )
         sel = slice(first, body.nb_FB)
         first = body.nb_FB
         th_ours = fitted_angle(ipart[sel, :2], epart[sel, :2])
         th_ref = fitted_angle(ipart[sel, :2], epart_ref[sel, :2])
-        print(f"body {k}: X {mine.Box_XC:.6f}/{body.Box_XC:.6f} Z {mine.Box_ZC:.6f}/{body.Box_ZC:.6f} "
-              f"U {mine.bigU:.6f}/{body.bigU:.6f} W {mine.bigW:.6f}/{body.bigW:.6f} "
-              f"Omega {mine.bigOmega:.5f}/{body.bigOmega:.5f} angle {th_ours:.6f}/{th_ref:.6f}")
+        print(
+            f"body {k}: X {mine.Box_XC:.6f}/{body.Box_XC:.6f} Z {mine.Box_ZC:.6f}/{body.Box_ZC:.6f} "
+            f"U {mine.bigU:.6f}/{body.bigU:.6f} W {mine.bigW:.6f}/{body.bigW:.6f} "
+            f"Omega {mine.bigOmega:.5f}/{body.bigOmega:.5f} angle {th_ours:.6f}/{th_ref:.6f}"
+        )
         tol = BODY2_TOLERANCE if k == 2 else 0.01
         # positions: within 1 % of the displacement (body 2's X: of its 0.12 mm drift)
         assert abs(mine.Box_XC - body.Box_XC) <= tol * abs(body.Box_XC - b0.Box_XC) + 1e-6
         assert abs(mine.Box_ZC - body.Box_ZC) <= 0.01 * abs(body.Box_ZC - b0.Box_ZC) + 1e-6
-        for name, o, r in (("U", mine.bigU, body.bigU), ("W", mine.bigW, body.bigW),
-                           ("Omega", mine.bigOmega, body.bigOmega), ("angle", th_ours, th_ref)):
+        for name, o, r in (
+            ("U", mine.bigU, body.bigU),
+            ("W", mine.bigW, body.bigW),
+            ("Omega", mine.bigOmega, body.bigOmega),
+            ("angle", th_ours, th_ref),
+        ):
             t = 0.01 if name == "W" else tol
             assert abs(o - r) <= t * abs(r) + 1e-6, (k, name, o, r)

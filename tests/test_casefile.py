@@ -30,7 +30,6 @@ DEMO_NAMES = ["Case1", "Case2", "Case3", "Case4", "Case6", "Case7", "Case8"]
 DAMBREAK = ROOT / "inputs" / "dambreak.txt"
 
 
-
 def demo_path(name: str) -> Path:
     return DEMO / f"{name}.txt"
 
@@ -215,8 +214,11 @@ def test_out_of_grammar_codes_and_missing_file(tmp_path: Path) -> None:
         parse_case_text(edit_line("Case1", 10, "4"), "c.txt")
     with pytest.raises(CaseFileError, match=r"c.txt:24: expected i_paddleType .*found '7'"):
         parse_case_text(edit_line("Case3", 24, "7"), "c.txt")
-    with pytest.raises(CaseFileError, match=r"c.txt:2: expected i_kernel \(integer: kernel: .* 5 Wendland\), "
-                       r"found '4'"):
+    with pytest.raises(
+        CaseFileError,
+        match=r"c.txt:2: expected i_kernel \(integer: kernel: .* 5 Wendland\), "
+        r"found '4'",
+    ):
         parse_case_text(edit_line("Case1", 2, "4"), "c.txt")
     lattice = r"c.txt:16: expected lattice \(integer: fluid lattice: 1 SC or 2 BCC\), found '3'"
     with pytest.raises(CaseFileError, match=lattice):

@@ -24,8 +24,14 @@ DAMBREAK = REPO / "inputs" / "dambreak.txt"
 def run_cli(*args: str) -> subprocess.CompletedProcess[str]:
     """Run ``python -m pysph_driver.cli`` as a user would (no terminal: plain progress lines)."""
     env = dict(os.environ, OMP_NUM_THREADS="1")
-    return subprocess.run([sys.executable, "-m", "pysph_driver.cli", *args], capture_output=True,
-                          text=True, env=env, cwd=REPO, timeout=600)
+    return subprocess.run(
+        [sys.executable, "-m", "pysph_driver.cli", *args],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=REPO,
+        timeout=600,
+    )
 
 
 def test_version_and_help(capsys: pytest.CaptureFixture[str]) -> None:
@@ -51,7 +57,7 @@ def test_run_writes_legacy_outputs_and_refuses_to_overwrite(tmp_path: Path) -> N
     assert parts == ["PART_0001", "PART_0002"]
     for name in (*parts, "EPART", "IPART"):
         assert read_particle_file(out / name).shape == (indat.np, 7)
-    assert len(read_dt(out / "DT")) == 3            # two PART files and EPART
+    assert len(read_dt(out / "DT")) == 3  # two PART files and EPART
     energy = read_energy(out / "ENERGY")
     assert energy.time[0] == 0.0 and len(energy) >= 3
     # every 7E16.8 row is 112 characters
@@ -66,11 +72,14 @@ def test_run_writes_legacy_outputs_and_refuses_to_overwrite(tmp_path: Path) -> N
 @pytest.mark.slow
 def test_bad_case_file_is_one_line_exit_2(tmp_path: Path) -> None:
     lines = DAMBREAK.read_text().splitlines()
-    lines[1] = "x5\t\t\tKernel"            # garbled integer on line 2
+    lines[1] = "x5\t\t\tKernel"  # garbled integer on line 2
     bad = tmp_path / "bad.txt"
     bad.write_text("\n".join(lines) + "\n")
-    for command in (["check", str(bad)], ["run", str(bad), "-o", str(tmp_path / "r")],
-                    ["generate", str(bad), "-o", str(tmp_path / "g")]):
+    for command in (
+        ["check", str(bad)],
+        ["run", str(bad), "-o", str(tmp_path / "r")],
+        ["generate", str(bad), "-o", str(tmp_path / "g")],
+    ):
         res = run_cli(*command)
         assert res.returncode == 2, res.stderr
         assert res.stderr.count("\n") == 1
@@ -150,7 +159,7 @@ def test_vorticity_files_when_requested(tmp_path: Path) -> None:
     vort = np.loadtxt(out / "VORT_0001")
     indat = read_indat(out / "INDAT")
     assert vort.shape == (indat.np,)
-    assert np.all(vort[: indat.nb] == 0) and np.any(vort[indat.nb:] != 0)
+    assert np.all(vort[: indat.nb] == 0) and np.any(vort[indat.nb :] != 0)
     shutil.rmtree(out)
 
 

@@ -65,8 +65,10 @@ def same_files(a: Path, b: Path, names: list[str]) -> None:
 
 def same_gauges(a: Path, b: Path) -> None:
     for nc in ("gauges.nc", "gauges_profiles.nc"):
-        with (xr.open_dataset(a / nc, decode_times=False) as da,
-              xr.open_dataset(b / nc, decode_times=False) as db):
+        with (
+            xr.open_dataset(a / nc, decode_times=False) as da,
+            xr.open_dataset(b / nc, decode_times=False) as db,
+        ):
             assert np.array_equal(da.time.values, db.time.values), nc
             for var in da.data_vars:
                 va, vb = da[var].values, db[var].values
@@ -139,8 +141,9 @@ def test_checkpoint_clock() -> None:
     assert CheckpointClock(0.0, clock=lambda: now[0]).due()  # 0: at every output step
 
 
-def test_checkpoints_are_taken_at_start_end_and_on_the_wall_clock(tmp_path: Path,
-                                                                  monkeypatch: pytest.MonkeyPatch) -> None:
+def test_checkpoints_are_taken_at_start_end_and_on_the_wall_clock(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     case = case_copy(tmp_path, tmax=0.03, out=0.01)
     gauges = gauge_file(tmp_path)
     short = run_case(case, tmp_path / "default", gauges=gauges, progress=False)
@@ -156,8 +159,9 @@ def test_checkpoints_are_taken_at_start_end_and_on_the_wall_clock(tmp_path: Path
         return path
 
     monkeypatch.setattr(solve_module, "write_checkpoint", write_and_keep)
-    every = run_case(case, tmp_path / "every", gauges=gauges, progress=False,
-                     controls=RunControls(checkpoint_interval=0))
+    every = run_case(
+        case, tmp_path / "every", gauges=gauges, progress=False, controls=RunControls(checkpoint_interval=0)
+    )
     monkeypatch.undo()
     assert every.checkpoints == len(kept) >= 5  # the start, each output step, the end
     # a run killed after a checkpoint in the middle resumes from it bit for bit
@@ -219,8 +223,9 @@ def test_help_lists_the_controls(capsys: pytest.CaptureFixture[str]) -> None:
         assert "filled water level" in text
 
 
-def test_check_lists_every_unsupported_option_at_once(tmp_path: Path,
-                                                      capsys: pytest.CaptureFixture[str]) -> None:
+def test_check_lists_every_unsupported_option_at_once(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     lines = (REPO / "inputs" / "dambreak.txt").read_text().splitlines()
     assert "Equation of State" in lines[9] and "Riemann" in lines[36]
     lines[9] = "2" + lines[9][1:]  # the ideal gas: refused by the generator
@@ -239,14 +244,33 @@ def test_solve_takes_the_same_controls(tmp_path: Path) -> None:
     case = case_copy(tmp_path, tmax=0.02, out=0.01)
     assert main(["generate", str(case), "-o", str(tmp_path / "dir")]) == 0
     gauges = gauge_file(tmp_path)
-    code = main(["solve", str(tmp_path / "dir"), "--out", "0.005", "--no-part", "--gauges", str(gauges),
-                 "--gauge-interval", "0.004", "--checkpoint-interval", "0", "-q"])
+    code = main(
+        [
+            "solve",
+            str(tmp_path / "dir"),
+            "--out",
+            "0.005",
+            "--no-part",
+            "--gauges",
+            str(gauges),
+            "--gauge-interval",
+            "0.004",
+            "--checkpoint-interval",
+            "0",
+            "-q",
+        ]
+    )
     assert code == 0
     run = tmp_path / "dir"
     assert not list(run.glob("PART_*")) and (run / "EPART").is_file()
     record = json.loads((run / "run.json").read_text())
-    assert record["controls"] == {"out": 0.005, "part_files": False, "gauge_interval": 0.004,
-                                  "checkpoint_interval": 0.0, "settle_time": 0.0}
+    assert record["controls"] == {
+        "out": 0.005,
+        "part_files": False,
+        "gauge_interval": 0.004,
+        "checkpoint_interval": 0.0,
+        "settle_time": 0.0,
+    }
     # t = 0, the clock's records at 0.004 ... 0.016 (one at or after tmax ends the run first), EPART
     assert len(gauge_times(run)) == record["gauge_records"] == 6
     assert record["checkpoints"] > 2  # the start, every output step, the end

@@ -20,7 +20,6 @@ CASE1 = LEGACY / "case1_dambreak"
 CASE3 = LEGACY / "case3_flap_beach"
 
 
-
 def test_profile_path_naming(tmp_path: Path) -> None:
     assert profile_path_for(tmp_path / "OUT.nc") == tmp_path / "OUT_profiles.nc"
     assert profile_path_for(tmp_path / "OUT") == tmp_path / "OUT_profiles.nc"

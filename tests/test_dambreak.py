@@ -29,9 +29,9 @@ def surge_front() -> tuple[np.ndarray, np.ndarray]:
     times, fronts = [], []
     for tk in np.arange(0.1, 3.31, 0.1):
         s.advance(tk * t_unit)
-        active = s.field("iflag")[parts.nb:] == 1
+        active = s.field("iflag")[parts.nb :] == 1
         times.append(s.time / t_unit)
-        fronts.append(s.field("x")[parts.nb:][active].max() / A)
+        fronts.append(s.field("x")[parts.nb :][active].max() / A)
     assert s.nlost == 0
     return np.array(times), np.array(fronts)
 

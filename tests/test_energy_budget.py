@@ -67,8 +67,11 @@ COARSE = StandingWaveCase(dx=0.04, viscosity=2)
         ("artificial viscosity", dataclasses.replace(COARSE, viscosity=1), {**ON, "viscos_val": 0.01}),
         ("dynamic bed", dataclasses.replace(COARSE, boundary=2), ON),
         ("symplectic, MLS", dataclasses.replace(COARSE, density_filter=2), {**ON, "i_algorithm": 3}),
-        ("Wendland, KGC", dataclasses.replace(COARSE, kernel=5, h_coefficient=1.3),
-         {**ON, "i_kernel_correction": 2}),
+        (
+            "Wendland, KGC",
+            dataclasses.replace(COARSE, kernel=5, h_coefficient=1.3),
+            {**ON, "i_kernel_correction": 2},
+        ),
     ],
 )
 def test_budget_closes(name: str, case: StandingWaveCase, overrides: dict) -> None:
@@ -76,7 +79,7 @@ def test_budget_closes(name: str, case: StandingWaveCase, overrides: dict) -> No
     iv = interval(a, b)
     assert b.steps > 50
     assert b.mismatch < 1e-10 and b.mismatch_rho < 1e-10, name
-    assert abs(iv.delta_energy) > 1e-3, name          # something to close
+    assert abs(iv.delta_energy) > 1e-3, name  # something to close
     assert iv.closure < 0.01, (name, iv.delta_energy, iv.residual)
 
 
@@ -84,8 +87,20 @@ def test_terms_that_are_off_do_no_work() -> None:
     # laminar viscosity with nu = 0, no SPS, repulsive bed without wall viscosity, no filter
     _, a, b = _run(dataclasses.replace(COARSE, density_filter=0), **ON, viscos_val=0.0, visc_wall=0.0)
     w = interval(a, b).work
-    off = ("laminar", "sps", "artificial", "wall_viscosity", "filter", "pressure_wall", "compression_wall",
-           "compression_bound", "wall_friction", "moving_force", "clamp", "tensile")
+    off = (
+        "laminar",
+        "sps",
+        "artificial",
+        "wall_viscosity",
+        "filter",
+        "pressure_wall",
+        "compression_wall",
+        "compression_bound",
+        "wall_friction",
+        "moving_force",
+        "clamp",
+        "tensile",
+    )
     for term in off:
         assert w[term] == 0.0, term
     # a repulsive bed without wall viscosity still pushes (and stores energy)
@@ -132,7 +147,7 @@ def test_restart_and_checkpoint() -> None:
     w = read_budget(s).work
     t = _solver(COARSE, **ON)
     t.restore(r, iv)
-    assert read_budget(t).work == w            # the accumulators travel with the checkpoint
+    assert read_budget(t).work == w  # the accumulators travel with the checkpoint
     restart_budget(s)
     b = read_budget(s)
     assert b.t0 == pytest.approx(s.time) and b.steps == 0 and all(v == 0.0 for v in b.work.values())
@@ -169,8 +184,9 @@ def test_budget_closes_with_a_moving_boundary() -> None:
 
     zero = np.zeros(n)
     parts = ParticleSet(x, z, zero, zero, rho, zero, rho * dx * dx, nb=14, nbf=2, nbfm=14)
-    paddle = PaddleMotion(paddle_type=PISTON, first=3, last=14, amplitude=(0.02,), period=(0.5,),
-                          twinitial=(0.0,))
+    paddle = PaddleMotion(
+        paddle_type=PISTON, first=3, last=14, amplitude=(0.02,), period=(0.5,), twinitial=(0.0,)
+    )
     s = Solver(solver_config(dx=dx, g=0.0, i_budget=1), parts, paddle=paddle)
     a = read_budget(s)
     s.advance(0.05)
@@ -178,6 +194,6 @@ def test_budget_closes_with_a_moving_boundary() -> None:
     assert s.nlost == 0
     iv = interval(a, b)
     assert b.mismatch < 1e-10
-    assert iv.work["pressure_moving"] > 0.0           # the piston pushes the water
+    assert iv.work["pressure_moving"] > 0.0  # the piston pushes the water
     assert iv.delta_energy > 0.0
     assert iv.closure < 0.01, (iv.delta_energy, iv.residual)

@@ -118,8 +118,9 @@ def test_huge_case_is_refused_before_any_allocation() -> None:
     assert peak < 50e6
     message = str(info.value)
     assert info.value.exit_code == 8
-    assert ("huge.txt: the case is too large: about 97,122,067 particles (97,002,064 fluid, "
-            "120,003 boundary)") in message
+    assert (
+        "huge.txt: the case is too large: about 97,122,067 particles (97,002,064 fluid, 120,003 boundary)"
+    ) in message
     assert "143 GB of memory" in message
     assert "the limit is 5,000,000 particles" in message
     assert "pass --max-particles N to raise the limit" in message

@@ -161,8 +161,11 @@ def test_a_case_too_large_is_refused_before_anything_is_built(
     assert lines[17].startswith("0.005,0.005")
     lines[17] = "0.00002,0.00002 \t\tSpacing dx,dz [m]"  # ~5e7 particles, ~70 GB
     (work / "huge.txt").write_text("\n".join(lines) + "\n")
-    for command in (["check", "huge.txt"], ["generate", "huge.txt", "-o", "g"],
-                    ["run", "huge.txt", "-o", "r", "-q"]):
+    for command in (
+        ["check", "huge.txt"],
+        ["generate", "huge.txt", "-o", "g"],
+        ["run", "huge.txt", "-o", "r", "-q"],
+    ):
         code, err = cli(capsys, *command)
         assert code == 8 and one_line(err), err
         assert "47,622,717 particles" in err and "--max-particles" in err

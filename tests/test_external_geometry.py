@@ -73,8 +73,9 @@ def test_repulsive_walls_get_default_normal_chains(tmp_path: Path) -> None:
     assert np.array_equal(n.i_minus1, expect_minus) and np.array_equal(n.i_plus1, expect_plus)
 
 
-def test_check_counts_from_the_header_and_the_case_runs(tmp_path: Path,
-                                                      capsys: pytest.CaptureFixture[str]) -> None:
+def test_check_counts_from_the_header_and_the_case_runs(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     case, ref = external_case(tmp_path)
     assert main(["check", str(case)]) == 0
     assert f"particles: {ref.np}" in capsys.readouterr().out
@@ -83,8 +84,9 @@ def test_check_counts_from_the_header_and_the_case_runs(tmp_path: Path,
     assert (tmp_path / "run" / "EPART").exists()
 
 
-def test_a_bad_ini_pos_vel_is_one_line_naming_its_line(tmp_path: Path,
-                                                      capsys: pytest.CaptureFixture[str]) -> None:
+def test_a_bad_ini_pos_vel_is_one_line_naming_its_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     case, ref = external_case(tmp_path)
     ini = tmp_path / "INI_POS_VEL"
     rows = ini.read_text().splitlines()

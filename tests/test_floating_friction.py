@@ -37,7 +37,7 @@ def slide_case(path: Path, mu: float, tmax: float) -> Path:
         i = hits[nth]
         lines[i] = value + "\t\t\t" + lines[i].split("\t", 1)[1].lstrip("\t")
 
-    setv("Maximum Depth", "0.09")           # the water block's depth + dz/2: cs0 = 10 sqrt(g 0.09)
+    setv("Maximum Depth", "0.09")  # the water block's depth + dz/2: cs0 = 10 sqrt(g 0.09)
     setv("Enter specific Weight", "1.0")
     setv("Bottom Left Corner", "0.2,0.02")
     setv("initial U,W velocity", f"{U0},0.0")
@@ -64,8 +64,10 @@ def test_sliding_body_decelerates_as_coulomb(mu: float, tmp_path: Path) -> None:
     sliding = (u > 0.2 * U0) & (u < 0.8 * U0)
     slope = np.polyfit(t[sliding], u[sliding], 1)[0]
     travel = x[-1] - x[0]
-    print(f"mu {mu}: deceleration {-slope:.3f} m/s^2 (mu g = {mu * G:.3f}), travel {travel * 100:.2f} cm "
-          f"(Coulomb {U0**2 / (2 * mu * G) * 100:.2f} cm), final u {u[-1]:.2e} m/s")
+    print(
+        f"mu {mu}: deceleration {-slope:.3f} m/s^2 (mu g = {mu * G:.3f}), travel {travel * 100:.2f} cm "
+        f"(Coulomb {U0**2 / (2 * mu * G) * 100:.2f} cm), final u {u[-1]:.2e} m/s"
+    )
     assert abs(-slope - mu * G) < 0.1 * mu * G
     assert abs(travel - U0**2 / (2 * mu * G)) < 0.15 * U0**2 / (2 * mu * G)
     # It then creeps at ~1.6 mm/s (mu = 0.3; 0.9 mm/s for mu = 0.1), below 1 % of U0 but not 0:
@@ -85,8 +87,12 @@ def test_friction_two_threads_same_bits(tmp_path: Path) -> None:
         for threads in (1, 2):
             case = slide_case(tmp_path / f"S{threads}.txt", 0.2, 0.05)
             run_case(case, tmp_path / f"run{threads}", threads=threads, progress=False)
-            out.append([(tmp_path / f"run{threads}" / f).read_bytes()
-                        for f in ("EPART", "MovingBodyHistory.out", "Floating_Bodies.RESTART")])
+            out.append(
+                [
+                    (tmp_path / f"run{threads}" / f).read_bytes()
+                    for f in ("EPART", "MovingBodyHistory.out", "Floating_Bodies.RESTART")
+                ]
+            )
         assert out[0] == out[1]
     finally:
         library.set_num_threads(before)

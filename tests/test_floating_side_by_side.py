@@ -58,20 +58,20 @@ def test_part_files_and_energy(case8_run: Path, legacy_dir: Path) -> None:
         ours, theirs = read_particle_file(case8_run / part), read_particle_file(ref / part)
         assert ours.shape == theirs.shape
         d = np.hypot(ours[:, 0] - theirs[:, 0], ours[:, 1] - theirs[:, 1])
-        rms = np.sqrt(np.mean(d[indat.nb:] ** 2))
-        body_max = d[1054:indat.nb].max() / indat.dx
+        rms = np.sqrt(np.mean(d[indat.nb :] ** 2))
+        body_max = d[1054 : indat.nb].max() / indat.dx
         print(f"{part}: fluid RMS {rms / indat.dx:.2e} dx, body particles max {body_max:.2e} dx")
         assert rms < 0.05 * indat.dx
-        assert d[1054:indat.nb].max() < 0.05 * indat.dx  # the floating-body particles too
+        assert d[1054 : indat.nb].max() < 0.05 * indat.dx  # the floating-body particles too
     assert len(read_dt(case8_run / "DT")) == len(read_dt(ref / "DT"))
     e_ours = read_energy(case8_run / "ENERGY").as_table()
     e_ref = read_energy(ref / "ENERGY").as_table()
     assert len(e_ours) == len(e_ref) == 3
     np.testing.assert_allclose(e_ours[:, 0], e_ref[:, 0], rtol=0.01)
-    np.testing.assert_allclose(e_ours[1:, 1], e_ref[1:, 1], rtol=0.01)    # fluid kinetic
-    np.testing.assert_allclose(e_ours[:, 2], e_ref[:, 2], rtol=0.01)      # fluid potential
-    np.testing.assert_allclose(e_ours[1:, 4], e_ref[1:, 4], rtol=0.01)    # boundary kinetic (the bodies)
-    np.testing.assert_allclose(e_ours[:, 5], e_ref[:, 5], rtol=0.01)      # boundary potential
+    np.testing.assert_allclose(e_ours[1:, 1], e_ref[1:, 1], rtol=0.01)  # fluid kinetic
+    np.testing.assert_allclose(e_ours[:, 2], e_ref[:, 2], rtol=0.01)  # fluid potential
+    np.testing.assert_allclose(e_ours[1:, 4], e_ref[1:, 4], rtol=0.01)  # boundary kinetic (the bodies)
+    np.testing.assert_allclose(e_ours[:, 5], e_ref[:, 5], rtol=0.01)  # boundary potential
 
 
 @pytest.mark.slow
@@ -87,13 +87,19 @@ def test_bodies_positions_velocities_angles(case8_run: Path, legacy_dir: Path) -
         assert len(rows) == 3  # PART_0001, PART_0002, EPART
         t, x, z, u, w, om, th = rows[-1]
         mine = ours_restart.bodies[k - 1]
-        np.testing.assert_allclose([mine.Box_XC, mine.Box_ZC, mine.bigU, mine.bigW, mine.bigOmega],
-                                   [x, z, u, w, om], rtol=1e-6, atol=1e-7)  # the two files agree
+        np.testing.assert_allclose(
+            [mine.Box_XC, mine.Box_ZC, mine.bigU, mine.bigW, mine.bigOmega],
+            [x, z, u, w, om],
+            rtol=1e-6,
+            atol=1e-7,
+        )  # the two files agree
         sel = slice(first, body.nb_FB)
         first = body.nb_FB
         angle = fitted_angle(ipart[sel, :2], epart[sel, :2])
-        print(f"body {k}: X {x:.6f}/{body.Box_XC:.6f} Z {z:.6f}/{body.Box_ZC:.6f} U {u:.5f}/{body.bigU:.5f} "
-              f"W {w:.5f}/{body.bigW:.5f} Omega {om:.5f}/{body.bigOmega:.5f} angle {th:.6f}/{angle:.6f}")
+        print(
+            f"body {k}: X {x:.6f}/{body.Box_XC:.6f} Z {z:.6f}/{body.Box_ZC:.6f} U {u:.5f}/{body.bigU:.5f} "
+            f"W {w:.5f}/{body.bigW:.5f} Omega {om:.5f}/{body.bigOmega:.5f} angle {th:.6f}/{angle:.6f}"
+        )
         # positions: within 1 % of the displacement (the coordinates themselves agree far better)
         x0, z0 = np.mean(ipart[sel, 0]), np.mean(ipart[sel, 1])
         assert abs(x - body.Box_XC) <= 0.01 * max(abs(body.Box_XC - x0), 0.01 * 0.03) + 1e-6

@@ -58,8 +58,9 @@ def test_body_stays_at_its_equilibrium_draught(tank_history: np.ndarray) -> None
 def heave_period(t: np.ndarray, z: np.ndarray) -> float:
     """The period from the first and third crossings of the mean."""
     y = z - z.mean()
-    crossings = [t[i] - y[i] * (t[i + 1] - t[i]) / (y[i + 1] - y[i]) for i in range(len(y) - 1)
-                 if y[i] * y[i + 1] < 0]
+    crossings = [
+        t[i] - y[i] * (t[i + 1] - t[i]) / (y[i + 1] - y[i]) for i in range(len(y) - 1) if y[i] * y[i + 1] < 0
+    ]
     assert len(crossings) >= 3
     return crossings[2] - crossings[0]
 
@@ -79,8 +80,10 @@ def repulsive_tank(tmp_path_factory: pytest.TempPathFactory) -> tuple[np.ndarray
     d = tmp_path_factory.mktemp("tank_rbc")
     summary = run_case(tank_case(d / "Tank.txt", ibc=1, tmax=2.0), d / "run", progress=False)
     assert summary.completed and summary.particles_lost == 0
-    return (read_body_history(d / "run" / "MovingBodyHistory.out").of_body(1),
-            read_particle_file(d / "run" / "EPART"))
+    return (
+        read_body_history(d / "run" / "MovingBodyHistory.out").of_body(1),
+        read_particle_file(d / "run" / "EPART"),
+    )
 
 
 @pytest.mark.slow
@@ -97,7 +100,7 @@ def test_repulsive_walls_body_floats_on_its_standoff(repulsive_tank: tuple[np.nd
     assert t[-1] >= 1.99
     nb = 145
     fluid = epart[nb:]
-    bottom = epart[134:145, 1].mean()                      # the bottom face (original order)
+    bottom = epart[134:145, 1].mean()  # the bottom face (original order)
     below = fluid[(np.abs(fluid[:, 0] - 0.6) < 0.08) & (fluid[:, 1] < bottom)]
     row_under = below[:, 1].max()
     away = fluid[(fluid[:, 0] < 0.45) | (fluid[:, 0] > 0.75)]
@@ -105,10 +108,12 @@ def test_repulsive_walls_body_floats_on_its_standoff(repulsive_tank: tuple[np.nd
     swl = np.mean([away[cols == c, 1].max() for c in np.unique(cols)]) + DZ / 2
     draught = swl - row_under
     late = t >= 1.0
-    print(f"mean centre {z[late].mean():.4f} m, gap {bottom - row_under:.4f} m, SWL {swl:.4f} m, "
-          f"pressure-bearing draught {draught:.4f} m (sH = {S * H})")
+    print(
+        f"mean centre {z[late].mean():.4f} m, gap {bottom - row_under:.4f} m, SWL {swl:.4f} m, "
+        f"pressure-bearing draught {draught:.4f} m (sH = {S * H})"
+    )
     assert abs(draught - S * H) < 0.2 * DZ
-    assert 0.0 < z[late].mean() - (SWL - S * H + H / 2) < DZ     # above the DBC equilibrium by < 1 dx
+    assert 0.0 < z[late].mean() - (SWL - S * H + H / 2) < DZ  # above the DBC equilibrium by < 1 dx
     assert np.all(np.abs(z[late] - z[late].mean()) < 0.5 * DZ)
     assert np.all(np.abs(x - 0.6) < 1e-4)
     assert np.all(np.abs(th) < 1e-3)
@@ -123,7 +128,7 @@ def test_repulsive_walls_heave_period(repulsive_tank: tuple[np.ndarray, np.ndarr
     # k = rho g B = 1.96 kN/m, expected T = 0.84 s (0.72 s without the standoff); measured 0.975 s
     # (from t = 0.3 s, after the initial rise; 0.85 s with the rise), 16 % long.
     hist, epart = repulsive_tank
-    late = hist[:, 0] >= 0.3          # after the initial rise onto the standoff
+    late = hist[:, 0] >= 0.3  # after the initial rise onto the standoff
     period = heave_period(hist[late, 0], hist[late, 2])
     h = 0.92 * math.sqrt(2) * DZ
     bottom = epart[134:145, 1].mean()
@@ -131,7 +136,7 @@ def test_repulsive_walls_heave_period(repulsive_tank: tuple[np.ndarray, np.ndarr
     gap = bottom - fluid[(np.abs(fluid[:, 0] - 0.6) < 0.08) & (fluid[:, 1] < bottom)][:, 1].max()
     q = gap / (2 * h)
     mass, k, added = 1000 * S * B * H, 1000 * 9.81 * B, 1000 * math.pi * B**2 / 8
-    support = 1000 * S * B * H * 9.81                          # = M g in equilibrium
+    support = 1000 * S * B * H * 9.81  # = M g in equilibrium
     k_c = support * (1 / (2 * gap) + 1 / (2 * h * (1 - q)))
     expected = 2 * math.pi * math.sqrt((mass + added) * (1 / k + 1 / k_c))
     print(f"heave period {period:.3f} s, expected {expected:.3f} s (cushion {k_c:.0f} N/m)")
@@ -146,8 +151,12 @@ def test_two_threads_give_the_same_bits(ibc: int, tmp_path: Path) -> None:
         for threads in (1, 2):
             case = tank_case(tmp_path / f"T{ibc}{threads}.txt", ibc=ibc, tmax=0.03)
             run_case(case, tmp_path / f"run{threads}", threads=threads, progress=False)
-            out.append([(tmp_path / f"run{threads}" / f).read_bytes()
-                        for f in ("EPART", "MovingBodyHistory.out", "Floating_Bodies.RESTART")])
+            out.append(
+                [
+                    (tmp_path / f"run{threads}" / f).read_bytes()
+                    for f in ("EPART", "MovingBodyHistory.out", "Floating_Bodies.RESTART")
+                ]
+            )
         assert out[0] == out[1]
     finally:
         library.set_num_threads(before)

@@ -190,4 +190,3 @@ def test_parse_fortran_int() -> None:
     for bad in ["5123.5", "NaN", "x", ""]:
         with pytest.raises(ValueError):
             parse_fortran_int(bad)
-

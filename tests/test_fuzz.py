@@ -33,10 +33,10 @@ def _fuzzer():  # noqa: ANN202 - the module of a script outside the package
 @pytest.mark.slow
 def test_mutated_inputs_give_clean_errors(tmp_path: Path) -> None:
     fuzz = _fuzzer()
-    result = fuzz.fuzz(BUDGET, None, tmp_path, derandomize=True, shrink_budget=20, quiet=True,
-                       watchdog=False)
+    result = fuzz.fuzz(BUDGET, None, tmp_path, derandomize=True, shrink_budget=20, quiet=True, watchdog=False)
     assert result["meta"]["examples"] >= BUDGET // 2  # hypothesis ran (nearly) the whole budget
     failures = [f for f in result["findings"].values() if f.category in fuzz.FAILURES]
-    report = "\n".join(f"{f.signature} (x{f.count}; seed {f.source}; {' / '.join(f.diff[:3])})"
-                       for f in failures)
+    report = "\n".join(
+        f"{f.signature} (x{f.count}; seed {f.source}; {' / '.join(f.diff[:3])})" for f in failures
+    )
     assert not failures, f"{len(failures)} kinds of failure, see {tmp_path}/FINDINGS.md:\n{report}"

@@ -34,7 +34,7 @@ def small_dambreak(folder: Path) -> Path:
     """inputs/dambreak.txt at dx = 0.01 m (443 particles) and a gauge file of two gauges."""
     lines = (REPO / "inputs" / "dambreak.txt").read_text().splitlines()
     assert lines[17].startswith("0.005,0.005")
-    lines[17] = "0.01,0.01" + lines[17][len("0.005,0.005"):]
+    lines[17] = "0.01,0.01" + lines[17][len("0.005,0.005") :]
     (folder / "db.txt").write_text("\n".join(lines) + "\n")
     (folder / "db.gauges.csv").write_text("name,x\nG1,0.05\nG2,0.08\n")
     return folder / "db.txt"
@@ -47,8 +47,14 @@ def assert_cf_clean(*paths: Path) -> None:
     CheckSuite().load_all_available_checkers()
     for path in paths:
         report = path.with_suffix(".cf.txt")
-        passed, errors = ComplianceChecker.run_checker(str(path), ["cf:1.8"], verbose=1, criteria="strict",
-                                                       output_filename=str(report), output_format="text")
+        passed, errors = ComplianceChecker.run_checker(
+            str(path),
+            ["cf:1.8"],
+            verbose=1,
+            criteria="strict",
+            output_filename=str(report),
+            output_format="text",
+        )
         assert passed and not errors, report.read_text()
 
 
@@ -142,8 +148,15 @@ def test_open_gauges_reads_files_of_the_earlier_layout(tmp_path: Path) -> None:
 def test_paddle_is_described_so_convert_needs_no_wavemaker_file(tmp_path: Path) -> None:
     (tmp_path / "g.csv").write_text("name,x_from_paddle\nWG1,0.5\nWG2,1.4\n")
     out = tmp_path / "solved"
-    solve_directory(CASE3, output=out, tmax=0.002, threads=1, progress=False, gauges=tmp_path / "g.csv",
-                    still_water_level=0.18)
+    solve_directory(
+        CASE3,
+        output=out,
+        tmax=0.002,
+        threads=1,
+        progress=False,
+        gauges=tmp_path / "g.csv",
+        still_water_level=0.18,
+    )
     wm = read_wavemaker(CASE3 / "wavemaker")
     with netCDF4.Dataset(out / "gauges.nc") as ds:
         assert ds.paddle_type == 2 and ds.paddle_type_name == "piston-flap"
@@ -174,10 +187,16 @@ def test_analyze_takes_the_period_from_the_gauge_file(tmp_path: Path) -> None:
     t = np.arange(1, 961) * 1.2 / 48
     eta = 0.01 * np.cos(2 * np.pi * t[:, None] / 1.2 - np.array([[0.0, 0.3]]))
     ds = xr.Dataset(
-        {"eta": (("time", "gauge"), eta), "bed_elevation": ("gauge", [0.0, 0.0]),
-         "still_water_depth": ("gauge", [0.2, 0.2])},
-        coords={"time": ("time", t, {"units": cf.TIME_UNITS}), "gauge": ["G1", "G2"],
-                "x": ("gauge", [1.0, 1.1])},
+        {
+            "eta": (("time", "gauge"), eta),
+            "bed_elevation": ("gauge", [0.0, 0.0]),
+            "still_water_depth": ("gauge", [0.2, 0.2]),
+        },
+        coords={
+            "time": ("time", t, {"units": cf.TIME_UNITS}),
+            "gauge": ["G1", "G2"],
+            "x": ("gauge", [1.0, 1.1]),
+        },
         attrs={"featureType": "timeSeries", "paddle_period": np.array([1.25])},
     )
     ds.to_netcdf(tmp_path / "gauges.nc")

@@ -16,7 +16,7 @@ from tests.helpers.flume import DX, DZ, GAUGES, RHO0, H, flume, params
 
 def test_read_gauges_roundtrip_and_comments(tmp_path: Path) -> None:
     f = tmp_path / "g.csv"
-    f.write_text("# header comment\n  # indented comment\n\nname,x\nWG1, 1.0\n\"WG, 2\",2.5e0\n")
+    f.write_text('# header comment\n  # indented comment\n\nname,x\nWG1, 1.0\n"WG, 2",2.5e0\n')
     assert read_gauges(f) == [Gauge("WG1", 1.0), Gauge("WG, 2", 2.5)]
     assert read_gauges(write_gauges(read_gauges(f), tmp_path / "h.csv")) == read_gauges(f)
 

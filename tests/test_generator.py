@@ -22,7 +22,6 @@ DEMO = LEGACY / "demo_cases"
 DAMBREAK = ROOT / "inputs" / "dambreak.txt"
 
 
-
 def read_ipart(path: Path) -> np.ndarray:
     """IPART rows: 7 fixed 16-character columns (format 7e16.8)."""
     return np.genfromtxt(path, delimiter=[16] * 7, dtype=np.float64)

@@ -32,7 +32,6 @@ CASE3 = LEGACY / "case3_flap_beach"
 DEMO = LEGACY / "demo_cases"
 
 
-
 @pytest.fixture(scope="module")
 def case3():
     return generate_all(parse_case_file(CASE3 / "Case3.txt"))
@@ -267,7 +266,7 @@ def test_bcc_beach_a_is_the_original_ipart() -> None:
     np.testing.assert_allclose(ours[:, 4], table[:, 4], rtol=2e-7)  # rho, single precision
     np.testing.assert_allclose(ours[:, 5], table[:, 5], rtol=5e-5, atol=1e-3)  # p = B((rho/rho0)^7 - 1)
     np.testing.assert_allclose(ours[:, 6], table[:, 6], rtol=2e-7)
-    assert not np.any((p.x[p.nb:] > 0.13) & (p.x[p.nb:] < 0.14))
+    assert not np.any((p.x[p.nb :] > 0.13) & (p.x[p.nb :] < 0.14))
     assert same(g.wavemaker, read_wavemaker(ref / "wavemaker"))
     assert same(g.matlabin, read_matlabin(ref / "matlabin"))
     n = read_normals(ref / "NORMALS.init")
@@ -292,7 +291,7 @@ def test_bcc_beach_b_keeps_fluid_off_the_right_wall() -> None:
     np.testing.assert_allclose(ours[:, :2], kept[:, :2], rtol=0, atol=1e-7)
     np.testing.assert_allclose(ours[:, 4], kept[:, 4], rtol=2e-7)
     np.testing.assert_allclose(ours[:, 6], kept[:, 6], rtol=2e-7)
-    assert p.x[p.nb:].max() < 7.0 - 0.1 * 0.025
+    assert p.x[p.nb :].max() < 7.0 - 0.1 * 0.025
     n = read_normals(ref / "NORMALS.init")
     assert np.array_equal(g.normals.i_minus1, n.i_minus1) and np.array_equal(g.normals.i_plus1, n.i_plus1)
     assert same(g.wavemaker, read_wavemaker(ref / "wavemaker"))

@@ -32,8 +32,17 @@ def settled() -> dict:
         z.append(s.field("z")[nb:].copy())
         p.append(s.field("p")[nb:].copy())
         speed.append(np.hypot(s.field("u")[nb:], s.field("w")[nb:]).max())
-    return dict(z=np.mean(z, axis=0), p=np.mean(p, axis=0), speed=np.array(speed), top=top,
-                dx=indat.dx, h=indat.h, solver=s, mass0=mass0, nlost=s.nlost)
+    return dict(
+        z=np.mean(z, axis=0),
+        p=np.mean(p, axis=0),
+        speed=np.array(speed),
+        top=top,
+        dx=indat.dx,
+        h=indat.h,
+        solver=s,
+        mass0=mass0,
+        nlost=s.nlost,
+    )
 
 
 @pytest.mark.slow

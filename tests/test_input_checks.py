@@ -160,8 +160,12 @@ def test_nul_byte_is_a_clean_error_and_escaped(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize(
     "data",
-    [bytes(range(256)) * 8, b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR", bytes(range(128, 256)),
-     b"\xff\xfe0\x00\n\x00"],
+    [
+        bytes(range(256)) * 8,
+        b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR",
+        bytes(range(128, 256)),
+        b"\xff\xfe0\x00\n\x00",
+    ],
     ids=["all-bytes", "png", "high-bytes", "utf16"],
 )
 def test_binary_file_gives_a_clean_case_file_error(tmp_path: Path, data: bytes) -> None:

@@ -86,8 +86,8 @@ def test_compact_support_at_2h(i_kernel: int) -> None:
     qin = np.linspace(0.0, 1.999, 50)
     win, gxin, _ = kernel_values(i_kernel, h, qin * h, np.zeros_like(qin))
     assert np.all(win > 0)
-    assert np.all(np.diff(win) < 0)        # monotonically decreasing
-    assert np.all(gxin[1:] < 0)            # pointing towards the centre for r along +x
+    assert np.all(np.diff(win) < 0)  # monotonically decreasing
+    assert np.all(gxin[1:] < 0)  # pointing towards the centre for r along +x
 
 
 def test_quadratic_kernel_is_seed_equation_3() -> None:

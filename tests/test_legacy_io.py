@@ -103,7 +103,6 @@ def test_reference_files_write_read_back(case_dir: Path, tmp_path: Path, name: s
     assert (tmp_path / name).read_bytes() == src.read_bytes()
 
 
-
 # --------------------------------------------------------------------------------------------- INDAT
 
 CASE3_DOC = dict(
@@ -200,7 +199,6 @@ def test_indat_round_trip(case_dir: Path, tmp_path: Path) -> None:
 
 def _indat_lines(case: str = "case3_flap_beach") -> list[str]:
     return (LEGACY / case / "INDAT").read_text().splitlines()
-
 
 
 def test_indat_missing_value(tmp_path: Path) -> None:

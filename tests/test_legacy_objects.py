@@ -251,4 +251,3 @@ def test_floating_bodies_pairs_split_over_lines(tmp_path: Path) -> None:
     text = "1\n418\n1\n12.5\n0.3\n0.2\n0.1\n800\n0.8\n0.1\n1.25 0.35\n0.0\n-0.01 0.02\n450\n"
     fb = read_floating_bodies(_write_lines(tmp_path / "Floating_Bodies.txt", text.splitlines()))
     assert fb.bodies[0].bigU == 0.0 and fb.bodies[0].bigW == -0.01 and fb.bodies[0].nb_FB == 450
-

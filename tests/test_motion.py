@@ -159,21 +159,29 @@ def test_table_paddle_interpolates_linearly(t: float) -> None:
 # Times that restart, as Case7's FocusWavePaddle.dat (0-20 s, then again from 0.40 s): rows
 # 1-4 cover 0-1.5 s, rows 5-8 restart at 0.5 s with repeated times.
 RESTART_ROWS = np.array(
-    [[0.0, 0.10, 0.0], [0.5, 0.12, 0.08], [1.0, 0.15, 0.05], [1.5, 0.14, -0.02],
-     [0.5, 0.20, 0.30], [0.5, 0.21, 0.31], [1.0, 0.25, 0.10], [1.0, 0.26, 0.11]]
+    [
+        [0.0, 0.10, 0.0],
+        [0.5, 0.12, 0.08],
+        [1.0, 0.15, 0.05],
+        [1.5, 0.14, -0.02],
+        [0.5, 0.20, 0.30],
+        [0.5, 0.21, 0.31],
+        [1.0, 0.25, 0.10],
+        [1.0, 0.26, 0.11],
+    ]
 )
 
 
 @pytest.mark.parametrize(
     ("t", "xe", "ue"),
     [
-        (0.25, 0.11, 0.04),         # only rows 1-2 hold t
-        (0.5, 0.12, 0.08),          # (0, 0.5] of rows 1-2; the equal times of rows 5-6 hold nothing
-        (0.75, 0.23, 0.205),        # rows 2-3 and rows 6-7 hold t: the later interval, 6-7, is used
-        (1.0, 0.25, 0.10),          # (0.5, 1] of rows 6-7 (rows 7-8 have equal times)
-        (1.25, 0.145, 0.015),       # only rows 3-4 hold t
-        (2.0, 0.14, 0.0),           # past the largest time: where the table is at 1.5 s, at rest
-        (-1.0, 0.10, 0.0),          # before the first row: the first row, at rest
+        (0.25, 0.11, 0.04),  # only rows 1-2 hold t
+        (0.5, 0.12, 0.08),  # (0, 0.5] of rows 1-2; the equal times of rows 5-6 hold nothing
+        (0.75, 0.23, 0.205),  # rows 2-3 and rows 6-7 hold t: the later interval, 6-7, is used
+        (1.0, 0.25, 0.10),  # (0.5, 1] of rows 6-7 (rows 7-8 have equal times)
+        (1.25, 0.145, 0.015),  # only rows 3-4 hold t
+        (2.0, 0.14, 0.0),  # past the largest time: where the table is at 1.5 s, at rest
+        (-1.0, 0.10, 0.0),  # before the first row: the first row, at rest
     ],
 )
 def test_table_paddle_with_restarting_times_is_read_as_sphysics_does(t: float, xe: float, ue: float) -> None:

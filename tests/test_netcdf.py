@@ -21,9 +21,25 @@ from tests.helpers.netcdf import DEPTH, assert_cf_compliant, frames
 # Attribute names of CF-1.8 (Appendix A) and of the NetCDF User Guide that sphdrive may use,
 # plus its own global ones; ``case_*`` and ``gauge_*`` are sphdrive's provenance attributes.
 ALLOWED_ATTRIBUTES = {
-    "Conventions", "featureType", "title", "institution", "source", "history", "references", "comment",
-    "units", "long_name", "standard_name", "axis", "positive", "calendar", "cf_role", "coordinates",
-    "_FillValue", "_Encoding", "sphdrive_version",
+    "Conventions",
+    "featureType",
+    "title",
+    "institution",
+    "source",
+    "history",
+    "references",
+    "comment",
+    "units",
+    "long_name",
+    "standard_name",
+    "axis",
+    "positive",
+    "calendar",
+    "cf_role",
+    "coordinates",
+    "_FillValue",
+    "_Encoding",
+    "sphdrive_version",
 }
 
 

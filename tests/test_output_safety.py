@@ -58,8 +58,9 @@ def test_current_directory_is_never_replaced(workdir: Path, capsys: pytest.Captu
     assert listing(workdir) == before
 
 
-def test_folder_above_the_current_directory_is_refused(workdir: Path, capsys: pytest.CaptureFixture[str],
-                                                      monkeypatch: pytest.MonkeyPatch) -> None:
+def test_folder_above_the_current_directory_is_refused(
+    workdir: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
     monkeypatch.chdir(workdir / "sub")
     before = listing(workdir)
     code, err = cli(capsys, "run", "../dambreak.txt", "-o", "..", "--overwrite", "--tmax", SHORT)
@@ -67,16 +68,18 @@ def test_folder_above_the_current_directory_is_refused(workdir: Path, capsys: py
     assert listing(workdir) == before
 
 
-def test_case_files_folder_and_its_parents_are_refused(workdir: Path, capsys: pytest.CaptureFixture[str],
-                                                      monkeypatch: pytest.MonkeyPatch) -> None:
+def test_case_files_folder_and_its_parents_are_refused(
+    workdir: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
     case_dir = workdir / "cases" / "db"
     case_dir.mkdir(parents=True)
     shutil.copyfile(DAMBREAK, case_dir / "dambreak.txt")
     monkeypatch.chdir(workdir / "sub")  # neither folder is the current directory
     before = listing(workdir)
     for target in (case_dir, workdir / "cases"):
-        code, err = cli(capsys, "run", str(case_dir / "dambreak.txt"), "-o", str(target), "--overwrite",
-                        "--tmax", SHORT)
+        code, err = cli(
+            capsys, "run", str(case_dir / "dambreak.txt"), "-o", str(target), "--overwrite", "--tmax", SHORT
+        )
         assert code == 4, err
         assert "an input of this run" in err
         assert listing(workdir) == before

@@ -32,11 +32,28 @@ def one_particle(z0: float, w0: float, compat: int, u0: float = 0.0) -> Solver:
     n = 21
     bx, bz = DX * np.arange(n), np.zeros(n)
     idx = np.arange(1, n + 1)
-    normals = Normals(np.zeros(n), np.zeros(n), idx, np.zeros(n, dtype=int), np.maximum(idx - 1, 1),
-                      np.minimum(idx + 1, n), bx, bz)
+    normals = Normals(
+        np.zeros(n),
+        np.zeros(n),
+        idx,
+        np.zeros(n, dtype=int),
+        np.maximum(idx - 1, 1),
+        np.minimum(idx + 1, n),
+        bx,
+        bz,
+    )
     zeros = np.zeros(n + 1)
-    parts = ParticleSet(np.r_[bx, 0.2], np.r_[bz, z0], np.r_[np.zeros(n), u0], np.r_[np.zeros(n), w0],
-                        np.full(n + 1, 1000.0), zeros, np.full(n + 1, 1000.0 * DX * DX), nb=n, nbf=n)
+    parts = ParticleSet(
+        np.r_[bx, 0.2],
+        np.r_[bz, z0],
+        np.r_[np.zeros(n), u0],
+        np.r_[np.zeros(n), w0],
+        np.full(n + 1, 1000.0),
+        zeros,
+        np.full(n + 1, 1000.0 * DX * DX),
+        nb=n,
+        nbf=n,
+    )
     cfg = solver_config(dx=DX, h_swl=0.34, coef=10.0, ibc=1, i_kernel=2, visc_wall=0.0, i_compat=compat)
     return Solver(cfg, parts, normals=normals)
 

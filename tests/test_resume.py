@@ -52,8 +52,10 @@ def assert_same_run(a: Path, b: Path) -> None:
     for nc in ("gauges.nc", "gauges_profiles.nc"):
         if not (a / nc).exists():
             continue
-        with (xr.open_dataset(a / nc, decode_times=False) as da,
-              xr.open_dataset(b / nc, decode_times=False) as db):
+        with (
+            xr.open_dataset(a / nc, decode_times=False) as da,
+            xr.open_dataset(b / nc, decode_times=False) as db,
+        ):
             assert np.array_equal(da.time.values, db.time.values), nc
             for var in da.data_vars:
                 va, vb = da[var].values, db[var].values
@@ -102,9 +104,25 @@ def test_resume_refusals(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> 
 def _start(run: Path, tmax: float) -> subprocess.Popen[str]:
     env = dict(os.environ, OMP_NUM_THREADS="1")
     return subprocess.Popen(
-        [sys.executable, "-m", "pysph_driver.cli", "run", str(REPO / "inputs" / "dambreak.txt"),
-         "-o", str(run), "--tmax", str(tmax), "--gauges", str(run.parent / "g.csv"), "-q"],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+        [
+            sys.executable,
+            "-m",
+            "pysph_driver.cli",
+            "run",
+            str(REPO / "inputs" / "dambreak.txt"),
+            "-o",
+            str(run),
+            "--tmax",
+            str(tmax),
+            "--gauges",
+            str(run.parent / "g.csv"),
+            "-q",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+    )
 
 
 @pytest.mark.slow

@@ -22,14 +22,26 @@ from .conftest import REPO, VALIDATION_DATA, read_validation_csv
 G, RHO0 = 9.81, 1000.0
 
 
-def riemann(i_eos: int, b: float, rho0: float, gamma: float, left: list[float], right: list[float],
-            xi: float = 0.0) -> tuple[np.ndarray, int]:
+def riemann(
+    i_eos: int, b: float, rho0: float, gamma: float, left: list[float], right: list[float], xi: float = 0.0
+) -> tuple[np.ndarray, int]:
     """The kernel's HLLC at one pair-frame problem: states (rho, u_n, u_t, e); returns
     (rho_A, u_n, u_t, e_A, p_A, u*, p*, S_L, S_R) and ok."""
     out = np.zeros((9, 1), order="F")
     ok = np.zeros(1, dtype=np.int32)
-    _call(_data.riemann_values, i_eos, b, rho0, gamma, 1, np.asfortranarray(np.reshape(left, (4, 1))),
-          np.asfortranarray(np.reshape(right, (4, 1))), np.array([xi]), out, ok)
+    _call(
+        _data.riemann_values,
+        i_eos,
+        b,
+        rho0,
+        gamma,
+        1,
+        np.asfortranarray(np.reshape(left, (4, 1))),
+        np.asfortranarray(np.reshape(right, (4, 1))),
+        np.array([xi]),
+        out,
+        ok,
+    )
     return out[:, 0], int(ok[0])
 
 
@@ -127,16 +139,16 @@ def test_hllc_reports_a_nan_state() -> None:
 
 # (beta, D_i, D_j, D = phi_j - phi_i) -> (s_i, s_j), worked by hand from docs/spec/riemann.md §muscl
 LIMITER_CASES = [
-    (1.3, 0.1, 0.12, 0.5, 0.12, 0.12),      # D_j > 0: s = max(0, min(.13, .12), min(.1, .156)) = .12 <= D
-    (1.3, -0.1, 0.2, 0.3, 0.0, 0.0),        # opposite signs: s = 0
-    (1.3, 0.4, 0.3, 0.2, 0.1, 0.0),         # s = .39 > D, D_i > D_j: (D/2, 0)
-    (1.3, 0.3, 0.4, 0.2, 0.0, 0.1),         # s = .39 > D, D_i < D_j: (0, D/2)
+    (1.3, 0.1, 0.12, 0.5, 0.12, 0.12),  # D_j > 0: s = max(0, min(.13, .12), min(.1, .156)) = .12 <= D
+    (1.3, -0.1, 0.2, 0.3, 0.0, 0.0),  # opposite signs: s = 0
+    (1.3, 0.4, 0.3, 0.2, 0.1, 0.0),  # s = .39 > D, D_i > D_j: (D/2, 0)
+    (1.3, 0.3, 0.4, 0.2, 0.0, 0.1),  # s = .39 > D, D_i < D_j: (0, D/2)
     (1.3, -0.1, -0.12, -0.5, -0.12, -0.12),  # D_j <= 0: s = min(0, max(-.13, -.12), max(-.1, -.156)) = -.12
-    (1.3, -0.4, -0.3, -0.2, -0.1, 0.0),     # s = -.39 < D, D_i < D_j: (D/2, 0)
-    (1.3, -0.3, -0.4, -0.2, 0.0, -0.1),     # s = -.39 < D, D_i > D_j: (0, D/2)
-    (1.3, 0.2, 0.0, 0.1, 0.0, 0.0),         # D_j = 0 (second case): s = min(0, .26, .2) = 0
-    (1.0, 0.1, 0.2, 1.0, 0.1, 0.1),         # beta = 1 is minmod
-    (2.0, 0.1, 0.3, 1.0, 0.2, 0.2),         # beta = 2 is superbee: max(min(.2, .3), min(.1, .6))
+    (1.3, -0.4, -0.3, -0.2, -0.1, 0.0),  # s = -.39 < D, D_i < D_j: (D/2, 0)
+    (1.3, -0.3, -0.4, -0.2, 0.0, -0.1),  # s = -.39 < D, D_i > D_j: (0, D/2)
+    (1.3, 0.2, 0.0, 0.1, 0.0, 0.0),  # D_j = 0 (second case): s = min(0, .26, .2) = 0
+    (1.0, 0.1, 0.2, 1.0, 0.1, 0.1),  # beta = 1 is minmod
+    (2.0, 0.1, 0.3, 1.0, 0.2, 0.2),  # beta = 2 is superbee: max(min(.2, .3), min(.1, .6))
 ]
 
 
@@ -149,18 +161,65 @@ def test_beta_minmod_limiter(beta: float, di: float, dj: float, d: float, si: fl
 
 # ---------------------------------------------------------------- cases
 
-def box_case(riemann_solver: int, *, algorithm: int = 3, tvd: int = 1, lx: float = 0.4, lz: float = 0.4,
-             dx: float = 0.02, fill: tuple[float, float, float, float] = (0.02, 0.38, 0.02, 0.3),
-             depth: float = 0.3, coef: float = 10.0, tmax: float = 1.0, viscos: int = 2) -> str:
+
+def box_case(
+    riemann_solver: int,
+    *,
+    algorithm: int = 3,
+    tvd: int = 1,
+    lx: float = 0.4,
+    lz: float = 0.4,
+    dx: float = 0.02,
+    fill: tuple[float, float, float, float] = (0.02, 0.38, 0.02, 0.3),
+    depth: float = 0.3,
+    coef: float = 10.0,
+    tmax: float = 1.0,
+    viscos: int = 2,
+) -> str:
     """A BOX case with repulsive walls, the cubic kernel and laminar viscosity (nu = 1e-6)."""
     x0, x1, z0, z1 = fill
     verlet = ["40"] if algorithm == 2 else []
     lines = [
-        "0", "3", str(algorithm), *verlet, "0", "0", str(viscos), "1.0e-6", "0", "1", str(depth), str(coef),
-        "1", "0.0", "1", "1", f"{lx},{lz}", f"{dx},{dx}", "0", "0,0,0",
-        "0", "0", "0", "0", "0", "2", "1", f"{x0},{x1}", f"{z0},{z1}", "0",
-        f"{tmax},0.05", "0.0", "0.0005,1.0,-1.0", "0.0001,1", "0.2", "0.92",
-        str(riemann_solver), f"{tvd},1.3", "1", "2",
+        "0",
+        "3",
+        str(algorithm),
+        *verlet,
+        "0",
+        "0",
+        str(viscos),
+        "1.0e-6",
+        "0",
+        "1",
+        str(depth),
+        str(coef),
+        "1",
+        "0.0",
+        "1",
+        "1",
+        f"{lx},{lz}",
+        f"{dx},{dx}",
+        "0",
+        "0,0,0",
+        "0",
+        "0",
+        "0",
+        "0",
+        "0",
+        "2",
+        "1",
+        f"{x0},{x1}",
+        f"{z0},{z1}",
+        "0",
+        f"{tmax},0.05",
+        "0.0",
+        "0.0005,1.0,-1.0",
+        "0.0001,1",
+        "0.2",
+        "0.92",
+        str(riemann_solver),
+        f"{tvd},1.3",
+        "1",
+        "2",
     ]
     return "\n".join(lines) + "\n"
 
@@ -206,8 +265,10 @@ def test_still_tank_stays_hydrostatic(solver_kind: int) -> None:
     bed = z < 1.5 * dx
     bed_err = p[bed].mean() / (RHO0 * G * (surface - z[bed].mean())) - 1.0
     rms = float(np.sqrt(np.mean(resid**2)))
-    print(f"still tank, Riemann solver {solver_kind}: gradient {slope - 1:+.2%}, bed {bed_err:+.2%}, "
-          f"RMS {rms:.2%} of rho0 g H, max speed {max(speed) / np.sqrt(G * top):.2%} of sqrt(gH)")
+    print(
+        f"still tank, Riemann solver {solver_kind}: gradient {slope - 1:+.2%}, bed {bed_err:+.2%}, "
+        f"RMS {rms:.2%} of rho0 g H, max speed {max(speed) / np.sqrt(G * top):.2%} of sqrt(gH)"
+    )
     assert abs(slope - 1.0) < 0.05
     assert abs(bed_err) < 0.03
     assert rms < 0.07
@@ -251,10 +312,14 @@ def restore_threads():  # noqa: ANN201 - a fixture
     library.set_num_threads(before)
 
 
-@pytest.mark.parametrize(("solver_kind", "algorithm"), [(1, 1), (1, 3), (2, 1), (2, 2), (2, 3), (2, 4)],
-                         ids=["C-PC", "C-symplectic", "NC-PC", "NC-Verlet", "NC-symplectic", "NC-Beeman"])
-def test_two_threads_give_the_same_bits_as_one(solver_kind: int, algorithm: int,
-                                               restore_threads: None) -> None:
+@pytest.mark.parametrize(
+    ("solver_kind", "algorithm"),
+    [(1, 1), (1, 3), (2, 1), (2, 2), (2, 3), (2, 4)],
+    ids=["C-PC", "C-symplectic", "NC-PC", "NC-Verlet", "NC-symplectic", "NC-Beeman"],
+)
+def test_two_threads_give_the_same_bits_as_one(
+    solver_kind: int, algorithm: int, restore_threads: None
+) -> None:
     # A sloshing start (u = 0.3 m/s) so that the Riemann states, the limiter and the wall
     # force all act; 60 steps cross several list rebuilds and reorders. Every integrator the
     # original allows for that formulation.
@@ -276,6 +341,7 @@ def test_two_threads_give_the_same_bits_as_one(solver_kind: int, algorithm: int,
 
 
 # ---------------------------------------------------------------- what is refused or forced
+
 
 @pytest.mark.parametrize(
     ("overrides", "message"),

@@ -18,8 +18,17 @@ import pytest
 from pysph_driver.legacy import read_dt, read_energy, read_indat, read_particle_file
 from pysph_driver.runner import solve_directory
 
-INPUTS = ("INDAT", "IPART", "NORMALS.init", "wavemaker", "gate", "Floating_Bodies.txt",
-          "Tsunami_Landslide.txt", "Benchmark_4_run30.txt", "FocusWavePaddle.dat")
+INPUTS = (
+    "INDAT",
+    "IPART",
+    "NORMALS.init",
+    "wavemaker",
+    "gate",
+    "Floating_Bodies.txt",
+    "Tsunami_Landslide.txt",
+    "Benchmark_4_run30.txt",
+    "FocusWavePaddle.dat",
+)
 
 
 @pytest.mark.slow
@@ -41,8 +50,9 @@ def test_reproduces_reference_part_files(name: str, legacy_dir: Path, tmp_path: 
         fluid = slice(indat.nb, None)
         d = np.hypot(ours[fluid, 0] - theirs[fluid, 0], ours[fluid, 1] - theirs[fluid, 1])
         rms = np.sqrt(np.mean(d**2))
-        print(f"{name} {part}: RMS position difference {rms / indat.dx:.2e} dx, "
-              f"max {d.max() / indat.dx:.2e} dx")
+        print(
+            f"{name} {part}: RMS position difference {rms / indat.dx:.2e} dx, max {d.max() / indat.dx:.2e} dx"
+        )
         assert rms < 0.05 * indat.dx
     e_ours = read_energy(tmp_path / "ENERGY").as_table()
     e_ref = read_energy(ref / "ENERGY").as_table()
@@ -79,8 +89,10 @@ def test_case7_riemann_paddle_reproduces_part_and_epart(legacy_dir: Path, tmp_pa
         d = np.hypot(ours[fluid, 0] - theirs[fluid, 0], ours[fluid, 1] - theirs[fluid, 1])
         rms = np.sqrt(np.mean(d**2))
         dm = np.sqrt(np.mean((ours[fluid, 6] - theirs[fluid, 6]) ** 2))
-        print(f"case7 {part}: RMS position difference {rms / indat.dx:.2e} dx, "
-              f"max {d.max() / indat.dx:.2e} dx, mass RMS difference {dm:.2e} kg")
+        print(
+            f"case7 {part}: RMS position difference {rms / indat.dx:.2e} dx, "
+            f"max {d.max() / indat.dx:.2e} dx, mass RMS difference {dm:.2e} kg"
+        )
         assert rms < 0.05 * indat.dx
         # the conservative formulation moves mass between particles: the same masses as the original
         assert dm < 0.1 * np.std(theirs[fluid, 6] - read_particle_file(ref / "IPART")[fluid, 6])

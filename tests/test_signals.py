@@ -36,9 +36,24 @@ def start_run(tmp_path: Path) -> tuple[subprocess.Popen[str], Path]:
     run = tmp_path / "run"
     env = dict(os.environ, OMP_NUM_THREADS="1")
     proc = subprocess.Popen(
-        [sys.executable, "-m", "pysph_driver.cli", "run", str(DAMBREAK), "-o", str(run), "--tmax", "30",
-         "--gauges", str(gauges), "-q"],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+        [
+            sys.executable,
+            "-m",
+            "pysph_driver.cli",
+            "run",
+            str(DAMBREAK),
+            "-o",
+            str(run),
+            "--tmax",
+            "30",
+            "--gauges",
+            str(gauges),
+            "-q",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
     )
     deadline = time.monotonic() + 120
     while not (run / "PART_0003").exists():  # PART_0002 is then complete (written in order)
@@ -65,8 +80,9 @@ def check_files_readable(run: Path) -> tuple[dict, int]:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("sig", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)],
-                         ids=["SIGINT", "SIGTERM"])
+@pytest.mark.parametrize(
+    ("sig", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)], ids=["SIGINT", "SIGTERM"]
+)
 def test_signal_stops_within_a_step_with_a_final_state(
     tmp_path: Path, sig: signal.Signals, code: int
 ) -> None:

@@ -130,8 +130,10 @@ def test_a_settled_start_resets_the_clock_and_resumes_bit_for_bit(tmp_path: Path
     assert parts == sorted(p.name for p in b.glob("PART_*")) and parts
     for name in (*parts, "EPART", "DT", "ENERGY", "RESTART"):
         assert (a / name).read_bytes() == (b / name).read_bytes(), name
-    with (xr.open_dataset(a / "gauges.nc", decode_times=False) as da,
-          xr.open_dataset(b / "gauges.nc", decode_times=False) as db):
+    with (
+        xr.open_dataset(a / "gauges.nc", decode_times=False) as da,
+        xr.open_dataset(b / "gauges.nc", decode_times=False) as db,
+    ):
         np.testing.assert_array_equal(da.eta.values, db.eta.values)
 
 
@@ -143,10 +145,15 @@ def _record(settle_time: float | None) -> xr.Dataset:
     if settle_time is not None:
         attrs["case_settle_time"] = settle_time
     return xr.Dataset(
-        {"eta": (("time", "gauge"), eta), "gauge_name": ("gauge", ["A", "B"]),
-         "bed_elevation": ("gauge", np.zeros(2)), "still_water_depth": ("gauge", np.full(2, 0.3))},
+        {
+            "eta": (("time", "gauge"), eta),
+            "gauge_name": ("gauge", ["A", "B"]),
+            "bed_elevation": ("gauge", np.zeros(2)),
+            "still_water_depth": ("gauge", np.full(2, 0.3)),
+        },
         coords={"time": xr.Variable(("time",), t, {"units": cf.TIME_UNITS}), "x": ("gauge", [1.0, 1.5])},
-        attrs=attrs)
+        attrs=attrs,
+    )
 
 
 def test_analyze_flags_the_start_up() -> None:

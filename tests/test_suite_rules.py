@@ -25,10 +25,14 @@ REPO = TESTS_DIR.parent
 
 # (file below the repository root, string): why it is not a read outside the repository
 OUTSIDE_ALLOWED = {
-    ("tests/test_exit_codes.py", "/proc/sphdrive-test"):
-        "an output directory that cannot be created, to provoke the error; nothing is read there",
-    ("tests/checked/check_fpe_traps.py", "/usr/bin:/bin"):
-        "the system PATH of a child process (a minimal environment); no file is read from it",
+    (
+        "tests/test_exit_codes.py",
+        "/proc/sphdrive-test",
+    ): "an output directory that cannot be created, to provoke the error; nothing is read there",
+    (
+        "tests/checked/check_fpe_traps.py",
+        "/usr/bin:/bin",
+    ): "the system PATH of a child process (a minimal environment); no file is read from it",
 }
 
 
@@ -37,8 +41,11 @@ def python_files() -> list[Path]:
 
     ``tests/data`` holds data only.
     """
-    return sorted(p for p in TESTS_DIR.rglob("*.py")
-                  if p.relative_to(TESTS_DIR).parts[0] != "data" and p != Path(__file__).resolve())
+    return sorted(
+        p
+        for p in TESTS_DIR.rglob("*.py")
+        if p.relative_to(TESTS_DIR).parts[0] != "data" and p != Path(__file__).resolve()
+    )
 
 
 def module_files() -> list[Path]:
@@ -204,9 +211,13 @@ def outside_references(source: str, depth: int) -> list[str]:
             target = ast.unparse(node.value)
             if target in ("os.environ", "environ"):
                 found.append(ast.unparse(node))
-            elif (isinstance(node.value, ast.Attribute) and node.value.attr == "parents"
-                  and isinstance(node.slice, ast.Constant) and isinstance(node.slice.value, int)
-                  and node.slice.value > depth):
+            elif (
+                isinstance(node.value, ast.Attribute)
+                and node.value.attr == "parents"
+                and isinstance(node.slice, ast.Constant)
+                and isinstance(node.slice.value, int)
+                and node.slice.value > depth
+            ):
                 found.append(ast.unparse(node))
         if isinstance(node, ast.Attribute) and node.attr == "parent" and _parent_chain(node) > depth + 1:
             found.append(ast.unparse(node))
@@ -235,8 +246,11 @@ def test_no_test_reaches_outside_the_repository() -> None:
     bad = {}
     for path in python_files():
         rel = path.relative_to(REPO)
-        found = [s for s in outside_references(path.read_text(), len(rel.parts) - 1)
-                 if (rel.as_posix(), s) not in OUTSIDE_ALLOWED]
+        found = [
+            s
+            for s in outside_references(path.read_text(), len(rel.parts) - 1)
+            if (rel.as_posix(), s) not in OUTSIDE_ALLOWED
+        ]
         if found:
             bad[rel.as_posix()] = found
     assert not bad, f"copy what a test needs into tests/data (provenance in its README): {bad}"
@@ -256,8 +270,11 @@ SKIPS = {"skip", "skipif", "importorskip"}
 
 def skip_calls(source: str) -> list[str]:
     """The ``pytest.skip``/``importorskip`` calls and ``mark.skip``/``skipif`` marks in ``source``."""
-    return [ast.unparse(node) for node in ast.walk(ast.parse(source))
-            if isinstance(node, ast.Attribute) and node.attr in SKIPS]
+    return [
+        ast.unparse(node)
+        for node in ast.walk(ast.parse(source))
+        if isinstance(node, ast.Attribute) and node.attr in SKIPS
+    ]
 
 
 def test_the_skip_scan_finds_skips() -> None:

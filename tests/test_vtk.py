@@ -40,7 +40,7 @@ def small_dambreak(folder: Path) -> Path:
     assert lines[8].startswith("0 ") and "Vorticity" in lines[8]
     assert lines[17].startswith("0.005,0.005")
     lines[8] = "1" + lines[8][1:]
-    lines[17] = "0.01,0.01" + lines[17][len("0.005,0.005"):]
+    lines[17] = "0.01,0.01" + lines[17][len("0.005,0.005") :]
     path = folder / "db.txt"
     path.write_text("\n".join(lines) + "\n")
     return path
@@ -48,8 +48,18 @@ def small_dambreak(folder: Path) -> Path:
 
 def as_particles(vtp: dict[str, np.ndarray], like: ParticleSet) -> ParticleSet:
     pts, vel = vtp["points"], vtp["velocity"]
-    return ParticleSet(pts[:, 0], pts[:, 1], vel[:, 0], vel[:, 1], vtp["density"], vtp["pressure"],
-                       vtp["mass"], nb=like.nb, nbf=like.nbf, nbfm=like.nbfm)
+    return ParticleSet(
+        pts[:, 0],
+        pts[:, 1],
+        vel[:, 0],
+        vel[:, 1],
+        vtp["density"],
+        vtp["pressure"],
+        vtp["mass"],
+        nb=like.nb,
+        nbf=like.nbf,
+        nbfm=like.nbfm,
+    )
 
 
 def check_vtp_matches(vtp_path: Path, part_path: Path, like: ParticleSet, time: float) -> dict:
@@ -90,8 +100,9 @@ def test_run_vtp_values_equal_the_part_and_vort_files(vtk_run: Path) -> None:
     run = read_run_directory(vtk_run)
     entries = dict((n, t) for t, n in read_pvd(vtk_run / PVD_NAME))
     for k, (_, particles) in enumerate(run.frames, start=1):
-        vtp = check_vtp_matches(vtk_run / f"PART_{k:04d}.vtp", vtk_run / f"PART_{k:04d}", particles,
-                                entries[f"PART_{k:04d}.vtp"])
+        vtp = check_vtp_matches(
+            vtk_run / f"PART_{k:04d}.vtp", vtk_run / f"PART_{k:04d}", particles, entries[f"PART_{k:04d}.vtp"]
+        )
         assert format_e(vtp["vorticity"].reshape(-1, 1), 16, 8) == (vtk_run / f"VORT_{k:04d}").read_text()
     assert run.epart is not None
     check_vtp_matches(vtk_run / "EPART.vtp", vtk_run / "EPART", run.epart, entries["EPART.vtp"])
@@ -100,8 +111,9 @@ def test_run_vtp_values_equal_the_part_and_vort_files(vtk_run: Path) -> None:
     assert "vorticity" not in read_vtp(vtk_run / "EPART.vtp")  # VORT files follow PART files only
 
 
-def test_overwrite_removes_the_vtk_files_and_a_run_without_vtk_leaves_none(vtk_run: Path,
-                                                                          tmp_path: Path) -> None:
+def test_overwrite_removes_the_vtk_files_and_a_run_without_vtk_leaves_none(
+    vtk_run: Path, tmp_path: Path
+) -> None:
     run_dir = tmp_path / "run"
     shutil.copytree(vtk_run, run_dir)
     case = run_dir / "db.txt"
@@ -153,12 +165,19 @@ def test_convert_vtk_in_place_replaces_only_its_own_files(tmp_path: Path) -> Non
         convert_vtk(run_dir, run_dir)
     convert_vtk(run_dir, run_dir, overwrite=True)
     added = sorted(set(p.name for p in run_dir.iterdir()) - set(before))
-    assert added == ["EPART.vtp", "IPART.vtp", "PART_0001.vtp", "PART_0002.vtp", PVD_NAME,
-                     "sphdrive-manifest.json"]
+    assert added == [
+        "EPART.vtp",
+        "IPART.vtp",
+        "PART_0001.vtp",
+        "PART_0002.vtp",
+        PVD_NAME,
+        "sphdrive-manifest.json",
+    ]
 
 
-def test_cli_convert_vtk_and_its_usage_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str],
-                                              monkeypatch: pytest.MonkeyPatch) -> None:
+def test_cli_convert_vtk_and_its_usage_errors(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
     assert main(["convert", str(CASE1), "--vtk", str(tmp_path / "v")]) == 0
     assert (tmp_path / "v" / PVD_NAME).is_file()
     capsys.readouterr()
@@ -187,8 +206,9 @@ def test_pvd_names_are_quoted(tmp_path: Path) -> None:
     assert read_pvd(tmp_path / "a.pvd") == [(0.5, 'odd "name" & <x>.vtp')]
 
 
-def test_solve_in_place_treats_the_vtk_files_as_outputs(tmp_path: Path,
-                                                        capsys: pytest.CaptureFixture[str]) -> None:
+def test_solve_in_place_treats_the_vtk_files_as_outputs(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     case_dir = tmp_path / "case"
     assert main(["generate", str(small_dambreak(tmp_path)), "-o", str(case_dir)]) == 0
     assert main(["solve", str(case_dir), "--tmax", "0.025", "--vtk", "-q"]) == 0

@@ -53,8 +53,9 @@ def solver() -> tuple[Solver, WedgeMotion]:
     particles = read_particle_file(CASE4 / "IPART", indat.nb, indat.nbf)
     wedge = wedge_from_directory(CASE4, indat.nbf, indat.nb)
     assert wedge is not None and (wedge.first, wedge.last) == (282, 317)
-    s = Solver(SolverConfig.from_indat(indat), particles, normals=read_normals(CASE4 / "NORMALS.init"),
-               wedge=wedge)
+    s = Solver(
+        SolverConfig.from_indat(indat), particles, normals=read_normals(CASE4 / "NORMALS.init"), wedge=wedge
+    )
     return s, wedge
 
 
@@ -81,8 +82,16 @@ def test_wedge_follows_its_table(solver: tuple[Solver, WedgeMotion], t: float) -
 @pytest.mark.slow
 @pytest.mark.parametrize("compat", [False, True])
 def test_run_moves_the_wedge_as_the_table(tmp_path: Path, compat: bool) -> None:
-    for f in ("INDAT", "IPART", "NORMALS.init", "wavemaker", "gate", "Floating_Bodies.txt",
-              "Tsunami_Landslide.txt", "Benchmark_4_run30.txt"):
+    for f in (
+        "INDAT",
+        "IPART",
+        "NORMALS.init",
+        "wavemaker",
+        "gate",
+        "Floating_Bodies.txt",
+        "Tsunami_Landslide.txt",
+        "Benchmark_4_run30.txt",
+    ):
         shutil.copy(CASE4 / f, tmp_path / f)
     indat = read_indat(CASE4 / "INDAT")
     summary = solve_directory(tmp_path, tmax=0.016, progress=False, sphysics_compat=compat)

@@ -294,8 +294,10 @@ def _require_gauge_file(path: Path) -> Path:
         raise AnalysisError(f"{path} is not a NetCDF gauge file ({type(exc).__name__})") from None
     if not has_eta:
         if feature == "timeSeriesProfile":
-            raise AnalysisError(f"{path} is a profiles file; give the surface-elevation gauge file "
-                                "(gauges.nc): its _profiles.nc companion is read with it")
+            raise AnalysisError(
+                f"{path} is a profiles file; give the surface-elevation gauge file "
+                "(gauges.nc): its _profiles.nc companion is read with it"
+            )
         raise AnalysisError(f"{path} has no surface elevation 'eta': not a sphdrive gauge file")
     return path
 

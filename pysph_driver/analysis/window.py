@@ -197,11 +197,15 @@ def start_up(attrs: dict, win: Window, t_first: float, cfg: AnalysisConfig) -> t
     """
     settle = float(attrs.get("case_settle_time", 0.0) or 0.0)
     if settle > 0:
-        return 1, (f"settled start: the particles relaxed for {settle:g} s with the paddle at rest before "
-                   "t = 0, so the lattice's start-up adjustment is not in the record")
+        return 1, (
+            f"settled start: the particles relaxed for {settle:g} s with the paddle at rest before "
+            "t = 0, so the lattice's start-up adjustment is not in the record"
+        )
     lead = (win.t_start - t_first) / win.period
-    text = ("no settled start: the record begins with the generated lattice's start-up adjustment "
-            f"(a few mm at the gauges); the window starts {lead:.3g} periods into the record")
+    text = (
+        "no settled start: the record begins with the generated lattice's start-up adjustment "
+        f"(a few mm at the gauges); the window starts {lead:.3g} periods into the record"
+    )
     if lead < cfg.spinup_periods:
         text += f", within the {cfg.spinup_periods:g}-period start-up: its set-up includes the adjustment"
     return 0, text

@@ -89,8 +89,9 @@ def _read_periodic(r: RecordReader) -> tuple[int, int, int]:
     values, line = r.read(G, [Item(f"iper{a}", f"periodic in {a}: 0 no or 1 yes", "int") for a in "XYZ"])
     for axis, value in zip("XYZ", values, strict=True):
         if value not in (0, 1):
-            raise r.error(line, Item(f"iper{axis}", f"periodic in {axis}: 0 no or 1 yes", "int").expected,
-                          str(value))
+            raise r.error(
+                line, Item(f"iper{axis}", f"periodic in {axis}: 0 no or 1 yes", "int").expected, str(value)
+            )
     return int(values[0]), int(values[1]), int(values[2])
 
 

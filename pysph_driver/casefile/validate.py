@@ -157,8 +157,11 @@ def _common(c: _Checker, g: BoxGeometry | BeachGeometry) -> None:
             for n in range(1, 5):
                 x, z = getattr(o, f"x{n}"), getattr(o, f"z{n}")
                 if not (-tol <= x <= g.vlx + tol and -tol <= z <= g.vlz + tol):
-                    raise c.fail(key + f"x{n}", f"trapezoid corner x{n}, z{n} inside [0, {_fmt(g.vlx)}] x "
-                                 f"[0, {_fmt(g.vlz)}]", f"{_fmt(x)}, {_fmt(z)}")
+                    raise c.fail(
+                        key + f"x{n}",
+                        f"trapezoid corner x{n}, z{n} inside [0, {_fmt(g.vlx)}] x [0, {_fmt(g.vlz)}]",
+                        f"{_fmt(x)}, {_fmt(z)}",
+                    )
         if isinstance(o, Obstacle):
             c.choice(key + "iopt_kind", o.kind, (1, 2), "obstacle kind")
             if o.kind == 1 and c.case.numerics.iBC == 1:
@@ -180,8 +183,11 @@ def _common(c: _Checker, g: BoxGeometry | BeachGeometry) -> None:
                 raise c.fail(body.line, "floating body dimensions > 0", d)
         c.positive(key + "FB_SpecificWeight", body.specific_weight, "specific weight")
         if not body.specific_weight <= 100.0:  # relative to water: osmium is 22.6
-            raise c.fail(key + "FB_SpecificWeight", "FB_SpecificWeight (relative to water, at most 100)",
-                         body.specific_weight)
+            raise c.fail(
+                key + "FB_SpecificWeight",
+                "FB_SpecificWeight (relative to water, at most 100)",
+                body.specific_weight,
+            )
 
 
 def _fills(c: _Checker, g: BoxGeometry | BeachGeometry) -> list[Fill]:
@@ -257,8 +263,9 @@ def validate_case(case: Case) -> list[str]:
             if g.wedge is not None and g.wavemakers:
                 raise c.fail(g.wedge.line, "no wedge together with a wavemaker", "1")
             if g.wedge is not None and not g.beta_deg > 0:
-                raise c.fail("geometry.beta_deg", "beta_deg > 0 (the wedge slides down the inclined bed)",
-                             g.beta_deg)
+                raise c.fail(
+                    "geometry.beta_deg", "beta_deg > 0 (the wedge slides down the inclined bed)", g.beta_deg
+                )
         _sound_speed(c, _fills(c, g))
     if case.run.i_compile_opt != 1:
         c.warn("i_compile_opt", "the compiler line only chose a build recipe in SPHysics; it is ignored")

@@ -87,8 +87,13 @@ def read_gauges(path: str | os.PathLike[str], paddle_x: float | None = None) -> 
             continue
         if first_data and [f.lower() for f in fields] == ["name", "x_from_paddle"]:
             if paddle_x is None:
-                raise GaugeFileError(path, lineno, "gauge positions along the flume: 'name,x' (this run "
-                                     "has no wavemaker to measure x_from_paddle from)", stripped)
+                raise GaugeFileError(
+                    path,
+                    lineno,
+                    "gauge positions along the flume: 'name,x' (this run "
+                    "has no wavemaker to measure x_from_paddle from)",
+                    stripped,
+                )
             origin = float(paddle_x)
             first_data = False
             continue

@@ -81,8 +81,13 @@ class SamplerParams:
         )
         try:
             return cls(
-                dx=float(get("dx")), dz=float(get("dz")), h=float(get("h")), i_kernel=int(get("i_kernel")),
-                h_SWL=float(get("h_SWL")), vlx=float(get("vlx")), vlz=float(get("vlz")),
+                dx=float(get("dx")),
+                dz=float(get("dz")),
+                h=float(get("h")),
+                i_kernel=int(get("i_kernel")),
+                h_SWL=float(get("h_SWL")),
+                vlx=float(get("vlx")),
+                vlz=float(get("vlz")),
                 lattice=int(get("lattice", 1) or 1),
             )
         except TypeError as exc:
@@ -181,10 +186,13 @@ class GaugeSampler:
         missing = [n for n, b in zip(self.names, self.bed, strict=True) if not np.isfinite(b)]
         if missing:
             xb = reference.x[: reference.nb] if reference.nb else reference.x
-            where = ", ".join(f"{n} (x = {g.x:g} m)" for n, g in zip(self.names, self.gauges, strict=True)
-                              if n in missing)
-            raise GaugeError(f"gauge(s) outside the flume, with no bed below: {where}; the boundary "
-                             f"particles span x = {float(xb.min()):g} .. {float(xb.max()):g} m")
+            where = ", ".join(
+                f"{n} (x = {g.x:g} m)" for n, g in zip(self.names, self.gauges, strict=True) if n in missing
+            )
+            raise GaugeError(
+                f"gauge(s) outside the flume, with no bed below: {where}; the boundary "
+                f"particles span x = {float(xb.min()):g} .. {float(xb.max()):g} m"
+            )
         self.still_water_depth = self.still_water_level - self.bed
         top = max(p.vlz, self.still_water_level + max(float(self.still_water_depth.max()), 0.0))
         self.z_top = float(top if z_top is None else z_top)

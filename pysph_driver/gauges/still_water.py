@@ -42,8 +42,12 @@ def filled_water_level(sampler: GaugeSampler, initial: ParticleSet) -> float | N
 
 
 def still_water_sampler(
-    gauges: Sequence[Gauge], params: Any, initial: ParticleSet, still_water_level: float | None = None,
-    *, what: str = "filled",
+    gauges: Sequence[Gauge],
+    params: Any,
+    initial: ParticleSet,
+    still_water_level: float | None = None,
+    *,
+    what: str = "filled",
 ) -> GaugeSampler:
     """A `GaugeSampler` whose still-water level is ``still_water_level`` or, by default, the filled level.
 
@@ -66,5 +70,8 @@ def still_water_sampler(
         warnings.warn(
             f"gauges: the still-water level is the {what} water level z = {level:.4f} m, "
             f"{1000 * (level - p.h_SWL):+.1f} mm from h_SWL = {p.h_SWL:.4f} m (INDAT); "
-            "give --still-water-level to use another", SphdriveWarning, stacklevel=2)
+            "give --still-water-level to use another",
+            SphdriveWarning,
+            stacklevel=2,
+        )
     return GaugeSampler(gauges, params, initial, still_water_level=level)

@@ -9,5 +9,11 @@ from __future__ import annotations
 from .core import check_generator_supported, check_overlap, generate, generate_all, generator_refusals
 from .result import Generated
 
-__all__ = ["Generated", "check_generator_supported", "check_overlap", "generate", "generate_all",
-           "generator_refusals"]
+__all__ = [
+    "Generated",
+    "check_generator_supported",
+    "check_overlap",
+    "generate",
+    "generate_all",
+    "generator_refusals",
+]

@@ -303,5 +303,11 @@ def generate(case: Case, *, legacy_precision: bool = True) -> tuple[Indat, Parti
     return gen.indat, gen.particles
 
 
-__all__ = ["Generated", "check_generator_supported", "check_overlap", "generate", "generate_all",
-           "generator_refusals"]
+__all__ = [
+    "Generated",
+    "check_generator_supported",
+    "check_overlap",
+    "generate",
+    "generate_all",
+    "generator_refusals",
+]

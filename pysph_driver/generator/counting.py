@@ -126,7 +126,9 @@ def true_rows(
 
 
 def count_fill(
-    lat: FillLattice, monotone: Sequence[Mask], local: Sequence[LocalMask],
+    lat: FillLattice,
+    monotone: Sequence[Mask],
+    local: Sequence[LocalMask],
     partner: Sequence[Mask] = (),
 ) -> tuple[int, bool]:
     """Fluid particles of one fill region outside every object; returns ``(count, exact)``.

@@ -43,8 +43,9 @@ __all__ = ["generate_external", "read_ini_pos_vel", "read_ini_pos_vel_header"]
 def read_ini_pos_vel_header(path: Path) -> tuple[int, int, int]:
     """``np, nb, nbf`` from the first line of an INI_POS_VEL file, without reading its rows."""
     if not path.is_file():
-        raise CaseFileError(path, 0, "the external geometry file INI_POS_VEL beside the case file",
-                            "no such file")
+        raise CaseFileError(
+            path, 0, "the external geometry file INI_POS_VEL beside the case file", "no such file"
+        )
     with open(path, "rb") as fh:
         first = fh.readline(4096).decode("ascii", errors="replace")
     toks = first.replace(",", " ").split()
@@ -68,13 +69,15 @@ def read_ini_pos_vel(path: Path) -> tuple[int, int, int, float, float, int, np.n
         spacing, a lattice other than 1 or 2, or a wrong number of rows.
     """
     if not path.is_file():
-        raise CaseFileError(path, 0, "the external geometry file INI_POS_VEL beside the case file",
-                            "no such file")
+        raise CaseFileError(
+            path, 0, "the external geometry file INI_POS_VEL beside the case file", "no such file"
+        )
     try:
         lines = path.read_text(encoding="ascii").splitlines()
     except UnicodeDecodeError:
-        raise CaseFileError(path, 1, "ASCII text (np nb nbf / dx dz / lattice / x z u w rows)",
-                            "binary data") from None
+        raise CaseFileError(
+            path, 1, "ASCII text (np nb nbf / dx dz / lattice / x z u w rows)", "binary data"
+        ) from None
     rows = [(k, ln.replace(",", " ").split()) for k, ln in enumerate(lines, start=1) if ln.strip()]
 
     def numbers(i: int, n: int, what: str, kind: type) -> list:
@@ -85,15 +88,19 @@ def read_ini_pos_vel(path: Path) -> tuple[int, int, int, float, float, int, np.n
             values = [kind(float(t)) if kind is int else float(t) for t in toks[:n]]
         except ValueError:
             values = []
-        if len(values) != n or not all(math.isfinite(v) for v in values) or (
-                kind is int and any(float(t) != int(float(t)) for t in toks[:n])):
+        if (
+            len(values) != n
+            or not all(math.isfinite(v) for v in values)
+            or (kind is int and any(float(t) != int(float(t)) for t in toks[:n]))
+        ):
             raise CaseFileError(path, line, what, " ".join(toks))
         return values
 
     n, nb, nbf = numbers(0, 3, "np nb nbf (three integers)", int)
     if not (n >= 1 and 0 <= nbf <= nb <= n):
-        raise CaseFileError(path, rows[0][0], "np nb nbf with np >= 1 and 0 <= nbf <= nb <= np",
-                            f"{n} {nb} {nbf}")
+        raise CaseFileError(
+            path, rows[0][0], "np nb nbf with np >= 1 and 0 <= nbf <= nb <= np", f"{n} {nb} {nbf}"
+        )
     dx, dz = numbers(1, 2, "dx dz (two positive reals)", float)
     if not (dx > 0 and dz > 0):
         raise CaseFileError(path, rows[1][0], "dx dz (two positive reals)", f"{dx:g} {dz:g}")
@@ -124,8 +131,9 @@ def generate_external(case: Case, legacy_precision: bool = True) -> Generated:
         rho[:nb], p[:nb] = hydrostatic(z[:nb], float(z[:nb].max()), b, legacy_precision, boundary=True)
         mass[:nb] = masses(rho[:nb], 1.0, dx, dz, legacy_precision)
     particles = ParticleSet(x, z, u, w, rho, p, mass, nb=nb, nbf=nbf, nbfm=nbf)
-    indat = build_indat(replace(case, numerics=replace(num, lattice=lattice)), _Extent(x, z, dx, dz), n, nb,
-                        nbf)
+    indat = build_indat(
+        replace(case, numerics=replace(num, lattice=lattice)), _Extent(x, z, dx, dz), n, nb, nbf
+    )
     indat = replace(indat, h=case.run.h_coefficient * math.hypot(dx, dz))
     normals = None
     if num.iBC == 1 and nb:
@@ -137,9 +145,14 @@ def generate_external(case: Case, legacy_precision: bool = True) -> Generated:
         normals = compute_normals(x[:nb], z[:nb], minus, plus, legacy_precision=legacy_precision)
     f32 = lambda v: float(np.float32(v))  # noqa: E731
     return Generated(
-        indat=indat, particles=particles, normals=normals,
-        wavemaker=legacy_wavemaker(None, 1, 0), gate=legacy_gate(None, 1, 0), obstacle=legacy_obstacles(()),
-        floating_bodies=legacy.FloatingBodies(0, nbf, ()), tsunami=legacy_tsunami(None),
+        indat=indat,
+        particles=particles,
+        normals=normals,
+        wavemaker=legacy_wavemaker(None, 1, 0),
+        gate=legacy_gate(None, 1, 0),
+        obstacle=legacy_obstacles(()),
+        floating_bodies=legacy.FloatingBodies(0, nbf, ()),
+        tsunami=legacy_tsunami(None),
         matlabin=legacy.Matlabin(n, f32(indat.vlx), 0.0, f32(indat.vlz), f32(case.run.out), nb, nbf),
         warnings=(),
     )

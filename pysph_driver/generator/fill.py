@@ -67,7 +67,14 @@ class FillLattice:
 
     @classmethod
     def of(
-        cls, f: Fill, dx: float, dz: float, h_swl: float, beta_deg: float, lattice: int, ibc: int,
+        cls,
+        f: Fill,
+        dx: float,
+        dz: float,
+        h_swl: float,
+        beta_deg: float,
+        lattice: int,
+        ibc: int,
         x_wall: float = math.inf,
     ) -> FillLattice:
         """The lattice of fill ``f`` (arguments as for :func:`fill_points`)."""
@@ -126,7 +133,13 @@ def partner_points(
 
 
 def fill_points(
-    f: Fill, dx: float, dz: float, h_swl: float, beta_deg: float, lattice: int, ibc: int,
+    f: Fill,
+    dx: float,
+    dz: float,
+    h_swl: float,
+    beta_deg: float,
+    lattice: int,
+    ibc: int,
     x_wall: float = math.inf,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Positions of the fluid particles of one fill region, in SPHysics order.
@@ -157,7 +170,13 @@ def fill_points(
 
 
 def fill_candidates(
-    f: Fill, dx: float, dz: float, h_swl: float, beta_deg: float, lattice: int, ibc: int,
+    f: Fill,
+    dx: float,
+    dz: float,
+    h_swl: float,
+    beta_deg: float,
+    lattice: int,
+    ibc: int,
     x_wall: float = math.inf,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.int8]]:
     """As :func:`fill_points`, with the sublattice of each point (0 SC, 1 BCC)."""

@@ -70,8 +70,12 @@ class PlacedWedge:
         k = np.arange(self.k_front[0], self.k_front[1] + 1, dtype=np.float64)
         i0, i1 = round(self.x_front / self.dxw), round(self.x_back / self.dxw)
         i = np.arange(i0, i1 + 1, dtype=np.float64)
-        return (np.full(len(k), self.x_front, dtype=np.float64), k * self.dzw, i * self.dxw,
-                np.full(len(i), self.z_top, dtype=np.float64))
+        return (
+            np.full(len(k), self.x_front, dtype=np.float64),
+            k * self.dzw,
+            i * self.dxw,
+            np.full(len(i), self.z_top, dtype=np.float64),
+        )
 
 
 def make_wedge(case: Case, g: BeachGeometry) -> PlacedWedge:

@@ -38,8 +38,11 @@ def _single(x: float) -> str:
     return list_real(float(np.float32(x)))
 
 
-def write_floating_bodies_restart(path: PathLike, fb: FloatingBodies | None, state: ArrayLike | None = None,
-                                  ) -> Path:
+def write_floating_bodies_restart(
+    path: PathLike,
+    fb: FloatingBodies | None,
+    state: ArrayLike | None = None,
+) -> Path:
     """Write ``Floating_Bodies.RESTART`` atomically.
 
     Parameters
@@ -55,8 +58,14 @@ def write_floating_bodies_restart(path: PathLike, fb: FloatingBodies | None, sta
     if state is not None:
         s = np.asarray(state, dtype=np.float64)
         bodies = tuple(
-            replace(b, Box_XC=float(r[0]), Box_ZC=float(r[1]), bigU=float(r[2]), bigW=float(r[3]),
-                    bigOmega=float(r[4]))
+            replace(
+                b,
+                Box_XC=float(r[0]),
+                Box_ZC=float(r[1]),
+                bigU=float(r[2]),
+                bigW=float(r[3]),
+                bigOmega=float(r[4]),
+            )
             for b, r in zip(bodies, s, strict=True)
         )
     rec = [list_int(fb.iopt_FloatingBodies), list_int(fb.nbfm)]
@@ -83,8 +92,9 @@ class BodyHistory:
     def of_body(self, k: int) -> NDArray[np.float64]:
         """``(rows, 7)`` time, X, Z, U, W, Omega, theta of body ``k`` (1-based)."""
         m = self.body == k
-        return np.column_stack([self.time[m], self.X[m], self.Z[m], self.U[m], self.W[m], self.Omega[m],
-                                self.theta[m]])
+        return np.column_stack(
+            [self.time[m], self.X[m], self.Z[m], self.U[m], self.W[m], self.Omega[m], self.theta[m]]
+        )
 
 
 def format_history_rows(time: float, state: ArrayLike) -> str:
@@ -110,7 +120,7 @@ def read_body_history(path: PathLike) -> BodyHistory:
             raise LegacyFormatError(path, i, f"line has {len(line)} columns, expected 120 (e16.8,i8,6e16.8)")
         try:
             vals = [parse_fortran_float(line[0:16]), float(int(line[16:24]))]
-            vals += [parse_fortran_float(line[24 + 16 * k: 40 + 16 * k]) for k in range(6)]
+            vals += [parse_fortran_float(line[24 + 16 * k : 40 + 16 * k]) for k in range(6)]
         except ValueError as exc:
             raise LegacyFormatError(path, i, f"bad field: {exc}") from None
         rows.append(vals)

@@ -176,13 +176,21 @@ def _check_scales(path: str | os.PathLike[str], v: dict[str, int | float], rows:
     for length, spacing in (("vlx", "dx"), ("vlz", "dz")):
         cells = float(v[length]) / float(v[spacing])
         if cells > MAX_CELLS_PER_SIDE:
-            raise LegacyFormatError(path, rows[length], f"{length} / {spacing} = {cells:.3g} spacings: "
-                                    f"implausible (more than {MAX_CELLS_PER_SIDE:,}); is {length} or "
-                                    f"{spacing} wrong?")
+            raise LegacyFormatError(
+                path,
+                rows[length],
+                f"{length} / {spacing} = {cells:.3g} spacings: "
+                f"implausible (more than {MAX_CELLS_PER_SIDE:,}); is {length} or "
+                f"{spacing} wrong?",
+            )
     ratio = float(v["h"]) / max(float(v["dx"]), float(v["dz"]))
     if not 0.1 <= ratio <= 100.0:
-        raise LegacyFormatError(path, rows["h"], f"h = {v['h']:g} is {ratio:.3g} particle spacings: expected "
-                                "0.1 to 100 (h = coefficient * sqrt(dx^2 + dz^2), coefficient about 1)")
+        raise LegacyFormatError(
+            path,
+            rows["h"],
+            f"h = {v['h']:g} is {ratio:.3g} particle spacings: expected "
+            "0.1 to 100 (h = coefficient * sqrt(dx^2 + dz^2), coefficient about 1)",
+        )
 
 
 def _check_counts(path: str | os.PathLike[str], v: dict[str, int | float], rows: dict[str, int]) -> None:

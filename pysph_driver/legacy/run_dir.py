@@ -101,6 +101,7 @@ def read_run_directory(directory: str | os.PathLike[str]) -> RunDirectory:
         raise LegacyFormatError(
             d / "DT", len(dt) + 2, f"DT has {len(dt)} data lines, too few for PART_{last:04d}"
         )
+
     def read(path: Path) -> ParticleSet:
         return read_particle_file(path, indat.nb, indat.nbf, n_particles=indat.np, nbfm=nbfm)
 

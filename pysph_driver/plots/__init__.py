@@ -92,8 +92,10 @@ def plot_all(
     """
     ds = load(analysis)
     if "setup" not in ds or "H_mean" not in ds:
-        raise MissingDataError(f"{analysis if not isinstance(analysis, xr.Dataset) else 'the dataset'} is "
-                               "not an analysis (no H_mean and setup): make one with sphdrive analyze")
+        raise MissingDataError(
+            f"{analysis if not isinstance(analysis, xr.Dataset) else 'the dataset'} is "
+            "not an analysis (no H_mean and setup): make one with sphdrive analyze"
+        )
     eta = load(gauges_nc) if gauges_nc is not None else None
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

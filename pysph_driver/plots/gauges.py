@@ -57,8 +57,15 @@ def _draw_bed(ax: Axes, ds: xr.Dataset, order: np.ndarray) -> None:
     prof = bathymetry(ds)
     if prof is not None:
         bx, bz = prof
-        ax.fill_between(bx, float(bz.min()) - 0.05 * max(float(np.ptp(bz)), 0.1), bz, color="tan",
-                        alpha=0.7, lw=0, label="bed")
+        ax.fill_between(
+            bx,
+            float(bz.min()) - 0.05 * max(float(np.ptp(bz)), 0.1),
+            bz,
+            color="tan",
+            alpha=0.7,
+            lw=0,
+            label="bed",
+        )
         ax.plot(bx, bz, color="saddlebrown", lw=0.8)
         ax.plot(x, bed, "|", color="k", ms=6, label="gauges")
     else:
@@ -66,8 +73,17 @@ def _draw_bed(ax: Axes, ds: xr.Dataset, order: np.ndarray) -> None:
     ax.axhline(swl, color="tab:blue", lw=1, label="still-water level")
     names = np.asarray(gauge_names(ds))[order]
     for xi, zi, name in zip(x, bed, names, strict=True):
-        ax.annotate(name, (xi, zi), fontsize=6, textcoords="offset points", xytext=(0, 4), ha="center",
-                    va="bottom", rotation=90, gid=GAUGE_LABEL)
+        ax.annotate(
+            name,
+            (xi, zi),
+            fontsize=6,
+            textcoords="offset points",
+            xytext=(0, 4),
+            ha="center",
+            va="bottom",
+            rotation=90,
+            gid=GAUGE_LABEL,
+        )
 
 
 def plot_height_setup(
@@ -95,8 +111,14 @@ def plot_height_setup(
     window = _window_text(ds)
     ax_h.set_title("Wave height and set-up along the flume" + (f"\n{window}" if window else ""), fontsize=10)
     ax_s.axhline(0.0, color="0.6", lw=0.8)
-    ax_s.plot(x, 1e3 * ds["setup"].values[order], "o-", color="tab:red", ms=4,
-              label="mean water level above still water")
+    ax_s.plot(
+        x,
+        1e3 * ds["setup"].values[order],
+        "o-",
+        color="tab:red",
+        ms=4,
+        label="mean water level above still water",
+    )
     ax_s.set_ylabel("set-up [mm]")
     legend(ax_s, fontsize=8)
     _draw_bed(ax_b, ds, order)
@@ -226,6 +248,8 @@ def plot_gauge_timeseries(
         ax.set_title(f"{names[i]}  x = {float(ds['x'].values[i]):.2f} m", fontsize=8, loc="left")
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("t [s]")
-    fig.suptitle("Free-surface elevation at the gauges" + (" (shaded: analysis window)" if window is not None
-                                                           else ""), fontsize=10)
+    fig.suptitle(
+        "Free-surface elevation at the gauges" + (" (shaded: analysis window)" if window is not None else ""),
+        fontsize=10,
+    )
     return save(fig, stem, formats)

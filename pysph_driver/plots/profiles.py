@@ -94,15 +94,32 @@ def plot_mean_velocity_vectors(
     else:
         ax.plot(x, bed, "s", color="saddlebrown", ms=3, label="bed at the gauges")
     ax.axhline(swl, color="0.4", lw=0.8, label="still-water level")
-    ax.plot(x, swl + ds["setup"].values[idx], "o--", ms=2.5, color="tab:green", lw=1,
-            label="mean water level (at the gauges)")
+    ax.plot(
+        x,
+        swl + ds["setup"].values[idx],
+        "o--",
+        ms=2.5,
+        color="tab:green",
+        lw=1,
+        label="mean water level (at the gauges)",
+    )
     if "z_trough" in ds:
-        ax.plot(x, ds["z_trough"].values[idx], "o:", ms=2.5, color="k", lw=1,
-                label="trough level (at the gauges)")
+        ax.plot(
+            x, ds["z_trough"].values[idx], "o:", ms=2.5, color="k", lw=1, label="trough level (at the gauges)"
+        )
     names = gauge_names(ds)
     for xi, i in zip(x, idx, strict=True):
-        ax.annotate(names[i], (xi, lo), fontsize=6, ha="center", va="bottom", rotation=90,
-                    textcoords="offset points", xytext=(0, 2), gid=GAUGE_LABEL)
+        ax.annotate(
+            names[i],
+            (xi, lo),
+            fontsize=6,
+            ha="center",
+            va="bottom",
+            rotation=90,
+            textcoords="offset points",
+            xytext=(0, 2),
+            gid=GAUGE_LABEL,
+        )
     ax.set_xlabel("x [m]")
     ax.set_ylabel("z [m]")
     ax.set_title("Time-averaged velocity (red shoreward, blue seaward)", fontsize=10, loc="left")
@@ -147,8 +164,9 @@ def _profile_row(
         top.xaxis.set_major_locator(MaxNLocator(3, symmetric=True))
         top.set_xlabel(label2, fontsize=7, color=color2)
         swl = float(ds["bed_elevation"].values[i] + ds["still_water_depth"].values[i])
-        ax.axhline(swl + float(ds["setup"].values[i]), color="tab:green", ls="--", lw=0.7,
-                   label="mean water level")
+        ax.axhline(
+            swl + float(ds["setup"].values[i]), color="tab:green", ls="--", lw=0.7, label="mean water level"
+        )
         if "z_trough" in ds:
             ax.axhline(float(ds["z_trough"].values[i]), color="k", ls=":", lw=0.7, label="trough level")
         ax.axhline(float(ds["bed_elevation"].values[i]), color="saddlebrown", lw=2, label="bed")

@@ -45,10 +45,15 @@ def flume(
     cat = np.concatenate
     zeros_b = np.zeros(nb)
     return ParticleSet(
-        x=cat([xb, x]), z=cat([zb, z]),
-        u=cat([zeros_b, u_of(x, z)]), w=cat([zeros_b, w_of(x, z)]),
-        rho=np.full(nb + x.size, RHO0), p=cat([zeros_b, p_of(x, z)]),
-        mass=cat([np.full(nb, RHO0 * DX * DZ), RHO0 * area]), nb=nb, nbf=nb,
+        x=cat([xb, x]),
+        z=cat([zb, z]),
+        u=cat([zeros_b, u_of(x, z)]),
+        w=cat([zeros_b, w_of(x, z)]),
+        rho=np.full(nb + x.size, RHO0),
+        p=cat([zeros_b, p_of(x, z)]),
+        mass=cat([np.full(nb, RHO0 * DX * DZ), RHO0 * area]),
+        nb=nb,
+        nbf=nb,
     )
 
 

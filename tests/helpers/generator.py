@@ -16,7 +16,8 @@ def same(a: object, b: object) -> bool:
     """Equal dataclasses / tuples, floats within 1e-6 relative (the files print 9 digits)."""
     if dataclasses.is_dataclass(a) and dataclasses.is_dataclass(b):
         return type(a) is type(b) and all(
-            same(getattr(a, f.name), getattr(b, f.name)) for f in dataclasses.fields(a)  # type: ignore[arg-type]
+            same(getattr(a, f.name), getattr(b, f.name))
+            for f in dataclasses.fields(a)  # type: ignore[arg-type]
         )
     if isinstance(a, tuple) and isinstance(b, tuple):
         return len(a) == len(b) and all(same(x, y) for x, y in zip(a, b, strict=True))

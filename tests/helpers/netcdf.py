@@ -18,7 +18,9 @@ def frames() -> list:
     still = flume(lambda x: np.full_like(x, DEPTH))
     moving = flume(
         lambda x: DEPTH + 0.02 * np.cos(2 * np.pi * x),
-        u_of=lambda x, z: 0.1 + z, w_of=lambda x, z: 0.05 * z, p_of=lambda x, z: RHO0 * 9.81 * (DEPTH - z),
+        u_of=lambda x, z: 0.1 + z,
+        w_of=lambda x, z: 0.05 * z,
+        p_of=lambda x, z: RHO0 * 9.81 * (DEPTH - z),
     )
     return [(0.0, still), (0.05, moving)]
 
@@ -34,7 +36,11 @@ def assert_cf_compliant(*paths: Path) -> None:
     for path in paths:
         report = path.with_suffix(".cf.txt")
         passed, errors = runner.ComplianceChecker.run_checker(
-            str(path), ["cf:1.8"], verbose=1, criteria="strict",
-            output_filename=str(report), output_format="text",
+            str(path),
+            ["cf:1.8"],
+            verbose=1,
+            criteria="strict",
+            output_filename=str(report),
+            output_format="text",
         )
         assert passed and not errors, report.read_text()

@@ -104,10 +104,24 @@ def tank_case(path: Path, ibc: int = 2, tmax: float = 1.0) -> Path:
     # Line 14 follows iBC: ndt_DBCPerform for iBC = 2, the wall viscosity for iBC = 1
     # (docs/spec/casefile.md §grammar), which
     # must not keep Case8's "15" (a wall viscosity of 15 m^2/s blows the tank up in five steps)
-    for n, v in ((11, "0.31"), (12, "10"), (13, str(ibc)), (14, "15" if ibc == 2 else "0"), (16, "1"),
-                 (17, "1.2,0.5"), (18, "0.02,0.02"),
-                 (20, "0,0,0"), (22, "0"), (34, "0.2,0.1"), (35, "0.5"), (36, "0.5,0.26"), (41, "0"),
-                 (53, "0.02,1.18"), (54, "0.02,0.30"), (56, f"{tmax},0.02")):
+    for n, v in (
+        (11, "0.31"),
+        (12, "10"),
+        (13, str(ibc)),
+        (14, "15" if ibc == 2 else "0"),
+        (16, "1"),
+        (17, "1.2,0.5"),
+        (18, "0.02,0.02"),
+        (20, "0,0,0"),
+        (22, "0"),
+        (34, "0.2,0.1"),
+        (35, "0.5"),
+        (36, "0.5,0.26"),
+        (41, "0"),
+        (53, "0.02,1.18"),
+        (54, "0.02,0.30"),
+        (56, f"{tmax},0.02"),
+    ):
         setv(n, v)
     del lines[41:50]  # the second body
     del lines[22:29]  # the obstacle

@@ -119,80 +119,142 @@ def _case(name: str, covers: str, **kw: Any) -> tuple[str, RegressionCase]:
 
 CASES: dict[str, RegressionCase] = dict(
     [
-        _case("dambreak",
-              "Wendland, PC, DBC, artificial viscosity, Tait, BOX, SC: a collapsing column",
-              steps=(300,)),
-        _case("sf2005_mini",
-              "SF2005-like flume: BEACH, quadratic, PC, laminar+SPS, repulsive, Shepard every 20, "
-              "piston (one frequency), vorticity",
-              steps=(100, 100, 100), extra_fields=SPS_FIELDS, vorticity=True),
-        _case("periodic_channel",
-              "X-periodic channel: Wendland h = 1.3 sqrt2 dx, symplectic, DBC, BCC, laminar, MLS every 25, "
-              "a sheared current",
-              steps=(250,), velocity=(0.3, 0.0, 3.0)),
-        _case("gaussian_verlet",
-              "Gaussian (tensile correction), Verlet with an Euler step every 10, DBC, artificial viscosity",
-              steps=(250,)),
-        _case("cubic_beeman_kc",
-              "cubic spline (tensile correction), Beeman, MLS every 20, KC, DBC, BCC; "
-              "then density_filter() and evaluate_rates()",
-              steps=(250,), finish=("density_filter", "evaluate_rates")),
-        _case("kgc_symplectic_sps",
-              "Wendland, symplectic, KGC, laminar+SPS, DBC, Shepard every 15, a sloshing start, vorticity",
-              steps=(240,), velocity=(0.4, 0.0, 0.0), extra_fields=SPS_FIELDS + KGC_FIELDS, vorticity=True),
-        _case("morris_repulsive",
-              "Morris EoS, cubic, PC, laminar, repulsive, BOX: a collapsing column",
-              steps=(300,)),
-        _case("ideal_gas",
-              "ideal gas (overrides i_eos = 2, te0 = 2 J/kg) in a closed DBC obstacle box (rectangle with "
-              "solid walls), sloshing start, Wendland, PC, artificial viscosity",
-              steps=(80,), overrides=(("i_eos", 2), ("te0", 2.0)), velocity=(0.3, 0.0, 0.0),
-              extra_fields=THERMAL_FIELDS),
-        _case("bcc_dbc_period",
-              "BCC, Wendland, PC, DBC density every 4 steps (ndt_DBCPerform), Shepard every 25, "
-              "hydrostatic walls; then density_filter() and evaluate_rates()",
-              steps=(250,), finish=("density_filter", "evaluate_rates")),
-        _case("repulsive_obstacle",
-              "quadratic, PC, KC, laminar, Shepard every 30, repulsive walls, a rectangular obstacle and "
-              "an extra wall",
-              steps=(300,)),
-        _case("piston_multifreq",
-              "BOX with a three-frequency piston (tanh blend), DBC, Wendland, PC, Shepard every 20, "
-              "hydrostatic walls",
-              steps=(300,)),
-        _case("flap_beach",
-              "BEACH with a piston-flap paddle, repulsive, cubic, symplectic, Shepard every 25, laminar",
-              steps=(250,)),
-        _case("paddle_table",
-              "BEACH with a piston from a motion table (paddle type 3), DBC, Wendland, Beeman, MLS every 20",
-              steps=(250,)),
-        _case("gate",
-              "dam break behind a rising gate, two fill regions, cubic, PC, DBC, artificial, BCC",
-              steps=(300,)),
-        _case("fixed_dt",
-              "fixed time step (ivar_dt = 0), then advance(t_end); Gaussian, PC, KGC, DBC, MLS every 20",
-              steps=(150,), advance_to=0.02005, extra_fields=KGC_FIELDS),
-        _case("beach_trapezoid",
-              "BEACH with a left wall and a trapezoid, DBC, quadratic, Verlet (Euler every 15), MLS every 20,"
-              " KGC, laminar+SPS, vorticity",
-              steps=(250,), extra_fields=SPS_FIELDS + KGC_FIELDS, vorticity=True),
-        _case("sloshing_repulsive",
-              "a sloshing tank (initial velocity), repulsive, Wendland, Verlet (Euler every 12), artificial, "
-              "BCC, Shepard every 30",
-              steps=(150, 100), velocity=(0.5, 0.0, 0.0)),
-        _case("sps_beeman_gaussian",
-              "Gaussian, Beeman, laminar+SPS, DBC, Shepard every 20, a sheared start, vorticity",
-              steps=(250,), velocity=(0.0, 0.0, 4.0), extra_fields=SPS_FIELDS, vorticity=True),
-        _case("morris_dbc_kgc",
-              "Morris EoS, DBC density every 2 steps, Wendland, symplectic, KGC, artificial, BCC",
-              steps=(250,), extra_fields=KGC_FIELDS),
-        _case("periodic_repulsive",
-              "X-periodic channel with a repulsive floor, quadratic, Beeman, artificial, Shepard every 20, "
-              "a sheared current pushed onto the floor",
-              steps=(250,), velocity=(0.4, -0.2, 2.0)),
-        _case("sloped_box_kc_verlet",
-              "BOX with a 5-degree floor, Gaussian, Verlet (Euler every 20), KC, laminar, DBC, MLS every 30",
-              steps=(250,)),
+        _case(
+            "dambreak",
+            "Wendland, PC, DBC, artificial viscosity, Tait, BOX, SC: a collapsing column",
+            steps=(300,),
+        ),
+        _case(
+            "sf2005_mini",
+            "SF2005-like flume: BEACH, quadratic, PC, laminar+SPS, repulsive, Shepard every 20, "
+            "piston (one frequency), vorticity",
+            steps=(100, 100, 100),
+            extra_fields=SPS_FIELDS,
+            vorticity=True,
+        ),
+        _case(
+            "periodic_channel",
+            "X-periodic channel: Wendland h = 1.3 sqrt2 dx, symplectic, DBC, BCC, laminar, MLS every 25, "
+            "a sheared current",
+            steps=(250,),
+            velocity=(0.3, 0.0, 3.0),
+        ),
+        _case(
+            "gaussian_verlet",
+            "Gaussian (tensile correction), Verlet with an Euler step every 10, DBC, artificial viscosity",
+            steps=(250,),
+        ),
+        _case(
+            "cubic_beeman_kc",
+            "cubic spline (tensile correction), Beeman, MLS every 20, KC, DBC, BCC; "
+            "then density_filter() and evaluate_rates()",
+            steps=(250,),
+            finish=("density_filter", "evaluate_rates"),
+        ),
+        _case(
+            "kgc_symplectic_sps",
+            "Wendland, symplectic, KGC, laminar+SPS, DBC, Shepard every 15, a sloshing start, vorticity",
+            steps=(240,),
+            velocity=(0.4, 0.0, 0.0),
+            extra_fields=SPS_FIELDS + KGC_FIELDS,
+            vorticity=True,
+        ),
+        _case(
+            "morris_repulsive",
+            "Morris EoS, cubic, PC, laminar, repulsive, BOX: a collapsing column",
+            steps=(300,),
+        ),
+        _case(
+            "ideal_gas",
+            "ideal gas (overrides i_eos = 2, te0 = 2 J/kg) in a closed DBC obstacle box (rectangle with "
+            "solid walls), sloshing start, Wendland, PC, artificial viscosity",
+            steps=(80,),
+            overrides=(("i_eos", 2), ("te0", 2.0)),
+            velocity=(0.3, 0.0, 0.0),
+            extra_fields=THERMAL_FIELDS,
+        ),
+        _case(
+            "bcc_dbc_period",
+            "BCC, Wendland, PC, DBC density every 4 steps (ndt_DBCPerform), Shepard every 25, "
+            "hydrostatic walls; then density_filter() and evaluate_rates()",
+            steps=(250,),
+            finish=("density_filter", "evaluate_rates"),
+        ),
+        _case(
+            "repulsive_obstacle",
+            "quadratic, PC, KC, laminar, Shepard every 30, repulsive walls, a rectangular obstacle and "
+            "an extra wall",
+            steps=(300,),
+        ),
+        _case(
+            "piston_multifreq",
+            "BOX with a three-frequency piston (tanh blend), DBC, Wendland, PC, Shepard every 20, "
+            "hydrostatic walls",
+            steps=(300,),
+        ),
+        _case(
+            "flap_beach",
+            "BEACH with a piston-flap paddle, repulsive, cubic, symplectic, Shepard every 25, laminar",
+            steps=(250,),
+        ),
+        _case(
+            "paddle_table",
+            "BEACH with a piston from a motion table (paddle type 3), DBC, Wendland, Beeman, MLS every 20",
+            steps=(250,),
+        ),
+        _case(
+            "gate",
+            "dam break behind a rising gate, two fill regions, cubic, PC, DBC, artificial, BCC",
+            steps=(300,),
+        ),
+        _case(
+            "fixed_dt",
+            "fixed time step (ivar_dt = 0), then advance(t_end); Gaussian, PC, KGC, DBC, MLS every 20",
+            steps=(150,),
+            advance_to=0.02005,
+            extra_fields=KGC_FIELDS,
+        ),
+        _case(
+            "beach_trapezoid",
+            "BEACH with a left wall and a trapezoid, DBC, quadratic, Verlet (Euler every 15), MLS every 20,"
+            " KGC, laminar+SPS, vorticity",
+            steps=(250,),
+            extra_fields=SPS_FIELDS + KGC_FIELDS,
+            vorticity=True,
+        ),
+        _case(
+            "sloshing_repulsive",
+            "a sloshing tank (initial velocity), repulsive, Wendland, Verlet (Euler every 12), artificial, "
+            "BCC, Shepard every 30",
+            steps=(150, 100),
+            velocity=(0.5, 0.0, 0.0),
+        ),
+        _case(
+            "sps_beeman_gaussian",
+            "Gaussian, Beeman, laminar+SPS, DBC, Shepard every 20, a sheared start, vorticity",
+            steps=(250,),
+            velocity=(0.0, 0.0, 4.0),
+            extra_fields=SPS_FIELDS,
+            vorticity=True,
+        ),
+        _case(
+            "morris_dbc_kgc",
+            "Morris EoS, DBC density every 2 steps, Wendland, symplectic, KGC, artificial, BCC",
+            steps=(250,),
+            extra_fields=KGC_FIELDS,
+        ),
+        _case(
+            "periodic_repulsive",
+            "X-periodic channel with a repulsive floor, quadratic, Beeman, artificial, Shepard every 20, "
+            "a sheared current pushed onto the floor",
+            steps=(250,),
+            velocity=(0.4, -0.2, 2.0),
+        ),
+        _case(
+            "sloped_box_kc_verlet",
+            "BOX with a 5-degree floor, Gaussian, Verlet (Euler every 20), KC, laminar, DBC, MLS every 30",
+            steps=(250,),
+        ),
     ]
 )
 """The regression cases by name."""
@@ -342,9 +404,21 @@ def options(case: RegressionCase) -> set[str]:
 
     config, _, _ = build(case)
     geo = parse_case_text(case.case_file.read_text(), case.case_file).geometry
-    tags = {f"{k}={getattr(config, k)}" for k in (
-        "i_kernel", "i_algorithm", "i_density_filter", "i_kernel_correction", "i_viscos", "i_eos", "ibc",
-        "lattice", "i_periodic_x", "ivar_dt")}
+    tags = {
+        f"{k}={getattr(config, k)}"
+        for k in (
+            "i_kernel",
+            "i_algorithm",
+            "i_density_filter",
+            "i_kernel_correction",
+            "i_viscos",
+            "i_eos",
+            "ibc",
+            "lattice",
+            "i_periodic_x",
+            "ivar_dt",
+        )
+    }
     tags.add("geometry=" + type(geo).__name__.removesuffix("Geometry").upper())
     if config.ibc == 2 and config.ndt_dbc > 1:
         tags.add("ndt_dbc>1")

@@ -69,8 +69,10 @@ def measure_roundoff(case: RegressionCase, base: dict[str, NDArray[Any]]) -> dic
     for p in probes:
         for name in ("itime", "nlost", "np"):
             if int(p[name]) != int(base[name]):
-                raise RuntimeError(f"{case.name}: a round-off probe changed {name} "
-                                   f"({int(base[name])} -> {int(p[name])}); shorten or change the case")
+                raise RuntimeError(
+                    f"{case.name}: a round-off probe changed {name} "
+                    f"({int(base[name])} -> {int(p[name])}); shorten or change the case"
+                )
     levels["time"] = np.array(max(abs(float(p["time"]) - float(base["time"])) for p in probes))
     return levels
 
@@ -83,15 +85,18 @@ def regenerate_case(case: RegressionCase) -> dict[str, Any]:
     again = run(case)
     for name, value in base.items():
         if not np.array_equal(value, again[name]):
-            raise RuntimeError(f"{case.name}: two identical runs differ in {name}: the kernel is not "
-                               "deterministic")
+            raise RuntimeError(
+                f"{case.name}: two identical runs differ in {name}: the kernel is not deterministic"
+            )
     roundoff = measure_roundoff(case, base)
     for name, level in roundoff.items():
         scale = np.abs(base[name]) if name in ("dt_record", "energy") else np.max(np.abs(base[name]))
         rel = np.max(np.divide(level, scale, out=np.zeros_like(level, dtype=float), where=scale > 0))
         if rel > CHAOS_LIMIT:
-            raise RuntimeError(f"{case.name}: round-off grows to {rel:.1e} of {name}; the case is chaotic "
-                               "over its steps, shorten it")
+            raise RuntimeError(
+                f"{case.name}: round-off grows to {rel:.1e} of {name}; the case is chaotic "
+                "over its steps, shorten it"
+            )
     payload: dict[str, Any] = dict(base)
     payload.update({f"roundoff__{k}": v for k, v in roundoff.items()})
     payload["case_digest"] = np.array(case_digest(case))
@@ -116,8 +121,11 @@ def main(argv: list[str] | None = None) -> int:
     """Command line: ``regenerate.py [NAME ...] [--commit SHA]``."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("names", nargs="*", help="cases to regenerate (default: all)")
-    parser.add_argument("--commit", default="unknown",
-                        help="git commit of the kernel the installed pysph_driver was built from")
+    parser.add_argument(
+        "--commit",
+        default="unknown",
+        help="git commit of the kernel the installed pysph_driver was built from",
+    )
     args = parser.parse_args(argv)
     unknown = sorted(set(args.names) - set(CASES))
     if unknown:
@@ -128,33 +136,40 @@ def main(argv: list[str] | None = None) -> int:
     package = Path(pysph_driver.__file__).resolve().parent
     repo = Path(__file__).resolve().parents[2]
     if repo in package.parents:
-        print(f"warning: pysph_driver is imported from the working tree ({package}), "
-              "not from an installed copy", file=sys.stderr)
+        print(
+            f"warning: pysph_driver is imported from the working tree ({package}), "
+            "not from an installed copy",
+            file=sys.stderr,
+        )
     prov: dict[str, Any] = json.loads(PROVENANCE.read_text()) if PROVENANCE.exists() and args.names else {}
     cases = prov.get("cases", {})
     for name in args.names or list(CASES):
         entry = regenerate_case(CASES[name])
         cases[name] = entry
-        print(f"{name:22s} np {entry['np']:4d}  steps {entry['steps']:4d}  t {entry['time']:.4f} s  "
-              f"{entry['wall_s']:.3f} s")
-    prov.update({
-        "what": "committed reference outputs of the sphdrive kernel (tests/regression/README.md)",
-        "kernel_commit": args.commit,
-        "kernel_package": str(package),
-        "kernel_version": getattr(pysph_driver, "__version__", "unknown"),
-        "date_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
-        "command": " ".join(shlex.quote(a) for a in [sys.executable, *sys.argv]),
-        "cwd": str(Path.cwd()),
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-        "platform": platform.platform(),
-        "omp_threads": get_num_threads(),
-        "perturbation": PERTURBATION,
-        "permutation_seed": PERMUTATION_SEED,
-        "tolerance_rule": "per field max(100 * roundoff, 1e-12 * max|reference|); time, energy[0] and "
-                          "dt_record also at least 1e-9 relative; itime, nlost, np exact",
-        "cases": {k: cases[k] for k in CASES if k in cases},
-    })
+        print(
+            f"{name:22s} np {entry['np']:4d}  steps {entry['steps']:4d}  t {entry['time']:.4f} s  "
+            f"{entry['wall_s']:.3f} s"
+        )
+    prov.update(
+        {
+            "what": "committed reference outputs of the sphdrive kernel (tests/regression/README.md)",
+            "kernel_commit": args.commit,
+            "kernel_package": str(package),
+            "kernel_version": getattr(pysph_driver, "__version__", "unknown"),
+            "date_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+            "command": " ".join(shlex.quote(a) for a in [sys.executable, *sys.argv]),
+            "cwd": str(Path.cwd()),
+            "python": platform.python_version(),
+            "numpy": np.__version__,
+            "platform": platform.platform(),
+            "omp_threads": get_num_threads(),
+            "perturbation": PERTURBATION,
+            "permutation_seed": PERMUTATION_SEED,
+            "tolerance_rule": "per field max(100 * roundoff, 1e-12 * max|reference|); time, energy[0] and "
+            "dt_record also at least 1e-9 relative; itime, nlost, np exact",
+            "cases": {k: cases[k] for k in CASES if k in cases},
+        }
+    )
     PROVENANCE.write_text(json.dumps(prov, indent=1) + "\n")
     return 0
 

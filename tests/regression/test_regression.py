@@ -44,8 +44,10 @@ pytestmark = pytest.mark.regression
 
 INTEGERS = ("itime", "nlost", "np")
 META = ("case_digest", "config_json")
-REGENERATE = ("cd /tmp && OMP_NUM_THREADS=1 <python with the kernel to freeze> "
-              "<repo>/tests/regression/regenerate.py NAME --commit SHA")
+REGENERATE = (
+    "cd /tmp && OMP_NUM_THREADS=1 <python with the kernel to freeze> "
+    "<repo>/tests/regression/regenerate.py NAME --commit SHA"
+)
 
 
 def load_reference(case: RegressionCase) -> dict[str, NDArray[Any]]:
@@ -107,11 +109,15 @@ def test_kernel_reproduces_reference(name: str) -> None:
     if problems:
         note = ""
         if str(ref["case_digest"]) != case_digest(case):
-            note = ("\nnote: the case file or registry entry changed since the reference was made "
-                    "(case digest differs); regenerate it if that change is intended.")
+            note = (
+                "\nnote: the case file or registry entry changed since the reference was made "
+                "(case digest differs); regenerate it if that change is intended."
+            )
         pytest.fail(
             f"regression case {name!r} ({case.covers}) differs from {case.reference_file.name} "
-            f"after {int(ref['itime'])} steps:\n  " + "\n  ".join(problems) + note
+            f"after {int(ref['itime'])} steps:\n  "
+            + "\n  ".join(problems)
+            + note
             + f"\nIf the change of physics is intended, regenerate: {REGENERATE}",
             pytrace=False,
         )
@@ -133,11 +139,31 @@ REQUIRED = {
     *(f"i_kernel_correction={k}" for k in (0, 1, 2)),
     *(f"i_viscos={k}" for k in (1, 2, 3)),
     *(f"i_eos={k}" for k in (1, 2, 3)),
-    "ibc=1", "ibc=2", "ndt_dbc>1", "lattice=1", "lattice=2", "i_periodic_x=0", "i_periodic_x=1",
-    "ivar_dt=0", "ivar_dt=1", "geometry=BOX", "geometry=BEACH",
-    "paddle=piston", "paddle=piston-multi", "paddle=flap", "paddle=table", "gate", "obstacle", "trapezoid",
-    "wall", "initial-velocity", "vorticity", "advance", "several-step-calls",
-    "finish=density_filter", "finish=evaluate_rates",
+    "ibc=1",
+    "ibc=2",
+    "ndt_dbc>1",
+    "lattice=1",
+    "lattice=2",
+    "i_periodic_x=0",
+    "i_periodic_x=1",
+    "ivar_dt=0",
+    "ivar_dt=1",
+    "geometry=BOX",
+    "geometry=BEACH",
+    "paddle=piston",
+    "paddle=piston-multi",
+    "paddle=flap",
+    "paddle=table",
+    "gate",
+    "obstacle",
+    "trapezoid",
+    "wall",
+    "initial-velocity",
+    "vorticity",
+    "advance",
+    "several-step-calls",
+    "finish=density_filter",
+    "finish=evaluate_rates",
 }
 """Every option value the solver supports appears in at least one case."""
 

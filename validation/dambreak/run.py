@@ -46,8 +46,11 @@ def read_csv(name: str) -> np.ndarray:
 
 def case_text(dx: float) -> str:
     text = (REPO / "inputs" / "dambreak.txt").read_text()
-    for pattern, repl in {r"^0\.005,0\.005 ": f"{dx},{dx} ", r"^0\.005,0\.1 ": f"{dx},0.1 ",
-                          r"^0\.005,0\.2 ": f"{dx},0.2 "}.items():
+    for pattern, repl in {
+        r"^0\.005,0\.005 ": f"{dx},{dx} ",
+        r"^0\.005,0\.1 ": f"{dx},0.1 ",
+        r"^0\.005,0\.2 ": f"{dx},0.2 ",
+    }.items():
         text, n = re.subn(pattern, repl, text, flags=re.MULTILINE)
         assert n == 1, pattern
     return text
@@ -74,18 +77,23 @@ def main() -> None:
     indat, parts = generate(parse_case_text(case_text(args.dx), "dambreak_validation.txt"))
     solver = Solver(SolverConfig.from_indat(indat), parts)
     t_unit = np.sqrt(A / (2 * G))
-    times, fronts = [0.0], [parts.x[parts.nb:].max() / A]
+    times, fronts = [0.0], [parts.x[parts.nb :].max() / A]
     wall0 = time.perf_counter()
     for tk in np.arange(0.05, args.tmax_T + 1e-9, 0.05):
         solver.advance(tk * t_unit)
-        active = solver.field("iflag")[parts.nb:] == 1
+        active = solver.field("iflag")[parts.nb :] == 1
         times.append(solver.time / t_unit)
-        fronts.append(solver.field("x")[parts.nb:][active].max() / A)
+        fronts.append(solver.field("x")[parts.nb :][active].max() / A)
     wall = time.perf_counter() - wall0
     t, z = np.array(times), np.array(fronts)
-    np.savetxt(HERE / "front.csv", np.column_stack([t, z]), delimiter=",", fmt="%.5f",
-               header=f"sphdrive dam break, dx = {args.dx} m, a = {A} m: T = t sqrt(2g/a), Z = x_front/a",
-               comments="# ")
+    np.savetxt(
+        HERE / "front.csv",
+        np.column_stack([t, z]),
+        delimiter=",",
+        fmt="%.5f",
+        header=f"sphdrive dam break, dx = {args.dx} m, a = {A} m: T = t sqrt(2g/a), Z = x_front/a",
+        comments="# ",
+    )
 
     mm = read_csv("martin_moyce_1952_n2_2_a2.25in_table_surge.csv")
     mm_small = read_csv("martin_moyce_1952_n2_2_a1.125in_table_surge.csv")
@@ -102,8 +110,13 @@ def main() -> None:
     ax.plot(ko[:, 0], ko[:, 1], "^", mfc="none", label="Koshizuka & Oka 1996")
     tt = np.linspace(0, 3, 50)
     ax.plot(tt, 1 + 2 * tt, "--", color="0.6", label="Ritter (dry bed), Z = 1 + 2T")
-    ax.set(xlabel=r"$T = t\sqrt{2g/a}$", ylabel=r"$Z = x_f/a$", xlim=(0, args.tmax_T), ylim=(1, 6.2),
-           title="Dam break, n$^2$ = 2: surge front")
+    ax.set(
+        xlabel=r"$T = t\sqrt{2g/a}$",
+        ylabel=r"$Z = x_f/a$",
+        xlim=(0, args.tmax_T),
+        ylim=(1, 6.2),
+        title="Dam break, n$^2$ = 2: surge front",
+    )
     ax.axvspan(1.4, 3.0, color="0.93", zorder=0)
     ax.legend(fontsize=8, loc="upper left")
     fig.tight_layout()
@@ -112,7 +125,7 @@ def main() -> None:
     text = f"""# Dam break (n² = 2): surge front vs Martin & Moyce and Koshizuka & Oka
 
 Command: `python validation/dambreak/run.py --dx {args.dx} --threads {args.threads}`
-(sphdrive {__import__('pysph_driver').__version__}; {parts.np} particles, {parts.n_fluid} fluid,
+(sphdrive {__import__("pysph_driver").__version__}; {parts.np} particles, {parts.n_fluid} fluid,
 {solver.itime} steps, {wall:.0f} s wall on {get_num_threads()} thread(s)).
 
 Case: `inputs/dambreak.txt` (a = 0.1 m, column 0.1 × 0.2 m in a 0.6 × 0.3 m box, Wendland kernel,

@@ -47,9 +47,17 @@ def run_one(name: str, workdir: Path, tmax: float | None, threads: int) -> dict:
     record: dict = {"case": name, "tmax_asked": tmax}
     try:
         s = run_case(DEMO / f"{name}.txt", out, tmax=tmax, threads=threads, overwrite=True, progress=False)
-        record |= {"np": s.np, "sim_time": s.sim_time, "tmax": s.tmax, "steps": s.steps,
-                   "particles_lost": s.particles_lost, "wall_time_s": s.wall_time_s,
-                   "particle_steps_per_s": s.particle_steps_per_s, "completed": s.completed, "error": ""}
+        record |= {
+            "np": s.np,
+            "sim_time": s.sim_time,
+            "tmax": s.tmax,
+            "steps": s.steps,
+            "particles_lost": s.particles_lost,
+            "wall_time_s": s.wall_time_s,
+            "particle_steps_per_s": s.particle_steps_per_s,
+            "completed": s.completed,
+            "error": "",
+        }
         snap = find_snapshot(out)
         plot_particle_speed(snap, HERE / f"{name}_snapshot", formats=("png",))
     except SphdriveError as exc:
@@ -59,18 +67,27 @@ def run_one(name: str, workdir: Path, tmax: float | None, threads: int) -> dict:
 
 def write_report(records: list[dict], threads: int) -> None:
     """results.json and a Markdown table."""
-    (HERE / "results.json").write_text(json.dumps({"machine": platform.processor() or platform.machine(),
-                                                   "threads": threads, "cases": records}, indent=2) + "\n")
-    lines = ["| case | particles | simulated / tmax [s] | steps | lost | wall [s] | M particle-steps/s | result |",
-             "|---|---|---|---|---|---|---|---|"]
+    (HERE / "results.json").write_text(
+        json.dumps(
+            {"machine": platform.processor() or platform.machine(), "threads": threads, "cases": records},
+            indent=2,
+        )
+        + "\n"
+    )
+    lines = [
+        "| case | particles | simulated / tmax [s] | steps | lost | wall [s] | M particle-steps/s | result |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
     for r in records:
         if r.get("error") and "np" not in r:
             lines.append(f"| {r['case']} | | | | | {r['wall_time_s']:.1f} | | {r['error']} |")
             continue
         result = "completed" if r["completed"] else f"**failed**: {r['error']}"
-        lines.append(f"| {r['case']} | {r['np']} | {r['sim_time']:.3f} / {r['tmax']:g} | {r['steps']} | "
-                     f"{r['particles_lost']} | {r['wall_time_s']:.1f} | {r['particle_steps_per_s'] / 1e6:.2f} "
-                     f"| {result} |")
+        lines.append(
+            f"| {r['case']} | {r['np']} | {r['sim_time']:.3f} / {r['tmax']:g} | {r['steps']} | "
+            f"{r['particles_lost']} | {r['wall_time_s']:.1f} | {r['particle_steps_per_s'] / 1e6:.2f} "
+            f"| {result} |"
+        )
     (HERE / "results.md").write_text("\n".join(lines) + "\n")
 
 

@@ -53,23 +53,33 @@ VARIANTS: dict[str, tuple[str, StandingWaveCase]] = {
     "sps": ("SF2005 numerics (laminar + SPS)", StandingWaveCase(overrides=ON)),
     "no-filter": ("laminar, no density filter", StandingWaveCase(**LAMINAR, density_filter=0, overrides=ON)),
     "eps0": ("laminar, no XSPH (eps = 0)", StandingWaveCase(**LAMINAR, overrides={**ON, "eps": 0.0})),
-    "free-slip": ("laminar, no wall viscosity (free-slip repulsive bed)",
-                  StandingWaveCase(**LAMINAR, overrides={**ON, "visc_wall": 0.0})),
+    "free-slip": (
+        "laminar, no wall viscosity (free-slip repulsive bed)",
+        StandingWaveCase(**LAMINAR, overrides={**ON, "visc_wall": 0.0}),
+    ),
     "dynamic-bed": ("laminar, dynamic-boundary bed", StandingWaveCase(**LAMINAR, boundary=2, overrides=ON)),
-    "wendland": ("laminar, Wendland, h = 1.3 sqrt(2) dx",
-                 StandingWaveCase(**LAMINAR, kernel=5, h_coefficient=1.3, overrides=ON)),
-    "deep": ("laminar, deep water (depth 1.24 m = L/2)", StandingWaveCase(**LAMINAR, depth=1.24, overrides=ON)),
+    "wendland": (
+        "laminar, Wendland, h = 1.3 sqrt(2) dx",
+        StandingWaveCase(**LAMINAR, kernel=5, h_coefficient=1.3, overrides=ON),
+    ),
+    "deep": (
+        "laminar, deep water (depth 1.24 m = L/2)",
+        StandingWaveCase(**LAMINAR, depth=1.24, overrides=ON),
+    ),
 }
 #: The same channels at rest (a = 1e-12 m: the mode's start without a wave): the background that
 #: the generated lattice, the filter and the walls exchange without any wave, subtracted term by
 #: term from the wave run to attribute the wave's own loss.
 STILL: dict[str, tuple[str, StandingWaveCase]] = {
-    f"{k}-still": (f"{v[0]}, still water", dataclasses.replace(v[1], amplitude=1e-12)) for k, v in VARIANTS.items()
+    f"{k}-still": (f"{v[0]}, still water", dataclasses.replace(v[1], amplitude=1e-12))
+    for k, v in VARIANTS.items()
 }
 ALL_WAVES = {**VARIANTS, **STILL}
 FLUME = "flume"
-DESCRIPTIONS = {**{k: v[0] for k, v in ALL_WAVES.items()},
-                FLUME: "piston flume, T = 1.5 s, S/2 = 0.05 m, no beach, SF2005 numerics"}
+DESCRIPTIONS = {
+    **{k: v[0] for k, v in ALL_WAVES.items()},
+    FLUME: "piston flume, T = 1.5 s, S/2 = 0.05 m, no beach, SF2005 numerics",
+}
 
 
 def _store(name: str, readings: list[BudgetReading], extra: dict[str, np.ndarray]) -> None:
@@ -93,16 +103,23 @@ def run_variant(name: str, periods: float) -> tuple[str, float]:
     period = 2 * np.pi / omega
     readings: list[BudgetReading] = []
     wall0 = time.perf_counter()
-    res = run_standing_wave(case, round(periods * period, 2) + 0.02, on_sample=lambda s: readings.append(read_budget(s)))
+    res = run_standing_wave(
+        case, round(periods * period, 2) + 0.02, on_sample=lambda s: readings.append(read_budget(s))
+    )
     amp = np.interp([r.time for r in readings], res.times, res.amplitude)
-    e_wave = 0.25 * RHO0 * G * (case.amplitude * amp) ** 2 * case.wavelength   # 1/4 rho g a^2 L
-    _store(name, readings, dict(amplitude=amp, wave_energy=e_wave, period=np.array(period),
-                                gamma=np.array(res.gamma)))
+    e_wave = 0.25 * RHO0 * G * (case.amplitude * amp) ** 2 * case.wavelength  # 1/4 rho g a^2 L
+    _store(
+        name,
+        readings,
+        dict(amplitude=amp, wave_energy=e_wave, period=np.array(period), gamma=np.array(res.gamma)),
+    )
     return name, time.perf_counter() - wall0
 
 
 def _wavemaker_module():  # noqa: ANN202 - a script loaded as a module
-    spec = importlib.util.spec_from_file_location("wavemaker_run", REPO / "validation" / "wavemaker" / "run.py")
+    spec = importlib.util.spec_from_file_location(
+        "wavemaker_run", REPO / "validation" / "wavemaker" / "run.py"
+    )
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
@@ -160,9 +177,16 @@ def per_period(name: str) -> list[dict[str, float]]:
         i1 = int(np.argmin(abs(t - (n + 1) * period)))
         work = {k: float(d["work"][i1, j] - d["work"][i0, j]) for j, k in enumerate(TERMS)}
         de = float(e_mech[i1] - e_mech[i0])
-        row = dict(period=n + 1, t0=float(t[i0]), t1=float(t[i1]), dE=de, **work,
-                   dEwall=float(ewall[i1] - ewall[i0]), residual=de - sum(work.values()),
-                   mismatch=float(d["mismatch"][i1]))
+        row = dict(
+            period=n + 1,
+            t0=float(t[i0]),
+            t1=float(t[i1]),
+            dE=de,
+            **work,
+            dEwall=float(ewall[i1] - ewall[i0]),
+            residual=de - sum(work.values()),
+            mismatch=float(d["mismatch"][i1]),
+        )
         row["closure"] = abs(row["residual"]) / abs(de) if de else float("inf")
         if e_wave is not None:
             row["E_wave"] = float(e_wave[i0])
@@ -176,15 +200,32 @@ def per_period(name: str) -> list[dict[str, float]]:
 def _columns(flume: bool) -> list[tuple[str, object]]:
     def w(*keys: str):  # noqa: ANN202
         return lambda r: sum(r[k] for k in keys)
+
     cols = [
         ("dE", lambda r: r["dE"]),
-        ("pressure net", w("pressure", "pressure_wall", "pressure_moving", "compression", "compression_wall",
-                           "compression_bound")),
-        ("laminar", w("laminar")), ("SPS", w("sps")), ("AV", w("artificial")),
+        (
+            "pressure net",
+            w(
+                "pressure",
+                "pressure_wall",
+                "pressure_moving",
+                "compression",
+                "compression_wall",
+                "compression_bound",
+            ),
+        ),
+        ("laminar", w("laminar")),
+        ("SPS", w("sps")),
+        ("AV", w("artificial")),
         ("wall force at rest + dEwall", lambda r: r["wall_force"] + r["dEwall"]),
-        ("wall stiffness c(rho)", w("wall_stiffness")), ("wall damping (eps_u)", w("wall_damping")),
-        ("wall viscosity", w("wall_viscosity")), ("DBC friction", w("wall_friction")),
-        ("filter", w("filter")), ("DBC clamp", w("clamp")), ("XSPH", w("xsph")), ("PC positions", w("integrator")),
+        ("wall stiffness c(rho)", w("wall_stiffness")),
+        ("wall damping (eps_u)", w("wall_damping")),
+        ("wall viscosity", w("wall_viscosity")),
+        ("DBC friction", w("wall_friction")),
+        ("filter", w("filter")),
+        ("DBC clamp", w("clamp")),
+        ("XSPH", w("xsph")),
+        ("PC positions", w("integrator")),
         ("-dEwall", lambda r: -r["dEwall"]),
     ]
     if flume:
@@ -194,9 +235,13 @@ def _columns(flume: bool) -> list[tuple[str, object]]:
 
 def write_results(names: list[str]) -> None:
     """results.md: per variant and period, each term's work [J/m] (and % of the wave energy)."""
-    lines = ["# Energy budget: results", "",
-             "Command: `python validation/energy_budget/run.py` (see README.md for the terms and the closure).",
-             "Works over each whole period [J/m]; negative removes energy. Closure = |dE - sum of all terms| / |dE|.", ""]
+    lines = [
+        "# Energy budget: results",
+        "",
+        "Command: `python validation/energy_budget/run.py` (see README.md for the terms and the closure).",
+        "Works over each whole period [J/m]; negative removes energy. Closure = |dE - sum of all terms| / |dE|.",
+        "",
+    ]
     for name in names:
         if not (DATA / f"{name}.npz").is_file():
             continue
@@ -211,8 +256,12 @@ def write_results(names: list[str]) -> None:
         for r in rows:
             cells = [str(r["period"]), f"{r['t0']:.2f}-{r['t1']:.2f}"]
             if wave:
-                cells += [f"{r['E_wave']:.3f}", f"{100 * r['amp_loss']:.1f}%", f"{r['dE_wave']:+.4f}",
-                          f"{r['dE'] - r['dE_wave']:+.4f}"]
+                cells += [
+                    f"{r['E_wave']:.3f}",
+                    f"{100 * r['amp_loss']:.1f}%",
+                    f"{r['dE_wave']:+.4f}",
+                    f"{r['dE'] - r['dE_wave']:+.4f}",
+                ]
             for _, f in cols:
                 v = f(r)
                 pct = f" ({100 * v / r['E_wave']:+.1f}%)" if wave and abs(v) > 5e-3 * r["E_wave"] else ""
@@ -224,9 +273,21 @@ def write_results(names: list[str]) -> None:
     (HERE / "results.md").write_text("\n".join(lines) + "\n")
 
 
-WAVE_COLUMNS = ["dE", "pressure net", "laminar", "SPS", "wall force at rest + dEwall", "wall stiffness c(rho)",
-                "wall damping (eps_u)", "wall viscosity", "DBC friction", "filter", "DBC clamp", "XSPH",
-                "PC positions"]
+WAVE_COLUMNS = [
+    "dE",
+    "pressure net",
+    "laminar",
+    "SPS",
+    "wall force at rest + dEwall",
+    "wall stiffness c(rho)",
+    "wall damping (eps_u)",
+    "wall viscosity",
+    "DBC friction",
+    "filter",
+    "DBC clamp",
+    "XSPH",
+    "PC positions",
+]
 
 
 def wave_share(name: str) -> list[dict[str, float]] | None:
@@ -245,16 +306,25 @@ def wave_share(name: str) -> list[dict[str, float]] | None:
 
 def write_wave_share(names: list[str]) -> list[str]:
     """The wave's share: wave run minus still run, % of the wave energy at the period's start."""
-    lines = ["## The wave's share: wave run minus still-water run", "",
-             "Each column: the work over the period in the wave run minus the same in the still channel "
-             "(a = 1e-12 m), in % of the wave energy E_wave = rho g a^2 L / 4 at the period's start. "
-             "dE_wave: the wave energy lost by the envelope of the mode amplitude.", ""]
+    lines = [
+        "## The wave's share: wave run minus still-water run",
+        "",
+        "Each column: the work over the period in the wave run minus the same in the still channel "
+        "(a = 1e-12 m), in % of the wave energy E_wave = rho g a^2 L / 4 at the period's start. "
+        "dE_wave: the wave energy lost by the envelope of the mode amplitude.",
+        "",
+    ]
     head = ["variant", "period", "amplitude loss", "dE_wave", *WAVE_COLUMNS]
     lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for name in names:
         rows = wave_share(name)
         for r in rows or []:
-            cells = [name, str(r["period"]), f"{100 * r['amp_loss']:.1f}%", f"{100 * r['dE_wave'] / r['E_wave']:+.1f}%"]
+            cells = [
+                name,
+                str(r["period"]),
+                f"{100 * r['amp_loss']:.1f}%",
+                f"{100 * r['dE_wave'] / r['E_wave']:+.1f}%",
+            ]
             cells += [f"{100 * r[c] / r['E_wave']:+.1f}%" for c in WAVE_COLUMNS]
             lines.append("| " + " | ".join(cells) + " |")
     return lines + [""]
@@ -269,12 +339,21 @@ def plot(names: list[str]) -> None:
 
     present = [n for n in names if (DATA / f"{n}.npz").is_file()]
     fig, axes = plt.subplots(len(present), 1, figsize=(9, 2.4 * len(present)), sharex=False, squeeze=False)
-    groups = {"pressure net": ("pressure", "pressure_wall", "pressure_moving", "compression", "compression_wall",
-                               "compression_bound"),
-              "viscosity": ("laminar", "sps", "artificial"),
-              "wall damping (eps_u)": ("wall_damping",),
-              "wall: stiffness, viscosity, DBC": ("wall_stiffness", "wall_viscosity", "wall_friction", "clamp"),
-              "filter": ("filter",), "paddle": ("moving_force", "moving_viscosity", "moving_friction")}
+    groups = {
+        "pressure net": (
+            "pressure",
+            "pressure_wall",
+            "pressure_moving",
+            "compression",
+            "compression_wall",
+            "compression_bound",
+        ),
+        "viscosity": ("laminar", "sps", "artificial"),
+        "wall damping (eps_u)": ("wall_damping",),
+        "wall: stiffness, viscosity, DBC": ("wall_stiffness", "wall_viscosity", "wall_friction", "clamp"),
+        "filter": ("filter",),
+        "paddle": ("moving_force", "moving_viscosity", "moving_friction"),
+    }
     for ax, name in zip(axes[:, 0], present, strict=True):
         d = np.load(DATA / f"{name}.npz")
         t, step = d["time"], 10 if name != FLUME else 5
@@ -303,13 +382,28 @@ def plot(names: list[str]) -> None:
 
     waves = [n for n in VARIANTS if wave_share(n)]
     fig, ax = plt.subplots(figsize=(10, 4.5))
-    labels = ["dE", "laminar", "SPS", "wall force at rest + dEwall", "wall stiffness c(rho)", "wall damping (eps_u)",
-              "wall viscosity", "DBC friction", "filter", "pressure net"]
+    labels = [
+        "dE",
+        "laminar",
+        "SPS",
+        "wall force at rest + dEwall",
+        "wall stiffness c(rho)",
+        "wall damping (eps_u)",
+        "wall viscosity",
+        "DBC friction",
+        "filter",
+        "pressure net",
+    ]
     width = 0.8 / (len(labels) + 1)
     for k, label in enumerate(["dE_wave", *labels]):
         vals = [100 * wave_share(n)[-1][label] / wave_share(n)[-1]["E_wave"] for n in waves]
-        ax.bar(np.arange(len(waves)) + k * width, vals, width, label=label,
-               color="k" if label == "dE_wave" else None)
+        ax.bar(
+            np.arange(len(waves)) + k * width,
+            vals,
+            width,
+            label=label,
+            color="k" if label == "dE_wave" else None,
+        )
     ax.set_xticks(np.arange(len(waves)) + 0.4, waves)
     ax.set_ylabel("wave run - still run, last period\n[% of the wave energy]")
     ax.axhline(0, color="k", lw=0.5)
@@ -331,9 +425,13 @@ def main() -> None:
     todo = args.only or names
     if not args.analyse_only:
         with ThreadPoolExecutor(max_workers=max(args.jobs, 1)) as pool:
-            futures = [pool.submit(run_flume if n == FLUME else run_variant, *((args.periods,) if n == FLUME
-                                                                             else (n, args.periods)))
-                       for n in todo]
+            futures = [
+                pool.submit(
+                    run_flume if n == FLUME else run_variant,
+                    *((args.periods,) if n == FLUME else (n, args.periods)),
+                )
+                for n in todo
+            ]
             for fut in futures:
                 name, wall = fut.result()
                 print(f"{name}: {wall:.0f} s wall")

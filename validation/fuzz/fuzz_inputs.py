@@ -101,12 +101,75 @@ def sources() -> list[Source]:
 
 # --- mutations ------------------------------------------------------------------------------------
 
-WORDS = ["NaN", "nan", "-nan", "inf", "-inf", "Infinity", "1e309", "-1e309", "1e-320", "0", "-0", "-1", "-2",
-         "1e30", "-1e30", "99999999999999999999", "2147483648", "-2147483649", "0x10", "1d3", "1.0D-5", "1.e",
-         ".", "e5", "+", "-", "", " ", ",", ",,", ", ,", "abc", "True", "None", "\u00e9t\u00e9", "\u00a0", "\t",
-         "1,2", "3*1.0", "'x'", '"', "*", "/", "!", "#", "1/0", "0.0.0", "1e", "--1", "1_000", "\ufeff",
-         "\x00", "\x1b[31m", "\r", "\u2028", "\U0001f600", "name,x", "name,x_from_paddle", "1.5", "1", "2",
-         "3", "5", "0.001", "1e-9", "1e-12", "1000000"]
+WORDS = [
+    "NaN",
+    "nan",
+    "-nan",
+    "inf",
+    "-inf",
+    "Infinity",
+    "1e309",
+    "-1e309",
+    "1e-320",
+    "0",
+    "-0",
+    "-1",
+    "-2",
+    "1e30",
+    "-1e30",
+    "99999999999999999999",
+    "2147483648",
+    "-2147483649",
+    "0x10",
+    "1d3",
+    "1.0D-5",
+    "1.e",
+    ".",
+    "e5",
+    "+",
+    "-",
+    "",
+    " ",
+    ",",
+    ",,",
+    ", ,",
+    "abc",
+    "True",
+    "None",
+    "\u00e9t\u00e9",
+    "\u00a0",
+    "\t",
+    "1,2",
+    "3*1.0",
+    "'x'",
+    '"',
+    "*",
+    "/",
+    "!",
+    "#",
+    "1/0",
+    "0.0.0",
+    "1e",
+    "--1",
+    "1_000",
+    "\ufeff",
+    "\x00",
+    "\x1b[31m",
+    "\r",
+    "\u2028",
+    "\U0001f600",
+    "name,x",
+    "name,x_from_paddle",
+    "1.5",
+    "1",
+    "2",
+    "3",
+    "5",
+    "0.001",
+    "1e-9",
+    "1e-12",
+    "1000000",
+]
 
 _index = st.integers(0, 2**20)
 _value = st.one_of(
@@ -127,8 +190,14 @@ MUTATION = st.one_of(
     st.tuples(st.just("truncate"), _index),
     st.tuples(st.just("flip"), _index, st.integers(0, 7)),
     st.tuples(st.just("bom")),
-    st.tuples(st.just("insert_bytes"), _index, st.one_of(st.sampled_from([b"\x00", b"\x1b", b"\xff\xfe", b"\x80",
-                                                                          b"\x00" * 16]), st.binary(min_size=1, max_size=12))),
+    st.tuples(
+        st.just("insert_bytes"),
+        _index,
+        st.one_of(
+            st.sampled_from([b"\x00", b"\x1b", b"\xff\xfe", b"\x80", b"\x00" * 16]),
+            st.binary(min_size=1, max_size=12),
+        ),
+    ),
     st.tuples(st.just("line_ends"), st.sampled_from([b"\r\n", b"\r", b"\n"])),
     st.tuples(st.just("empty")),
 )
@@ -158,7 +227,7 @@ def mutate(data: bytes, ops: Sequence[tuple]) -> bytes:
             new = args[2].encode("utf-8", "surrogatepass")
             if tokens:
                 m = tokens[args[1] % len(tokens)]
-                lines[i] = lines[i][: m.start()] + new + lines[i][m.end():]
+                lines[i] = lines[i][: m.start()] + new + lines[i][m.end() :]
             else:
                 lines[i] = new + lines[i]
         elif name == "truncate":
@@ -166,7 +235,7 @@ def mutate(data: bytes, ops: Sequence[tuple]) -> bytes:
             continue
         elif name == "flip" and data:
             pos = args[0] % len(data)
-            data = data[:pos] + bytes([data[pos] ^ (1 << args[1])]) + data[pos + 1:]
+            data = data[:pos] + bytes([data[pos] ^ (1 << args[1])]) + data[pos + 1 :]
             continue
         elif name == "bom":
             data = b"\xef\xbb\xbf" + data
@@ -186,6 +255,7 @@ def mutate(data: bytes, ops: Sequence[tuple]) -> bytes:
 
 
 # --- running one example --------------------------------------------------------------------------
+
 
 @dataclasses.dataclass
 class Outcome:
@@ -305,7 +375,11 @@ class Runner:
         """The traceback of an internal error: the command again with SPHDRIVE_DEBUG=1."""
         os.environ["SPHDRIVE_DEBUG"] = "1"
         try:
-            with self._timer(), contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+            with (
+                self._timer(),
+                contextlib.redirect_stdout(io.StringIO()),
+                contextlib.redirect_stderr(io.StringIO()),
+            ):
                 func()
         except BaseException as exc:  # noqa: BLE001
             if isinstance(exc, KeyboardInterrupt):
@@ -325,25 +399,42 @@ class Runner:
         if source.kind == "case":
             cmds = [("check", lambda: main(["check", str(path)]), True)]
             if case_is_small(path):
-                cmds.append(("generate", lambda: _fresh(out_dir, False) or main(["generate", str(path), "-o",
-                                                                                  str(out_dir)]), True))
+                cmds.append(
+                    (
+                        "generate",
+                        lambda: _fresh(out_dir, False) or main(["generate", str(path), "-o", str(out_dir)]),
+                        True,
+                    )
+                )
             return cmds
         fixture = self.fixtures()
         if source.kind == "gauges":
             run_dir, paddle_x = fixture["sf2005"], fixture["sf2005_paddle"]
-            return [("read_gauges", lambda: _read_gauges(path, paddle_x), False),
-                    ("convert", lambda: _fresh(out_dir, True) or main(["convert", str(run_dir), "--gauges",
-                                                                       str(path), "-o", str(out_dir / "g.nc")]),
-                     True)]
+            return [
+                ("read_gauges", lambda: _read_gauges(path, paddle_x), False),
+                (
+                    "convert",
+                    lambda: (
+                        _fresh(out_dir, True)
+                        or main(["convert", str(run_dir), "--gauges", str(path), "-o", str(out_dir / "g.nc")])
+                    ),
+                    True,
+                ),
+            ]
         run_dir = path.parent / "run"
         run_dir.mkdir()
         ref = Path(fixture[source.run])
         for f in ref.iterdir():
             (run_dir / f.name).symlink_to(f)
         gauges = fixture[source.run + "_gauges"]
-        convert = ("convert", lambda: _fresh(out_dir, True) or main(["convert", str(run_dir), "--gauges",
-                                                                     str(gauges), "-o", str(out_dir / "g.nc")]),
-                   True)
+        convert = (
+            "convert",
+            lambda: (
+                _fresh(out_dir, True)
+                or main(["convert", str(run_dir), "--gauges", str(gauges), "-o", str(out_dir / "g.nc")])
+            ),
+            True,
+        )
         if source.kind == "indat":
             (run_dir / "INDAT").unlink()
             shutil.copyfile(path, run_dir / "INDAT")
@@ -450,7 +541,10 @@ def build_fixtures(root: Path) -> dict:
 
 # --- shrinking and reporting ----------------------------------------------------------------------
 
-def shrink(runner: Runner, source: Source, data: bytes, command: str, signature: str, budget: int = 80) -> bytes:
+
+def shrink(
+    runner: Runner, source: Source, data: bytes, command: str, signature: str, budget: int = 80
+) -> bytes:
     """Delete chunks of lines, then of bytes, while ``command`` keeps giving ``signature`` (ddmin-like)."""
     calls = [0]
 
@@ -469,7 +563,7 @@ def shrink(runner: Runner, source: Source, data: bytes, command: str, signature:
         while chunk >= 1 and calls[0] < budget:
             i, changed = 0, False
             while i < len(parts) and calls[0] < budget:
-                candidate = parts[:i] + parts[i + chunk:]
+                candidate = parts[:i] + parts[i + chunk :]
                 if candidate != parts and same(b"".join(candidate)):
                     parts, changed = candidate, True
                 else:
@@ -502,8 +596,11 @@ def short_diff(seed: bytes, data: bytes, limit: int = 12) -> list[str]:
     """The changed lines of ``data`` against ``seed`` (escaped), at most ``limit`` lines."""
     a = [repr(x)[2:-1] for x in seed.splitlines(keepends=True)]
     b = [repr(x)[2:-1] for x in data.splitlines(keepends=True)]
-    lines = [ln for ln in difflib.unified_diff(a, b, "seed", "mutated", n=0, lineterm="")
-             if not ln.startswith(("---", "+++"))]
+    lines = [
+        ln
+        for ln in difflib.unified_diff(a, b, "seed", "mutated", n=0, lineterm="")
+        if not ln.startswith(("---", "+++"))
+    ]
     return [ln[:200] for ln in lines[:limit]] + (["..."] if len(lines) > limit else [])
 
 
@@ -513,19 +610,26 @@ def how_to_reproduce(source: Source, command: str, name: str) -> str:
         extra = " -o OUTDIR" if command == "generate" else ""
         return f"sphdrive {command} {name}{extra}"
     if source.kind == "gauges":
-        return ("sphdrive generate inputs/SF2005.txt -o D && cp D/IPART D/PART_0001 && (DT with one line) && "
-                f"sphdrive convert D --gauges {name} -o out.nc" if command == "convert"
-                else f"python -c \"from pysph_driver.gauges import read_gauges; read_gauges('{name}', 0.12)\"")
+        return (
+            "sphdrive generate inputs/SF2005.txt -o D && cp D/IPART D/PART_0001 && (DT with one line) && "
+            f"sphdrive convert D --gauges {name} -o out.nc"
+            if command == "convert"
+            else f"python -c \"from pysph_driver.gauges import read_gauges; read_gauges('{name}', 0.12)\""
+        )
     run = f"tests/data/legacy_sphysics/{source.run}"
     target = "INDAT" if source.kind == "indat" else "PART_0001"
     if command == "convert":
-        return (f"cp -r {run} D && cp {name} D/{target} && sphdrive convert D --gauges G -o out.nc "
-                "(G: name,x with three gauges at 1/4, 1/2, 3/4 of vlx)")
+        return (
+            f"cp -r {run} D && cp {name} D/{target} && sphdrive convert D --gauges G -o out.nc "
+            "(G: name,x with three gauges at 1/4, 1/2, 3/4 of vlx)"
+        )
     if source.kind == "indat":
         return f"python -c \"from pysph_driver.legacy import read_indat; read_indat('{name}')\""
-    return (f"python -c \"from pysph_driver.legacy import read_indat; from pysph_driver.legacy.particles_io "
-            f"import read_particle_file as r; i = read_indat('{run}/INDAT'); "
-            f"r('{name}', i.nb, i.nbf, n_particles=i.np)\"")
+    return (
+        f'python -c "from pysph_driver.legacy import read_indat; from pysph_driver.legacy.particles_io '
+        f"import read_particle_file as r; i = read_indat('{run}/INDAT'); "
+        f"r('{name}', i.nb, i.nbf, n_particles=i.np)\""
+    )
 
 
 def write_reports(out: Path, meta: dict, counts: dict, findings: dict[str, Finding], warns: Counter) -> None:
@@ -534,59 +638,110 @@ def write_reports(out: Path, meta: dict, counts: dict, findings: dict[str, Findi
     by_cat = Counter()
     for f in findings.values():
         by_cat[f.category] += f.count
-    result = {**meta, "counts": counts, "failing_commands": failures, "findings_by_category": dict(by_cat),
-              "findings": [dataclasses.asdict(f) | {"traceback": f.traceback.splitlines()[-12:]}
-                           for f in findings.values()],
-              "python_warnings": dict(warns.most_common())}
+    result = {
+        **meta,
+        "counts": counts,
+        "failing_commands": failures,
+        "findings_by_category": dict(by_cat),
+        "findings": [
+            dataclasses.asdict(f) | {"traceback": f.traceback.splitlines()[-12:]} for f in findings.values()
+        ],
+        "python_warnings": dict(warns.most_common()),
+    }
     (out / "results.json").write_text(json.dumps(result, indent=1, default=str) + "\n")
     lines = [
-        "# Fuzz results", "",
+        "# Fuzz results",
+        "",
         f"`{meta['command']}`: {meta['examples']} mutated files, {meta['commands_run']} commands, "
-        f"{meta['wall_s']:.0f} s (seed {meta['seed']}, hypothesis {meta['hypothesis']}).", "",
+        f"{meta['wall_s']:.0f} s (seed {meta['seed']}, hypothesis {meta['hypothesis']}).",
+        "",
         f"**{by_cat['traceback']} tracebacks, {by_cat['internal-error']} internal errors (exit 70), "
         f"{by_cat['hang']} hangs, {by_cat['bad-message']} malformed messages, "
         f"{by_cat['bad-exit-code']} unknown exit codes** "
-        f"({len([f for f in findings.values() if f.category in FAILURES])} distinct; see FINDINGS.md).", "",
-        "| command | " + " | ".join(f"exit {c}" for c in meta["exit_columns"])
+        f"({len([f for f in findings.values() if f.category in FAILURES])} distinct; see FINDINGS.md).",
+        "",
+        "| command | "
+        + " | ".join(f"exit {c}" for c in meta["exit_columns"])
         + " | returned (reader) | traceback | hang |",
         "|---|" + "---|" * (len(meta["exit_columns"]) + 3),
     ]
     for command, row in counts["by_command"].items():
-        lines.append(f"| {command} | " + " | ".join(str(row.get(str(c), 0)) for c in meta["exit_columns"])
-                     + f" | {row.get('none:ok', 0)} | {row.get('none:traceback', 0)} | {row.get('none:hang', 0)} |")
-    lines += ["", "A reader (`read_indat`, `read_particle_file`, `read_gauges`) called directly has no exit status: "
-              "it returns or raises a `SphdriveError` (counted under that error's exit status) or anything else "
-              "(a traceback)."]
-    lines += ["", "Examples per seed file: " + ", ".join(f"{k} {v}" for k, v in counts["by_source"].items()) + ".",
-              "", "Exit codes: " + "; ".join(f"{c} {d}" for c, d in meta["exit_codes"].items() if str(c) in
-                                              {str(x) for x in meta["exit_columns"]}) + "."]
+        lines.append(
+            f"| {command} | "
+            + " | ".join(str(row.get(str(c), 0)) for c in meta["exit_columns"])
+            + f" | {row.get('none:ok', 0)} | {row.get('none:traceback', 0)} | {row.get('none:hang', 0)} |"
+        )
+    lines += [
+        "",
+        "A reader (`read_indat`, `read_particle_file`, `read_gauges`) called directly has no exit status: "
+        "it returns or raises a `SphdriveError` (counted under that error's exit status) or anything else "
+        "(a traceback).",
+    ]
+    lines += [
+        "",
+        "Examples per seed file: " + ", ".join(f"{k} {v}" for k, v in counts["by_source"].items()) + ".",
+        "",
+        "Exit codes: "
+        + "; ".join(
+            f"{c} {d}"
+            for c, d in meta["exit_codes"].items()
+            if str(c) in {str(x) for x in meta["exit_columns"]}
+        )
+        + ".",
+    ]
     if warns:
-        lines += ["", "Python warnings shown to the user (not counted as failures): "
-                  + "; ".join(f"`{w}` ({n})" for w, n in warns.most_common(8)) + "."]
+        lines += [
+            "",
+            "Python warnings shown to the user (not counted as failures): "
+            + "; ".join(f"`{w}` ({n})" for w, n in warns.most_common(8))
+            + ".",
+        ]
     (out / "RESULTS.md").write_text("\n".join(lines) + "\n")
 
-    md = ["# Fuzz findings", "",
-          f"From `{meta['command']}` ({meta['examples']} examples, seed {meta['seed']}). Generated by "
-          "`validation/fuzz/fuzz_inputs.py`; each reproducer is the first example of its kind, shrunk "
-          "while it keeps failing the same way, and saved under `findings/`.", ""]
-    real = sorted([f for f in findings.values() if f.category in FAILURES], key=lambda f: (-f.count, f.signature))
+    md = [
+        "# Fuzz findings",
+        "",
+        f"From `{meta['command']}` ({meta['examples']} examples, seed {meta['seed']}). Generated by "
+        "`validation/fuzz/fuzz_inputs.py`; each reproducer is the first example of its kind, shrunk "
+        "while it keeps failing the same way, and saved under `findings/`.",
+        "",
+    ]
+    real = sorted(
+        [f for f in findings.values() if f.category in FAILURES], key=lambda f: (-f.count, f.signature)
+    )
     if not real:
         md += ["No tracebacks, internal errors, hangs or malformed messages.", ""]
     else:
-        md += ["| # | kind | command | seed file | where | belongs to | examples |", "|---|---|---|---|---|---|---|"]
-        md += [f"| {k} | {f.category} | {f.command} | {'/'.join(Path(f.source).parts[-2:])} | `{_bug_site(f.traceback)}` | "
-               f"{owner(_bug_site(f.traceback)).split(' (')[0].split(':')[0]} | {f.count} |"
-               for k, f in enumerate(real, start=1)]
+        md += [
+            "| # | kind | command | seed file | where | belongs to | examples |",
+            "|---|---|---|---|---|---|---|",
+        ]
+        md += [
+            f"| {k} | {f.category} | {f.command} | {'/'.join(Path(f.source).parts[-2:])} | `{_bug_site(f.traceback)}` | "
+            f"{owner(_bug_site(f.traceback)).split(' (')[0].split(':')[0]} | {f.count} |"
+            for k, f in enumerate(real, start=1)
+        ]
         md += [""]
     for k, f in enumerate(real, start=1):
-        md += [f"## {k}. {f.category}: `{f.command}` ({f.count} of the examples)", "",
-               f"- seed file: `{f.source}`, mutations {f.ops}",
-               f"- exit status: {f.exit}; message: `{f.message[:300]}`",
-               f"- where: `{_bug_site(f.traceback)}` ({owner(_bug_site(f.traceback))})",
-               f"- reproducer: `{f.reproducer}` ({f.reproducer_size} bytes); replay: "
-               f"`{how_to_reproduce_text(f)}`", ""]
+        md += [
+            f"## {k}. {f.category}: `{f.command}` ({f.count} of the examples)",
+            "",
+            f"- seed file: `{f.source}`, mutations {f.ops}",
+            f"- exit status: {f.exit}; message: `{f.message[:300]}`",
+            f"- where: `{_bug_site(f.traceback)}` ({owner(_bug_site(f.traceback))})",
+            f"- reproducer: `{f.reproducer}` ({f.reproducer_size} bytes); replay: "
+            f"`{how_to_reproduce_text(f)}`",
+            "",
+        ]
         if f.diff:
-            md += ["The mutated example against its seed file (before shrinking):", "", "```diff", *f.diff, "```", ""]
+            md += [
+                "The mutated example against its seed file (before shrinking):",
+                "",
+                "```diff",
+                *f.diff,
+                "```",
+                "",
+            ]
         if f.reproducer_size <= 600:
             text = (out / f.reproducer).read_bytes() if f.reproducer else b""
             md += ["```", repr(text)[2:-1][:1500], "```", ""]
@@ -597,11 +752,21 @@ def write_reports(out: Path, meta: dict, counts: dict, findings: dict[str, Findi
 
 OWNERS = {
     "input checks (casefile, generator, legacy, gauge definitions, describe/support/check/estimate)": (
-        "pysph_driver/casefile/", "pysph_driver/generator/", "pysph_driver/legacy/",
-        "pysph_driver/gauges/definitions.py", "pysph_driver/describe.py", "pysph_driver/support.py",
-        "pysph_driver/check.py", "pysph_driver/estimate.py"),
+        "pysph_driver/casefile/",
+        "pysph_driver/generator/",
+        "pysph_driver/legacy/",
+        "pysph_driver/gauges/definitions.py",
+        "pysph_driver/describe.py",
+        "pysph_driver/support.py",
+        "pysph_driver/check.py",
+        "pysph_driver/estimate.py",
+    ),
     "CLI and runs (cli, runner, solve, errors)": (
-        "pysph_driver/cli.py", "pysph_driver/runner.py", "pysph_driver/solve.py", "pysph_driver/errors.py"),
+        "pysph_driver/cli.py",
+        "pysph_driver/runner.py",
+        "pysph_driver/solve.py",
+        "pysph_driver/errors.py",
+    ),
 }
 
 
@@ -620,8 +785,17 @@ def how_to_reproduce_text(f: Finding) -> str:
 
 # --- main -----------------------------------------------------------------------------------------
 
-def fuzz(budget: int, seed: int | None, out: Path, *, derandomize: bool = False, shrink_budget: int = 80,
-         quiet: bool = False, watchdog: bool = True) -> dict:
+
+def fuzz(
+    budget: int,
+    seed: int | None,
+    out: Path,
+    *,
+    derandomize: bool = False,
+    shrink_budget: int = 80,
+    quiet: bool = False,
+    watchdog: bool = True,
+) -> dict:
     """Run ``budget`` examples; write the reports into ``out``; return the results dictionary.
 
     ``watchdog`` ends the process (exit 3) when one example runs past `HARD_DEADLINE_S`, i.e.
@@ -652,8 +826,10 @@ def fuzz(budget: int, seed: int | None, out: Path, *, derandomize: bool = False,
                 src, data = state["current"]
                 (found_dir / "hang_hard").mkdir(exist_ok=True)
                 (found_dir / "hang_hard" / src.path.name).write_bytes(data)
-                sys.stderr.write(f"fuzz: example {state['examples']} ({src.label}) ran past {HARD_DEADLINE_S} s; "
-                                 f"saved to {found_dir / 'hang_hard'}\n")
+                sys.stderr.write(
+                    f"fuzz: example {state['examples']} ({src.label}) ran past {HARD_DEADLINE_S} s; "
+                    f"saved to {found_dir / 'hang_hard'}\n"
+                )
                 os._exit(3)
 
     if watchdog:
@@ -682,17 +858,37 @@ def fuzz(budget: int, seed: int | None, out: Path, *, derandomize: bool = False,
             small = shrink(runner, source, data, o.command, o.signature, shrink_budget)
             name = f"findings/{len(findings) + 1:02d}_{o.category}_{o.command}_{source.path.name}"
             (out / name).write_bytes(small)
-            findings[o.signature] = Finding(o.signature, o.category, source.label, o.command, o.exit, o.message,
-                                            o.traceback, [list(map(str, op)) for op in ops], 1, name, len(small),
-                                            short_diff(source.path.read_bytes(), data))
+            findings[o.signature] = Finding(
+                o.signature,
+                o.category,
+                source.label,
+                o.command,
+                o.exit,
+                o.message,
+                o.traceback,
+                [list(map(str, op)) for op in ops],
+                1,
+                name,
+                len(small),
+                short_diff(source.path.read_bytes(), data),
+            )
             if not quiet:
                 print(f"fuzz: [{index}] {o.signature}", flush=True)
         if not quiet and state["examples"] % 500 == 0:
-            print(f"fuzz: {state['examples']} examples, {time.perf_counter() - t_start:.0f} s, "
-                  f"{dict(counts['by_category'])}", flush=True)
+            print(
+                f"fuzz: {state['examples']} examples, {time.perf_counter() - t_start:.0f} s, "
+                f"{dict(counts['by_category'])}",
+                flush=True,
+            )
 
-    test = settings(max_examples=budget, database=None, deadline=None, derandomize=derandomize,
-                    phases=[Phase.generate], suppress_health_check=list(HealthCheck))(given(EXAMPLE)(one))
+    test = settings(
+        max_examples=budget,
+        database=None,
+        deadline=None,
+        derandomize=derandomize,
+        phases=[Phase.generate],
+        suppress_health_check=list(HealthCheck),
+    )(given(EXAMPLE)(one))
     if seed is not None and not derandomize:
         test = hypothesis_seed(seed)(test)
     try:
@@ -700,13 +896,24 @@ def fuzz(budget: int, seed: int | None, out: Path, *, derandomize: bool = False,
     finally:
         shutil.rmtree(work, ignore_errors=True)
     codes = sorted({int(c) for row in counts["by_command"].values() for c in row if not c.startswith("none")})
-    meta = {"command": "python validation/fuzz/fuzz_inputs.py " + " ".join(sys.argv[1:])
-            if Path(sys.argv[0]).name == "fuzz_inputs.py" else f"fuzz(budget={budget}, seed={seed})",
-            "budget": budget, "seed": seed, "examples": state["examples"], "commands_run": state["commands"],
-            "wall_s": time.perf_counter() - t_start, "hypothesis": hypothesis.__version__,
-            "exit_columns": codes, "exit_codes": EXIT_CODES}
-    counts = {"by_command": {k: dict(v) for k, v in counts["by_command"].items()},
-              "by_source": dict(counts["by_source"]), "by_category": dict(counts["by_category"])}
+    meta = {
+        "command": "python validation/fuzz/fuzz_inputs.py " + " ".join(sys.argv[1:])
+        if Path(sys.argv[0]).name == "fuzz_inputs.py"
+        else f"fuzz(budget={budget}, seed={seed})",
+        "budget": budget,
+        "seed": seed,
+        "examples": state["examples"],
+        "commands_run": state["commands"],
+        "wall_s": time.perf_counter() - t_start,
+        "hypothesis": hypothesis.__version__,
+        "exit_columns": codes,
+        "exit_codes": EXIT_CODES,
+    }
+    counts = {
+        "by_command": {k: dict(v) for k, v in counts["by_command"].items()},
+        "by_source": dict(counts["by_source"]),
+        "by_category": dict(counts["by_category"]),
+    }
     write_reports(out, meta, counts, findings, warns)
     return {"meta": meta, "counts": counts, "findings": findings, "warnings": warns}
 
@@ -723,8 +930,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
     res = fuzz(args.budget, args.seed, args.out, shrink_budget=args.shrink_budget)
     cats = res["counts"]["by_category"]
-    print(f"fuzz: {res['meta']['examples']} examples, {res['meta']['commands_run']} commands in "
-          f"{res['meta']['wall_s']:.0f} s: {cats}; reports in {args.out}")
+    print(
+        f"fuzz: {res['meta']['examples']} examples, {res['meta']['commands_run']} commands in "
+        f"{res['meta']['wall_s']:.0f} s: {cats}; reports in {args.out}"
+    )
     return 1 if any(cats.get(c) for c in FAILURES) else 0
 
 

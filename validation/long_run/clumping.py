@@ -38,20 +38,20 @@ def frame_stats(x: np.ndarray, z: np.ndarray, dx: float, h: float) -> tuple[int,
     nearest = np.full(x.size, np.inf)
     count = np.zeros(x.size, dtype=int)
     for k0 in range(0, x.size, 1024):  # blocks of rows keep the distance matrix small
-        r = np.hypot(x[k0:k0 + 1024, None] - x[None, :], z[k0:k0 + 1024, None] - z[None, :])
+        r = np.hypot(x[k0 : k0 + 1024, None] - x[None, :], z[k0 : k0 + 1024, None] - z[None, :])
         r[np.arange(r.shape[0]), np.arange(k0, k0 + r.shape[0])] = np.inf
-        nearest[k0:k0 + 1024] = r.min(axis=1)
-        count[k0:k0 + 1024] = (r < 2.0 * h).sum(axis=1)
+        nearest[k0 : k0 + 1024] = r.min(axis=1)
+        count[k0 : k0 + 1024] = (r < 2.0 * h).sum(axis=1)
     return int((nearest < CLOSE * dx).sum()), int((nearest < COINCIDENT * dx).sum()), float(np.median(count))
 
 
 def run_stats(run_dir: Path, stride: int) -> dict:
     """The counts of every ``stride``-th PART file of one run directory."""
     indat = read_indat(run_dir / "INDAT")
-    parts = sorted(run_dir.glob("PART_[0-9][0-9][0-9][0-9]"))[stride - 1::stride]
+    parts = sorted(run_dir.glob("PART_[0-9][0-9][0-9][0-9]"))[stride - 1 :: stride]
     t, close, coincident, median = [], [], [], []
     for path in parts:
-        tab = read_particle_file(path)[indat.nb:]
+        tab = read_particle_file(path)[indat.nb :]
         c, cc, m = frame_stats(tab[:, 0], tab[:, 1], indat.dx, indat.h)
         t.append(indat.trec_ini + int(path.name[5:]) * indat.out)
         close.append(c)
@@ -70,18 +70,26 @@ def main() -> None:
         label, _, path = item.rpartition("=")
         results[label] = run_stats(Path(path), args.stride)
         s = results[label]
-        print(f"{label}: t = {s['t'][-1]:.2f} s: {s['close_0.3dx'][-1]} particles < 0.3 dx, "
-              f"{s['coincident_0.05dx'][-1]} < 0.05 dx, median {s['median_neighbours_2h'][-1]:.0f} neighbours")
+        print(
+            f"{label}: t = {s['t'][-1]:.2f} s: {s['close_0.3dx'][-1]} particles < 0.3 dx, "
+            f"{s['coincident_0.05dx'][-1]} < 0.05 dx, median {s['median_neighbours_2h'][-1]:.0f} neighbours"
+        )
     (HERE / "clumping.json").write_text(json.dumps(results, indent=1) + "\n")
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.5))
     for label, s in results.items():
         axes[0].semilogy(s["t"], np.maximum(s["close_0.3dx"], 0.5), lw=0.9, label=f"{label}: < 0.3 dx")
-        axes[0].semilogy(s["t"], np.maximum(s["coincident_0.05dx"], 0.5), lw=0.9, ls="--",
-                         label=f"{label}: < 0.05 dx")
+        axes[0].semilogy(
+            s["t"], np.maximum(s["coincident_0.05dx"], 0.5), lw=0.9, ls="--", label=f"{label}: < 0.05 dx"
+        )
         axes[1].plot(s["t"], s["median_neighbours_2h"], lw=0.9, label=label)
-    axes[0].set(xlabel="t [s]", ylabel="fluid particles", title="SF2005: particles with a neighbour that close")
-    axes[1].set(xlabel="t [s]", ylabel="median neighbours within 2h",
-                title="number density (20 on the initial lattice)")
+    axes[0].set(
+        xlabel="t [s]", ylabel="fluid particles", title="SF2005: particles with a neighbour that close"
+    )
+    axes[1].set(
+        xlabel="t [s]",
+        ylabel="median neighbours within 2h",
+        title="number density (20 on the initial lattice)",
+    )
     axes[0].legend(fontsize=7)
     axes[1].legend(fontsize=7)
     fig.tight_layout()

@@ -64,8 +64,11 @@ from pysph_driver.runner import run_case  # noqa: E402
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
 G, RHO0 = 9.81, 1000.0
-TANKS = {"tank_dynamic": HERE / "still_tank_dynamic.txt", "tank_repulsive": HERE / "still_tank_repulsive.txt",
-         "tank_repulsive_sf2005": HERE / "still_tank_repulsive_sf2005.txt"}
+TANKS = {
+    "tank_dynamic": HERE / "still_tank_dynamic.txt",
+    "tank_repulsive": HERE / "still_tank_repulsive.txt",
+    "tank_repulsive_sf2005": HERE / "still_tank_repulsive_sf2005.txt",
+}
 SF2005 = REPO / "inputs" / "SF2005.txt"
 CASES = (*TANKS, "sf2005")
 
@@ -79,9 +82,12 @@ SURFACE_TOL = 0.5  # free-surface level drift, in units of dz
 
 def source_version() -> str:
     """The commit the run was made with, ``+modified`` when fortran/ or pysph_driver/ differ from it."""
+
     def git(*args: str) -> str:
         try:
-            return subprocess.run(["git", *args], cwd=REPO, capture_output=True, text=True, check=True).stdout.strip()
+            return subprocess.run(
+                ["git", *args], cwd=REPO, capture_output=True, text=True, check=True
+            ).stdout.strip()
         except (OSError, subprocess.CalledProcessError):
             return ""
 
@@ -130,23 +136,50 @@ def run_tank(name: str, out: Path, tmax: float, sample: float) -> None:
         vol[k] = fluid_volume(mass, rho)
         surf[k] = surface_level(x, z, indat.dx, indat.dz)
         lost[k] = solver.nlost
-        p_bed[k] = pressure_fit(z, solver.field("p")[nb:], indat.dx, indat.h, surf[k])["p_bed_fit_over_rho_g_H"]
+        p_bed[k] = pressure_fit(z, solver.field("p")[nb:], indat.dx, indat.h, surf[k])[
+            "p_bed_fit_over_rho_g_H"
+        ]
         out_box[k] = outside(x, z, indat.vlx, indat.vlz, indat.dx)
         if t >= tmax - 10.0 - 1e-9:  # the last 10 s: pressure field for the time average
             z_hist.append(z.copy())
             p_hist.append(solver.field("p")[nb:].copy())
         if k % max(1, round(5.0 / sample)) == 0:
-            print(f"{name}: t = {solver.time:7.3f} s, step {solver.itime}, max |u| = {vmax[k]:.4f} m/s, "
-                  f"V/V0 - 1 = {vol[k] / vol[0] - 1:+.2e}", flush=True)
+            print(
+                f"{name}: t = {solver.time:7.3f} s, step {solver.itime}, max |u| = {vmax[k]:.4f} m/s, "
+                f"V/V0 - 1 = {vol[k] / vol[0] - 1:+.2e}",
+                flush=True,
+            )
     wall = time.perf_counter() - wall0
     final = solver.particles()
     (out / name).mkdir(parents=True, exist_ok=True)
     np.savez_compressed(
-        out / name / "series.npz", t=times, vmax=vmax, vol=vol, surf=surf, lost=lost, out_box=out_box, p_bed=p_bed,
-        z_last=np.mean(z_hist, axis=0), p_last=np.mean(p_hist, axis=0), x_end=final.x, z_end=final.z,
-        speed_end=np.hypot(final.u, final.w), nb=nb, dx=indat.dx, dz=indat.dz, h=indat.h, lx=indat.vlx,
-        lz=indat.vlz, steps=solver.itime, sim_time=solver.time, wall_s=wall, threads=get_num_threads(),
-        np_total=parts.np, n_fluid=parts.n_fluid, c0=indat.coef * np.sqrt(G * indat.h_SWL), source=source,
+        out / name / "series.npz",
+        t=times,
+        vmax=vmax,
+        vol=vol,
+        surf=surf,
+        lost=lost,
+        out_box=out_box,
+        p_bed=p_bed,
+        z_last=np.mean(z_hist, axis=0),
+        p_last=np.mean(p_hist, axis=0),
+        x_end=final.x,
+        z_end=final.z,
+        speed_end=np.hypot(final.u, final.w),
+        nb=nb,
+        dx=indat.dx,
+        dz=indat.dz,
+        h=indat.h,
+        lx=indat.vlx,
+        lz=indat.vlz,
+        steps=solver.itime,
+        sim_time=solver.time,
+        wall_s=wall,
+        threads=get_num_threads(),
+        np_total=parts.np,
+        n_fluid=parts.n_fluid,
+        c0=indat.coef * np.sqrt(G * indat.h_SWL),
+        source=source,
     )
 
 
@@ -170,9 +203,9 @@ def run_sf2005(out: Path, tmax: float, stride: int, reuse: bool = False) -> None
     indat = read_indat(run_dir / "INDAT")
     nb, nbf = indat.nb, indat.nbf
     parts = sorted(run_dir.glob("PART_[0-9][0-9][0-9][0-9]"))
-    chosen = [run_dir / "IPART"] + parts[stride - 1::stride]
+    chosen = [run_dir / "IPART"] + parts[stride - 1 :: stride]
     # PART_k is written at the end of the first step starting at or after k*out; time ~ k*out
-    times = [0.0] + [indat.trec_ini + int(p.name[5:]) * indat.out for p in parts[stride - 1::stride]]
+    times = [0.0] + [indat.trec_ini + int(p.name[5:]) * indat.out for p in parts[stride - 1 :: stride]]
     if (run_dir / "EPART").exists():
         chosen.append(run_dir / "EPART")
         times.append(summary["sim_time"])
@@ -191,13 +224,34 @@ def run_sf2005(out: Path, tmax: float, stride: int, reuse: bool = False) -> None
         last = tab
     assert last is not None
     np.savez_compressed(
-        out / "sf2005" / "series.npz", t=np.array(times), vmax=vmax, vol=vol, out_box=out_box,
-        lost=np.full(n, np.nan), lost_final=summary["particles_lost"], x_end=last[:, 0], z_end=last[:, 1],
-        speed_end=np.hypot(last[:, 2], last[:, 3]), nb=nb, nbf=nbf, dx=indat.dx, dz=indat.dz, lx=indat.vlx,
-        lz=indat.vlz, steps=summary["steps"], sim_time=summary["sim_time"], wall_s=summary["wall_time_s"],
-        threads=summary["threads"], np_total=summary["np"], n_fluid=summary["n_fluid"],
-        completed=summary["completed"], error=summary.get("error", ""), tmax=tmax,
-        t_last_frame=times[-1], c0=indat.coef * np.sqrt(G * indat.h_SWL), source=source,
+        out / "sf2005" / "series.npz",
+        t=np.array(times),
+        vmax=vmax,
+        vol=vol,
+        out_box=out_box,
+        lost=np.full(n, np.nan),
+        lost_final=summary["particles_lost"],
+        x_end=last[:, 0],
+        z_end=last[:, 1],
+        speed_end=np.hypot(last[:, 2], last[:, 3]),
+        nb=nb,
+        nbf=nbf,
+        dx=indat.dx,
+        dz=indat.dz,
+        lx=indat.vlx,
+        lz=indat.vlz,
+        steps=summary["steps"],
+        sim_time=summary["sim_time"],
+        wall_s=summary["wall_time_s"],
+        threads=summary["threads"],
+        np_total=summary["np"],
+        n_fluid=summary["n_fluid"],
+        completed=summary["completed"],
+        error=summary.get("error", ""),
+        tmax=tmax,
+        t_last_frame=times[-1],
+        c0=indat.coef * np.sqrt(G * indat.h_SWL),
+        source=source,
     )
 
 
@@ -230,9 +284,16 @@ def pressure_fit(z: np.ndarray, p: np.ndarray, dx: float, h: float, surface: flo
 
 def summarise(out: Path) -> dict:
     """The numbers of every case found under ``out``, with their pass/fail against the tolerances."""
-    results: dict = {"tolerances": {
-        "volume_rel": VOLUME_TOL, "speed_fraction_of_sqrt_gH": SPEED_FRACTION, "t_settle_s": T_SETTLE,
-        "bed_pressure_rel": PRESSURE_TOL, "surface_drift_dz": SURFACE_TOL}, "cases": {}}
+    results: dict = {
+        "tolerances": {
+            "volume_rel": VOLUME_TOL,
+            "speed_fraction_of_sqrt_gH": SPEED_FRACTION,
+            "t_settle_s": T_SETTLE,
+            "bed_pressure_rel": PRESSURE_TOL,
+            "surface_drift_dz": SURFACE_TOL,
+        },
+        "cases": {},
+    }
     for name in CASES:
         path = out / name / "series.npz"
         if not path.exists():
@@ -241,28 +302,42 @@ def summarise(out: Path) -> dict:
         vol_rel = s["vol"] / s["vol"][0] - 1.0
         lost = int(s["lost_final"]) if "lost_final" in s else int(s["lost"][-1])
         r = {
-            "sim_time_s": float(s["sim_time"]), "steps": int(s["steps"]), "wall_s": round(float(s["wall_s"]), 1),
-            "threads": int(s["threads"]), "particles": int(s["np_total"]), "fluid": int(s["n_fluid"]),
-            "samples": len(s["t"]), "particles_lost": lost, "fluid_outside_box_max": int(s["out_box"].max()),
-            "volume_drift_final": float(vol_rel[-1]), "volume_drift_max_abs": float(np.abs(vol_rel).max()),
-            "max_speed_m_s": float(s["vmax"].max()), "source": str(s.get("source", "unknown")),
+            "sim_time_s": float(s["sim_time"]),
+            "steps": int(s["steps"]),
+            "wall_s": round(float(s["wall_s"]), 1),
+            "threads": int(s["threads"]),
+            "particles": int(s["np_total"]),
+            "fluid": int(s["n_fluid"]),
+            "samples": len(s["t"]),
+            "particles_lost": lost,
+            "fluid_outside_box_max": int(s["out_box"].max()),
+            "volume_drift_final": float(vol_rel[-1]),
+            "volume_drift_max_abs": float(np.abs(vol_rel).max()),
+            "max_speed_m_s": float(s["vmax"].max()),
+            "source": str(s.get("source", "unknown")),
         }
-        checks = {"no_particle_lost": lost == 0 and r["fluid_outside_box_max"] == 0,
-                  "volume": r["volume_drift_max_abs"] <= VOLUME_TOL}
+        checks = {
+            "no_particle_lost": lost == 0 and r["fluid_outside_box_max"] == 0,
+            "volume": r["volume_drift_max_abs"] <= VOLUME_TOL,
+        }
         if name in TANKS:
             depth = float(s["surf"][0])
             settled = s["t"] >= T_SETTLE
             bound = SPEED_FRACTION * np.sqrt(G * depth)
-            r.update({
-                "depth_H_m": depth, "sqrt_gH_m_s": float(np.sqrt(G * depth)), "speed_bound_m_s": float(bound),
-                "max_speed_after_settle_m_s": float(s["vmax"][settled].max()),
-                "max_speed_last_10s_m_s": float(s["vmax"][s["t"] >= s["t"][-1] - 10.0].max()),
-                "max_speed_after_10s_m_s": float(s["vmax"][s["t"] >= 10.0].max()),
-                "max_speed_before_settle_m_s": float(s["vmax"][~settled].max()),
-                "surface_drift_m": float(s["surf"][-1] - depth),
-                "surface_drift_max_abs_m": float(np.abs(s["surf"] - depth).max()),
-                "area_below_surface_drift_final": float(s["surf"][-1] / depth - 1.0),
-            })
+            r.update(
+                {
+                    "depth_H_m": depth,
+                    "sqrt_gH_m_s": float(np.sqrt(G * depth)),
+                    "speed_bound_m_s": float(bound),
+                    "max_speed_after_settle_m_s": float(s["vmax"][settled].max()),
+                    "max_speed_last_10s_m_s": float(s["vmax"][s["t"] >= s["t"][-1] - 10.0].max()),
+                    "max_speed_after_10s_m_s": float(s["vmax"][s["t"] >= 10.0].max()),
+                    "max_speed_before_settle_m_s": float(s["vmax"][~settled].max()),
+                    "surface_drift_m": float(s["surf"][-1] - depth),
+                    "surface_drift_max_abs_m": float(np.abs(s["surf"] - depth).max()),
+                    "area_below_surface_drift_final": float(s["surf"][-1] / depth - 1.0),
+                }
+            )
             if "p_bed" in s:
                 late = s["t"] >= s["t"][-1] - 10.0
                 r["p_bed_fit_over_rho_g_H_t2s"] = float(s["p_bed"][(s["t"] >= 1.0) & (s["t"] <= 3.0)].mean())
@@ -283,13 +358,19 @@ def summarise(out: Path) -> dict:
     return results
 
 
-LABELS = {"tank_dynamic": "still tank, dynamic walls (iBC = 2)",
-          "tank_repulsive": "still tank, repulsive walls (iBC = 1)",
-          "tank_repulsive_sf2005": "still tank, repulsive walls, SF2005 numerics", "sf2005": "SF2005 flume (waves)"}
+LABELS = {
+    "tank_dynamic": "still tank, dynamic walls (iBC = 2)",
+    "tank_repulsive": "still tank, repulsive walls (iBC = 1)",
+    "tank_repulsive_sf2005": "still tank, repulsive walls, SF2005 numerics",
+    "sf2005": "SF2005 flume (waves)",
+}
 
 
-SHORT = {"tank_dynamic": "tank, dynamic walls", "tank_repulsive": "tank, repulsive walls",
-         "tank_repulsive_sf2005": "tank, repulsive, SF2005 numerics"}
+SHORT = {
+    "tank_dynamic": "tank, dynamic walls",
+    "tank_repulsive": "tank, repulsive walls",
+    "tank_repulsive_sf2005": "tank, repulsive, SF2005 numerics",
+}
 
 
 def plot(out: Path, results: dict) -> None:
@@ -301,8 +382,15 @@ def plot(out: Path, results: dict) -> None:
             s = series[name]
             ax.semilogy(s["t"][1:], s["vmax"][1:], lw=0.7, label=LABELS[name])
             ax.axhline(results["cases"][name]["speed_bound_m_s"], color="k", ls="--", lw=0.8)
-    ax.text(0.99, 0.97, "dashed: bound 0.02 sqrt(g H) for t >= 1 s", ha="right", va="top", transform=ax.transAxes,
-            fontsize=8)
+    ax.text(
+        0.99,
+        0.97,
+        "dashed: bound 0.02 sqrt(g H) for t >= 1 s",
+        ha="right",
+        va="top",
+        transform=ax.transAxes,
+        fontsize=8,
+    )
     ax.set(xlabel="t [s]", ylabel="max fluid speed [m/s]", title="Still tanks: largest particle speed")
     ax.legend(fontsize=8, loc="lower right")
     fig.tight_layout()
@@ -316,7 +404,9 @@ def plot(out: Path, results: dict) -> None:
             axes[1].plot(s["t"], 100 * (s["surf"] / s["surf"][0] - 1.0), lw=0.8, label=LABELS[name])
     for sign in (-1, 1):
         axes[0].axhline(sign * 100 * VOLUME_TOL, color="k", ls="--", lw=0.8)
-    axes[0].set(xlabel="t [s]", ylabel="V / V0 - 1 [%]", title="sum(m/rho) over the fluid (dashed: tolerance)")
+    axes[0].set(
+        xlabel="t [s]", ylabel="V / V0 - 1 [%]", title="sum(m/rho) over the fluid (dashed: tolerance)"
+    )
     axes[1].set(xlabel="t [s]", ylabel="H / H0 - 1 [%]", title="still tanks: area below the free surface")
     axes[0].legend(fontsize=7)
     axes[1].legend(fontsize=7)
@@ -330,11 +420,16 @@ def plot(out: Path, results: dict) -> None:
         for name in with_p:
             s = series[name]
             k = max(1, round(1.0 / float(s["t"][1] - s["t"][0])))  # 1-s running mean (acoustic jitter)
-            ax.plot(s["t"][k - 1:], np.convolve(s["p_bed"], np.ones(k) / k, "valid"), lw=0.8, label=LABELS[name])
+            ax.plot(
+                s["t"][k - 1 :], np.convolve(s["p_bed"], np.ones(k) / k, "valid"), lw=0.8, label=LABELS[name]
+            )
         for v in (1 - PRESSURE_TOL, 1 + PRESSURE_TOL):
             ax.axhline(v, color="k", ls="--", lw=0.8)
-        ax.set(xlabel="t [s]", ylabel="p(z = 0) / (rho0 g H)",
-               title="bed pressure (fit of the rows >= 3h deep, 1-s mean; dashed: 3 %)")
+        ax.set(
+            xlabel="t [s]",
+            ylabel="p(z = 0) / (rho0 g H)",
+            title="bed pressure (fit of the rows >= 3h deep, 1-s mean; dashed: 3 %)",
+        )
         ax.legend(fontsize=8)
         fig.tight_layout()
         fig.savefig(HERE / "bed_pressure.png", dpi=90)
@@ -350,8 +445,9 @@ def plot(out: Path, results: dict) -> None:
         s = series[name]
         nb = int(s["nb"])
         ax.scatter(s["x_end"][:nb], s["z_end"][:nb], s=1, c="0.4", marker="s", linewidths=0)
-        sc = ax.scatter(s["x_end"][nb:], s["z_end"][nb:], s=1.5, c=s["speed_end"][nb:], cmap="viridis",
-                        linewidths=0)
+        sc = ax.scatter(
+            s["x_end"][nb:], s["z_end"][nb:], s=1.5, c=s["speed_end"][nb:], cmap="viridis", linewidths=0
+        )
         fig.colorbar(sc, ax=ax, label="|u| [m/s]", pad=0.01, shrink=0.75 if name in TANKS else 1.0)
         ax.set_aspect("equal" if name in TANKS else "auto")
         t_shown = float(s.get("t_last_frame", s["sim_time"]))
@@ -370,14 +466,20 @@ def plot(out: Path, results: dict) -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--out", type=Path, default=REPO / "runs" / "long", help="run directory (default runs/long)")
+    ap.add_argument(
+        "--out", type=Path, default=REPO / "runs" / "long", help="run directory (default runs/long)"
+    )
     ap.add_argument("--tmax", type=float, default=60.0, help="simulated time of every case [s]")
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--sample", type=float, default=0.01, help="still-tank sampling interval [s]")
     ap.add_argument("--stride", type=int, default=2, help="read every N-th PART file of SF2005")
-    ap.add_argument("--only", action="append", choices=CASES, default=None, help="run only this case (repeatable)")
+    ap.add_argument(
+        "--only", action="append", choices=CASES, default=None, help="run only this case (repeatable)"
+    )
     ap.add_argument("--reuse", action="store_true", help="analyse an existing SF2005 run directory again")
-    ap.add_argument("--plot-only", action="store_true", help="no runs: JSON and figures from <out>/*/series.npz")
+    ap.add_argument(
+        "--plot-only", action="store_true", help="no runs: JSON and figures from <out>/*/series.npz"
+    )
     ap.add_argument("--results", type=Path, default=HERE / "results.json")
     args = ap.parse_args()
     set_num_threads(args.threads)
@@ -391,7 +493,8 @@ def main() -> None:
             print(f"{name}: done in {time.perf_counter() - t0:.0f} s", flush=True)
     results = summarise(args.out)
     results["command"] = "python validation/long_run/run_long.py " + " ".join(
-        a for a in sys.argv[1:] if a not in ("--plot-only", "--reuse"))
+        a for a in sys.argv[1:] if a not in ("--plot-only", "--reuse")
+    )
     args.results.write_text(json.dumps(results, indent=2) + "\n")
     plot(args.out, results)
     for name, r in results["cases"].items():

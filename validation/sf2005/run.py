@@ -82,8 +82,10 @@ def main() -> None:
     # 2. dense gauges along the flume and on the flat bed (absolute x)
     dense_x = np.round(np.arange(0.5, 8.41, 0.1), 3)
     dense_nc, _ = convert_run(run, write_gauges(out / "dense.csv", dense_x, "D"), out / "dense.nc")
-    with xr.open_dataset(dense_nc, decode_times=False) as eta_dense, \
-            xr.open_dataset(out / "dense_profiles.nc", decode_times=False) as prof_dense:
+    with (
+        xr.open_dataset(dense_nc, decode_times=False) as eta_dense,
+        xr.open_dataset(out / "dense_profiles.nc", decode_times=False) as prof_dense,
+    ):
         dense = analyze(eta_dense.load(), prof_dense.load(), period=T0, t_start=t0, t_end=t1)
     write_analysis(dense, out / "dense_analysis.nc", out / "dense_analysis.csv")
     # Crest speed: least-squares slope of the crest arrival time over a stretch of the dense
@@ -121,18 +123,35 @@ def main() -> None:
     und = an.undertow.values
     mt = an.mass_transport_velocity.values
     cr = an.celerity_ratio.values
-    rows = [(n, float(x - X_PADDLE), float(an.still_water_depth.values[i]), H[i], an.setup.values[i], und[i],
-             mt[i], cr[i]) for i, (n, x) in enumerate(zip(names, an.x.values, strict=True))]
-    table = "\n".join(f"| {n} | {x:.2f} | {d:.3f} | {h:.4f} | {1000 * s:+.1f} | {u:+.3f} | {m:+.3f} "
-                      f"| {c:.2f} |" for n, x, d, h, s, u, m, c in rows)
+    rows = [
+        (
+            n,
+            float(x - X_PADDLE),
+            float(an.still_water_depth.values[i]),
+            H[i],
+            an.setup.values[i],
+            und[i],
+            mt[i],
+            cr[i],
+        )
+        for i, (n, x) in enumerate(zip(names, an.x.values, strict=True))
+    ]
+    table = "\n".join(
+        f"| {n} | {x:.2f} | {d:.3f} | {h:.4f} | {1000 * s:+.1f} | {u:+.3f} | {m:+.3f} | {c:.2f} |"
+        for n, x, d, h, s, u, m, c in rows
+    )
     mt_break = float(np.nanmean(mt[[names.index("G08"), names.index("G10")]]))
     und_lo, und_hi = float(np.nanmin(und[surf])), float(np.nanmax(und[surf]))
 
     # 4. figures
     plot_all(out / "analysis.nc", run / "gauges.nc", figs, run_dir=run, formats=("png",))
     plot_height_setup(out / "dense_analysis.nc", figs / "height_setup_dense", formats=("png",))
-    plot_gauge_timeseries(run / "gauges.nc", figs / "eta_gauges_8_10_21_23",
-                          gauges=["G08", "G10", "G21", "G23"], formats=("png",))
+    plot_gauge_timeseries(
+        run / "gauges.nc",
+        figs / "eta_gauges_8_10_21_23",
+        gauges=["G08", "G10", "G21", "G23"],
+        formats=("png",),
+    )
     shutil.copyfile(out / "analysis.csv", HERE / "gauges_analysis.csv")
     shutil.copyfile(out / "dense_analysis.csv", HERE / "dense_analysis.csv")
 
@@ -141,9 +160,9 @@ def main() -> None:
 
     text = f"""# Stansby & Feng (2005) surf-zone flume: sphdrive validation
 
-Run: `sphdrive run inputs/SF2005.txt` (tmax {summary['tmax']:.0f} s, {summary['np']} particles,
-{summary['steps']} steps, {summary['wall_time_s']:.0f} s wall on {summary['threads']} thread(s),
-{summary['particle_steps_per_s'] / 1e6:.2f} M particle-steps/s, {summary['particles_lost']} particles lost);
+Run: `sphdrive run inputs/SF2005.txt` (tmax {summary["tmax"]:.0f} s, {summary["np"]} particles,
+{summary["steps"]} steps, {summary["wall_time_s"]:.0f} s wall on {summary["threads"]} thread(s),
+{summary["particle_steps_per_s"] / 1e6:.2f} M particle-steps/s, {summary["particles_lost"]} particles lost);
 analysis: `python validation/sf2005/run.py`, window t = {t0:.2f}-{t1:.2f} s ({args.periods} periods of
 T = {T0} s). x is measured from the paddle's mean position (toe of the 1:20 slope at 1.80 m,
 still-water shoreline at 8.60 m); dx = {indat.dx} m, h = {indat.h:.4f} m.
@@ -169,8 +188,8 @@ m |
 | breaker index H_b/h_b | {H_b / h_b:.2f} | 0.78-1.07 |
 | mean level on the flat bed (x = 0.9-1.8 m) | {1000 * offshore:.1f} mm | ≈ 0 (slightly negative in a closed
 flume) |
-| set-down near breaking, relative to SWL / to the flat-bed level | {1000 * setdown:.1f} / {1000 * (setdown -
-offshore):.1f} mm | -5 to -9 mm |
+| set-down near breaking, relative to SWL / to the flat-bed level | {1000 * setdown:.1f} / {
+        1000 * (setdown - offshore):.1f} mm | -5 to -9 mm |
 | lowest mean level at x = {xd[setup_min_i] - X_PADDLE:.2f} m, then rising to | {1000 * setup_last:.1f} mm at
 x = {setup_last_x - X_PADDLE:.2f} m | rising to 20-40 mm near the shoreline |
 

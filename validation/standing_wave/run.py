@@ -90,8 +90,11 @@ def main() -> None:
         res, wall = done[name]
         label = VARIANTS[name][0]
         rows.append((name, label, res, wall))
-        print(f"{name:22s} gamma = {res.gamma:.3f} 1/s, loss per period {res.loss_per_period:.1%}, "
-              f"per wavelength {res.loss_per_wavelength:.1%} ({wall:.0f} s)", flush=True)
+        print(
+            f"{name:22s} gamma = {res.gamma:.3f} 1/s, loss per period {res.loss_per_period:.1%}, "
+            f"per wavelength {res.loss_per_wavelength:.1%} ({wall:.0f} s)",
+            flush=True,
+        )
         ax.plot(res.peak_times, res.peaks, "o-", ms=3, lw=0.8, label=name)
     ax.set(xlabel="t [s]", ylabel="amplitude / initial", title="Standing wave, T = 1.51 s, kh = 0.86")
     ax.legend(fontsize=6, ncol=3)
@@ -110,7 +113,7 @@ def main() -> None:
     ]
     text = f"""# Standing-wave damping: results
 
-Command: `python validation/standing_wave/run.py --tmax {args.tmax:g}{' --quick' if args.quick else ''} --jobs {args.jobs}`
+Command: `python validation/standing_wave/run.py --tmax {args.tmax:g}{" --quick" if args.quick else ""} --jobs {args.jobs}`
 (one thread per variant; {base.case.wavelength} m periodic channel, depth {base.case.depth} m,
 linear period {base.period_theory:.3f} s, amplitude {base.case.amplitude} m unless stated).
 gamma is fitted to the envelope of the half-period maxima up to t = {args.tmax:g} s; the

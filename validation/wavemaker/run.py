@@ -53,7 +53,7 @@ from pysph_driver.runner import run_case  # noqa: E402
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
 G, DEPTH, X_PADDLE = 9.81, 0.34, 0.12
-AMPLITUDES = {2.42: 0.1045, 1.5: 0.05}   # piston amplitudes S/2 [m]
+AMPLITUDES = {2.42: 0.1045, 1.5: 0.05}  # piston amplitudes S/2 [m]
 
 
 def wavenumber(period: float, depth: float = DEPTH) -> float:
@@ -83,16 +83,24 @@ NUMERICS = {
 }
 
 
-def case_text(period: float, amplitude: float, tmax: float, numerics: str = "sf2005",
-              dx: float = 0.02, flat: float = 12.0, beach: bool = True) -> str:
+def case_text(
+    period: float,
+    amplitude: float,
+    tmax: float,
+    numerics: str = "sf2005",
+    dx: float = 0.02,
+    flat: float = 12.0,
+    beach: bool = True,
+) -> str:
     """The case file: inputs/SF2005.txt with the flume, wave, spacing and numerics replaced."""
     text = (REPO / "inputs" / "SF2005.txt").read_text().splitlines()
     values = {
         16: (f"{flat + 4.0:g},0.6", f"Box dimension LX, LZ: {flat + 4.0:g} m flume, 0.6 m high"),
         17: (f"{dx:g},{dx:g}", "Spacing dx, dz [m]"),
         18: (f"{flat:g}", "Length of the flat bed [m]"),
-        19: ("5.7106", "Slope of the absorbing beach: 1:10") if beach else (
-            "0", "No beach: the bed stays flat to the end wall"),
+        19: ("5.7106", "Slope of the absorbing beach: 1:10")
+        if beach
+        else ("0", "No beach: the bed stays flat to the end wall"),
         28: (f"{amplitude}", "Piston amplitude [m] (S/2)"),
         29: (f"{period}", "Period [s]"),
         37: (f"0, {flat:g}", "Water over the flat bed: XMin, XMax [m]"),
@@ -106,8 +114,9 @@ def case_text(period: float, amplitude: float, tmax: float, numerics: str = "sf2
     return "\n".join(out) + "\n"
 
 
-def measure(t: np.ndarray, eta: np.ndarray, start: float, period: float,
-            end: float = np.inf) -> dict[str, float]:
+def measure(
+    t: np.ndarray, eta: np.ndarray, start: float, period: float, end: float = np.inf
+) -> dict[str, float]:
     """Wave height and period of a regular train from ``start`` to ``end``, in whole periods.
 
     H is the mean crest-to-trough height per paddle period (robust to the secondary
@@ -119,17 +128,28 @@ def measure(t: np.ndarray, eta: np.ndarray, start: float, period: float,
     heights = [np.ptp(eta[(t >= start + i * period) & (t < start + (i + 1) * period)]) for i in range(n)]
     sel = (t >= start) & (t < start + n * period)
     omega = 2 * np.pi / period
-    basis = np.column_stack([np.ones(sel.sum())] + [f(m * omega * t[sel]) for m in (1, 2, 3)
-                                                    for f in (np.cos, np.sin)])
+    basis = np.column_stack(
+        [np.ones(sel.sum())] + [f(m * omega * t[sel]) for m in (1, 2, 3) for f in (np.cos, np.sin)]
+    )
     coef = np.linalg.lstsq(basis, eta[sel], rcond=None)[0]
     waves = zero_upcrossing(t[sel], eta[sel], level=0.0)
     periods = waves.periods[waves.periods > 0.5 * period]
-    return dict(n_waves=n, H_sph=float(np.mean(heights)), H1_sph=float(2 * np.hypot(coef[1], coef[2])),
-                T_sph=float(periods.mean()) if periods.size else float("nan"))
+    return dict(
+        n_waves=n,
+        H_sph=float(np.mean(heights)),
+        H1_sph=float(2 * np.hypot(coef[1], coef[2])),
+        T_sph=float(periods.mean()) if periods.size else float("nan"),
+    )
 
 
-def decay_along_flume(run_dir: Path, period: float, length: float, cg: float, h_theory: float,
-                      window_end: Callable[[float], float]) -> dict[str, object]:
+def decay_along_flume(
+    run_dir: Path,
+    period: float,
+    length: float,
+    cg: float,
+    h_theory: float,
+    window_end: Callable[[float], float],
+) -> dict[str, object]:
     """First-harmonic height every quarter wavelength from 0.25 to 2 L, and its spatial decay.
 
     The PART files are sampled at the extra gauges offline (`convert_run`, the in-situ gauge
@@ -151,8 +171,12 @@ def decay_along_flume(run_dir: Path, period: float, length: float, cg: float, h_
     ratios = np.array(ratios)
     fit = (fractions >= 0.5) & np.isfinite(ratios) & (ratios > 0)
     slope, intercept = np.polyfit(fractions[fit] * length, np.log(ratios[fit]), 1)
-    return dict(fractions=fractions, ratios=ratios, loss_per_L=float(1 - np.exp(slope * length)),
-                h0_ratio=float(np.exp(intercept)))
+    return dict(
+        fractions=fractions,
+        ratios=ratios,
+        loss_per_L=float(1 - np.exp(slope * length)),
+        h0_ratio=float(np.exp(intercept)),
+    )
 
 
 def main() -> None:
@@ -160,25 +184,50 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--periods", type=float, nargs="+", default=[2.42, 1.5])
     parser.add_argument("--workdir", type=Path, default=REPO / "runs" / "validation_wavemaker")
-    parser.add_argument("--numerics", choices=sorted(NUMERICS), default="wendland",
-                        help="SPHysics options: those of inputs/SF2005.txt or the Wendland set")
+    parser.add_argument(
+        "--numerics",
+        choices=sorted(NUMERICS),
+        default="wendland",
+        help="SPHysics options: those of inputs/SF2005.txt or the Wendland set",
+    )
     parser.add_argument("--dx", type=float, default=0.02, help="particle spacing [m]")
     parser.add_argument("--flat", type=float, default=12.0, help="length of the flat bed [m]")
-    parser.add_argument("--amplitude-scale", type=float, default=1.0,
-                        help="factor on the piston amplitudes (1: the SF2005 heights; < 1: more linear waves)")
-    parser.add_argument("--no-beach", dest="beach", action="store_false",
-                        help="flat bed to a vertical end wall 4 m past --flat (no beach water that settles at "
-                        "the start); the heights are taken before the wall's reflection is back")
-    parser.add_argument("--analyse-only", action="store_true",
-                        help="reuse the finished runs in --workdir instead of running them again")
-    parser.add_argument("--periods-after", type=float, default=8.0,
-                        help="run length after the wave front reaches the last gauge [periods]")
+    parser.add_argument(
+        "--amplitude-scale",
+        type=float,
+        default=1.0,
+        help="factor on the piston amplitudes (1: the SF2005 heights; < 1: more linear waves)",
+    )
+    parser.add_argument(
+        "--no-beach",
+        dest="beach",
+        action="store_false",
+        help="flat bed to a vertical end wall 4 m past --flat (no beach water that settles at "
+        "the start); the heights are taken before the wall's reflection is back",
+    )
+    parser.add_argument(
+        "--analyse-only",
+        action="store_true",
+        help="reuse the finished runs in --workdir instead of running them again",
+    )
+    parser.add_argument(
+        "--periods-after",
+        type=float,
+        default=8.0,
+        help="run length after the wave front reaches the last gauge [periods]",
+    )
     args = parser.parse_args()
-    run_tag = args.numerics + ("" if args.dx == 0.02 else f"_dx{args.dx:g}") + (
-        "" if args.amplitude_scale == 1.0 else f"_a{args.amplitude_scale:g}") + ("" if args.beach else "_nobeach")
+    run_tag = (
+        args.numerics
+        + ("" if args.dx == 0.02 else f"_dx{args.dx:g}")
+        + ("" if args.amplitude_scale == 1.0 else f"_a{args.amplitude_scale:g}")
+        + ("" if args.beach else "_nobeach")
+    )
     defaults = parser.parse_args([])
     # the result files of a run of only some periods do not overwrite those of the others
-    tag = run_tag + ("" if args.periods == defaults.periods else "_T" + "_".join(f"{p:g}" for p in args.periods))
+    tag = run_tag + (
+        "" if args.periods == defaults.periods else "_T" + "_".join(f"{p:g}" for p in args.periods)
+    )
     args.workdir.mkdir(parents=True, exist_ok=True)
 
     rows, decays = [], []
@@ -202,21 +251,36 @@ def main() -> None:
         case = args.workdir / f"{name}.txt"
         case.write_text(case_text(period, amp, tmax, args.numerics, args.dx, args.flat, args.beach))
         gauges = args.workdir / f"{name}.gauges.csv"
-        gauges.write_text("name,x_from_paddle\n" + "".join(f"L{f:g},{x:.4f}\n" for f, x in
-                                                            zip((1.0, 1.5, 2.0), xs, strict=True)))
+        gauges.write_text(
+            "name,x_from_paddle\n"
+            + "".join(f"L{f:g},{x:.4f}\n" for f, x in zip((1.0, 1.5, 2.0), xs, strict=True))
+        )
         if not (args.analyse_only and (args.workdir / name / "run.json").exists()):
             run_case(case, args.workdir / name, threads=args.threads, overwrite=True, progress=False)
         summary = json.loads((args.workdir / name / "run.json").read_text())
         n_particles, wall = summary["np"], summary["wall_time_s"]
         ds = xr.open_dataset(args.workdir / name / "gauges.nc", decode_times=False)
         t = ds.time.values
-        decays.append((period, decay_along_flume(args.workdir / name, period, length, cg, h_theory, window_end)))
+        decays.append(
+            (period, decay_along_flume(args.workdir / name, period, length, cg, h_theory, window_end))
+        )
         for j, x in enumerate(xs):
             eta = ds.eta.values[:, j]
             m = measure(t, eta, x / cg + 2 * period, period, window_end(x))
-            rows.append(dict(period=period, x_from_paddle=round(x, 3), x_over_L=x / length, **m,
-                             H_biesel=h_theory, ratio=m["H_sph"] / h_theory, ratio1=m["H1_sph"] / h_theory,
-                             kh=kh, particles=n_particles, wall_s=wall))
+            rows.append(
+                dict(
+                    period=period,
+                    x_from_paddle=round(x, 3),
+                    x_over_L=x / length,
+                    **m,
+                    H_biesel=h_theory,
+                    ratio=m["H_sph"] / h_theory,
+                    ratio1=m["H1_sph"] / h_theory,
+                    kh=kh,
+                    particles=n_particles,
+                    wall_s=wall,
+                )
+            )
             ax.plot(t, eta, lw=0.8, label=f"x = {x / length:.1f} L")
         ax.axhline(h_theory / 2, color="k", ls="--", lw=0.8, label="Biesel ±H/2")
         ax.axhline(-h_theory / 2, color="k", ls="--", lw=0.8)
@@ -229,24 +293,46 @@ def main() -> None:
         writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)
-    lines = ["| T [s] | kh | x/L | periods | H sphdrive [m] | H Biesel [m] | H / Biesel | H1 / Biesel | "
-             "T sphdrive [s] |", "|---|---|---|---|---|---|---|---|---|"]
-    lines += [f"| {r['period']} | {r['kh']:.3f} | {r['x_over_L']:.1f} | {r['n_waves']} | {r['H_sph']:.4f} | "
-              f"{r['H_biesel']:.4f} | {r['ratio']:.3f} | {r['ratio1']:.3f} | {r['T_sph']:.3f} |" for r in rows]
+    lines = [
+        "| T [s] | kh | x/L | periods | H sphdrive [m] | H Biesel [m] | H / Biesel | H1 / Biesel | "
+        "T sphdrive [s] |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    lines += [
+        f"| {r['period']} | {r['kh']:.3f} | {r['x_over_L']:.1f} | {r['n_waves']} | {r['H_sph']:.4f} | "
+        f"{r['H_biesel']:.4f} | {r['ratio']:.3f} | {r['ratio1']:.3f} | {r['T_sph']:.3f} |"
+        for r in rows
+    ]
     worst = max(abs(r["ratio"] - 1) for r in rows)
     fractions = decays[0][1]["fractions"]
-    decay_lines = ["| T [s] | " + " | ".join(f"{f:g} L" for f in fractions) + " | loss per L | H0 / Biesel |",
-                   "|---|" + "---|" * (len(fractions) + 2)]
-    decay_lines += [f"| {period} | " + " | ".join(f"{r:.3f}" for r in d["ratios"]) +
-                    f" | {d['loss_per_L']:.1%} | {d['h0_ratio']:.3f} |" for period, d in decays]
-    command = " ".join([f"--numerics {args.numerics}"] + [
-        f"--{name.replace('_', '-')} {getattr(args, name):g}" for name in ("dx", "flat", "periods_after", "amplitude_scale")
-        if getattr(args, name) != getattr(defaults, name)] + ([] if args.beach else ["--no-beach"]) + (
-        [] if args.periods == defaults.periods else ["--periods " + " ".join(f"{p:g}" for p in args.periods)]))
+    decay_lines = [
+        "| T [s] | " + " | ".join(f"{f:g} L" for f in fractions) + " | loss per L | H0 / Biesel |",
+        "|---|" + "---|" * (len(fractions) + 2),
+    ]
+    decay_lines += [
+        f"| {period} | "
+        + " | ".join(f"{r:.3f}" for r in d["ratios"])
+        + f" | {d['loss_per_L']:.1%} | {d['h0_ratio']:.3f} |"
+        for period, d in decays
+    ]
+    command = " ".join(
+        [f"--numerics {args.numerics}"]
+        + [
+            f"--{name.replace('_', '-')} {getattr(args, name):g}"
+            for name in ("dx", "flat", "periods_after", "amplitude_scale")
+            if getattr(args, name) != getattr(defaults, name)
+        ]
+        + ([] if args.beach else ["--no-beach"])
+        + (
+            []
+            if args.periods == defaults.periods
+            else ["--periods " + " ".join(f"{p:g}" for p in args.periods)]
+        )
+    )
     text = f"""# Piston wavemaker vs Biesel: numerics `{tag}`
 
 Command: `python validation/wavemaker/run.py {command}`; sphdrive
-{__import__('pysph_driver').__version__}, {rows[0]['particles']} particles, dx = {args.dx:g} m, h = 0.34 m,
+{__import__("pysph_driver").__version__}, {rows[0]["particles"]} particles, dx = {args.dx:g} m, h = 0.34 m,
 flat bed {args.flat:g} m, then {"the 1:10 beach" if args.beach else "4 m more of flat bed and a vertical wall"}.
 
 {chr(10).join(lines)}
