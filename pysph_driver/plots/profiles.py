@@ -10,7 +10,7 @@ import numpy as np
 import xarray as xr
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
-from matplotlib.ticker import MaxNLocator
+from matplotlib.ticker import FuncFormatter, MaxNLocator
 
 from ._common import (
     FIG6_GAUGES,
@@ -130,6 +130,11 @@ def plot_mean_velocity_vectors(
     return save(fig, stem, formats)
 
 
+def _compact(value: float, _pos: int | None = None) -> str:
+    """A tick label of two significant digits and no offset text (narrow panels side by side)."""
+    return f"{value:.2g}".replace("-", "\u2212")
+
+
 def _profile_row(
     ds: xr.Dataset,
     idx: list[int],
@@ -152,7 +157,8 @@ def _profile_row(
         ax.plot(ds[var].values[i], z, style, color=color, ms=2.5, lw=0.8, label=label.split(" [")[0])
         ax.axvline(0.0, color="0.7", lw=0.6)
         ax.tick_params(axis="x", labelsize=6, colors=color)
-        ax.xaxis.set_major_locator(MaxNLocator(3, symmetric=True))
+        ax.xaxis.set_major_locator(MaxNLocator(4, symmetric=True, prune="both"))
+        ax.xaxis.set_major_formatter(FuncFormatter(_compact))  # no offset text to overprint
         ax.set_xlabel(label, fontsize=7, color=color)
         top = ax.twiny()
         if tops:
@@ -161,7 +167,8 @@ def _profile_row(
         var2, style2, color2, label2 = right
         top.plot(ds[var2].values[i], z, style2, color=color2, ms=2.5, lw=0.8, label=label2.split(" [")[0])
         top.tick_params(axis="x", labelsize=6, colors=color2)
-        top.xaxis.set_major_locator(MaxNLocator(3, symmetric=True))
+        top.xaxis.set_major_locator(MaxNLocator(4, symmetric=True, prune="both"))
+        top.xaxis.set_major_formatter(FuncFormatter(_compact))  # no offset text to overprint
         top.set_xlabel(label2, fontsize=7, color=color2)
         swl = float(ds["bed_elevation"].values[i] + ds["still_water_depth"].values[i])
         ax.axhline(
