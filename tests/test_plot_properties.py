@@ -103,6 +103,7 @@ def _shows_tick_labels(axis: Axis) -> bool:
     return bool(_shown_tick_labels(axis))
 
 
+@pytest.mark.slow  # the module's run and figures: ~10 s of set-up
 def test_every_axis_with_numbers_has_a_label_with_units(figures: dict[str, Figure]) -> None:
     for name, fig in figures.items():
         fig.draw_without_rendering()
@@ -123,6 +124,7 @@ def test_every_axis_with_numbers_has_a_label_with_units(figures: dict[str, Figur
                     assert any(UNIT.search(lab) for lab in labels), f"{name}: {which} axis {label!r}"
 
 
+@pytest.mark.slow  # the module's run and figures: ~10 s of set-up
 def test_gauge_panels_share_one_scale(figures: dict[str, Figure]) -> None:
     for name in ("fig3_phase_eta", "fig5_phase_velocity", "gauge_timeseries"):
         axes = [ax for ax in _axes(figures[name]) if ax.lines]
@@ -155,6 +157,7 @@ def _drawn_labels(axes: list[Axes]) -> set[str]:
     return labels
 
 
+@pytest.mark.slow  # the module's run and figures: ~10 s of set-up
 def test_legends_list_exactly_what_is_drawn(figures: dict[str, Figure]) -> None:
     n_legends = 0
     for name, fig in figures.items():
@@ -177,6 +180,7 @@ def _bed_fill(ax: Axes) -> np.ndarray:
     return fills[0].get_paths()[0].vertices
 
 
+@pytest.mark.slow  # the module's run and figures: ~10 s of set-up
 def test_the_bed_is_the_bathymetry_not_the_gauge_points(
     run_dir: Path, analysis: Path, figures: dict[str, Figure]
 ) -> None:
@@ -205,6 +209,7 @@ def test_the_bed_is_the_bathymetry_not_the_gauge_points(
     assert in_view.size > 50 and np.array_equal(np.unique(fill6[:, 0]), in_view)
 
 
+@pytest.mark.slow  # the module's run and figures: ~10 s of set-up
 def test_without_a_bathymetry_the_bed_is_only_marked_at_the_gauges(analysis: Path, tmp_path: Path) -> None:
     with xr.open_dataset(analysis) as ds:
         bare = ds.drop_vars(["bed_profile", "bed_x"]).load()
@@ -238,6 +243,7 @@ def _texts(fig: Figure) -> list[tuple[str, Bbox]]:
     return [(t.get_text(), t.get_window_extent()) for t in shown]
 
 
+@pytest.mark.slow  # the module's run and figures: ~10 s of set-up
 def test_no_text_overprints_another(figures: dict[str, Figure]) -> None:
     for name, fig in figures.items():
         texts = _texts(fig)
@@ -245,6 +251,7 @@ def test_no_text_overprints_another(figures: dict[str, Figure]) -> None:
             assert not b1.overlaps(b2), f"{name}: {s1!r} overprints {s2!r}"
 
 
+@pytest.mark.slow  # the module's run and figures: ~10 s of set-up
 def test_gauge_labels_are_thinned_not_dropped_where_there_is_room(figures: dict[str, Figure]) -> None:
     ax_bed = _axes(figures["fig2_height_setup"])[2]
     labels = [t for t in ax_bed.texts if t.get_gid() == _common.GAUGE_LABEL]
@@ -253,6 +260,7 @@ def test_gauge_labels_are_thinned_not_dropped_where_there_is_room(figures: dict[
     assert {"G01", "G02", "G03", "G04", "G05", "G06"} <= {t.get_text() for t in shown}
 
 
+@pytest.mark.slow  # the module's run and figures: ~10 s of set-up
 def test_titles_are_honest_about_the_window(figures: dict[str, Figure]) -> None:
     assert n_periods_text(1) == "1 period" and n_periods_text(10) == "10 periods"
     title = _axes(figures["fig2_height_setup"])[0].get_title()
@@ -262,6 +270,7 @@ def test_titles_are_honest_about_the_window(figures: dict[str, Figure]) -> None:
     assert "vertical exaggeration 4:1" in _axes(figures["fig1_particles"])[0].get_title()
 
 
+@pytest.mark.slow  # the module's run and figures: ~10 s of set-up
 def test_one_period_is_one_period(analysis: Path, tmp_path: Path) -> None:
     with xr.open_dataset(analysis) as ds:
         one = ds.load()
