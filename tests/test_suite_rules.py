@@ -49,8 +49,12 @@ def python_files() -> list[Path]:
 
 
 def module_files() -> list[Path]:
-    """The test modules: ``test_*.py`` anywhere below ``tests/``."""
-    return sorted(p for p in TESTS_DIR.rglob("test_*.py") if p.relative_to(TESTS_DIR).parts[0] != "data")
+    """The test modules: ``test_*.py`` anywhere below ``tests/``, and ``tests/checked/check_*.py``.
+
+    (``tests/checked`` holds the modules only ``.ci/run_checked`` runs, against the checked kernel.)
+    """
+    found = [p for p in TESTS_DIR.rglob("test_*.py") if p.relative_to(TESTS_DIR).parts[0] != "data"]
+    return sorted(found + list((TESTS_DIR / "checked").glob("check_*.py")))
 
 
 # ------------------------------------------------------------------------------------------ tiers

@@ -77,6 +77,7 @@ TIERS: dict[str, str] = {
     "test_plots": "io",
     "test_readme": "io",
     "test_spec_citations": "unit",
+    "checked/check_fpe_traps": "unit",  # run by .ci/run_checked only
     "test_controls": "io",
     "test_energy_budget": "physics",
     "test_gauge_files": "io",
