@@ -38,6 +38,7 @@ TIERS: dict[str, str] = {
     "test_divide": "unit",
     "test_eos": "unit",
     "test_errors": "unit",
+    "test_options": "unit",
     "test_estimate": "unit",
     "test_fuzz": "unit",
     "test_fuzz_findings": "unit",
