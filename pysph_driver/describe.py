@@ -7,13 +7,13 @@ from collections.abc import Sequence
 
 from .casefile.model import BeachGeometry, BoxGeometry, Case, Obstacle
 from .casefile.validate import validate_case
+from .constants import G
 from .errors import printable
 from .estimate import CaseEstimate, format_bytes
 from .generator import Generated
 
 __all__ = ["describe_case"]
 
-G = 9.81
 KERNELS = {1: "Gaussian", 2: "quadratic", 3: "cubic spline", 5: "Wendland quintic"}
 ALGORITHMS = {1: "predictor-corrector", 2: "Verlet", 3: "symplectic", 4: "Beeman"}
 FILTERS = {0: "none", 1: "Shepard", 2: "MLS"}

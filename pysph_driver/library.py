@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .constants import G
 from .errors import NumericalInstability, SolverError
 from .particles import COLUMNS, ParticleSet
 
@@ -148,7 +149,7 @@ class SolverConfig:
     ndt_verlet: int = 40
     te0: float = 0.0
     i_compat: int = 0  # 1: reproduce the original SPHysics' recorded defects (--sphysics-compat)
-    g: float = 9.81
+    g: float = G
     rho_min_ratio: float = 0.5
     rho_max_ratio: float = 2.0
     dt_min: float = 1.0e-10

@@ -30,10 +30,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .casefile import parse_case_text
+from .constants import G
 from .generator import generate_all
 from .library import Solver, SolverConfig
-
-G = 9.81
 
 
 @dataclass(frozen=True)

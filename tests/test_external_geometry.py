@@ -16,8 +16,9 @@ import pytest
 
 from pysph_driver.casefile import parse_case_file
 from pysph_driver.cli import main
+from pysph_driver.constants import G
 from pysph_driver.generator import generate_all
-from pysph_driver.generator.lattice import GAMMA, RHO0, G, tait_b
+from pysph_driver.generator.lattice import GAMMA, RHO0, tait_b
 
 from .conftest import REPO
 

@@ -17,6 +17,7 @@ import xarray as xr
 from numpy.typing import ArrayLike, NDArray
 
 from .. import cf
+from ..constants import G
 from ..errors import SphdriveError
 
 __all__ = ["AnalysisConfig", "AnalysisError", "Window", "resolve_window", "start_up", "time_seconds"]
@@ -55,7 +56,7 @@ class AnalysisConfig:
     phase_min_wet_fraction: float = 0.5
     profile_min_wet_fraction: float = 0.05
     celerity_span: float = 0.5
-    g: float = 9.81
+    g: float = G
 
     def __post_init__(self) -> None:
         if self.n_phase_bins < 4:

@@ -9,11 +9,11 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 
+from ..constants import G
 from ..errors import CaseFileError
 from .model import BeachGeometry, BoxGeometry, Case, Fill, Obstacle, Trapezoid, Wavemaker
 from .render import _fmt
 
-G_ACCEL = 9.81
 MIN_SOUND_COEF = 10.0
 """Below this the fluid is too compressible (c0 = coef * sqrt(g h) should exceed ~10 u_max)."""
 
@@ -220,7 +220,7 @@ def _sound_speed(c: _Checker, fills: list[Fill]) -> None:
     depth = max(deepest.z_max, n.h_SWL)
     effective = n.coef * math.sqrt(n.h_SWL / depth)
     if effective < MIN_SOUND_COEF:
-        c0 = n.coef * math.sqrt(G_ACCEL * n.h_SWL)
+        c0 = n.coef * math.sqrt(G * n.h_SWL)
         c.warn(
             "coef",
             f"speed-of-sound coefficient {effective:.3g} relative to the deepest fill ({depth:g} m) is below "

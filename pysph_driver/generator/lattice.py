@@ -12,7 +12,8 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-G = 9.81
+from ..constants import G
+
 """Gravity [m/s^2] (fixed in SPHysics)."""
 RHO0 = 1000.0
 """Reference density [kg/m^3] (fixed in SPHysics)."""

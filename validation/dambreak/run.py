@@ -30,13 +30,14 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from pysph_driver.casefile import parse_case_text  # noqa: E402
+from pysph_driver.constants import G  # noqa: E402
 from pysph_driver.generator import generate  # noqa: E402
 from pysph_driver.library import Solver, SolverConfig, get_num_threads, set_num_threads  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
 DATA = REPO / "tests" / "data" / "validation_data"  # copied from ../shared (tests/data/README.md)
-A, G = 0.1, 9.81
+A = 0.1
 
 
 def read_csv(name: str) -> np.ndarray:

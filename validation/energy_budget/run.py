@@ -34,6 +34,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 
 from pysph_driver.casefile import parse_case_text  # noqa: E402
+from pysph_driver.constants import G  # noqa: E402
 from pysph_driver.energy_budget import ENERGIES, TERMS, BudgetReading, read_budget  # noqa: E402
 from pysph_driver.generator import generate_all  # noqa: E402
 from pysph_driver.library import Solver, SolverConfig, set_num_threads  # noqa: E402
@@ -43,7 +44,7 @@ from pysph_driver.standing_wave import StandingWaveCase, dispersion, run_standin
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
 DATA = HERE / "data"
-RHO0, G = 1000.0, 9.81
+RHO0 = 1000.0
 ON = {"i_budget": 1}
 LAMINAR = dict(viscosity=2)
 

@@ -54,6 +54,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from pysph_driver.casefile import parse_case_file  # noqa: E402
+from pysph_driver.constants import G  # noqa: E402
 from pysph_driver.errors import SphdriveError  # noqa: E402
 from pysph_driver.generator import generate_all  # noqa: E402
 from pysph_driver.legacy import read_indat  # noqa: E402
@@ -63,7 +64,7 @@ from pysph_driver.runner import run_case  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
-G, RHO0 = 9.81, 1000.0
+RHO0 = 1000.0
 TANKS = {
     "tank_dynamic": HERE / "still_tank_dynamic.txt",
     "tank_repulsive": HERE / "still_tank_repulsive.txt",

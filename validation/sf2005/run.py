@@ -30,6 +30,7 @@ import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 
 from pysph_driver.analysis import analyze, analyze_files, write_analysis  # noqa: E402
+from pysph_driver.constants import G  # noqa: E402
 from pysph_driver.convert import convert_run  # noqa: E402
 from pysph_driver.legacy import read_indat  # noqa: E402
 from pysph_driver.plots import plot_all  # noqa: E402
@@ -38,7 +39,7 @@ from pysph_driver.runner import run_case  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
-G, H0, T0, X_PADDLE, X_TOE, SLOPE = 9.81, 0.34, 2.42, 0.12, 1.92, 0.05
+H0, T0, X_PADDLE, X_TOE, SLOPE = 0.34, 2.42, 0.12, 1.92, 0.05
 
 
 def wavenumber(period: float, depth: float) -> float:

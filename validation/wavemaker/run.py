@@ -47,12 +47,13 @@ import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 
 from pysph_driver.analysis import zero_upcrossing  # noqa: E402
+from pysph_driver.constants import G  # noqa: E402
 from pysph_driver.convert import convert_run  # noqa: E402
 from pysph_driver.runner import run_case  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
-G, DEPTH, X_PADDLE = 9.81, 0.34, 0.12
+DEPTH, X_PADDLE = 0.34, 0.12
 AMPLITUDES = {2.42: 0.1045, 1.5: 0.05}  # piston amplitudes S/2 [m]
 
 
