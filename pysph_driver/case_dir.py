@@ -28,6 +28,7 @@ from .legacy import (
 )
 from .legacy._common import atomic_write_text
 from .legacy.text_outputs import Restart, write_restart
+from .options import StartMode
 from .rundir import Manifest, prepare_output_dir
 
 __all__ = ["generate_case_directory", "write_case_directory"]
@@ -60,8 +61,8 @@ def write_case_directory(generated: Generated, out_dir: PathLike) -> list[Path]:
         write_floating_bodies(out / "Floating_Bodies.txt", g.floating_bodies),
         write_tsunami_landslide(out / "Tsunami_Landslide.txt", g.tsunami),
     ]
-    if g.indat.i_restartRun == 2:  # docs/spec/formats.md §objects: a zero RESTART for a new run with
-        # checkpointing
+    # docs/spec/formats.md §objects: a zero RESTART for a new run with checkpointing
+    if g.indat.i_restartRun == StartMode.NEW_CHECKPOINTING:
         files.append(write_restart(out / "RESTART", Restart(0, 0.0, 0, g.indat.dt)))
     if g.paddle_file is not None:
         target = out / g.wavemaker.paddle_fileName

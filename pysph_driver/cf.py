@@ -34,6 +34,7 @@ from typing import Any
 import numpy as np
 
 from . import __version__
+from .options import PaddleType
 
 __all__ = [
     "CONVENTIONS",
@@ -312,7 +313,7 @@ def paddle_attributes(wavemaker: Any) -> dict[str, Any]:
             ("component_start_time", "twinitial"),
         ):
             attrs[f"paddle_{key}"] = np.array([getattr(c, name) for c in comps], dtype=np.float64)
-    if wavemaker.i_paddleType == 3:
+    if wavemaker.i_paddleType == PaddleType.TABLE:
         attrs["paddle_motion_file"] = str(wavemaker.paddle_fileName)
     return attrs
 

@@ -19,6 +19,7 @@ from .describe import describe_case
 from .estimate import DEFAULT_MAX_MEMORY_BYTES, DEFAULT_MAX_PARTICLES, CaseEstimate, check_size
 from .generator import check_generator_supported
 from .generator.lattice import nint
+from .options import EquationOfState, PaddleType
 
 __all__ = ["CheckResult", "case_warnings", "cfl_time_step", "check_case_file"]
 
@@ -99,7 +100,7 @@ def sound_speed(case: Case) -> float | None:
     """Reference speed of sound c0 [m/s]: ``coef sqrt(g h_SWL)`` (Tait, Morris), ``sqrt(1.4 x 0.4 TE0)``
     (ideal gas, ``cs = sqrt(gamma p / rho)``); ``None`` when it is not positive."""
     n = case.numerics
-    if n.i_EoS == 2:
+    if n.i_EoS == EquationOfState.IDEAL_GAS:
         c0 = math.sqrt(1.4 * 0.4 * n.TE0) if n.TE0 > 0 else 0.0
     else:
         c0 = n.coef * math.sqrt(G * max(n.h_SWL, 0.0))
@@ -169,7 +170,11 @@ def case_warnings(case: Case, estimate: CaseEstimate | None = None) -> list[str]
                           "force and the gauges' still-water level use h_SWL")  # fmt: skip
     for k, m in enumerate(g.wavemakers):
         key = f"geometry.wavemakers[{k}]."
-        if water is not None and m.paddle_type in (2, 3) and abs(m.paddle_swl - water) > tol:
+        if (
+            water is not None
+            and m.paddle_type in (PaddleType.FLAP, PaddleType.TABLE)
+            and abs(m.paddle_swl - water) > tol
+        ):
             warn(key + "paddle_SWL", f"paddle_SWL = {m.paddle_swl:g} m differs from the filled water level "
                                      f"{water:.4g} m by more than max(dx, dz)")  # fmt: skip
         if water is not None and m.z_max < water:

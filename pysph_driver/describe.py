@@ -11,17 +11,23 @@ from .constants import G
 from .errors import printable
 from .estimate import CaseEstimate, format_bytes
 from .generator import Generated
+from .options import (
+    BodyShape,
+    BoundaryCondition,
+    DensityFilter,
+    EquationOfState,
+    Integrator,
+    Kernel,
+    KernelCorrection,
+    ObstacleKind,
+    PaddleType,
+    Riemann,
+    StartMode,
+    Viscosity,
+    label,
+)
 
 __all__ = ["describe_case"]
-
-KERNELS = {1: "Gaussian", 2: "quadratic", 3: "cubic spline", 5: "Wendland quintic"}
-ALGORITHMS = {1: "predictor-corrector", 2: "Verlet", 3: "symplectic", 4: "Beeman"}
-FILTERS = {0: "none", 1: "Shepard", 2: "MLS"}
-CORRECTIONS = {0: "none", 1: "kernel correction", 2: "kernel-gradient correction"}
-EOS = {1: "Tait", 2: "ideal gas", 3: "Morris (linear)"}
-RIEMANN = {0: "none", 1: "conservative (Vila)", 2: "non-conservative (Parshikov)"}
-RESTART = {0: "new run", 1: "restart", 2: "new run with checkpointing", 3: "restart with checkpointing"}
-PADDLES = {1: "piston", 2: "piston-flap", 3: "piston with prescribed motion"}
 
 
 def _g(v: float) -> str:
@@ -30,36 +36,36 @@ def _g(v: float) -> str:
 
 def _options(case: Case) -> list[str]:
     n, r = case.numerics, case.run
-    lines = [f"start: {RESTART.get(n.i_restartRun, n.i_restartRun)}",
-             f"kernel: {KERNELS.get(n.i_kernel, n.i_kernel)}"]  # fmt: skip
-    algo = ALGORITHMS.get(n.i_algorithm, str(n.i_algorithm))
-    if n.i_algorithm == 2:
+    lines = [f"start: {label(StartMode, n.i_restartRun)}",
+             f"kernel: {label(Kernel, n.i_kernel)}"]  # fmt: skip
+    algo = label(Integrator, n.i_algorithm)
+    if n.i_algorithm == Integrator.VERLET:
         algo += f" (Euler step every {n.ndt_VerletPerform} steps)"
     lines.append(f"time integrator: {algo}")
-    filt = FILTERS.get(n.i_densityFilter, str(n.i_densityFilter))
-    if n.i_densityFilter > 0:
+    filt = label(DensityFilter, n.i_densityFilter)
+    if n.i_densityFilter > DensityFilter.NONE:
         filt += f" every {n.ndt_FilterPerform} steps"
-        if r.iRiemannSolver > 0:
+        if r.iRiemannSolver > Riemann.NONE:
             filt += " (switched off by the Riemann solver)"
     lines.append(f"density filter: {filt}")
-    lines.append(f"kernel correction: {CORRECTIONS.get(n.i_kernelcorrection, n.i_kernelcorrection)}")
-    if n.i_viscos == 1:
+    lines.append(f"kernel correction: {label(KernelCorrection, n.i_kernelcorrection)}")
+    if n.i_viscos == Viscosity.ARTIFICIAL:
         lines.append(f"viscosity: artificial, alpha = {_g(n.viscos_val)}")
     else:
-        kind = "laminar" if n.i_viscos == 2 else "laminar + SPS"
+        kind = "laminar" if n.i_viscos == Viscosity.LAMINAR else "laminar + SPS"
         lines.append(f"viscosity: {kind}, nu = {_g(n.viscos_val)} m2/s")
-    if n.iBC == 1:
+    if n.iBC == BoundaryCondition.REPULSIVE:
         lines.append(f"boundaries: repulsive force, wall viscosity {_g(n.visc_wall)}")
     else:
         lines.append(f"boundaries: dynamic, density correction every {max(n.ndt_DBCPerform, 1)} steps")
-    if n.i_EoS == 2:
+    if n.i_EoS == EquationOfState.IDEAL_GAS:
         lines.append(f"EoS: ideal gas, TE0 = {_g(n.TE0)}")
     else:
         c0 = n.coef * math.sqrt(G * n.h_SWL)
-        lines.append(f"EoS: {EOS.get(n.i_EoS, n.i_EoS)}, c0 = {c0:.3g} m/s "
+        lines.append(f"EoS: {label(EquationOfState, n.i_EoS)}, c0 = {c0:.3g} m/s "
                      f"(coefficient {_g(n.coef)} x sqrt(g h_SWL)), h_SWL = {_g(n.h_SWL)} m")  # fmt: skip
-    riemann = RIEMANN.get(r.iRiemannSolver, str(r.iRiemannSolver))
-    if r.iRiemannSolver > 0:
+    riemann = label(Riemann, r.iRiemannSolver)
+    if r.iRiemannSolver > Riemann.NONE:
         riemann += f", MUSCL {'on' if r.iTVD else 'off'}, beta_lim = {_g(r.beta_lim)}"
     lines.append(f"Riemann solver: {riemann}")
     lines.append(f"vorticity output: {'yes' if n.i_vort else 'no'}")
@@ -94,14 +100,14 @@ def _objects(case: Case) -> list[str]:
         return []
     out = []
     for m in g.wavemakers:
-        kind = PADDLES.get(m.paddle_type, str(m.paddle_type))
+        kind = label(PaddleType, m.paddle_type)
         text = f"wavemaker: {kind} at x = {_g(m.x_centre)} m, z {_g(m.z_min)}..{_g(m.z_max)} m"
-        if m.paddle_type == 3:
+        if m.paddle_type == PaddleType.TABLE:
             text += f", motion from {printable(m.filename)}"
         for c in m.components:
-            if m.paddle_type == 1:
+            if m.paddle_type == PaddleType.PISTON:
                 text += f"; period {_g(c.period)} s, amplitude {_g(c.amplitude)} m"
-            elif m.paddle_type == 2:
+            elif m.paddle_type == PaddleType.FLAP:
                 text += f"; period {_g(c.period)} s, stroke {_g(c.amplitude)} m"
         out.append(text)
     for gate in g.gates:
@@ -109,7 +115,7 @@ def _objects(case: Case) -> list[str]:
                    f"velocity ({_g(gate.vx)}, {_g(gate.vz)}) m/s from t = {_g(gate.tgate)} s")  # fmt: skip
     for ob in g.obstacles:
         if isinstance(ob, Obstacle):
-            kind = "solid" if ob.kind == 1 else "walls"
+            kind = "solid" if ob.kind == ObstacleKind.SOLID else "walls"
             out.append(f"obstacle: rectangle ({kind}) x {_g(ob.x_min)}..{_g(ob.x_max)} m, "
                        f"z {_g(ob.z_min)}..{_g(ob.z_max)} m, faces at {_g(ob.slope_deg)} deg")  # fmt: skip
         else:
@@ -124,7 +130,7 @@ def _objects(case: Case) -> list[str]:
                    f"specific weight {_g(wedge.specific_weight)}, "
                    f"top {_g(wedge.big_delta)} m above the SWL")  # fmt: skip
     for body in g.floating_bodies:
-        shape = "square" if body.body_type == 1 else "antifer"
+        shape = "square" if body.body_type == BodyShape.SQUARE else "antifer"
         dims = " x ".join(_g(d) for d in body.dims)
         corner = f"({_g(body.x_bottom_left)}, {_g(body.z_bottom_left)})"
         out.append(f"floating body: {shape} {dims} m at {corner}, "

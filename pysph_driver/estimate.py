@@ -46,6 +46,7 @@ from .generator.walls import box_walls, extra_wall
 from .generator.wavemaker import make_paddle, paddle_particles
 from .generator.wedge import CLEARANCE as WEDGE_CLEARANCE
 from .generator.wedge import PlacedWedge, make_wedge, wedge_particles
+from .options import BoundaryCondition, Lattice
 
 __all__ = [
     "DEFAULT_MAX_MEMORY_BYTES",
@@ -308,9 +309,9 @@ def _longest_line(case: Case, g: BoxGeometry | BeachGeometry) -> float:
 def _rough(case: Case, g: BoxGeometry | BeachGeometry) -> CaseEstimate:
     """Areas over cell areas, for cases too large to count (over 10^14 particles)."""
     n = case.numerics
-    layers = 1 if n.iBC == 1 else 2
+    layers = 1 if n.iBC == BoundaryCondition.REPULSIVE else 2
     boundary = round(layers * (2 * g.vlz / g.dz + g.vlx / g.dx))
-    cell = g.dx * g.dz / (2 if n.lattice == 2 else 1)
+    cell = g.dx * g.dz / (2 if n.lattice == Lattice.BCC else 1)
     fluid = sum(max(f.x_max - f.x_min, 0.0) * max(fill_top(f, g.dz, n.h_SWL) - max(f.z_min, 0.0), 0.0)
                 for f, _ in _fills(g)) / cell  # fmt: skip
     return CaseEstimate(

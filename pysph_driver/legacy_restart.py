@@ -33,6 +33,7 @@ from .legacy.indat import Indat
 from .legacy.objects import read_floating_bodies
 from .legacy.particles_io import read_particle_file
 from .legacy.text_outputs import Restart, read_dt, read_restart
+from .options import StartMode
 from .particles import ParticleSet
 
 __all__ = ["LegacyRestart", "legacy_restart", "restart_particles"]
@@ -62,7 +63,7 @@ def legacy_restart(case_dir: Path, indat: Indat, overwrite: bool) -> LegacyResta
     """
     mode = indat.i_restartRun
     path = case_dir / "RESTART"
-    if mode in (1, 3):
+    if mode in (StartMode.RESTART, StartMode.RESTART_CHECKPOINTING):
         if overwrite:
             raise RunDirectoryError(
                 f"{case_dir}: i_restartRun = {mode} continues the earlier run's outputs; "
@@ -72,10 +73,10 @@ def legacy_restart(case_dir: Path, indat: Indat, overwrite: bool) -> LegacyResta
             raise InputPathError(
                 f"{case_dir}: i_restartRun = {mode} needs the RESTART file of an earlier run"
             )
-    elif mode != 2 or overwrite or not path.is_file():
+    elif mode != StartMode.NEW_CHECKPOINTING or overwrite or not path.is_file():
         return None
     record = read_restart(path)
-    if mode == 2 and record.itime == 0:
+    if mode == StartMode.NEW_CHECKPOINTING and record.itime == 0:
         return None  # the generator's zero RESTART: a new run
     bodies = case_dir / "Floating_Bodies.txt"
     if bodies.is_file() and read_floating_bodies(bodies).iopt_FloatingBodies == 1:
@@ -93,7 +94,7 @@ def legacy_restart(case_dir: Path, indat: Indat, overwrite: bool) -> LegacyResta
             f"{case_dir}: RESTART names PART_{record.ngrab:04d} (step {record.itime}), which is missing"
         )
     rows: list[list[float]] = []
-    if mode in (1, 3) and (case_dir / "DT").is_file():
+    if mode in (StartMode.RESTART, StartMode.RESTART_CHECKPOINTING) and (case_dir / "DT").is_file():
         log = read_dt(case_dir / "DT")
         rows = [list(map(float, r)) for r in zip(log.time, log.dt1, log.dt2, log.dt_new, strict=True)]
     return LegacyRestart(record=record, dt_rows=rows)

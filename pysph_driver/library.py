@@ -19,6 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .constants import G
 from .errors import NumericalInstability, SolverError
+from .options import PaddleType, Riemann
 from .particles import COLUMNS, ParticleSet
 
 # Spelt once here: inside Solver, ``np`` is the particle count.
@@ -192,10 +193,10 @@ class SolverConfig:
             ndt_verlet=max(indat.ndt_VerletPerform, 1),
             te0=indat.TE0,
             i_riemann=indat.iRiemannSolver,
-            i_tvd=indat.iTVD if indat.iRiemannSolver > 0 else 0,
-            beta_lim=indat.beta_lim if indat.iRiemannSolver > 0 else 1.0,
+            i_tvd=indat.iTVD if indat.iRiemannSolver > Riemann.NONE else 0,
+            beta_lim=indat.beta_lim if indat.iRiemannSolver > Riemann.NONE else 1.0,
         )
-        if indat.iRiemannSolver > 0:
+        if indat.iRiemannSolver > Riemann.NONE:
             # SPHysics runs a Riemann solver without a density filter (docs/spec/riemann.md §riemann)
             values["i_density_filter"] = 0
         values.update(overrides)
@@ -417,12 +418,12 @@ class Solver:
             paddle.paddle_swl,
             paddle.flap_length,
             paddle.stroke,
-            len(paddle.period) if paddle.paddle_type != 3 else n,
+            len(paddle.period) if paddle.paddle_type != PaddleType.TABLE else n,
             arr(paddle.amplitude),
-            arr(paddle.period) if paddle.paddle_type != 3 else np.ones(n),
+            arr(paddle.period) if paddle.paddle_type != PaddleType.TABLE else np.ones(n),
             arr(paddle.twinitial),
         )
-        if paddle.paddle_type == 3 and paddle.table is not None:
+        if paddle.paddle_type == PaddleType.TABLE and paddle.table is not None:
             t = np.ascontiguousarray(paddle.table, dtype=np.float64)
             _call(_api.set_paddle_table, self._handle, len(t), t[:, 0].copy(), t[:, 1].copy(), t[:, 2].copy())
 

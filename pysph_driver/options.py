@@ -12,20 +12,20 @@ from __future__ import annotations
 from enum import IntEnum
 
 __all__ = [
-    "Boundary",
+    "BoundaryCondition",
     "BodyShape",
     "DensityFilter",
     "EquationOfState",
-    "Geometry",
+    "GeometryType",
     "Integrator",
     "Kernel",
     "KernelCorrection",
     "Lattice",
     "ObstacleKind",
     "Option",
-    "Paddle",
+    "PaddleType",
     "ParticleKind",
-    "Restart",
+    "StartMode",
     "Riemann",
     "Viscosity",
     "label",
@@ -102,7 +102,7 @@ class EquationOfState(Option):
     MORRIS = 3, "Morris (linear)"
 
 
-class Boundary(Option):
+class BoundaryCondition(Option):
     """``iBC``: the boundary condition."""
 
     REPULSIVE = 1, "repulsive force"
@@ -117,7 +117,7 @@ class Riemann(Option):
     NON_CONSERVATIVE = 2, "non-conservative (Parshikov)"
 
 
-class Restart(Option):
+class StartMode(Option):
     """``i_restartRun``: a new run or a restart, with or without checkpointing."""
 
     NEW = 0, "new run"
@@ -126,7 +126,7 @@ class Restart(Option):
     RESTART_CHECKPOINTING = 3, "restart with checkpointing"
 
 
-class Paddle(Option):
+class PaddleType(Option):
     """``paddle_type`` / ``i_paddleType``: the wavemaker's motion."""
 
     NONE = 0, "none"
@@ -135,7 +135,7 @@ class Paddle(Option):
     TABLE = 3, "piston with prescribed motion"
 
 
-class Geometry(Option):
+class GeometryType(Option):
     """``i_geometry``: how the tank is built."""
 
     BOX = 1, "box"

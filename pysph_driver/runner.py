@@ -18,6 +18,7 @@ from .legacy.particles_io import read_particle_file
 from .legacy.text_outputs import Restart, write_restart
 from .legacy_restart import legacy_restart, restart_particles
 from .motion import gate_from_record, paddle_from_wavemaker, paddle_mean_x, wedge_from_directory
+from .options import BoundaryCondition, PaddleType, StartMode
 from .particles import ParticleSet
 from .rundir import Manifest, prepare_output_dir, remove_outputs, require_input_dir
 from .runlog import RUN_LOG, RunLog, held_warnings
@@ -171,7 +172,11 @@ def read_ipart(case_dir: Path, indat: Indat) -> ParticleSet:
 
 
 def _setup_for_directory(case_dir: Path, indat: Indat, zmax: float) -> RunSetup:
-    normals = read_normals(case_dir / "NORMALS.init", nb=indat.nb) if indat.iBC == 1 else None
+    normals = (
+        read_normals(case_dir / "NORMALS.init", nb=indat.nb)
+        if indat.iBC == BoundaryCondition.REPULSIVE
+        else None
+    )
     paddle = gate = None
     if (case_dir / "wavemaker").exists():
         paddle = paddle_from_wavemaker(read_wavemaker(case_dir / "wavemaker"), case_dir)
@@ -254,19 +259,25 @@ def solve_directory(
         wavemaker = case_dir / "wavemaker"
         if wavemaker.is_file():  # a type-3 paddle's motion file travels with its case
             record = read_wavemaker(wavemaker)
-            if record.iopt_wavemaker == 1 and record.i_paddleType == 3:
+            if record.iopt_wavemaker == 1 and record.i_paddleType == PaddleType.TABLE:
                 _copy_into(case_dir / record.paddle_fileName, run_dir, manifest)
         case_dir = run_dir
     indat = read_indat(case_dir / "INDAT")
     check_directory_supported(case_dir, indat)
-    if indat.i_restartRun in (1, 3) and output is None and controls is not None and controls.settle_time > 0:
+    if (
+        indat.i_restartRun in (StartMode.RESTART, StartMode.RESTART_CHECKPOINTING)
+        and output is None
+        and controls is not None
+        and controls.settle_time > 0
+    ):
         raise InputPathError(
             "a settled start (--settle) cannot be combined with an SPHysics restart (i_restartRun 1 or 3)"
         )
     restart = legacy_restart(case_dir, indat, overwrite) if output is None else None
     if output is None and restart is None:
         remove_outputs(case_dir, overwrite)
-        if overwrite and indat.i_restartRun == 2:  # a new run with checkpointing: a zero RESTART
+        # a new run with checkpointing: a zero RESTART
+        if overwrite and indat.i_restartRun == StartMode.NEW_CHECKPOINTING:
             write_restart(case_dir / "RESTART", Restart(0, 0.0, 0, indat.dt))
     particles = read_ipart(case_dir, indat)
     setup = _setup_for_directory(case_dir, indat, zmax=indat.vlz)
@@ -274,7 +285,7 @@ def solve_directory(
     setup.vtk = vtk
     generated = particles  # IPART: the still water of the gauges' default level
     if restart is not None:
-        piston = setup.paddle is not None and setup.paddle.paddle_type == 1
+        piston = setup.paddle is not None and setup.paddle.paddle_type == PaddleType.PISTON
         particles = restart_particles(
             case_dir, indat, particles, restart, compat_piston=sphysics_compat and piston
         )
@@ -378,7 +389,7 @@ def run_case(
     case_file = Path(case_file)
     case = parse_case_file(case_file)
     check_case_supported(case)
-    if case.numerics.i_restartRun in (1, 3):
+    if case.numerics.i_restartRun in (StartMode.RESTART, StartMode.RESTART_CHECKPOINTING):
         raise UnsupportedOptionError(
             case_file,
             case.line_of("i_restartRun"),

@@ -33,6 +33,7 @@ from .casefile import parse_case_text
 from .constants import G
 from .generator import generate_all
 from .library import Solver, SolverConfig
+from .options import BoundaryCondition
 
 
 @dataclass(frozen=True)
@@ -61,7 +62,11 @@ class StandingWaveCase:
     def case_text(self) -> str:
         """The SPHysics BOX case file of the channel (X-periodic, no walls)."""
         length = self.wavelength - self.dx  # period = last bed particle + dx
-        wall_line = "1.0e-5\t\t\tWall viscosity" if self.boundary == 1 else "1\t\t\tndt_DBCPerform"
+        wall_line = (
+            "1.0e-5\t\t\tWall viscosity"
+            if self.boundary == BoundaryCondition.REPULSIVE
+            else "1\t\t\tndt_DBCPerform"
+        )
         lines = [
             "0\t\t\tnew run",
             f"{self.kernel}\t\t\tKernel",

@@ -13,6 +13,7 @@ from .casefile.model import Case
 from .errors import UnsupportedOptionError
 from .legacy.indat import Indat
 from .legacy.particles_io import check_particle_rows
+from .options import BoundaryCondition, Integrator, Riemann, Viscosity
 
 
 def case_refusals(case: Case) -> list[UnsupportedOptionError]:
@@ -24,7 +25,7 @@ def case_refusals(case: Case) -> list[UnsupportedOptionError]:
     def refuse(key: str, what: str, line: int | None = None) -> None:
         found.append(UnsupportedOptionError(path, line if line is not None else case.line_of(key), what))
 
-    if run.iRiemannSolver != 0 and case.numerics.iBC != 1:
+    if run.iRiemannSolver != Riemann.NONE and case.numerics.iBC != BoundaryCondition.REPULSIVE:
         refuse(
             "iRiemannSolver",
             f"a Riemann solver (iRiemannSolver = {run.iRiemannSolver}) needs repulsive "
@@ -55,21 +56,24 @@ def check_indat_supported(indat: Indat, source: Path | str) -> None:
         raise UnsupportedOptionError(source, lines[name], what)
 
     riemann = indat.iRiemannSolver
-    if riemann not in (0, 1, 2):
+    if riemann not in (Riemann.NONE, Riemann.CONSERVATIVE, Riemann.NON_CONSERVATIVE):
         refuse("iRiemannSolver", f"unknown Riemann solver iRiemannSolver = {riemann} (expected 0, 1 or 2)")
-    if riemann != 0:
+    if riemann != Riemann.NONE:
         # what SPHysics' generator refuses (docs/spec/riemann.md §riemann), and dynamic boundaries
-        if indat.iBC != 1:
+        if indat.iBC != BoundaryCondition.REPULSIVE:
             refuse(
                 "iBC",
                 "a Riemann solver needs repulsive boundaries (iBC = 1): SPHysics has no Riemann "
                 "pair terms for dynamic ones",
             )
-        if indat.i_viscos == 1:
+        if indat.i_viscos == Viscosity.ARTIFICIAL:
             refuse("i_viscos", "a Riemann solver cannot use artificial viscosity (i_viscos = 1)")
-        if riemann == 1 and indat.i_viscos == 3:
+        if riemann == Riemann.CONSERVATIVE and indat.i_viscos == Viscosity.LAMINAR_SPS:
             refuse("i_viscos", "the conservative Riemann solver cannot use SPS (i_viscos = 3)")
-        if riemann == 1 and indat.i_algorithm not in (1, 3):
+        if riemann == Riemann.CONSERVATIVE and indat.i_algorithm not in (
+            Integrator.PREDICTOR_CORRECTOR,
+            Integrator.SYMPLECTIC,
+        ):
             refuse(
                 "i_algorithm",
                 "the conservative Riemann solver needs the predictor-corrector or "

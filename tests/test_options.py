@@ -17,14 +17,14 @@ from pysph_driver import library
 from pysph_driver.constants import G
 from pysph_driver.errors import SolverError
 from pysph_driver.options import (
-    Boundary,
+    BoundaryCondition,
     DensityFilter,
     EquationOfState,
     Integrator,
     Kernel,
     KernelCorrection,
     Option,
-    Paddle,
+    PaddleType,
     ParticleKind,
     Riemann,
     Viscosity,
@@ -41,9 +41,9 @@ TWINS: dict[type[Option], tuple[str, str | None, dict[str, str]]] = {
     KernelCorrection: ("kc_", "i_kernel_correction", {"KERNEL": "shepard"}),
     Viscosity: ("visc_", "i_viscos", {}),
     EquationOfState: ("eos_", "i_eos", {}),
-    Boundary: ("bc_", "ibc", {}),
+    BoundaryCondition: ("bc_", "ibc", {}),
     Riemann: ("riemann_", "i_riemann", {"NON_CONSERVATIVE": "nonconservative"}),
-    Paddle: ("paddle_", None, {}),
+    PaddleType: ("paddle_", None, {}),
     ParticleKind: ("kind_", None, {}),
 }
 
@@ -96,6 +96,8 @@ def test_gravity_is_the_kernel_default() -> None:
 
 
 def test_enum_members_compare_equal_to_their_codes_and_carry_labels() -> None:
-    assert Kernel.WENDLAND == 5 and 3 == Paddle.TABLE and Boundary(1) is Boundary.REPULSIVE
+    assert (
+        Kernel.WENDLAND == 5 and 3 == PaddleType.TABLE and BoundaryCondition(1) is BoundaryCondition.REPULSIVE
+    )
     assert Kernel.CUBIC.label == "cubic spline"
     assert label(Kernel, 4) == "4" and label(Riemann, 1) == "conservative (Vila)"

@@ -13,6 +13,7 @@ from pathlib import Path
 from types import MappingProxyType
 
 from ..errors import CaseFileError
+from ..options import BoundaryCondition, DensityFilter, EquationOfState, GeometryType, Riemann
 from .model import BeachGeometry, BoxGeometry, Case, ExternalGeometry, Fill, Geometry, Numerics, RunControl
 from .objects import (
     read_drop,
@@ -50,7 +51,7 @@ def _read_numerics(r: RecordReader) -> Numerics:
         "", "i_densityFilter", "density filter: 0 none, 1 Shepard or 2 MLS", (0, 1, 2)
     )
     ndt_filter = 0
-    if density_filter > 0:
+    if density_filter > DensityFilter.NONE:
         ndt_filter, _ = r.count("", "ndt_FilterPerform", "density filter period in steps", 1)
     kernel_corr, _ = r.option("", "i_kernelcorrection", "kernel correction: 0 none, 1 KC or 2 KGC", (0, 1, 2))
     viscos, _ = r.option("", "i_viscos", "viscosity: 1 artificial, 2 laminar or 3 laminar+SPS", (1, 2, 3))
@@ -59,13 +60,13 @@ def _read_numerics(r: RecordReader) -> Numerics:
     eos, _ = r.option("", "i_EoS", "equation of state: 1 Tait, 2 ideal gas or 3 Morris", (1, 2, 3))
     h_swl, _ = r.real("", "h_SWL", "maximum water depth for B [m]")
     coef = te0 = 0.0
-    if eos == 2:
+    if eos == EquationOfState.IDEAL_GAS:
         te0, _ = r.real("", "TE0", "initial thermal energy")
     else:
         coef, _ = r.real("", "coef", "speed-of-sound coefficient")
     ibc, _ = r.option("", "iBC", "boundary conditions: 1 repulsive or 2 dynamic", (1, 2))
     visc_wall, ndt_dbc = 0.0, 0
-    if ibc == 1:
+    if ibc == BoundaryCondition.REPULSIVE:
         visc_wall, _ = r.real("", "visc_wall", "wall viscosity of the repulsive boundary")
     else:
         ndt_dbc, _ = r.count("", "ndt_DBCPerform", "dynamic boundary correction period in steps", 0)
@@ -211,7 +212,7 @@ def _read_run(r: RecordReader) -> RunControl:
         "", "iRiemannSolver", "Riemann solver: 0 none, 1 conservative or 2 non-conservative", (0, 1, 2)
     )
     itvd, beta_lim = 0, 0.0
-    if riemann > 0:
+    if riemann > Riemann.NONE:
         tvd_items = [Item("iTVD", "MUSCL/TVD: 0 no or 1 yes", "int"), Item("beta_lim", "slope limiter beta")]
         values, tvd_line = r.read("", tvd_items)
         itvd, beta_lim = int(values[0]), float(values[1])
@@ -252,9 +253,9 @@ def parse_case_text(text: str, filename: str | Path = "<string>") -> Case:
     r = RecordReader(text.removeprefix("\ufeff"), filename)
     numerics = _read_numerics(r)
     geometry: Geometry
-    if numerics.i_geometry == 1:
+    if numerics.i_geometry == GeometryType.BOX:
         geometry = _read_box(r)
-    elif numerics.i_geometry == 2:
+    elif numerics.i_geometry == GeometryType.BEACH:
         geometry = _read_beach(r, numerics.iBC)
     else:
         geometry = ExternalGeometry(line=r.line_of["i_geometry"])

@@ -11,6 +11,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import TypeVar
 
+from ..options import BodyShape, BoundaryCondition, PaddleType
 from .model import (
     Drop,
     Fill,
@@ -104,10 +105,10 @@ def read_wavemaker(r: RecordReader, p: str, line: int) -> Wavemaker:
     x_centre, _ = r.real(p, "X_PaddleCentre", "paddle centre x [m]")
     swl = flap = 0.0
     filename = ""
-    if ptype == 2:
+    if ptype == PaddleType.FLAP:
         swl, _ = r.real(p, "paddle_SWL", "still water level at the paddle [m]")
         flap, _ = r.real(p, "flap_length", "depth of the flap pivot below the bed [m]")
-    elif ptype == 3:
+    elif ptype == PaddleType.TABLE:
         name, _ = r.one(p, Item("paddle_fileName", "file of the prescribed paddle motion", "str"))
         filename = str(name)
         swl, _ = r.real(p, "paddle_SWL", "still water level at the paddle [m]")
@@ -146,7 +147,7 @@ def read_wedge(r: RecordReader, p: str, line: int, ibc: int) -> Wedge:
         ("block_width", "block width [m]"),
     )
     dxw = dzw = 0.0
-    if ibc == 1:
+    if ibc == BoundaryCondition.REPULSIVE:
         (dxw, dzw), _ = r.reals(
             p, ("dxW", "block particle spacing x [m]"), ("dzW", "block particle spacing z [m]")
         )
@@ -156,7 +157,7 @@ def read_wedge(r: RecordReader, p: str, line: int, ibc: int) -> Wedge:
 def read_floating_body(r: RecordReader, p: str, line: int) -> FloatingBody:
     """FLOATING_BODY: type line then 7 lines (docs/spec/casefile.md §grammar)."""
     btype, _ = r.option(p, "i_FB_type", "floating body type: 1 square or 2 antifer", (1, 2))
-    if btype == 1:
+    if btype == BodyShape.SQUARE:
         dims, _ = r.reals(p, ("Xdim", "body x size [m]"), ("Zdim", "body z size [m]"))
     else:
         dims, _ = r.reals(

@@ -8,6 +8,16 @@ case`` exactly. Line ends are ``\\n``.
 
 from __future__ import annotations
 
+from ..options import (
+    BodyShape,
+    BoundaryCondition,
+    DensityFilter,
+    EquationOfState,
+    GeometryType,
+    Integrator,
+    PaddleType,
+    Riemann,
+)
 from .model import (
     BeachGeometry,
     BoxGeometry,
@@ -47,10 +57,10 @@ def _numerics(w: _Writer, case: Case) -> None:
       n.i_restartRun)  # fmt: skip
     w("Kernel: 1=gaussian, 2=quadratic; 3=cubic; 5=Wendland", n.i_kernel)
     w("Time-stepping algorithm: 1=predictor-corrector, 2=verlet, 3=symplectic, 4=Beeman", n.i_algorithm)
-    if n.i_algorithm == 2:
+    if n.i_algorithm == Integrator.VERLET:
         w("ndt_VerletPerform ?", n.ndt_VerletPerform)
     w("Density Filter: 0=none, 1=Shepard filter, 2=MLS", n.i_densityFilter)
-    if n.i_densityFilter > 0:
+    if n.i_densityFilter > DensityFilter.NONE:
         w("ndt_FilterPerform ?", n.ndt_FilterPerform)
     w("Kernel correction 0=None, 1=Kernel correction, 2=Gradient kernel Correction", n.i_kernelcorrection)
     w("Viscosity treatment: 1=artificial; 2=laminar; 3=laminar + SPS", n.i_viscos)
@@ -58,17 +68,17 @@ def _numerics(w: _Writer, case: Case) -> None:
     w("Vorticity printing ? (1=yes)", n.i_vort)
     w("Equation of State: 1=Tait's equation, 2=Ideal Gas, 3=Morris", n.i_EoS)
     w("Maximum Depth (h_SWL) to calculate B", n.h_SWL)
-    if n.i_EoS == 2:
+    if n.i_EoS == EquationOfState.IDEAL_GAS:
         w("Initial thermal energy TE0", n.TE0)
     else:
         w("Coefficient of speed of sound (recommended 10 - 40)", n.coef)
     w("Boundary Conditions: 1=Repulsive Force; 2=Dalrymple", n.iBC)
-    if n.iBC == 1:
+    if n.iBC == BoundaryCondition.REPULSIVE:
         w("Wall viscosity value for Repulsive Force BC", n.visc_wall)
     else:
         w("ndt_DBCPerform ? (1 means no correction)", n.ndt_DBCPerform)
     w("Geometry of the zone: 1=BOX, 2=BEACH, 3=COMPLEX GEOMETRY", n.i_geometry)
-    if n.i_geometry != 3:
+    if n.i_geometry != GeometryType.EXTERNAL:
         w("Initial Fluid Particle Structure: 1=SC, 2=BCC", n.lattice)
 
 
@@ -96,16 +106,16 @@ def _obstacle(w: _Writer, o: Obstacle | Trapezoid) -> None:
 def _wavemaker(w: _Writer, m: Wavemaker) -> None:
     w("Enter Paddle-Type: 1=Piston, 2=Piston-flap, 3=Piston with prescribed motion", m.paddle_type)
     w("X_PaddleCentre", m.x_centre)
-    if m.paddle_type == 2:
+    if m.paddle_type == PaddleType.FLAP:
         w("paddle_SWL", m.paddle_swl)
         w("flap_length = distance of pivot point under bed", m.flap_length)
-    elif m.paddle_type == 3:
+    elif m.paddle_type == PaddleType.TABLE:
         w("Enter filename of prescribed motion", m.filename)
         w("paddle_SWL", m.paddle_swl)
     w("ZZMin, ZZmax of the wavemaker", m.z_min, m.z_max)
     w("Initial time of wavemaker = twavemaker", m.twavemaker)
     w("Number of frequencies", len(m.components))
-    label = "Wavemaker amplitude A" if m.paddle_type == 1 else "Wavemaker Stroke"
+    label = "Wavemaker amplitude A" if m.paddle_type == PaddleType.PISTON else "Wavemaker Stroke"
     for c in m.components:
         w(label, c.amplitude)
         w("Period", c.period)
@@ -122,7 +132,10 @@ def _gate(w: _Writer, g: Gate) -> None:
 
 def _body(w: _Writer, b: FloatingBody) -> None:
     w("Type of Floating Object: (1) Square, (2) Antifer", b.body_type)
-    w("Enter body dimensions" if b.body_type == 1 else "Enter antifer bottom, top, height", *b.dims)
+    w(
+        "Enter body dimensions" if b.body_type == BodyShape.SQUARE else "Enter antifer bottom, top, height",
+        *b.dims,
+    )
     w("Enter specific Weight", b.specific_weight)
     w("Enter x,z of Bottom Left Corner", b.x_bottom_left, b.z_bottom_left)
     w("Enter (x,z) shift of Centre of Gravity", b.x_shift_cog, b.z_shift_cog)
@@ -174,7 +187,7 @@ def _wedge(w: _Writer, e: Wedge, ibc: int) -> None:
     w("Enter block-top elevation above SWL", e.big_delta)
     w("Enter specific Weight", e.specific_weight)
     w("Enter block_length, block_height, block_width", e.block_length, e.block_height, e.block_width)
-    if ibc == 1:
+    if ibc == BoundaryCondition.REPULSIVE:
         w("Enter block dxW, dzW", e.dx_w, e.dz_w)
 
 
@@ -220,7 +233,7 @@ def _run(w: _Writer, r: RunControl) -> None:
     w("CFL number (0.1-0.5)", r.CFL_number)
     w("h=coefficient*sqrt(dx*dx+dz*dz): coefficient", r.h_coefficient)
     w("Use of Riemann Solver: 0=None, 1=Conservative (Vila), 2=NonConservative (Parshikov)", r.iRiemannSolver)
-    if r.iRiemannSolver > 0:
+    if r.iRiemannSolver > Riemann.NONE:
         w("Use TVD, slope limiter (beta_lim)", r.iTVD, r.beta_lim)
     w("Which compiler is desired: 1=gfortran, 2=ifort, 3=win_ifort, 4=Silverfrost FTN95", r.i_compile_opt)
     w("Precision of XYZ Variables: 1=Single, 2=Double", r.i_Precision)

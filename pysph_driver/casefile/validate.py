@@ -11,6 +11,17 @@ from collections.abc import Iterable
 
 from ..constants import G
 from ..errors import CaseFileError
+from ..options import (
+    BoundaryCondition,
+    DensityFilter,
+    EquationOfState,
+    GeometryType,
+    Integrator,
+    ObstacleKind,
+    PaddleType,
+    Riemann,
+    Viscosity,
+)
 from .model import BeachGeometry, BoxGeometry, Case, Fill, Obstacle, Trapezoid, Wavemaker
 from .render import _fmt
 
@@ -54,30 +65,30 @@ def _numerics(c: _Checker) -> None:
     c.choice("i_restartRun", n.i_restartRun, range(4), "start option")
     c.choice("i_kernel", n.i_kernel, (1, 2, 3, 5), "kernel")
     c.choice("i_algorithm", n.i_algorithm, (1, 2, 3, 4), "time-stepping algorithm")
-    if n.i_algorithm == 2:
+    if n.i_algorithm == Integrator.VERLET:
         c.positive("ndt_VerletPerform", n.ndt_VerletPerform, "Verlet mixing period")
     c.choice("i_densityFilter", n.i_densityFilter, (0, 1, 2), "density filter")
-    if n.i_densityFilter > 0:
+    if n.i_densityFilter > DensityFilter.NONE:
         c.positive("ndt_FilterPerform", n.ndt_FilterPerform, "density filter period")
     c.choice("i_kernelcorrection", n.i_kernelcorrection, (0, 1, 2), "kernel correction")
     c.choice("i_viscos", n.i_viscos, (1, 2, 3), "viscosity treatment")
     c.nonneg("viscos_val", n.viscos_val, "viscosity value")
     c.choice("i_vort", n.i_vort, (0, 1), "vorticity output")
     c.positive("h_SWL", n.h_SWL, "maximum water depth")
-    if n.i_EoS != 2:
+    if n.i_EoS != EquationOfState.IDEAL_GAS:
         c.positive("coef", n.coef, "speed-of-sound coefficient")
     c.choice("iBC", n.iBC, (1, 2), "boundary conditions")
-    if n.iBC == 1:
+    if n.iBC == BoundaryCondition.REPULSIVE:
         c.nonneg("visc_wall", n.visc_wall, "wall viscosity")
     else:
         c.nonneg("ndt_DBCPerform", n.ndt_DBCPerform, "dynamic boundary correction period")
         if n.ndt_DBCPerform == 0:
             c.warn("ndt_DBCPerform", "ndt_DBCPerform = 0 is treated as 1")
-        if n.i_algorithm == 2 and max(n.ndt_DBCPerform, 1) != 1:
+        if n.i_algorithm == Integrator.VERLET and max(n.ndt_DBCPerform, 1) != 1:
             raise c.fail(
                 "ndt_DBCPerform", "ndt_DBCPerform (must be 1 with the Verlet algorithm)", n.ndt_DBCPerform
             )
-    if n.i_geometry != 3:
+    if n.i_geometry != GeometryType.EXTERNAL:
         c.choice("lattice", n.lattice, (1, 2), "fluid lattice")
 
 
@@ -94,17 +105,20 @@ def _run(c: _Checker) -> None:
         c.warn("CFL_number", f"CFL number {r.CFL_number} is outside the recommended 0.1-0.5")
     c.positive("h_coefficient", r.h_coefficient, "smoothing length coefficient")
     c.choice("iRiemannSolver", r.iRiemannSolver, (0, 1, 2), "Riemann solver")
-    if r.iRiemannSolver > 0:
+    if r.iRiemannSolver > Riemann.NONE:
         c.choice("iTVD", r.iTVD, (0, 1), "TVD/MUSCL")
-        if n.i_viscos == 1:
+        if n.i_viscos == Viscosity.ARTIFICIAL:
             raise c.fail("i_viscos", "i_viscos (2 or 3: a Riemann solver cannot use artificial viscosity)", 1)
-        if r.iRiemannSolver == 1 and n.i_viscos == 3:
+        if r.iRiemannSolver == Riemann.CONSERVATIVE and n.i_viscos == Viscosity.LAMINAR_SPS:
             raise c.fail("i_viscos", "i_viscos (2: the conservative Riemann solver cannot use SPS)", 3)
-        if r.iRiemannSolver == 1 and n.i_algorithm not in (1, 3):
+        if r.iRiemannSolver == Riemann.CONSERVATIVE and n.i_algorithm not in (
+            Integrator.PREDICTOR_CORRECTOR,
+            Integrator.SYMPLECTIC,
+        ):
             raise c.fail(
                 "i_algorithm", "i_algorithm (1 or 3 with the conservative Riemann solver)", n.i_algorithm
             )
-        if n.i_densityFilter > 0:
+        if n.i_densityFilter > DensityFilter.NONE:
             c.warn("i_densityFilter", "the density filter is switched off when a Riemann solver is used")
     c.choice("i_compile_opt", r.i_compile_opt, (1, 2, 3, 4), "compiler")
     c.choice("i_Precision", r.i_Precision, (1, 2), "precision of x, z")
@@ -135,9 +149,13 @@ def _wavemaker(c: _Checker, key: str, m: Wavemaker, vlx: float, vlz: float) -> N
     if not m.components:
         raise c.fail(key + "Nfreq", "Nfreq (number of frequencies) >= 1", 0)
     for k, comp in enumerate(m.components):
-        if m.paddle_type != 3 and not comp.period > 0:
+        if m.paddle_type != PaddleType.TABLE and not comp.period > 0:
             raise c.fail(f"{key}components[{k}].Period", "Period (wave period [s]) > 0", comp.period)
-    if m.paddle_type == 1 and len(m.components) == 1 and m.x_centre < abs(m.components[0].amplitude):
+    if (
+        m.paddle_type == PaddleType.PISTON
+        and len(m.components) == 1
+        and m.x_centre < abs(m.components[0].amplitude)
+    ):
         c.warn(key + "X_PaddleCentre", "the piston moves left of x = 0 (X_PaddleCentre < amplitude)")
 
 
@@ -164,7 +182,7 @@ def _common(c: _Checker, g: BoxGeometry | BeachGeometry) -> None:
                     )
         if isinstance(o, Obstacle):
             c.choice(key + "iopt_kind", o.kind, (1, 2), "obstacle kind")
-            if o.kind == 1 and c.case.numerics.iBC == 1:
+            if o.kind == ObstacleKind.SOLID and c.case.numerics.iBC == BoundaryCondition.REPULSIVE:
                 raise c.fail(key + "iopt_kind", "iopt_kind (2: solid obstacles need iBC = 2)", 1)
             c.positive(key + "ndens", o.ndens, "obstacle point density")
             _inside(c, key + "XXmin", "obstacle XXmin, XXmax", o.x_min, o.x_max, 0.0, g.vlx)
@@ -214,7 +232,7 @@ def _fills(c: _Checker, g: BoxGeometry | BeachGeometry) -> list[Fill]:
 
 def _sound_speed(c: _Checker, fills: list[Fill]) -> None:
     n = c.case.numerics
-    if n.i_EoS == 2 or not fills:
+    if n.i_EoS == EquationOfState.IDEAL_GAS or not fills:
         return
     deepest = max(fills, key=lambda f: f.z_max)
     depth = max(deepest.z_max, n.h_SWL)

@@ -44,6 +44,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import GaugeError
+from ..options import Lattice
 from ..particles import ParticleSet
 from .bed import bed_elevation
 from .definitions import Gauge
@@ -99,7 +100,8 @@ def _lattice(params: SamplerParams, ncol: int, nrow: int) -> tuple[FloatArray, F
     dx, dz = params.dx, params.dz
     xg, zg = np.meshgrid((np.arange(-ncol, ncol) + 0.5) * dx, (np.arange(nrow) + 1.0) * dz, indexing="ij")
     x, z, area = xg.ravel(), zg.ravel(), dx * dz
-    if params.lattice == 2:  # body-centred: a second sub-lattice offset by (dx/2, dz/2), below the top row
+    # body-centred: a second sub-lattice offset by (dx/2, dz/2), below the top row
+    if params.lattice == Lattice.BCC:
         keep = zg.ravel() < zg.max()
         x = np.concatenate([x, x[keep] + 0.5 * dx])
         z = np.concatenate([z, z[keep] + 0.5 * dz])

@@ -30,6 +30,7 @@ import math
 import numpy as np
 
 from ..casefile.model import BeachGeometry
+from ..options import BoundaryCondition
 from .lattice import fint, nint, tan_deg
 from .segments import Boundary
 
@@ -64,7 +65,7 @@ def beach_boundary(g: BeachGeometry, ibc: int, b: Boundary) -> None:
     n, n1, top = nint(g.vlx / dx), nint(g.vlx1 / dx), nint(g.vlz / dz)
     k0 = nint((n - n1) * dx * tanb / dz)
     left = not g.wavemakers
-    if ibc == 1:
+    if ibc == BoundaryCondition.REPULSIVE:
         if left:
             k = np.arange(0, top + 1)
             b.add((np.zeros(len(k)), k * dz), chain=True, reverse=True)

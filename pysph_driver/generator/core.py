@@ -22,6 +22,7 @@ from ..casefile.validate import validate_case
 from ..errors import CaseFileError, UnsupportedOptionError
 from ..legacy import objects as legacy
 from ..legacy.indat import Indat
+from ..options import BoundaryCondition, EquationOfState, Lattice, PaddleType
 from ..particles import ParticleSet
 from .beach import beach_boundary, right_wall
 from .floating import body_particles, legacy_body, make_body
@@ -49,7 +50,7 @@ def generator_refusals(case: Case) -> list[UnsupportedOptionError]:
     if isinstance(g, ExternalGeometry):
         return []
     found: list[UnsupportedOptionError] = []
-    if case.numerics.i_EoS == 2:
+    if case.numerics.i_EoS == EquationOfState.IDEAL_GAS:
         found.append(_unsupported(case, case.line_of("i_EoS"), "the ideal-gas equation of state"))
     if g.periodic[2]:
         found.append(_unsupported(case, case.line_of("geometry.iperZ"), "Z-periodic boundaries"))
@@ -205,7 +206,7 @@ def generate_all(case: Case, *, legacy_precision: bool = True) -> Generated:
         bx, bz, last_fill=fills[-1][0] if fills else None, correct=correct, dx=dx, dz=dz, h_swl=n.h_SWL, b=b,
         legacy_precision=legacy_precision,
     )  # fmt: skip
-    factor = np.full(nb, 1.0 if ibc == 1 else 0.5)
+    factor = np.full(nb, 1.0 if ibc == BoundaryCondition.REPULSIVE else 0.5)
     factor[nbfm:] = 1.0
     b_mass = masses(b_rho, factor, dx, dz, legacy_precision)
 
@@ -227,7 +228,7 @@ def generate_all(case: Case, *, legacy_precision: bool = True) -> Generated:
             lst.append(a)
         owners.append((sum(len(a) for a in xs), case.line_of("geometry.initial")))
     x, z, u, w, rho, p = (np.concatenate(a) for a in (xs, zs, us, ws, rhos, ps))
-    vnorm = 1.0 if n.lattice == 1 else 0.5
+    vnorm = 1.0 if n.lattice == Lattice.SC else 0.5
     mass = np.concatenate([b_mass, masses(rho[nb:], vnorm, dx, dz, legacy_precision)])
     if bodies:
         u[nbfm:nb] = np.concatenate(fb_u)
@@ -236,7 +237,11 @@ def generate_all(case: Case, *, legacy_precision: bool = True) -> Generated:
     _check_particles(case, x, z, rho, dx, dz, nb, owners)
     particles = ParticleSet(x, z, u, w, rho, p, mass, nb=nb, nbf=nbf, nbfm=nbfm)
     indat = build_indat(case, g, len(x), nb, nbf)
-    normals = compute_normals(bx, bz, minus, plus, legacy_precision=legacy_precision) if ibc == 1 else None
+    normals = (
+        compute_normals(bx, bz, minus, plus, legacy_precision=legacy_precision)
+        if ibc == BoundaryCondition.REPULSIVE
+        else None
+    )
     f32 = lambda v: float(np.float32(v))  # noqa: E731
     return Generated(
         indat=indat,
@@ -248,7 +253,8 @@ def generate_all(case: Case, *, legacy_precision: bool = True) -> Generated:
         floating_bodies=legacy.FloatingBodies(1 if bodies else 0, nbfm, tuple(fb_blocks)),
         tsunami=legacy_tsunami(wedge),
         matlabin=legacy.Matlabin(len(x), f32(g.vlx), 0.0, f32(g.vlz), f32(case.run.out), nb, nbf),
-        paddle_file=paddle_file(case, paddle.spec) if paddle is not None and paddle.spec.paddle_type == 3
+        paddle_file=paddle_file(case, paddle.spec)
+        if paddle is not None and paddle.spec.paddle_type == PaddleType.TABLE
         else None,
         warnings=warnings,
         wedge_file=wedge_table_beside(case) if wedge is not None else None,

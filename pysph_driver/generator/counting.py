@@ -31,6 +31,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..casefile.model import Obstacle, Trapezoid
+from ..options import ObstacleKind
 from .fill import FillLattice
 from .objects import obstacle_particles, solid_keep, solid_lattice
 from .segments import Boundary, PointsLike
@@ -66,7 +67,7 @@ class LocalMask:
 
 def count_obstacle(ob: Obstacle | Trapezoid, ibc: int, dx: float, dz: float, b: CountingBoundary) -> None:
     """Add the boundary particles of one obstacle to ``b`` (a solid one counted by columns)."""
-    if not (isinstance(ob, Obstacle) and ob.kind == 1):
+    if not (isinstance(ob, Obstacle) and ob.kind == ObstacleKind.SOLID):
         obstacle_particles(ob, ibc, dx, dz, b)
         return
     ni, nk = solid_lattice(ob, dx, dz)

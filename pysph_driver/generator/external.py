@@ -26,6 +26,7 @@ import numpy as np
 from .. import legacy
 from ..casefile.model import Case, ExternalGeometry
 from ..errors import CaseFileError
+from ..options import BoundaryCondition, Lattice
 from ..particles import ParticleSet
 from .fluid import masses
 from .gate import legacy_gate
@@ -105,7 +106,7 @@ def read_ini_pos_vel(path: Path) -> tuple[int, int, int, float, float, int, np.n
     if not (dx > 0 and dz > 0):
         raise CaseFileError(path, rows[1][0], "dx dz (two positive reals)", f"{dx:g} {dz:g}")
     (lattice,) = numbers(2, 1, "lattice (1 SC or 2 BCC)", int)
-    if lattice not in (1, 2):
+    if lattice not in (Lattice.SC, Lattice.BCC):
         raise CaseFileError(path, rows[2][0], "lattice (1 SC or 2 BCC)", str(lattice))
     if len(rows) - 3 != n:
         line = rows[3 + n][0] if len(rows) - 3 > n else len(lines) + 1
@@ -125,7 +126,7 @@ def generate_external(case: Case, legacy_precision: bool = True) -> Generated:
     b = tait_b(num.coef, num.h_SWL)
     rho = np.full(n, RHO0)
     p = np.zeros(n)
-    vnorm = 1.0 if lattice == 1 else 0.5
+    vnorm = 1.0 if lattice == Lattice.SC else 0.5
     mass = masses(rho, vnorm, dx, dz, legacy_precision)
     if nb:  # boundary particles hydrostatic below the highest of them, mass rho dx dz
         rho[:nb], p[:nb] = hydrostatic(z[:nb], float(z[:nb].max()), b, legacy_precision, boundary=True)
@@ -136,7 +137,7 @@ def generate_external(case: Case, legacy_precision: bool = True) -> Generated:
     )
     indat = replace(indat, h=case.run.h_coefficient * math.hypot(dx, dz))
     normals = None
-    if num.iBC == 1 and nb:
+    if num.iBC == BoundaryCondition.REPULSIVE and nb:
         idx = np.arange(nb, dtype=np.int64)
         minus, plus = idx - 1, idx + 1
         for first, last in ((0, nbf - 1), (nbf, nb - 1)):  # chain ends point to themselves

@@ -32,6 +32,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..casefile.model import Fill
+from ..options import BoundaryCondition, Lattice
 from .lattice import nint, tan_deg
 
 
@@ -88,7 +89,7 @@ class FillLattice:
     @property
     def sublattices(self) -> tuple[int, ...]:
         """``(0,)`` for SC, ``(0, 1)`` for BCC (1: the points shifted by half a spacing)."""
-        return (0, 1) if self.lattice == 2 else (0,)
+        return (0, 1) if self.lattice == Lattice.BCC else (0,)
 
     def x(self, i: NDArray[np.float64], sub: int) -> NDArray[np.float64]:
         """x of columns ``i`` (float array) of sublattice ``sub``."""
@@ -111,7 +112,7 @@ class FillLattice:
 
     def has_bed_test(self, sub: int) -> bool:
         """BCC points skip the bed test for iBC = 2."""
-        return sub == 0 or self.ibc == 1
+        return sub == 0 or self.ibc == BoundaryCondition.REPULSIVE
 
     def bed_ok(self, x: NDArray[np.float64], z: NDArray[np.float64]) -> NDArray[np.bool_]:
         """The bed test ``z > 1.001 hk + 0.25 dz`` (true for the upper rows)."""

@@ -39,6 +39,7 @@ from numpy.typing import NDArray
 
 from ..casefile.model import FloatingBody
 from ..legacy import objects as legacy
+from ..options import BodyShape, BoundaryCondition
 from .lattice import RHO0, nint, single
 from .segments import Boundary
 
@@ -90,7 +91,7 @@ class Body:
 def make_body(spec: FloatingBody) -> Body:
     """Shape, centre and inertia of a floating body."""
     x0, z0 = spec.x_bottom_left, spec.z_bottom_left
-    if spec.body_type == 1:
+    if spec.body_type == BodyShape.SQUARE:
         w, h = spec.dims
         corners = np.array([[x0, z0], [x0, z0 + h], [x0 + w, z0 + h], [x0 + w, z0]])
         area, cx, cz = w * h, x0 + w / 2, z0 + h / 2
@@ -122,7 +123,7 @@ def square_corners(spec: FloatingBody, dx: float, dz: float) -> NDArray[np.float
 
 def _sides(body: Body, dx: float, dz: float) -> list[tuple[NDArray[np.float64], NDArray[np.float64]]]:
     sides = []
-    pts = square_corners(body.spec, dx, dz) if body.spec.body_type == 1 else body.corners
+    pts = square_corners(body.spec, dx, dz) if body.spec.body_type == BodyShape.SQUARE else body.corners
     for k in range(len(pts)):
         (x1, z1), (x2, z2) = pts[k], pts[(k + 1) % len(pts)]
         n = max(nint(math.hypot((x2 - x1) / dx, (z2 - z1) / dz)), 1)
@@ -139,7 +140,7 @@ def body_particles(
     xs, zs = [], []
     for side in _sides(body, dx, dz):
         x, z = body.rotate(*side)
-        b.add((x, z), chain=ibc == 1)
+        b.add((x, z), chain=ibc == BoundaryCondition.REPULSIVE)
         xs.append(x)
         zs.append(z)
     end = b.count
@@ -156,7 +157,7 @@ def legacy_body(body: Body, number: int, last: int) -> legacy.FloatingBody:
     density = RHO0 * s.specific_weight
     mass = density * body.area
     shift2 = s.x_shift_cog**2 + s.z_shift_cog**2
-    dims = (s.dims[0], s.dims[1]) if s.body_type == 1 else (s.dims[0], s.dims[2])
+    dims = (s.dims[0], s.dims[1]) if s.body_type == BodyShape.SQUARE else (s.dims[0], s.dims[2])
     return legacy.FloatingBody(
         number, f(mass), f(mass * body.inertia_c + mass * shift2), f(dims[0]), f(dims[1]), f(density),
         f(s.specific_weight), f(s.friction_coeff), f(body.centre[0]), f(body.centre[1]), f(s.u), f(s.w),

@@ -6,6 +6,7 @@ from typing import Protocol
 
 from ..casefile.model import Case
 from ..legacy.indat import Indat
+from ..options import BoundaryCondition, Riemann
 from .lattice import GAMMA, RHO0, tait_b
 
 EPS_XSPH = 0.5
@@ -33,7 +34,7 @@ def build_indat(case: Case, g: Extent, np_: int, nb: int, nbf: int) -> Indat:
     return Indat(
         i_kernel=n.i_kernel,
         i_algorithm=n.i_algorithm,
-        i_densityFilter=0 if r.iRiemannSolver > 0 else n.i_densityFilter,
+        i_densityFilter=0 if r.iRiemannSolver > Riemann.NONE else n.i_densityFilter,
         i_viscos=n.i_viscos,
         iBC=n.iBC,
         i_periodicOBs_x=g.periodic[0],
@@ -48,7 +49,7 @@ def build_indat(case: Case, g: Extent, np_: int, nb: int, nbf: int) -> Indat:
         eps=EPS_XSPH,
         rho0=RHO0,
         viscos_val=n.viscos_val,
-        visc_wall=n.visc_wall if n.iBC == 1 else 0.0,
+        visc_wall=n.visc_wall if n.iBC == BoundaryCondition.REPULSIVE else 0.0,
         vlx=g.vlx,
         vly=0.0,
         vlz=g.vlz,
@@ -77,5 +78,5 @@ def build_indat(case: Case, g: Extent, np_: int, nb: int, nbf: int) -> Indat:
         i_vort=n.i_vort,
         ndt_VerletPerform=n.ndt_VerletPerform,
         ndt_FilterPerform=n.ndt_FilterPerform,
-        ndt_DBCPerform=max(n.ndt_DBCPerform, 1) if n.iBC != 1 else 0,
+        ndt_DBCPerform=max(n.ndt_DBCPerform, 1) if n.iBC != BoundaryCondition.REPULSIVE else 0,
     )

@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..casefile.model import Drop, ParticleList
+from ..options import Lattice
 from .lattice import RHO0, hydrostatic, nint
 
 Arrays = tuple[NDArray[np.float64], ...]
@@ -44,7 +45,7 @@ def drop_points(
     x, z = ((ii + 0.5) * dx).ravel(), ((kk + 0.5) * dz).ravel()
     inside = np.hypot(x - d.x_centre, z - d.z_centre) <= d.radius
     x, z = x[inside], z[inside]
-    if lattice == 2:
+    if lattice == Lattice.BCC:
         x = np.stack([x, x + 0.5 * dx], axis=1).ravel()
         z = np.stack([z, z + 0.5 * dz], axis=1).ravel()
     return x, z

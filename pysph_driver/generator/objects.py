@@ -46,6 +46,7 @@ from numpy.typing import NDArray
 
 from ..casefile.model import Obstacle, Trapezoid
 from ..legacy import objects as legacy
+from ..options import BoundaryCondition, ObstacleKind
 from .lattice import nint, single
 from .segments import Boundary
 
@@ -83,25 +84,29 @@ def obstacle_particles(ob: Obstacle | Trapezoid, ibc: int, dx: float, dz: float,
     if isinstance(ob, Trapezoid):
         segments = trapezoid_outline(ob, dx)
         for seg in segments:
-            b.add(seg, chain=ibc == 1)
+            b.add(seg, chain=ibc == BoundaryCondition.REPULSIVE)
         x = np.concatenate([seg[0] for seg in segments])
         z = np.concatenate([seg[1] for seg in segments])
-        if ibc != 1:
+        if ibc != BoundaryCondition.REPULSIVE:
             b.add((0.5 * (x[1:] + x[:-1]), 0.5 * (z[1:] + z[:-1]) - 0.5 * dz))
         return
     sx, sz = dx / ob.ndens, dz / ob.ndens
-    if ob.kind == 1:
+    if ob.kind == ObstacleKind.SOLID:
         ni, nk = solid_lattice(ob, dx, dz)
         i, k = np.meshgrid(np.arange(ni), np.arange(nk), indexing="ij")
         x, z = ob.x_min + i.ravel() * sx, ob.z_min + k.ravel() * sz
         keep = solid_keep(ob, x, z)
         b.add((x[keep], z[keep]))
         return
-    if ibc != 1 and abs(ob.slope_deg - 90.0) <= 1e-12:
+    if ibc != BoundaryCondition.REPULSIVE and abs(ob.slope_deg - 90.0) <= 1e-12:
         b.add(_lattice_border(ob, sx, sz))
         return
-    b.add(_polyline(_rect_corners(ob), sx, sz, closed=True), chain=ibc == 1, closed=True)
-    if ibc != 1:
+    b.add(
+        _polyline(_rect_corners(ob), sx, sz, closed=True),
+        chain=ibc == BoundaryCondition.REPULSIVE,
+        closed=True,
+    )
+    if ibc != BoundaryCondition.REPULSIVE:
         b.add(_polyline(_rect_corners(ob, 0.5 * sx, 0.5 * sz), sx, sz, closed=True))
 
 

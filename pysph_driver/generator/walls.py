@@ -35,6 +35,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..casefile.model import BoxGeometry, Wall
+from ..options import BoundaryCondition
 from .lattice import nint, tan_deg
 from .segments import Boundary
 
@@ -57,7 +58,7 @@ def box_walls(g: BoxGeometry, ibc: int, b: Boundary) -> None:
     periodic = g.periodic[0] == 1
     i_in = np.arange(1, n + 1) if periodic else np.arange(1, n)
     floor_in = (i_in * dx, i_in * dx * tanb)
-    if ibc == 1:
+    if ibc == BoundaryCondition.REPULSIVE:
         if not periodic:
             b.add(_column(0.0, k_left, dz), chain=True, reverse=True)
             b.add(_column(x_right, k_right, dz), chain=True)
@@ -80,8 +81,8 @@ def extra_wall(w: Wall, g: BoxGeometry, ibc: int, b: Boundary) -> None:
     z_floor = w.x_wall * tan_deg(g.beta_deg)
     k_in = np.arange(math.floor(z_floor / dz + 1e-9) + 1, nint(w.z_wall / dz) + 1)
     k_in = k_in[(k_in * dz > z_floor + 1e-9 * dz) & (k_in * dz <= w.z_wall * (1 + 1e-9))]
-    b.add(_column(w.x_wall, k_in, dz), chain=ibc == 1, reverse=True)
-    if ibc != 1:
+    b.add(_column(w.x_wall, k_in, dz), chain=ibc == BoundaryCondition.REPULSIVE, reverse=True)
+    if ibc != BoundaryCondition.REPULSIVE:
         k_out = np.arange(math.floor(z_floor / dz), nint(w.z_wall / dz) + 1)
         k_out = k_out[((k_out + 0.5) * dz > z_floor) & ((k_out + 0.5) * dz <= w.z_wall * (1 + 1e-9))]
         b.add(_column(w.x_wall + 0.5 * g.dx, k_out, dz, 0.5))

@@ -28,6 +28,7 @@ from numpy.typing import NDArray
 from ..casefile.model import Case, Wavemaker
 from ..errors import CaseFileError
 from ..legacy import objects as legacy
+from ..options import BoundaryCondition, PaddleType
 from .lattice import nint, single
 from .segments import Boundary
 
@@ -45,7 +46,7 @@ class Paddle:
         """Initial x of the paddle at height ``z``."""
         zz = np.asarray(z, dtype=np.float64)
         s = self.spec
-        if s.paddle_type == 2:
+        if s.paddle_type == PaddleType.FLAP:
             zf = 1.0 + (zz - s.paddle_swl) / (s.paddle_swl + s.flap_length)
             return s.x_centre + 0.5 * self.stroke * zf
         return np.full(zz.shape, self.x_start, dtype=np.float64)
@@ -89,8 +90,14 @@ def first_table_x(case: Case, spec: Wavemaker) -> float:
 
 def make_paddle(case: Case, spec: Wavemaker) -> Paddle:
     """The initial paddle shape of one wavemaker."""
-    stroke = 0.0 if spec.paddle_type == 1 else spec.components[-1].amplitude if spec.components else 0.0
-    x0 = first_table_x(case, spec) if spec.paddle_type == 3 else spec.x_centre
+    stroke = (
+        0.0
+        if spec.paddle_type == PaddleType.PISTON
+        else spec.components[-1].amplitude
+        if spec.components
+        else 0.0
+    )
+    x0 = first_table_x(case, spec) if spec.paddle_type == PaddleType.TABLE else spec.x_centre
     return Paddle(spec, x0, stroke)
 
 
@@ -98,7 +105,7 @@ def paddle_particles(p: Paddle, ibc: int, dx: float, dz: float, b: Boundary) -> 
     """Append the paddle BPs to ``b``; return the 0-based index range."""
     s = p.spec
     k_lo, k_hi = nint(s.z_min / dz), nint(s.z_max / dz)
-    if ibc == 1:
+    if ibc == BoundaryCondition.REPULSIVE:
         z = np.arange(k_lo, k_hi + 1) * dz
         return b.add((p.x_at(z), z), chain=True, reverse=True)
     k = np.arange(k_lo, k_hi + 1)
@@ -116,15 +123,17 @@ def legacy_wavemaker(p: Paddle | None, first: int, last: int) -> legacy.Wavemake
     s = p.spec
     f = lambda v: float(single(v))  # noqa: E731 - single-precision REALs in SPHysics
     comps = tuple(
-        legacy.WaveComponent(f(c.amplitude if s.paddle_type == 1 else 0.0), f(c.period), f(c.phase),
-                             f(c.twinitial))
+        legacy.WaveComponent(f(c.amplitude if s.paddle_type == PaddleType.PISTON else 0.0), f(c.period),
+                             f(c.phase), f(c.twinitial))
         for c in s.components
     )  # fmt: skip
     # A piston's file stroke is 2 A (the last frequency's), X_PaddleStart = A, as in the
     # original's BCC beach inputs; the solver reads neither for a piston.
-    stroke = 2.0 * s.components[-1].amplitude if s.paddle_type == 1 and s.components else p.stroke
+    stroke = (
+        2.0 * s.components[-1].amplitude if s.paddle_type == PaddleType.PISTON and s.components else p.stroke
+    )
     return legacy.Wavemaker(
         1, s.paddle_type, first, last, f(s.x_centre), f(0.5 * stroke), f(s.paddle_swl),
         f(s.flap_length), f(stroke), f(s.twavemaker),
-        s.filename if s.paddle_type == 3 else legacy.NO_PADDLE_FILE, comps,
+        s.filename if s.paddle_type == PaddleType.TABLE else legacy.NO_PADDLE_FILE, comps,
     )  # fmt: skip

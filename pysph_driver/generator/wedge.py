@@ -30,6 +30,7 @@ from numpy.typing import NDArray
 
 from ..casefile.model import BeachGeometry, Case, Wedge
 from ..legacy import objects as legacy
+from ..options import BoundaryCondition
 from .beach import flat_end
 from .lattice import fint, single, tan_deg
 from .segments import Boundary
@@ -103,7 +104,7 @@ def wedge_particles(p: PlacedWedge, ibc: int, b: Boundary) -> tuple[int, int]:
     """Append the wedge BPs (front face, then top) to ``b``; return the 0-based range."""
     xf, zf, xt, zt = p.faces()
     start = b.count
-    if ibc == 1:
+    if ibc == BoundaryCondition.REPULSIVE:
         b.add((xf, zf), chain=True)
         first, _ = b.add((xt, zt), chain=True)
         if b.minus:  # (a CountingBoundary keeps no pointers)
