@@ -4,8 +4,10 @@
 !> the prescribed motion, sph_api_data the configuration, fields and
 !> utilities. Every routine that can fail ends with (ierr, errmsg); ierr codes
 !> are in sph_kinds. The f90wrap wrapper turns a non-zero ierr into
-!> RuntimeError(errmsg); instability messages start with "numerical
-!> instability:" and leave the time, step and particle in the status.
+!> RuntimeError("ierr=<code>: " // errmsg) (fortran/run_f90wrap.py), and
+!> Python picks the exception class by the code (errors.FORTRAN_ERRORS);
+!> instability messages start with "numerical instability:" and leave the
+!> time, step and particle in the status.
 module sph_api
   use sph_kinds, only: wp, err_ok, err_setup
   use sph_step, only: place_boundaries

@@ -204,3 +204,20 @@ class NumericalInstability(SolverError):
 
     def __reduce__(self) -> tuple[type, tuple[object, ...]]:
         return type(self), (self.args[0], self.time, self.step, self.particle, self.code)
+
+
+class CapacityError(SolverError):
+    """An internal size limit of the solver was exceeded (``err_capacity``)."""
+
+    def __init__(self, message: str, code: int = 3) -> None:
+        super().__init__(message, code)
+
+
+FORTRAN_ERRORS: dict[int, type[SolverError]] = {
+    1: SolverError,
+    2: NumericalInstability,
+    3: CapacityError,
+}
+"""The exception class of each non-zero ``ierr`` of the Fortran kernel (``err_setup``,
+``err_instability``, ``err_capacity`` in ``sph_kinds``; ``tests/test_options.py`` checks the
+codes). A code not listed is a `SolverError` that keeps its code."""

@@ -11,6 +11,7 @@ process.
 from __future__ import annotations
 
 import os
+import re
 from dataclasses import asdict, dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -18,7 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .constants import G
-from .errors import NumericalInstability, SolverError
+from .errors import FORTRAN_ERRORS, NumericalInstability, SolverError
 from .options import PaddleType, Riemann
 from .particles import COLUMNS, ParticleSet
 
@@ -211,29 +212,55 @@ def _status(handle: int) -> tuple[NDArray[np.float64], NDArray[np.int32]]:
     return r, i
 
 
+_CODED = re.compile(r"ierr=(\d+): ?(.*)", re.DOTALL)
+"""A kernel error message as the wrapper raises it (``fortran/run_f90wrap.py``, ERROR_PREFIX)."""
+
+
+def _fortran_error(text: str) -> tuple[int, str]:
+    """``(ierr, errmsg)`` of a wrapper's ``RuntimeError`` text; an untagged text is code 1."""
+    match = _CODED.match(text)
+    if match is None:  # raised by f90wrap itself (argument conversion), not by the kernel
+        return 1, text
+    return int(match[1]), match[2].strip()
+
+
+def _raise(code: int, message: str, args: tuple[Any, ...]) -> None:
+    """Raise the exception of kernel error ``code`` (`errors.FORTRAN_ERRORS`)."""
+    cls = FORTRAN_ERRORS.get(code, SolverError)
+    if cls is NumericalInstability and args and isinstance(args[0], int):
+        r, i = _status(args[0])
+        particle = int(i[5])
+        raise NumericalInstability(
+            f"{message} (t = {r[6]:.6g} s, step {int(i[4])}"
+            + (f", particle {particle})" if particle else ")"),
+            time=float(r[6]),
+            step=int(i[4]),
+            particle=particle,
+            code=code,
+        ) from None
+    if cls is NumericalInstability or cls is SolverError:  # no instance to read the time from
+        raise SolverError(message, code) from None
+    raise cls(message) from None
+
+
 def _call(func, *args):  # noqa: ANN001, ANN202 - thin wrapper over generated code
     """Call a wrapped Fortran routine and translate its error into an exception.
 
-    The first argument of every instance routine is its handle; the time, step
-    and particle of an instability are read from that instance.
+    The class is chosen by the error code (``ierr``), never by the message. The first argument
+    of every instance routine is its handle; the time, step and particle of an instability are
+    read from that instance.
     """
     try:
         result = func(*args)
     except RuntimeError as exc:
-        message = str(exc).strip()
-        if message.startswith("numerical instability") and args and isinstance(args[0], int):
-            r, i = _status(args[0])
-            particle = int(i[5])
-            raise NumericalInstability(
-                f"{message} (t = {r[6]:.6g} s, step {int(i[4])}"
-                + (f", particle {particle})" if particle else ")"),
-                time=float(r[6]),
-                step=int(i[4]),
-                particle=particle,
-            ) from None
-        raise SolverError(message) from None
+        code, message = _fortran_error(str(exc).strip())
+        _raise(code, message, args)
     # The generated extension also returns the (ierr, errmsg) outputs.
     if isinstance(result, tuple) and len(result) >= 2 and isinstance(result[-1], bytes | str):
+        ierr, errmsg = result[-2], result[-1]
+        if int(ierr) != 0:
+            text = errmsg.decode("ascii", "replace") if isinstance(errmsg, bytes) else errmsg
+            _raise(int(ierr), text.strip(), args)
         result = result[:-2]
         return result[0] if len(result) == 1 else (result or None)
     return result

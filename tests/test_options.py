@@ -2,20 +2,23 @@
 
 The Fortran codes are the ``integer, parameter`` tables of fortran/*.f90 (read from the
 sources, which are part of the repository) and the error codes of ``sph_kinds`` (read through
-the compiled API); the configuration component of each option is looked up in the kernel's
-name table (``sph_fields::config_int_names``). Exact integer equality: no tolerance applies.
+the compiled API, against `pysph_driver.errors.FORTRAN_ERRORS`, the table that picks the
+exception class of a kernel error by its code); the configuration component of each option
+is looked up in the kernel's name table (``sph_fields::config_int_names``). Exact integer
+equality: no tolerance applies.
 """
 
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
 
 from pysph_driver import library
 from pysph_driver.constants import G
-from pysph_driver.errors import SolverError
+from pysph_driver.errors import FORTRAN_ERRORS, CapacityError, NumericalInstability, SolverError
 from pysph_driver.options import (
     BoundaryCondition,
     DensityFilter,
@@ -80,14 +83,61 @@ def test_the_fortran_default_of_each_option_is_a_member() -> None:
 
 def test_error_codes_match_sph_kinds() -> None:
     kinds = library._wrap.sph_kinds
-    assert {
+    fortran = {
         name: int(getattr(kinds, f"get_err_{name}")()) for name in ("ok", "setup", "instability", "capacity")
-    } == {
-        "ok": 0,
-        "setup": SolverError("x").code,
-        "instability": 2,
-        "capacity": 3,
     }
+    assert fortran["ok"] == 0
+    assert FORTRAN_ERRORS == {
+        fortran["setup"]: SolverError,
+        fortran["instability"]: NumericalInstability,
+        fortran["capacity"]: CapacityError,
+    }
+
+
+def _raising(text: str) -> Callable[..., object]:
+    def func(*args: object) -> object:
+        raise RuntimeError(text)
+
+    return func
+
+
+@pytest.mark.parametrize(
+    ("text", "cls", "code", "message"),
+    [
+        ("ierr=3: particle capacity exceeded", CapacityError, 3, "particle capacity exceeded"),
+        (
+            "ierr=1: numerical instability: not by its text",
+            SolverError,
+            1,
+            "numerical instability: not by its text",
+        ),
+        ("ierr=2: no handle to read the time from", SolverError, 2, "no handle to read the time from"),
+        ("ierr=7: a code without a class", SolverError, 7, "a code without a class"),
+        ("an untagged f90wrap error", SolverError, 1, "an untagged f90wrap error"),
+    ],
+)
+def test_the_exception_class_is_chosen_by_the_error_code(
+    text: str, cls: type, code: int, message: str
+) -> None:
+    with pytest.raises(SolverError) as info:
+        library._call(_raising(text))
+    assert type(info.value) is cls and info.value.code == code and str(info.value) == message
+
+
+def test_a_returned_error_code_is_not_dropped() -> None:
+    with pytest.raises(CapacityError, match="^full$"):
+        library._call(lambda: (5, 3, b"full   "))
+    assert library._call(lambda: (5, 0, b"")) == 5
+
+
+def test_a_kernel_error_arrives_with_its_code() -> None:
+    handle = int(library._api.api_create())
+    try:
+        with pytest.raises(SolverError, match="^unknown integer configuration component code 999$") as info:
+            library._call(library._data.set_config_int, handle, 999, 1)
+        assert type(info.value) is SolverError and info.value.code == 1
+    finally:
+        library._api.api_destroy(handle)
 
 
 def test_gravity_is_the_kernel_default() -> None:
