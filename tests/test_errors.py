@@ -7,6 +7,7 @@ import pickle
 import pytest
 
 from pysph_driver.errors import (
+    CapacityError,
     CaseFileError,
     LegacyFormatError,
     NumericalInstability,
@@ -20,6 +21,7 @@ ERRORS = [
     LegacyFormatError("PART_0001", 12, "7 values expected, found 6"),
     SolverError("time step dt must be positive", 3),
     NumericalInstability("numerical instability: NaN", 0.25, 120, 17),
+    CapacityError("the neighbour list exceeds its size limit"),
 ]
 
 
