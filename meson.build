@@ -1,5 +1,5 @@
 project('sphdrive', 'c', 'fortran',
-  version: '0.1.0',
+  version: '0.1.0',   # the package version, the only place it is written (pyproject: dynamic)
   license: 'GPL-3.0-or-later',
   meson_version: '>=1.4',
   default_options: ['buildtype=release', 'warning_level=1', 'b_lto=true'])

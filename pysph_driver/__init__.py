@@ -7,9 +7,12 @@ gauges indexed by name).
 
 from __future__ import annotations
 
+from importlib.metadata import version as _dist_version
 from typing import Any
 
-__version__ = "0.1.0"
+__version__ = _dist_version("sphdrive")
+"""The installed version; written only in meson.build's ``project()`` (pyproject.toml's
+version is dynamic: meson-python takes it from there)."""
 
 __all__ = ["__version__", "open_gauges"]
 

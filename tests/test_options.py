@@ -1,5 +1,7 @@
 """The Python option enumerations and constants against the Fortran kernel's tables.
 
+And the version: written only in meson.build (pyproject.toml's is dynamic).
+
 The Fortran codes are the ``integer, parameter`` tables of fortran/*.f90 (read from the
 sources, which are part of the repository) and the error codes of ``sph_kinds`` (read through
 the compiled API, against `pysph_driver.errors.FORTRAN_ERRORS`, the table that picks the
@@ -16,6 +18,7 @@ from pathlib import Path
 
 import pytest
 
+import pysph_driver
 from pysph_driver import library
 from pysph_driver.constants import G
 from pysph_driver.errors import FORTRAN_ERRORS, CapacityError, NumericalInstability, SolverError
@@ -151,3 +154,14 @@ def test_enum_members_compare_equal_to_their_codes_and_carry_labels() -> None:
     )
     assert Kernel.CUBIC.label == "cubic spline"
     assert label(Kernel, 4) == "4" and label(Riemann, 1) == "conservative (Vila)"
+
+
+def test_the_version_is_written_once_in_meson_build() -> None:
+    root = FORTRAN.parent
+    meson = re.search(r"project\([^)]*?version:\s*'([^']+)'", (root / "meson.build").read_text(), re.DOTALL)
+    assert meson is not None
+    # the [project] table (up to the next table); tomllib would need Python 3.11
+    project = (root / "pyproject.toml").read_text().split("[project]\n", 1)[1].split("\n[", 1)[0]
+    assert re.search(r"^version\s*=", project, re.MULTILINE) is None
+    assert re.search(r'^dynamic\s*=\s*\[[^]]*"version"', project, re.MULTILINE) is not None
+    assert pysph_driver.__version__ == meson[1]
