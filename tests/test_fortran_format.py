@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 import pytest
@@ -112,13 +111,16 @@ def test_format_e_parse_roundtrip(x: float) -> None:
     assert format_e(y) == text
 
 
-def test_format_e_fast() -> None:
+def test_format_e_large_table() -> None:
+    # A PART-sized table: 113 characters per row (7 x 16 + newline), every row the scalar
+    # formatting of its values. (Its speed shows in the benchmarks' Python share, not here:
+    # no timing assertions in tests.)
     table = np.random.default_rng(1).normal(size=(20_000, 7)) * 1e3
-    start = time.perf_counter()
     text = format_e(table)
-    elapsed = time.perf_counter() - start
     assert len(text) == 20_000 * 113
-    assert elapsed < 0.5, f"format_e took {elapsed:.3f} s for 20000x7"
+    rows = text.splitlines()
+    for k in (0, 9_999, 19_999):
+        assert rows[k] == "".join(format_e(np.array([[v]])).rstrip("\n") for v in table[k])
 
 
 def test_format_es() -> None:
