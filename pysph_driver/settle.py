@@ -26,7 +26,8 @@ from .legacy.indat import Indat
 from .library import Solver, SolverConfig, get_num_threads
 from .particles import ParticleSet
 from .progress import Progress
-from .solve import KernelThread, RunSetup, StopSignals
+from .run_threads import KernelThread, StopSignals
+from .solve import RunSetup
 
 __all__ = ["settle"]
 

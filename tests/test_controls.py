@@ -284,7 +284,7 @@ def test_the_output_writer_lets_two_tasks_wait() -> None:
     import threading
     import time
 
-    from pysph_driver.solve import OutputWriter
+    from pysph_driver.run_threads import OutputWriter
 
     writer = OutputWriter()
     release, order = threading.Event(), []
