@@ -24,7 +24,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from .library import Solver, _call, _data, _names
+from .kernel_api import _call, _data, _names
+from .library import Solver
 
 #: The terms, in the kernel's order (``sph_budget::budget_term_names``).
 TERMS: tuple[str, ...] = tuple(_names(5))
