@@ -289,14 +289,18 @@ def solve(
     # not on the gauge clock: record k of the clock is record k + 1 of the files.
     initial_records = 1 if recorder is not None else 0
     gauge_last: list[float | None] = [None]  # time of the last gauge record (main thread)
+
+    def gauge_recorded(t: float) -> None:  # a record submitted to the gauge files at time t
+        summary.gauge_records += 1
+        gauge_last[0] = t
+
     if recorder is not None and resume is None:
 
         def record_initial(gauges: GaugeRecorder = recorder, t: float = solver.time) -> None:
             gauges.record(t, particles, "IPART" if legacy is None else "RESTART")
 
         writer.add(record_initial)
-        summary.gauge_records += 1
-        gauge_last[0] = solver.time
+        gauge_recorded(solver.time)
     writer.flush()
     stop = StopSignals(solver.request_stop)
     wall0 = _time.perf_counter()
@@ -346,8 +350,7 @@ def solve(
         # It comes after the final checkpoint, which does not count it: a resumed run replaces it.
         final_gauges = final and recorder is not None and gauge_last[0] != time_now
         if final_gauges:
-            summary.gauge_records += 1
-            gauge_last[0] = time_now
+            gauge_recorded(time_now)
 
         def write() -> None:
             vort_name = [f"VORT_{ngrab:04d}"] if vort is not None else []
@@ -374,8 +377,7 @@ def solve(
     def record_gauges(frame: ParticleSet, output: str = "") -> None:
         # ``output``: the PART file of the same step, if any (the gauge files' ``output`` label).
         time_now = solver.time
-        summary.gauge_records += 1
-        gauge_last[0] = time_now
+        gauge_recorded(time_now)
         progress_record = progress_update()
 
         def write() -> None:
