@@ -86,7 +86,11 @@ def write_case_directory(generated: Generated, out_dir: PathLike) -> list[Path]:
 
 
 def generate_case_directory(
-    case_file: PathLike, out_dir: PathLike, overwrite: bool = False, max_particles: int | None = None
+    case_file: PathLike,
+    out_dir: PathLike,
+    overwrite: bool = False,
+    max_particles: int | None = None,
+    sphysics_compat: bool = False,
 ) -> Generated:
     """Parse, validate and generate ``case_file``, and write the case directory ``out_dir``.
 
@@ -94,7 +98,8 @@ def generate_case_directory(
     ``overwrite`` follows `pysph_driver.rundir.prepare_output_dir`: only files
     sphdrive wrote are removed, and a directory that holds anything else, the
     current directory or the case file is refused. The files written are
-    listed in the directory's manifest.
+    listed in the directory's manifest. ``sphysics_compat`` builds the original's
+    defective solitary wave (`pysph_driver.generator.generate_all`).
 
     Raises
     ------
@@ -107,7 +112,7 @@ def generate_case_directory(
 
     case = parse_case_file(case_file)
     check_case_size(case, max_particles)
-    generated = generate_all(case)
+    generated = generate_all(case, sphysics_compat=sphysics_compat)
     protect = [Path(case_file)] + ([Path(generated.paddle_file)] if generated.paddle_file else [])
     out = prepare_output_dir(Path(out_dir), overwrite, protect=protect)
     Manifest(out).add(write_case_directory(generated, out))

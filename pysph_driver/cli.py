@@ -92,7 +92,11 @@ def _generate(args: argparse.Namespace) -> int:
     from .case_dir import generate_case_directory
 
     generated = generate_case_directory(
-        args.case, args.output, overwrite=args.overwrite, max_particles=args.max_particles
+        args.case,
+        args.output,
+        overwrite=args.overwrite,
+        max_particles=args.max_particles,
+        sphysics_compat=args.sphysics_compat,
     )
     p = generated.particles
     print(f"wrote {args.output}: {p.np} particles ({p.nb} boundary, {p.n_fluid} fluid)")

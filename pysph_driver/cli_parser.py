@@ -111,6 +111,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="replace the files of an earlier generate/run in DIR (as for run --overwrite)",
     )
     _size_option(gen)
+    _compat_option(gen)
 
     solve = sub.add_parser(
         "solve",

@@ -265,6 +265,11 @@ def _fluid(
         count, ok = count_fill(lat, monotone, local, partner)
         total += count
         exact &= ok
+    if isinstance(g, BeachGeometry) and g.solitary_wave is not None:
+        from .generator.solitary import count_wave
+
+        fills = _fills(g)
+        total += count_wave(g.solitary_wave, g, n.lattice, fills[-1][0].z_max if fills else n.h_SWL)
     return total, exact, "" if exact else "the fluid cleared by a large body or wedge sampled"
 
 

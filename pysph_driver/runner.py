@@ -403,7 +403,7 @@ def run_case(
     with held_warnings() as early:
         for text in case_warnings(case, estimate):
             warnings.warn(text, SphdriveWarning, stacklevel=2)
-        generated = generate_all(case)
+        generated = generate_all(case, sphysics_compat=sphysics_compat)
         gauges_path = Path(gauges) if gauges is not None else default_gauges(case_file)
         if gauges_path is not None and not gauges_path.is_file():
             what = "is not a regular file" if gauges_path.exists() else "no such gauge file"

@@ -225,18 +225,13 @@ def test_dynamic_beach_two_layers() -> None:
     assert p.z[: p.nbf].min() == pytest.approx(-0.005)
 
 
-def test_second_wavemaker_and_solitary_wave_are_refused() -> None:
+def test_second_wavemaker_is_refused() -> None:
     lines = _case3_text()
     i = next(k for k, ln in enumerate(lines) if "another wavemaker" in ln)
     second = ["1", "1", "0.5", "0.0,0.3", "0", "1", "0.05", "1.4", "0", "0", "0"]
     text = "\n".join(lines[:i] + second + lines[i + 1 :]) + "\n"
     with pytest.raises(UnsupportedOptionError, match=r"second wavemaker .*\(w2.txt:\d+\)"):
         generate_all(parse_case_text(text, "w2.txt"))
-    j = next(k for k, ln in enumerate(lines) if "solitary wave" in ln)
-    wave = ["1", "0, 1", "0, 0", "0", "0.15", "0.02", "0.5"]
-    text = "\n".join(lines[:j] + wave + lines[j + 1 :]) + "\n"
-    with pytest.raises(UnsupportedOptionError, match=r"solitary wave .*broken.*\(sw.txt:" + str(j + 1)):
-        generate_all(parse_case_text(text, "sw.txt"))
 
 
 def test_missing_paddle_file(tmp_path: Path) -> None:

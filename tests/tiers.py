@@ -70,6 +70,8 @@ TIERS: dict[str, str] = {
     "test_fortran_format": "io",
     "test_generator": "io",
     "test_generator_beach": "io",
+    "test_solitary_wave": "io",
+    "test_solitary_wave_physics": "physics",
     "test_legacy_io": "io",
     "test_legacy_objects": "io",
     "test_legacy_restart": "io",

@@ -22,7 +22,7 @@ from ..options import (
     Riemann,
     Viscosity,
 )
-from .model import BeachGeometry, BoxGeometry, Case, Fill, Obstacle, Trapezoid, Wavemaker
+from .model import BeachGeometry, BoxGeometry, Case, Fill, Obstacle, SolitaryWave, Trapezoid, Wavemaker
 from .render import _fmt
 
 MIN_SOUND_COEF = 10.0
@@ -227,7 +227,31 @@ def _fills(c: _Checker, g: BoxGeometry | BeachGeometry) -> list[Fill]:
             if f is not None:
                 _fill(c, f"geometry.fill_{name}.", f, g.vlx, g.vlz)
                 fills.append(f)
+        if g.solitary_wave is not None:
+            _solitary_wave(c, g.solitary_wave, g.vlx, fills)
     return fills
+
+
+MCCOWAN_LIMIT = 0.78
+"""Largest amplitude over depth of a solitary wave (McCowan 1894; Dean & Dalrymple 1991, §4.9)."""
+
+
+def _solitary_wave(c: _Checker, s: SolitaryWave, vlx: float, fills: list[Fill]) -> None:
+    key = "geometry.solitary_wave."
+    _inside(c, key + "XXmin", "solitary wave XXmin, XXmax", s.x_min, s.x_max, 0.0, vlx)
+    c.positive(key + "D", s.depth, "water depth under the solitary wave")
+    c.positive(key + "A", s.amplitude, "solitary wave amplitude")
+    if s.amplitude > MCCOWAN_LIMIT * s.depth:
+        raise c.fail(key + "A", f"A (amplitude) at most {MCCOWAN_LIMIT} D = {_fmt(MCCOWAN_LIMIT * s.depth)}",
+                     s.amplitude)  # fmt: skip
+    if s.amplitude > 0.3 * s.depth:
+        c.warn(key + "A", f"solitary wave A/D = {s.amplitude / s.depth:.2g}: the first-order profile "
+                          "is inaccurate above about 0.3")  # fmt: skip
+    if fills:
+        level = max(f.z_max for f in fills)
+        if abs(level - s.depth) > 1e-6 * max(level, 1.0):
+            c.warn(key + "D", f"solitary wave depth D = {_fmt(s.depth)} m differs from the fills' top "
+                              f"{_fmt(level)} m (the still-water level the wave rides on)")  # fmt: skip
 
 
 def _sound_speed(c: _Checker, fills: list[Fill]) -> None:

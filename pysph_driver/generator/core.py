@@ -35,6 +35,7 @@ from .normals import compute_normals
 from .objects import legacy_obstacles, obstacle_particles, trapezoid_keep
 from .result import Generated
 from .segments import Boundary
+from .solitary import wave_particles
 from .walls import box_walls, extra_wall
 from .wavemaker import legacy_wavemaker, make_paddle, paddle_file, paddle_particles
 from .wedge import initial_positions_text, legacy_tsunami, make_wedge, wedge_particles, wedge_table_beside
@@ -63,11 +64,6 @@ def generator_refusals(case: Case) -> list[UnsupportedOptionError]:
         found.append(UnsupportedOptionError(
             case.path, g.gates[1].line,
             "a second gate (the SPHysics v2.2 solver reads only the first gate; the others never move)",
-        ))  # fmt: skip
-    if isinstance(g, BeachGeometry) and g.solitary_wave is not None:
-        found.append(UnsupportedOptionError(
-            case.path, g.solitary_wave.line,
-            "the solitary wave (i_wave = 1) is broken in SPHysics v2.2 (it uses h before h is set)",
         ))  # fmt: skip
     return found
 
@@ -121,7 +117,7 @@ def _fills(g: BoxGeometry | BeachGeometry) -> list[tuple[Fill, float]]:
     return [(f, beta) for f, beta in pairs if f is not None]
 
 
-def generate_all(case: Case, *, legacy_precision: bool = True) -> Generated:
+def generate_all(case: Case, *, legacy_precision: bool = True, sphysics_compat: bool = False) -> Generated:
     """Generate the particles, INDAT and every object file of a case, as SPHYSICSgen2D does.
 
     Parameters
@@ -136,7 +132,7 @@ def generate_all(case: Case, *, legacy_precision: bool = True) -> Generated:
     ------
     UnsupportedOptionError
         External geometry, the ideal-gas EoS, Z-periodicity,
-        and the options SPHysics v2.2 mishandles (a second wavemaker or gate, the solitary wave).
+        and the options SPHysics v2.2 mishandles (a second wavemaker or gate).
     CaseFileError
         For an invalid case, a missing paddle file, or particles on top of others.
     """
@@ -227,6 +223,14 @@ def generate_all(case: Case, *, legacy_precision: bool = True) -> Generated:
         for lst, a in zip((xs, zs, us, ws, rhos, ps), extra, strict=True):
             lst.append(a)
         owners.append((sum(len(a) for a in xs), case.line_of("geometry.initial")))
+    if isinstance(g, BeachGeometry) and g.solitary_wave is not None:
+        wave = wave_particles(
+            g.solitary_wave, g, lattice=n.lattice, b=b, zz_max=fills[-1][0].z_max if fills else n.h_SWL,
+            legacy_precision=legacy_precision, sphysics_compat=sphysics_compat,
+        )  # fmt: skip
+        for lst, a in zip((xs, zs, us, ws, rhos, ps), wave, strict=True):
+            lst.append(a)
+        owners.append((sum(len(a) for a in xs), g.solitary_wave.line))
     x, z, u, w, rho, p = (np.concatenate(a) for a in (xs, zs, us, ws, rhos, ps))
     vnorm = 1.0 if n.lattice == Lattice.SC else 0.5
     mass = np.concatenate([b_mass, masses(rho[nb:], vnorm, dx, dz, legacy_precision)])

@@ -37,7 +37,11 @@ def tait_b(coef: float, h_swl: float) -> float:
 
 
 def hydrostatic(
-    z: NDArray[np.float64], z_top: float, b: float, legacy_precision: bool = True, boundary: bool = False
+    z: NDArray[np.float64],
+    z_top: float | NDArray[np.float64],
+    b: float,
+    legacy_precision: bool = True,
+    boundary: bool = False,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Initial density and pressure under a free surface at ``z_top`` (docs/spec/formats.md §IPART).
 
@@ -48,7 +52,7 @@ def hydrostatic(
     z
         Particle heights [m].
     z_top
-        Free-surface height Zt [m].
+        Free-surface height Zt [m], one for all or one per particle.
     b
         Tait coefficient B [Pa].
     legacy_precision
