@@ -65,6 +65,29 @@ def test_reproduces_reference_part_files(name: str, legacy_dir: Path, tmp_path: 
 
 
 @pytest.mark.slow
+def test_case1_output_times_match_the_original_under_compat(legacy_dir: Path, tmp_path: Path) -> None:
+    """The PART times (DT rows) of Case1 (predictor-corrector, variable dt): the original adds the
+    *next* step's dt to its clock (docs/spec/clocks.md §loop), so its labels run ahead of the
+    integrated time by dt_{n+1} - dt_1, about 7e-5 s here for the same states. Under compat sphdrive's
+    labels (two PART files and EPART) are the original's within 5e-6 s (its single-precision clock
+    and dt: measured 0.3-1.4e-6 s). Without compat they are the integrated time: 7e-5 s behind, or
+    (PART_0002, whose step is chosen by that clock) one step later, 1.0e-4 s ahead."""
+    ref = legacy_dir / "case1_dambreak"
+    t_ref = read_dt(ref / "DT").time
+    times = {}
+    for compat in (False, True):
+        run = tmp_path / str(compat)
+        run.mkdir()
+        for f in INPUTS:
+            if (ref / f).exists():
+                shutil.copy(ref / f, run / f)
+        solve_directory(run, progress=False, sphysics_compat=compat)  # INDAT's tmax, as the original
+        times[compat] = read_dt(run / "DT").time
+    np.testing.assert_allclose(times[True], t_ref, rtol=0, atol=5e-6)
+    assert np.all(np.abs(t_ref - times[False]) > 5e-5)
+
+
+@pytest.mark.slow
 def test_case7_riemann_paddle_reproduces_part_and_epart(legacy_dir: Path, tmp_path: Path) -> None:
     # Case7: conservative Riemann solver (Vila) with MUSCL (beta_lim = 1.3), symplectic,
     # cubic kernel, laminar viscosity, repulsive walls, the prescribed paddle of
