@@ -181,6 +181,12 @@ def _plot(args: argparse.Namespace) -> int:
     return 0
 
 
+def _sweep(args: argparse.Namespace) -> int:
+    from .cli_sweep import sweep_command
+
+    return sweep_command(args)
+
+
 COMMANDS = {
     "run": _run,
     "check": _check,
@@ -189,6 +195,7 @@ COMMANDS = {
     "convert": _convert,
     "analyze": _analyze,
     "plot": _plot,
+    "sweep": _sweep,
 }
 
 

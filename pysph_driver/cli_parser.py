@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 
 from . import __version__
+from .cli_sweep import add_sweep_parser
 from .errors import EXIT_CODES, InputPathError
 
 __all__ = ["UsageError", "build_parser"]
@@ -246,6 +247,7 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="NAME",
         help="gauge to show (repeatable; default: the paper's)",
     )
+    add_sweep_parser(sub)
     return parser
 
 

@@ -20,6 +20,7 @@ EXIT_CODES: dict[int, str] = {
     6: "numerical instability (blow-up); the outputs written so far are valid",
     7: "analysis or plot inputs that cannot be used as asked",
     8: "the case is larger than the particle or memory limit (see --max-particles)",
+    9: "a sweep finished, but some of its runs failed (each recorded in sweep.json and the summary)",
     70: "internal error: a bug in sphdrive, please report it",
     130: "interrupted (SIGINT, Ctrl-C); a final consistent state was written",
     141: "broken pipe (the reader of the output went away)",
