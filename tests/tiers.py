@@ -46,6 +46,7 @@ TIERS: dict[str, str] = {
     "test_input_checks": "unit",
     "test_kernel": "unit",
     "test_suite_rules": "unit",
+    "test_sweep_spec": "unit",
     # physics
     "test_boundaries": "physics",
     "test_conservation": "physics",
@@ -77,6 +78,8 @@ TIERS: dict[str, str] = {
     "test_output_safety": "io",
     "test_plots": "io",
     "test_readme": "io",
+    "test_sweep": "io",
+    "test_sweep_dask": "io",
     "test_spec_citations": "unit",
     "checked/check_fpe_traps": "unit",  # run by .ci/run_checked only
     "test_controls": "io",

@@ -214,7 +214,7 @@ def _path(spec: SweepSpec, base: Path, key: str, value: object) -> Path:
     path = path if path.is_absolute() else base / path
     if not path.is_file():
         raise spec.error("", key, f"{key}: an existing file", value)
-    return path
+    return path.resolve()
 
 
 def parse_sweep_text(text: str, filename: str | Path = "<sweep>") -> SweepSpec:

@@ -183,8 +183,9 @@ def create_sweep(directory: Path | str, spec: SweepSpec, runs: list[SweepRun]) -
     (directory / INPUTS).mkdir()
     states = [_write_inputs(directory, run, spec.gauges) for run in runs]
     options = {f.name: getattr(spec.options, f.name) for f in fields(spec.options)}
+    source = spec.path if spec.path == "<sweep>" else str(Path(spec.path).resolve())
     state = SweepState(
-        directory, spec.path, options, spec.t_start, states, dict(spec.cluster), spec.line_of("cluster")
+        directory, source, options, spec.t_start, states, dict(spec.cluster), spec.line_of("cluster")
     )
     state.write()
     return state

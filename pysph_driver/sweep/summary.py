@@ -8,7 +8,9 @@ gauges) per gauge, over ``t >= t_start``:
 - ``eta_max``, ``eta_min``: the highest and lowest free-surface elevation [m];
 - ``eta_range``: their difference [m], the wave height of a regular wave train once
   the window holds whole waves only (a run still starting up gives less);
-- ``eta_mean``: the mean elevation (set-up / set-down) [m].
+- ``eta_mean``: the mean elevation (set-up / set-down) [m];
+- ``H_mean``, ``H_rms``, ``T_mean``, ``n_waves``: the zero-upcrossing wave statistics of
+  `pysph_driver.analysis.waves.wave_statistics` (NaN, and 0 waves, before a whole wave).
 
 The NetCDF file has ``eta_*(run, gauge)`` over the union of the runs' gauges (NaN where
 a run has no such gauge); the CSV flattens them to ``eta_range_<gauge>`` columns.
@@ -35,25 +37,38 @@ __all__ = ["SUMMARY_CSV", "SUMMARY_NC", "gauge_statistics", "summary_rows", "wri
 SUMMARY_CSV = "summary.csv"
 SUMMARY_NC = "summary.nc"
 _RUN_FIELDS = ("np", "n_fluid", "steps", "sim_time", "wall_time_s", "particles_lost", "n_part_files")
-_STATS = ("eta_max", "eta_min", "eta_range", "eta_mean")
-_UNITS = {"sim_time": "s", "wall_time_s": "s", **{s: "m" for s in _STATS}}
+_STATS = ("eta_max", "eta_min", "eta_range", "eta_mean", "H_mean", "H_rms", "T_mean", "n_waves")
+_UNITS = {"sim_time": "s", "wall_time_s": "s", "T_mean": "s", **{s: "m" for s in _STATS[:6]}}
 
 
 def gauge_statistics(gauges_nc: Path, t_start: float = 0.0) -> dict[str, dict[str, float]]:
     """``{gauge: {eta_max, eta_min, eta_range, eta_mean}}`` of a run's ``gauges.nc`` (see module)."""
     from ..datasets import open_gauges
 
+    from ..analysis.waves import wave_statistics
+
     ds = open_gauges(gauges_nc)
-    window = ds.eta.where(ds.time >= t_start, drop=True)
+    keep = np.asarray(ds.time.values) >= t_start
+    t = np.asarray(ds.time.values, dtype=np.float64)[keep]
     out: dict[str, dict[str, float]] = {}
     for name in (str(g) for g in np.asarray(ds.gauge.values)):
-        eta = np.asarray(window.sel(gauge=name).values, dtype=np.float64)
-        eta = eta[np.isfinite(eta)]
-        if eta.size == 0:
-            out[name] = dict.fromkeys(_STATS, math.nan)
+        eta = np.asarray(ds.eta.sel(gauge=name).values, dtype=np.float64)[keep]
+        wet = eta[np.isfinite(eta)]
+        if wet.size == 0:
+            out[name] = dict.fromkeys(_STATS, math.nan) | {"n_waves": 0.0}
             continue
-        hi, lo = float(eta.max()), float(eta.min())
-        out[name] = {"eta_max": hi, "eta_min": lo, "eta_range": hi - lo, "eta_mean": float(eta.mean())}
+        hi, lo = float(wet.max()), float(wet.min())
+        waves = wave_statistics(t, eta[:, None])
+        out[name] = {
+            "eta_max": hi,
+            "eta_min": lo,
+            "eta_range": hi - lo,
+            "eta_mean": float(wet.mean()),
+            "H_mean": float(waves.H_mean[0]),
+            "H_rms": float(waves.H_rms[0]),
+            "T_mean": float(waves.T_mean[0]),
+            "n_waves": float(waves.n_waves[0]),
+        }
     return out
 
 
@@ -104,10 +119,11 @@ def write_summary(state: SweepState) -> tuple[Path, Path]:
         gauges += [g for g in per_gauge if g not in gauges]
     text = io.StringIO()
     writer = csv.writer(text, lineterminator="\n")
-    writer.writerow(columns + [f"{s}_{g}" for g in gauges for s in _STATS])
+    writer.writerow(columns[:-1] + [f"{s}_{g}" for g in gauges for s in _STATS] + ["error"])
     for row in rows:
         extra = [stats.get(row["run"], {}).get(g, {}).get(s, math.nan) for g in gauges for s in _STATS]
-        writer.writerow([_cell(row.get(c, "")) for c in columns] + [_cell(v) for v in extra])
+        cells = [_cell(row.get(c, "")) for c in columns[:-1]] + [_cell(v) for v in extra]
+        writer.writerow([*cells, row["error"]])
     directory = state.directory
     Manifest(directory).add([SUMMARY_CSV, SUMMARY_NC])
     csv_path = atomic_write_text(directory / SUMMARY_CSV, text.getvalue())
