@@ -43,9 +43,8 @@ _UNITS = {"sim_time": "s", "wall_time_s": "s", "T_mean": "s", **{s: "m" for s in
 
 def gauge_statistics(gauges_nc: Path, t_start: float = 0.0) -> dict[str, dict[str, float]]:
     """``{gauge: {eta_max, eta_min, eta_range, eta_mean}}`` of a run's ``gauges.nc`` (see module)."""
-    from ..datasets import open_gauges
-
     from ..analysis.waves import wave_statistics
+    from ..datasets import open_gauges
 
     ds = open_gauges(gauges_nc)
     keep = np.asarray(ds.time.values) >= t_start
