@@ -141,3 +141,21 @@ def test_key_lines_follow_tables_dotted_keys_and_multiline_arrays() -> None:
     lines = key_lines(text)
     assert lines[".case"] == 1 and lines["grid"] == 2 and lines["grid.dx"] == 3
     assert lines["grid.wavemaker.period"] == 7 and lines["grid.gate.x_wall"] == 9
+
+
+def test_the_example_sweep_files_expand() -> None:
+    example = REPO / "inputs" / "SF2005.sweep.toml"
+    runs = expand_runs(parse_sweep_text(example.read_text(), example))
+    assert len(runs) == 6 and runs[5].name == "0005-period2.42-amplitude0.1045"
+    assert {r.case.run.tmax for r in runs} == {25.0}
+    readme = (REPO / "README.md").read_text()
+    block = readme.split("```toml\n", 1)[1].split("```", 1)[0]  # the README's sweep file
+    spec = parse_sweep_text(block, REPO / "inputs" / "readme.toml")
+    names = [r.name for r in expand_runs(spec)]
+    assert names == [
+        "0000-period1.5-amplitude0.05-dx0.02",
+        "0001-period1.5-amplitude0.05-dx0.01",
+        "0002-period2.0-amplitude0.08-dx0.02",
+        "0003-period2.0-amplitude0.08-dx0.01",
+    ]
+    assert spec.options.part_files is False and spec.t_start == 10.0
