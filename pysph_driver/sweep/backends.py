@@ -3,9 +3,9 @@
 Every backend is a `concurrent.futures.Executor` to which the sweep submits
 `execute.execute_run` (Dask's ``Client.get_executor()`` is one), so all share one code path.
 
-- ``local`` (default): a `ProcessPoolExecutor` of ``workers`` processes (started with
-  *spawn*: no process forks a parent's OpenMP or Dask threads), each with
-  ``OMP_NUM_THREADS`` set to the threads of a run.
+- ``local`` (default): `local.LocalPool`, at most ``workers`` runs at once, each in a
+  new process with ``OMP_NUM_THREADS`` set to the threads of a run (a process that dies
+  fails its own run only).
 - ``dask``: a running Dask scheduler (``--scheduler tcp://host:8786``); start its workers
   with ``--nthreads 1`` and as many processes as runs that fit, e.g.
   ``dask worker tcp://host:8786 --nworkers 8 --nthreads 1``.
@@ -22,16 +22,16 @@ Dask and dask-jobqueue are the optional extra ``sphdrive[dask]``.
 
 from __future__ import annotations
 
-import multiprocessing
 import os
 from collections.abc import Iterator, Mapping
-from concurrent.futures import Executor, ProcessPoolExecutor
+from concurrent.futures import Executor
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any
 
 from ..errors import MissingDependencyError
 from .execute import worker_environment
+from .local import LocalPool
 from .spec import SweepSpecError
 
 __all__ = ["BACKENDS", "Backend", "available_cores", "jobqueue_cluster", "open_executor"]
@@ -132,12 +132,7 @@ def open_executor(backend: Backend, runs: int, threads: int) -> Iterator[Executo
     """An executor for ``runs`` runs of ``threads`` OpenMP threads each; closed on exit."""
     if backend.kind == "local":
         workers = backend.workers or max(1, min(runs, available_cores() // threads))
-        pool = ProcessPoolExecutor(
-            max_workers=workers,
-            mp_context=multiprocessing.get_context("spawn"),
-            initializer=worker_environment,
-            initargs=(threads,),
-        )
+        pool = LocalPool(workers, threads)
         try:
             yield pool
         finally:

@@ -14,11 +14,13 @@ from concurrent.futures import Future, as_completed
 from dataclasses import dataclass, replace
 from pathlib import Path
 
+from ..checkpoint import CHECKPOINT
 from ..errors import Interrupted
 from ..rundir import Manifest
 from ..runlog import RunLog
 from .backends import Backend, available_cores, open_executor
 from .execute import RunRecord, RunTask, execute_run
+from .local import LocalPool, WorkerDied
 from .params import expand_runs
 from .spec import SweepSpec, load_sweep
 from .state import RunState, SweepState, create_sweep, read_sweep
@@ -111,6 +113,7 @@ def _task(state: SweepState, run: RunState, threads: int) -> RunTask:
         run_dir=str(directory / run.name),
         threads=threads,
         overwrite=(directory / run.name).exists(),
+        resume=run.status in ("interrupted", "running") and (directory / run.name / CHECKPOINT).is_file(),
         options={k: v for k, v in state.options.items() if k != "threads"},
         gauges=str(directory / run.gauges) if run.gauges else None,
     )
@@ -122,8 +125,10 @@ def _record(run: RunState, record: RunRecord) -> None:
 
 
 def _lost(run: RunState, exc: BaseException) -> RunRecord:
-    """The record of a run whose worker died or whose future broke."""
-    why = f"the worker running it ended ({type(exc).__name__}: {exc})"
+    """The record of a run whose process died (killed, out of memory, a crash) or was lost."""
+    if isinstance(exc, WorkerDied):
+        return RunRecord(run.index, run.name, "failed", exit_code=exc.exit_code, error=str(exc)[:400])
+    why = f"the worker ended ({type(exc).__name__}: {exc})"  # e.g. Dask's KilledWorker
     return RunRecord(run.index, run.name, "failed", exit_code=143, error=why[:400])
 
 
@@ -140,20 +145,24 @@ def _execute(state: SweepState, todo: list[RunState], backend: Backend, progress
         try:
             with open_executor(backend, len(todo), threads) as executor:
                 for run in todo:
+                    task = _task(state, run, threads)  # from the status before this attempt
                     run.status, run.attempts = "running", run.attempts + 1
-                    futures[executor.submit(execute_run, _task(state, run, threads))] = run
+                    futures[executor.submit(execute_run, task)] = run
                 state.write()
                 try:
                     for future in as_completed(futures):
                         _collect(state, futures[future], future, log, bar)
                 except (KeyboardInterrupt, Interrupted):
                     interrupted = True
-                    for future in futures:
-                        future.cancel()
+                    for future, run in futures.items():
+                        if future.cancel():  # not started: as before
+                            run.status, run.attempts = "pending", run.attempts - 1
+                    if isinstance(executor, LocalPool):
+                        executor.interrupt()  # each run stops after its step, with its final state
                     log.line("sweep: interrupted; the runs not finished are rerun by --resume")
             for future, run in futures.items():  # the runs that stopped at the interruption
                 if interrupted and run.status == "running" and future.done() and not future.cancelled():
-                    _collect(state, run, future, log, bar)
+                    _collect(state, run, future, log, bar, interrupted=True)
         finally:
             bar.close()
             for run in todo:
@@ -165,12 +174,19 @@ def _execute(state: SweepState, todo: list[RunState], backend: Backend, progress
 
 
 def _collect(
-    state: SweepState, run: RunState, future: Future[RunRecord], log: RunLog, bar: _Progress
+    state: SweepState,
+    run: RunState,
+    future: Future[RunRecord],
+    log: RunLog,
+    bar: _Progress,
+    interrupted: bool = False,
 ) -> None:
     try:
         record = future.result()
-    except Exception as exc:  # a worker that died (killed, out of memory)
+    except Exception as exc:  # a run's process that died (killed, out of memory, a crash)
         record = _lost(run, exc)
+        if interrupted:  # e.g. stopped while it was starting: rerun by --resume
+            record.status = "interrupted"
     _record(run, record)
     state.write()
     log.line(_line(record))
@@ -188,6 +204,17 @@ def _select(state: SweepState, retry_failed: bool) -> list[RunState]:
             continue
         todo.append(run)
     return todo
+
+
+def _execute_summarised(
+    state: SweepState, todo: list[RunState], backend: Backend, progress: bool | None
+) -> None:
+    """`_execute`, and the summary of what was done also when it is interrupted."""
+    try:
+        _execute(state, todo, backend, progress)
+    except Interrupted:
+        write_summary(state)
+        raise
 
 
 def _finish(state: SweepState, ran: int) -> SweepResult:
@@ -241,7 +268,7 @@ def run_sweep(
     runs = expand_runs(spec)
     state = create_sweep(directory, spec, runs)
     backend = backend or Backend()
-    _execute(state, list(state.runs), _with_cluster(backend, state), progress)
+    _execute_summarised(state, list(state.runs), _with_cluster(backend, state), progress)
     return _finish(state, len(state.runs))
 
 
@@ -264,7 +291,7 @@ def resume_sweep(
         state.options["threads"] = threads
     todo = _select(state, retry_failed)
     if todo:
-        _execute(state, todo, _with_cluster(backend or Backend(), state), progress)
+        _execute_summarised(state, todo, _with_cluster(backend or Backend(), state), progress)
     else:
         state.write()
     return _finish(state, len(todo))

@@ -27,6 +27,8 @@ class RunTask:
     overwrite: bool
     options: dict = field(default_factory=dict)
     gauges: str | None = None
+    resume: bool = False
+    """Continue the run from its checkpoint (an interrupted or killed run), bit-identically."""
 
 
 @dataclass
@@ -61,23 +63,48 @@ def worker_environment(threads: int) -> None:
     os.environ["OPENBLAS_NUM_THREADS"] = "1"
 
 
-def execute_run(task: RunTask) -> RunRecord:
-    """Run ``task`` with `pysph_driver.runner.run_case`; every failure becomes the record's."""
-    import platform
-
+def _run(task: RunTask) -> None:
+    """The run of ``task``: continued from its checkpoint if asked and possible, else from the start."""
     from ..controls import DEFAULT_CHECKPOINT_INTERVAL, RunControls
-    from ..errors import Interrupted, SphdriveError, printable
+    from ..errors import InputPathError, RunDirectoryError
+    from ..runner import resume_run, run_case
 
+    if task.resume:
+        try:
+            resume_run(task.run_dir, threads=task.threads, progress=False)
+            return
+        except (InputPathError, RunDirectoryError):  # no usable checkpoint: the run starts again
+            pass
     o = task.options
+    interval = o.get("checkpoint_interval")
     controls = RunControls(
         out=o.get("out"),
         part_files=o.get("part_files", True),
         gauge_interval=o.get("gauge_interval"),
-        checkpoint_interval=(
-            DEFAULT_CHECKPOINT_INTERVAL if o.get("checkpoint_interval") is None else o["checkpoint_interval"]
-        ),
+        checkpoint_interval=DEFAULT_CHECKPOINT_INTERVAL if interval is None else interval,
         settle_time=o.get("settle", 0.0),
     )
+    run_case(
+        task.case_file,
+        task.run_dir,
+        threads=task.threads,
+        overwrite=task.overwrite,
+        gauges=task.gauges,
+        still_water_level=o.get("still_water_level"),
+        progress=False,
+        max_particles=o.get("max_particles"),
+        sphysics_compat=o.get("sphysics_compat", False),
+        controls=controls,
+    )
+
+
+def execute_run(task: RunTask) -> RunRecord:
+    """Run ``task`` with `pysph_driver.runner.run_case` (or `resume_run`); every failure
+    becomes the record's."""
+    import platform
+
+    from ..errors import Interrupted, SphdriveError, printable
+
     record = RunRecord(task.index, task.name, "completed", host=platform.node())
     shown: list[str] = []
     t0 = time.perf_counter()
@@ -89,20 +116,7 @@ def execute_run(task: RunTask) -> RunRecord:
 
         warnings.showwarning = show
         try:
-            from ..runner import run_case
-
-            run_case(
-                task.case_file,
-                task.run_dir,
-                threads=task.threads,
-                overwrite=task.overwrite,
-                gauges=task.gauges,
-                still_water_level=o.get("still_water_level"),
-                progress=False,
-                max_particles=o.get("max_particles"),
-                sphysics_compat=o.get("sphysics_compat", False),
-                controls=controls,
-            )
+            _run(task)
         except Interrupted as exc:
             record.status, record.exit_code, record.error = "interrupted", exc.exit_code, str(exc)
         except SphdriveError as exc:
