@@ -11,6 +11,10 @@ from __future__ import annotations
 import json
 import os
 import shutil
+import signal
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -19,6 +23,7 @@ import xarray as xr
 
 from pysph_driver import open_gauges
 from pysph_driver.cli import main
+from pysph_driver.errors import SphdriveWarning
 from pysph_driver.sweep import Backend, gauge_statistics, resume_sweep, run_sweep
 from pysph_driver.sweep.state import read_sweep
 
@@ -162,3 +167,46 @@ def test_command_line_refusals(tmp_path: Path, capsys: pytest.CaptureFixture[str
     spec.write_text(SPEC)
     assert main(["sweep", str(spec), "-o", str(tmp_path / "full")]) == 4
     assert (tmp_path / "full" / "mine.txt").is_file()
+
+
+@pytest.mark.slow
+def test_an_interrupted_sweep_resumes_its_runs_from_their_checkpoints(tmp_path: Path) -> None:
+    # SIGINT to `sphdrive sweep` while its one run is under way: the run stops with its final
+    # state and checkpoint, --resume continues it; its DT and gauges are byte for byte those
+    # of the same run made straight through (resume is bit-identical, tests/test_resume.py)
+    spec = sweep_folder(tmp_path)
+    spec.write_text('case = "flume.txt"\n[set]\ntmax = 0.3\nout = 0.01\n[run]\nthreads = 1\n')
+    directory = tmp_path / "sw"
+    env = {**os.environ, "OMP_NUM_THREADS": "1"}
+    command = [sys.executable, "-m", "pysph_driver.cli", "sweep", str(spec), "-o", str(directory), "-q"]
+    proc = subprocess.Popen(command, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    info = directory / "0000" / "run.json"
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and proc.poll() is None:  # until the run is 1/6 of the way
+        try:
+            if json.loads(info.read_text()).get("last_output_time", 0.0) >= 0.05:
+                break
+        except (OSError, ValueError):
+            pass
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    stopped = json.loads(info.read_text())
+    assert stopped["status"] == "interrupted" and 0.05 <= stopped["sim_time"] < 0.3
+    assert read_sweep(directory).runs[0].status == "interrupted"
+    result = resume_sweep(directory, progress=False)
+    assert [r.status for r in result.runs] == ["completed"] and result.runs[0].attempts == 2
+    resumed = json.loads(info.read_text())
+    assert resumed["resumed_from"] == stopped["sim_time"]
+    from pysph_driver.runner import run_case
+
+    inputs = directory / "inputs" / "0000"
+    with pytest.warns(SphdriveWarning, match="still-water level"):  # as the sweep's run.log says
+        run_case(
+            inputs / "flume.txt", tmp_path / "straight", gauges=inputs / "flume.gauges.csv", progress=False
+        )
+    for name in ("DT", "EPART"):
+        assert (directory / "0000" / name).read_bytes() == (tmp_path / "straight" / name).read_bytes(), name
+    a, b = (open_gauges(d / "gauges.nc") for d in (directory / "0000", tmp_path / "straight"))
+    assert np.array_equal(a.time.values, b.time.values) and np.array_equal(a.eta.values, b.eta.values)

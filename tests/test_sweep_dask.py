@@ -35,14 +35,19 @@ def sweep_file(folder: Path, cluster: str = "") -> Path:
 
 
 @pytest.mark.slow
-def test_a_sweep_on_a_dask_scheduler(tmp_path: Path) -> None:
+def test_a_sweep_on_a_dask_scheduler(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     from distributed import LocalCluster
 
     spec = sweep_file(tmp_path)
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
         backend = Backend("dask", scheduler=cluster.scheduler_address)
-        result = run_sweep(spec, tmp_path / "sw", backend=backend, progress=False)
+        result = run_sweep(spec, tmp_path / "sw", backend=backend)
     assert [r.status for r in result.runs] == ["completed", "completed"]
+    lines = capsys.readouterr().err.splitlines()  # no terminal: a line per finished run
+    assert sorted(line.split(": ")[1] for line in lines if line.startswith("sweep: ")) == [
+        "1/2 runs (0 failed)",
+        "2/2 runs (0 failed)",
+    ]
     for run in result.runs:  # a cluster run gets 1 thread unless the sweep file says otherwise
         assert json.loads((result.directory / run.name / "run.json").read_text())["threads"] == 1
     with xr.open_dataset(result.summary_nc) as ds:

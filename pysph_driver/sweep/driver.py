@@ -4,7 +4,8 @@ The parent process is the only writer of ``sweep.json``, ``sweep.log`` and the s
 each run writes only its own run directory. A run's ``run.json`` saying
 ``completed: true`` is what makes it done (also for a run that finished after its
 parent died), so a resumed sweep skips exactly those; failed runs are retried only when
-asked (``retry_failed``), pending, running and interrupted ones always.
+asked (``retry_failed``, from the start), pending ones always, and interrupted or killed
+ones always, from their checkpoint where they have one (`runner.resume_run`: bit-identical).
 """
 
 from __future__ import annotations
