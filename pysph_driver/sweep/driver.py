@@ -141,7 +141,7 @@ def _execute(state: SweepState, todo: list[RunState], backend: Backend, progress
             f"sweep: {len(todo)} of {len(state.runs)} runs, {threads} thread(s) each, backend {backend.kind}"
         )
         bar = _Progress(len(todo), progress)
-        interrupted = False
+        interrupted: str | None = None  # the signal that stopped the sweep
         futures: dict[Future[RunRecord], RunState] = {}
         try:
             with open_executor(backend, len(todo), threads) as executor:
@@ -153,8 +153,8 @@ def _execute(state: SweepState, todo: list[RunState], backend: Backend, progress
                 try:
                     for future in as_completed(futures):
                         _collect(state, futures[future], future, log, bar)
-                except (KeyboardInterrupt, Interrupted):
-                    interrupted = True
+                except (KeyboardInterrupt, Interrupted) as exc:
+                    interrupted = exc.signal_name if isinstance(exc, Interrupted) else "SIGINT"
                     for future, run in futures.items():
                         if future.cancel():  # not started: as before
                             run.status, run.attempts = "pending", run.attempts - 1
@@ -171,7 +171,7 @@ def _execute(state: SweepState, todo: list[RunState], backend: Backend, progress
                     run.status = "interrupted"
             state.write()
         if interrupted:
-            raise Interrupted("SIGINT")
+            raise Interrupted(interrupted)
 
 
 def _collect(
