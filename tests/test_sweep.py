@@ -25,6 +25,7 @@ from pysph_driver import open_gauges
 from pysph_driver.cli import main
 from pysph_driver.errors import SphdriveWarning
 from pysph_driver.sweep import Backend, gauge_statistics, resume_sweep, run_sweep
+from pysph_driver.sweep.local import LocalPool, WorkerDied
 from pysph_driver.sweep.state import read_sweep
 
 from .conftest import REPO
@@ -210,3 +211,19 @@ def test_an_interrupted_sweep_resumes_its_runs_from_their_checkpoints(tmp_path: 
         assert (directory / "0000" / name).read_bytes() == (tmp_path / "straight" / name).read_bytes(), name
     a, b = (open_gauges(d / "gauges.nc") for d in (directory / "0000", tmp_path / "straight"))
     assert np.array_equal(a.time.values, b.time.values) and np.array_equal(a.eta.values, b.eta.values)
+
+
+@pytest.mark.slow
+def test_the_local_pool_gives_each_call_a_process_and_a_dead_one_fails_alone() -> None:
+    pool = LocalPool(workers=2, threads=3)
+    try:
+        dead = pool.submit(os.abort)  # SIGABRT in the call's own process
+        env = pool.submit(os.getenv, "OMP_NUM_THREADS")
+        pid = pool.submit(os.getpid)
+        error = dead.exception(timeout=120)
+        assert isinstance(error, WorkerDied) and error.exit_code == 128 + signal.SIGABRT
+        assert "killed by SIGABRT" in str(error)
+        assert env.result(timeout=120) == "3"  # set before the kernel could load
+        assert pid.result(timeout=120) != os.getpid()
+    finally:
+        pool.shutdown()
