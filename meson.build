@@ -54,6 +54,7 @@ kernel_src = [build_src] + files(
   'fortran/sph_floating.f90',
   'fortran/sph_density_filter.f90',
   'fortran/sph_budget.f90',
+  'fortran/sph_shift.f90',
   'fortran/sph_step.f90',
   'fortran/sph_ini.f90',
   'fortran/sph_fields.f90',

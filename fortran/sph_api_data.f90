@@ -16,6 +16,7 @@ module sph_api_data
   use sph_checkpoint, only: checkpoint_sizes, checkpoint_pack, checkpoint_unpack
   use sph_riemann, only: riemann_eos, hllc_solve, beta_minmod
   use sph_budget, only: n_terms, n_energies, budget_term_names, budget_energies, budget_reset
+  use sph_step, only: shift_step
   implicit none
   private
 
@@ -24,7 +25,7 @@ module sph_api_data
   public :: energy, kernel_values, eos_values, eos_density, neighbour_pairs, name_count, name_of
   public :: checkpoint_size, checkpoint_get, checkpoint_put, set_restart_clock
   public :: riemann_values, limiter_values
-  public :: budget_get, budget_restart
+  public :: budget_get, budget_restart, shift_once
 
 contains
 
@@ -290,6 +291,35 @@ contains
     if (.not. ready(handle, ierr, errmsg)) return
     call budget_reset(table(handle)%s%wk%bg, table(handle)%s%st)
   end subroutine budget_restart
+
+  !> One pass of particle shifting (sph_shift) for a step of length dt at the
+  !> current state, as the time step applies it (cfg%i_shifting must be on);
+  !> flag(k) of original index k: 0 bulk, 1 surface (not in use after the band
+  !> pass), 2 isolated, 3 near-surface band, 0 for boundary particles. For tests.
+  subroutine shift_once(handle, dt, n, flag, ierr, errmsg)
+    integer, intent(in) :: handle, n
+    real(wp), intent(in) :: dt
+    integer, intent(out) :: flag(n)
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    integer :: s
+    errmsg = ''
+    flag = 0
+    if (.not. sized(handle, n, ierr, errmsg)) return
+    if (.not. ready(handle, ierr, errmsg)) return
+    associate (sv => table(handle)%s)
+      if (sv%cfg%i_shifting == 0) then
+         ierr = err_setup
+         errmsg = 'particle shifting is off (i_shifting = 0)'
+         return
+      end if
+      call shift_step(sv%cfg, sv%st, sv%wk, dt, ierr, errmsg)
+      if (ierr /= err_ok) return
+      do s = 1, sv%st%np
+         flag(sv%st%id(s)) = sv%wk%sh%flag(s)
+      end do
+    end associate
+  end subroutine shift_once
 
   !> e = [time, Ek, Ep, TE (fluid), Ek, Ep, TE (boundary)] (ENERGY row).
   subroutine energy(handle, e, ierr, errmsg)

@@ -64,7 +64,8 @@ module sph_budget
   integer, parameter, public :: bt_integrator = 20       !< PC position update: m g (w^{n+1/2} - wbar)
   integer, parameter, public :: bt_filter = 21           !< density filter jumps (Shepard, Eq. 13, or MLS)
   integer, parameter, public :: bt_clamp = 22            !< DBC density clamp at rho0
-  integer, parameter, public :: n_terms = 22
+  integer, parameter, public :: bt_shift = 23            !< particle shifting's jump of E (sph_shift)
+  integer, parameter, public :: n_terms = 23
   integer, parameter, public :: n_energies = 5           !< Ek, Ep, Eel, Eel_bound, Ewall
 
   character(len=20), parameter, public :: budget_term_names(n_terms) = [character(len=20) :: &
@@ -72,7 +73,7 @@ module sph_budget
        'compression_bound', 'tensile', 'artificial', 'laminar', 'sps', 'wall_friction', &
        'moving_friction', 'wall_force', 'wall_stiffness', 'wall_damping', &
        'moving_force', 'wall_viscosity', 'moving_viscosity', &
-       'xsph', 'integrator', 'filter', 'clamp']
+       'xsph', 'integrator', 'filter', 'clamp', 'shift']
 
   !> Accumulated works since the last reset and the per-particle scratch.
   type, public :: budget_work

@@ -18,8 +18,10 @@ module sph_checkpoint
 
   public :: checkpoint_sizes, checkpoint_pack, checkpoint_unpack
 
-  !> Bump when the sequence of items changes.
-  integer, parameter, public :: checkpoint_version = 4
+  !> Bump when the sequence of items changes. Version 5: the budget has the term
+  !> `shift` (23 works). Particle shifting (sph_shift) carries nothing from one step
+  !> to the next: its passes start from the state at the end of the step.
+  integer, parameter, public :: checkpoint_version = 5
 
   integer, parameter :: op_count = 0, op_pack = 1, op_unpack = 2
 
@@ -176,7 +178,7 @@ contains
       call real_array(c, r, iv, st%dmassdt); call real_array(c, r, iv, st%mass_ini)
       call real_matrix(c, r, iv, st%tvd_g); call real_matrix(c, r, iv, st%tvd_new)
     end associate
-    ! energy budget accumulators (version 4; sph_budget, zero unless cfg%i_budget = 1)
+    ! energy budget accumulators (version 4, 23 terms from version 5; sph_budget, zero unless cfg%i_budget = 1)
     associate (bg => s%wk%bg)
       do k = 1, size(bg%work)
          call real_item(c, r, bg%work(k))

@@ -17,15 +17,15 @@ module sph_fields
        'vol', 'dvoldt', 'dmassdt', 'mass_ini']
   character(len=20), parameter, public :: int_field_names(3) = [character(len=20) :: 'iflag', &
        'kind', 'id']
-  character(len=20), parameter, public :: config_int_names(17) = [character(len=20) :: 'i_kernel', &
+  character(len=20), parameter, public :: config_int_names(19) = [character(len=20) :: 'i_kernel', &
        'i_algorithm', 'i_density_filter', 'ndt_filter', 'i_kernel_correction', 'i_viscos', &
        'i_eos', 'ibc', 'ndt_dbc', 'lattice', 'ivar_dt', 'i_periodic_x', 'ndt_verlet', 'i_compat', &
-       'i_riemann', 'i_tvd', 'i_budget']
+       'i_riemann', 'i_tvd', 'i_budget', 'i_shifting', 'shift_n']
   character(len=20), parameter, &
-       public :: config_real_names(21) = [character(len=20) :: 'viscos_val', 'h_swl', 'coef', &
+       public :: config_real_names(25) = [character(len=20) :: 'viscos_val', 'h_swl', 'coef', &
        'b_tait', 'gamma', 'rho0', 'eps', 'visc_wall', 'dx', 'dz', 'h', 'dt', 'cfl', 'g', 'te0', &
        'rho_min_ratio', 'rho_max_ratio', 'dt_min', 'max_lost_fraction', 'skin', &
-       'beta_lim']
+       'beta_lim', 'shift_a', 'shift_r', 'shift_max', 'shift_fs']
 
 contains
 
@@ -116,6 +116,8 @@ contains
     case ('i_riemann'); p => cfg%i_riemann
     case ('i_tvd'); p => cfg%i_tvd
     case ('i_budget'); p => cfg%i_budget
+    case ('i_shifting'); p => cfg%i_shifting
+    case ('shift_n'); p => cfg%shift_n
     end select
   end function config_int
 
@@ -150,6 +152,10 @@ contains
     case ('max_lost_fraction'); p => cfg%max_lost_fraction
     case ('skin'); p => cfg%skin
     case ('beta_lim'); p => cfg%beta_lim
+    case ('shift_a'); p => cfg%shift_a
+    case ('shift_r'); p => cfg%shift_r
+    case ('shift_max'); p => cfg%shift_max
+    case ('shift_fs'); p => cfg%shift_fs
     end select
   end function config_real
 end module sph_fields

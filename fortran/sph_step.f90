@@ -23,6 +23,7 @@ module sph_step
   use sph_floating, only: move_bodies, stage_predictor, stage_final
   use sph_riemann, only: riemann_conservative
   use sph_budget, only: budget_work, budget_accumulate
+  use sph_shift, only: shift_work, shift_particles, shifting_off
   implicit none
   private
 
@@ -44,9 +45,10 @@ module sph_step
      real(wp), allocatable :: tmp(:)
      integer :: reorders = 0                          !< in-place reorders so far
      type(budget_work) :: bg                          !< energy budget (cfg%i_budget = 1 only)
+     type(shift_work) :: sh                           !< particle shifting scratch (cfg%i_shifting /= 0)
   end type sph_work
 
-  public :: evaluate, time_step, prepare_neighbours, place_boundaries
+  public :: evaluate, time_step, prepare_neighbours, place_boundaries, shift_step
 
 contains
 
@@ -140,6 +142,7 @@ contains
     type(sph_work), intent(inout) :: wk
     integer, intent(out) :: ierr
     character(len=*), intent(inout) :: errmsg
+    real(wp) :: dt
     if (cfg%i_riemann == riemann_conservative) then
        ! Conservative Riemann SPH: PC or symplectic only (sph_ini refuses the others)
        if (cfg%i_algorithm == algo_symplectic) then
@@ -149,6 +152,7 @@ contains
        end if
        return
     end if
+    dt = st%dt
     select case (cfg%i_algorithm)
     case (algo_verlet)
        call step_verlet(cfg, st, mo, wk, ierr, errmsg)
@@ -159,7 +163,22 @@ contains
     case default
        call step_predictor_corrector(cfg, st, mo, wk, ierr, errmsg)
     end select
+    if (ierr == err_ok .and. cfg%i_shifting /= shifting_off) call shift_step(cfg, st, wk, dt, ierr, errmsg)
   end subroutine time_step
+
+  !> Particle shifting (sph_shift) after a step of length dt: the list is made
+  !> valid for the new positions first (no reorder: the particles keep their slots).
+  subroutine shift_step(cfg, st, wk, dt, ierr, errmsg)
+    type(sph_config), intent(in) :: cfg
+    type(sph_state), intent(inout) :: st
+    type(sph_work), intent(inout) :: wk
+    real(wp), intent(in) :: dt
+    integer, intent(out) :: ierr
+    character(len=*), intent(inout) :: errmsg
+    call prepare_neighbours(cfg, st, wk, .false., ierr, errmsg)
+    if (ierr /= err_ok) return
+    call shift_particles(cfg, st, wk%kp, wk%nl, wk%sh, dt, cfg%i_budget == 1, wk%bg, ierr, errmsg)
+  end subroutine shift_step
 
   subroutine save_start(st)
     type(sph_state), intent(inout) :: st

@@ -55,6 +55,13 @@ module sph_types
      real(wp) :: beta_lim = 1.0_wp      !< limiter beta
      !> Energy budget diagnostic (sph_budget; issue 16): 0 off, 1 on (one extra pair loop per step).
      integer :: i_budget = 0
+     !> Particle shifting (sph_shift; issue 16): 0 off, 1 with the ALE corrections, 2 positions only.
+     integer :: i_shifting = 0
+     real(wp) :: shift_a = 2.0_wp       !< Fickian coefficient A of D = A h |u| dt (Skillen et al. 2013)
+     real(wp) :: shift_r = 0.2_wp       !< anti-clustering R (Lind et al. 2012)
+     integer :: shift_n = 4             !< anti-clustering exponent n (Lind et al. 2012)
+     real(wp) :: shift_max = 0.1_wp     !< cap of |dr| per step, a fraction of dx
+     real(wp) :: shift_fs = 1.5_wp      !< free surface where div r < shift_fs (2-D bulk: 2)
   end type sph_config
 
   !> Particle classes (`sph_state%kind`), from the SPHysics index ranges of the

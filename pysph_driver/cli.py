@@ -40,6 +40,7 @@ def _run(args: argparse.Namespace) -> int:
         gauges=args.gauges,
         max_particles=args.max_particles,
         sphysics_compat=args.sphysics_compat,
+        shifting=args.shifting,
         vtk=args.vtk,
         controls=_controls(args),  # type: ignore[arg-type]
         still_water_level=args.still_water_level,
@@ -58,6 +59,7 @@ def _resume_refusals(args: argparse.Namespace, what: str) -> None:
         ("--no-part", args.no_part or None),
         ("--gauge-interval", args.gauge_interval),
         ("--settle", args.settle or None),
+        ("--shifting", args.shifting or None),
     )
     given = [name for name, value in options if value is not None]
     if args.checkpoint_interval != DEFAULT_CHECKPOINT_INTERVAL:
@@ -122,6 +124,7 @@ def _solve(args: argparse.Namespace) -> int:
         output=args.output,
         overwrite=args.overwrite,
         sphysics_compat=args.sphysics_compat,
+        shifting=args.shifting,
         vtk=args.vtk,
         controls=_controls(args),  # type: ignore[arg-type]
     )

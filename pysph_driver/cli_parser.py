@@ -93,6 +93,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _size_option(run)
     _compat_option(run)
+    _shifting_option(run)
     _gauge_options(run, "default: <case>.gauges.csv next to the case file, if present")
     _vtk_option(run)
     _control_options(run)
@@ -135,6 +136,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     solve.add_argument("--tmax", type=_positive_float, default=None, metavar="T")
     _compat_option(solve)
+    _shifting_option(solve)
     solve.add_argument("--threads", type=_positive_int, default=None, metavar="N")
     solve.add_argument(
         "--resume",
@@ -255,6 +257,15 @@ def _compat_option(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help="reproduce the original SPHysics' recorded defects (README: 'Where sphdrive "
         "differs from SPHysics'), for side-by-side comparisons",
+    )
+
+
+def _shifting_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--shifting",
+        action="store_true",
+        help="particle shifting after every step (Fickian, Lind et al. 2012 / Skillen et al. "
+        "2013, with a free-surface treatment and the ALE corrections; README 'Particle shifting')",
     )
 
 

@@ -58,6 +58,7 @@ TERM_DESCRIPTIONS: dict[str, str] = {
     "integrator": "predictor-corrector position update",
     "filter": "density filter jumps (Shepard Eq. 13 / MLS)",
     "clamp": "dynamic-boundary density clamp at rho0",
+    "shift": "particle shifting's jump of E (positions, ALE corrections of rho and u)",
 }
 
 #: Term groups whose sum is conservative for the SPHysics scheme (pressure work against

@@ -97,6 +97,12 @@ class SolverConfig:
     i_tvd: int = 0  # 1: MUSCL reconstruction with the beta-minmod limiter
     beta_lim: float = 1.0
     i_budget: int = 0  # 1: the energy budget diagnostic (pysph_driver.energy_budget; issue 16)
+    i_shifting: int = 0  # particle shifting (options.Shifting; fortran/sph_shift.f90): 0 off
+    shift_a: float = 2.0  # Fickian coefficient A of D = A h |u| dt (Skillen et al. 2013)
+    shift_r: float = 0.2  # anti-clustering coefficient R (Lind et al. 2012)
+    shift_n: int = 4  # anti-clustering exponent n (Lind et al. 2012)
+    shift_max: float = 0.1  # cap of the shift per step [dx]
+    shift_fs: float = 1.5  # free surface where div r < shift_fs (2 in the 2-D bulk)
 
     @classmethod
     def from_indat(cls, indat: Indat, **overrides: float) -> SolverConfig:

@@ -27,6 +27,7 @@ __all__ = [
     "ParticleKind",
     "StartMode",
     "Riemann",
+    "Shifting",
     "Viscosity",
     "label",
 ]
@@ -115,6 +116,14 @@ class Riemann(Option):
     NONE = 0, "none"
     CONSERVATIVE = 1, "conservative (Vila)"
     NON_CONSERVATIVE = 2, "non-conservative (Parshikov)"
+
+
+class Shifting(Option):
+    """``i_shifting`` (sphdrive's own, not SPHysics'): particle shifting (``fortran/sph_shift.f90``)."""
+
+    OFF = 0, "off"
+    ALE = 1, "Fickian shifting with ALE corrections"
+    PLAIN = 2, "Fickian shifting, positions only"
 
 
 class StartMode(Option):

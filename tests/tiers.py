@@ -58,10 +58,12 @@ TIERS: dict[str, str] = {
     "test_physics_options": "physics",
     "test_poiseuille": "physics",
     "test_riemann": "physics",
+    "test_shifting": "physics",
     "test_standing_wave": "physics",
     "test_wedge": "physics",
     # io
     "test_case_dir": "io",
+    "test_shifting_run": "io",
     "test_cli": "io",
     "test_convert": "io",
     "test_detail": "io",
