@@ -167,7 +167,10 @@ contains
   end subroutine time_step
 
   !> Particle shifting (sph_shift) after a step of length dt: the list is made
-  !> valid for the new positions first (no reorder: the particles keep their slots).
+  !> valid for the new positions first. A rebuild here may reorder the particles:
+  !> the end of a step is the start of the next one (no integrator holds
+  !> slot-indexed scratch values between steps), and without it the rebuilds that
+  !> the shift triggers would leave the particles out of cell order for good.
   subroutine shift_step(cfg, st, wk, dt, ierr, errmsg)
     type(sph_config), intent(in) :: cfg
     type(sph_state), intent(inout) :: st
@@ -175,7 +178,7 @@ contains
     real(wp), intent(in) :: dt
     integer, intent(out) :: ierr
     character(len=*), intent(inout) :: errmsg
-    call prepare_neighbours(cfg, st, wk, .false., ierr, errmsg)
+    call prepare_neighbours(cfg, st, wk, .true., ierr, errmsg)
     if (ierr /= err_ok) return
     call shift_particles(cfg, st, wk%kp, wk%nl, wk%sh, dt, cfg%i_budget == 1, wk%bg, ierr, errmsg)
   end subroutine shift_step

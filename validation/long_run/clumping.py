@@ -11,7 +11,10 @@ within the kernel support 2h (20 on the initial lattice), and writes ``clumping.
 
 Usage::
 
-    python validation/long_run/clumping.py LABEL=RUNDIR [LABEL=RUNDIR ...] [--stride 10]
+    python validation/long_run/clumping.py LABEL=RUNDIR [LABEL=RUNDIR ...] [--stride 10] [--merge]
+
+``--merge`` keeps the runs already in ``clumping.json`` (a label given again is replaced) and
+draws them all.
 """
 
 from __future__ import annotations
@@ -64,8 +67,10 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("runs", nargs="+", help="LABEL=RUNDIR")
     ap.add_argument("--stride", type=int, default=10, help="every N-th PART file")
+    ap.add_argument("--merge", action="store_true", help="keep the other runs of clumping.json")
     args = ap.parse_args()
-    results = {}
+    out = HERE / "clumping.json"
+    results = json.loads(out.read_text()) if args.merge and out.is_file() else {}
     for item in args.runs:
         label, _, path = item.rpartition("=")
         results[label] = run_stats(Path(path), args.stride)
@@ -74,7 +79,7 @@ def main() -> None:
             f"{label}: t = {s['t'][-1]:.2f} s: {s['close_0.3dx'][-1]} particles < 0.3 dx, "
             f"{s['coincident_0.05dx'][-1]} < 0.05 dx, median {s['median_neighbours_2h'][-1]:.0f} neighbours"
         )
-    (HERE / "clumping.json").write_text(json.dumps(results, indent=1) + "\n")
+    out.write_text(json.dumps(results, indent=1) + "\n")
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.5))
     for label, s in results.items():
         axes[0].semilogy(s["t"], np.maximum(s["close_0.3dx"], 0.5), lw=0.9, label=f"{label}: < 0.3 dx")
