@@ -12,7 +12,8 @@ Usage::
     python benchmarks/callgrind_ir.py sf2005 --steps 30      # also: 5k, 20k (the dam break sizes)
 
 Runs one thread, from the initial state, about 1 minute per case under valgrind. Prints the
-instructions per particle-step in the kernel and in ``fluid_sums`` (the fluid pair loops).
+instructions per particle-step in the kernel and in the pair sums (``ac_rates``' parallel loop, into which
+LTO inlines ``fluid_sums``); ``--functions N`` adds the N costliest functions.
 """
 
 from __future__ import annotations
@@ -72,6 +73,13 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("case", choices=CASES)
     parser.add_argument("--steps", type=int, default=30)
+    parser.add_argument(
+        "--functions",
+        type=int,
+        default=0,
+        metavar="N",
+        help="also print the N costliest functions per particle-step",
+    )
     parser.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.worker:
@@ -103,12 +111,21 @@ def main() -> int:
         annotate = subprocess.run(
             ["callgrind_annotate", str(out)], capture_output=True, text=True, check=False
         ).stdout
-    pattern = re.compile(r"^\s*([\d,]+)\s+(?:\([^)]*\)\s+)?\S*:__sph_ac_MOD_fluid_sums\b", re.MULTILINE)
+    # the pair sums: fluid_sums, or the parallel loop of ac_rates where LTO inlines it
+    pattern = re.compile(
+        r"^\s*([\d,]+)\s+(?:\([^)]*\)\s+)?\S*:__sph_ac_MOD_(?:fluid_sums|ac_rates\._omp_fn\.\d+)\b",
+        re.MULTILINE,
+    )
     fluid = sum(int(m.group(1).replace(",", "")) for m in pattern.finditer(annotate))
     n = int(found.group(1)) * args.steps
+    if args.functions > 0:
+        rows = re.finditer(r"^\s*([\d,]+)\s+(?:\([^)]*\)\s+)?\S*:(\S+)", annotate, re.MULTILINE)
+        for row in list(rows)[: args.functions]:
+            print(f"{int(row.group(1).replace(',', '')) / n:8.0f}  {row.group(2)}")
     print(
         f"{args.case}: {int(found.group(1))} particles, {args.steps} steps, 1 thread: "
-        f"{total / n:.0f} instructions per particle-step in the kernel, {fluid / n:.0f} in fluid_sums"
+        f"{total / n:.0f} instructions per particle-step in the kernel, "
+        f"{fluid / n:.0f} in the pair sums (ac_rates)"
     )
     return 0
 

@@ -33,9 +33,32 @@ contains
     real(wp), intent(out) :: p, cs
     real(wp) :: ratio
     ratio = rho / rho0
-    p = b * (ratio**igamma - 1.0_wp)
+    p = b * (ipow(ratio, igamma) - 1.0_wp)
     cs = cs0 * ratio**3
   end subroutine eos_pressure
+
+  !> x**n for an integer n >= 0 by binary powering, the very multiplications (and their
+  !> order) of libgcc's __powidf2 that `x**n` calls for a variable n: the same bits, without
+  !> the call in the per-particle loops (it kept them scalar). A negative n takes x**n.
+  elemental real(wp) function ipow(x, n) result(y)
+    real(wp), intent(in) :: x
+    integer, intent(in) :: n
+    real(wp) :: a
+    integer :: k
+    if (n < 0) then
+       y = x**n
+       return
+    end if
+    a = x
+    k = n
+    y = merge(x, 1.0_wp, mod(k, 2) == 1)
+    k = k / 2
+    do while (k > 0)
+       a = a * a
+       if (mod(k, 2) == 1) y = y * a
+       k = k / 2
+    end do
+  end function ipow
 
   !> p and cs of one particle for the configured EoS.
   !> Tait (Eq. 8); Morris et al. (1997) linear p = c0^2 (rho - rho0), cs = c0;
