@@ -45,6 +45,12 @@ contains
     integer, intent(in) :: n
     real(wp) :: a
     integer :: k
+    if (n == 7) then
+       ! Tait's gamma: the three products of the loop below, unrolled
+       a = x * x
+       y = (x * a) * (a * a)
+       return
+    end if
     if (n < 0) then
        y = x**n
        return
