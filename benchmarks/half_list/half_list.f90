@@ -24,6 +24,10 @@
 !>        stay in cache); the pairs that cross a block edge from each side, full style.
 !>        Each particle: external entries, backward records, forward records.
 !>
+!> fused: the full gather with the kernel computed in the pair loop (no chunk arrays); and
+!>        the same with one division for the kernel's 1/r and the pair terms'
+!>        1/((r^2 + eta^2)(rho_i + rho_j)).
+!>
 !> Arguments: repetitions [nx nz [bsize]] (default 20, 100 x 50 particles, 256).
 !> Prints both sums' largest difference (round-off), the CPU time of each variant and,
 !> under callgrind (run.sh), the instructions per particle of each pass.
@@ -43,7 +47,8 @@ program half_list
   integer, allocatable :: efirst(:), ifirst(:), bfirst(:)
   integer(jk), allocatable :: ej(:), ij(:), iback(:)
   real(wp), allocatable :: bri(:, :), brj(:, :), sd(:, :)
-  real(wp) :: td
+  real(wp) :: td, te, tf, dfused
+  real(wp), allocatable :: se(:, :), sf(:, :)
   integer(jk), allocatable :: hj(:), hpos(:), hmir(:), back(:)
   real(wp), allocatable :: rec(:, :), reci(:, :), recj(:, :)
   real(wp) :: tc
@@ -63,7 +68,7 @@ program half_list
   end if
   np = nx * nz
   allocate (x(np), z(np), u(np), w(np), rho(np), mass(np), vol(np), prs(np), sxx(np), sxz(np), szz(np))
-  allocate (sa(nv, np), sb(nv, np), sc(nv, np), sd(nv, np))
+  allocate (sa(nv, np), sb(nv, np), sc(nv, np), sd(nv, np), se(nv, np), sf(nv, np))
   if (command_argument_count() > 3) then
      call get_command_argument(4, arg)
      read (arg, *) bsize
@@ -96,7 +101,7 @@ program half_list
   write (*, '(a,i0,a,f6.2,a,f6.2)') 'particles ', np, ', full entries per particle ', &
        real(ntot, wp) / np, ', half entries per particle ', real(nhalf, wp) / np
 
-  ta = huge(1.0_wp); tb = huge(1.0_wp); tc = huge(1.0_wp); td = huge(1.0_wp)
+  ta = huge(1.0_wp); tb = huge(1.0_wp); tc = huge(1.0_wp); td = huge(1.0_wp); te = huge(1.0_wp); tf = huge(1.0_wp)
   do rep = 1, nrep
      call cpu_time(t0)
      call full_gather(sa)
@@ -116,12 +121,27 @@ program half_list
      call blocked(sd)
      call cpu_time(t1)
      td = min(td, t1 - t0)
+     call cpu_time(t0)
+     call full_fused(se, .false.)
+     call cpu_time(t1)
+     te = min(te, t1 - t0)
+     call cpu_time(t0)
+     call full_fused(sf, .true.)
+     call cpu_time(t1)
+     tf = min(tf, t1 - t0)
   end do
   dmax = 0.0_wp
   do i = 1, nv
      dmax = max(dmax, max(maxval(abs(sa(i, :) - sb(i, :))), maxval(abs(sa(i, :) - sc(i, :))), &
           maxval(abs(sa(i, :) - sd(i, :)))) / max(maxval(abs(sa(i, :))), tiny(1.0_wp)))
   end do
+  dfused = 0.0_wp
+  do i = 1, nv
+     dfused = max(dfused, max(maxval(abs(sa(i, :) - se(i, :))), maxval(abs(sa(i, :) - sf(i, :)))) &
+          / max(maxval(abs(sa(i, :))), tiny(1.0_wp)))
+  end do
+  write (*, '(a,es9.2,a,f8.2,a,f8.2)') 'fused: largest difference ', dfused, '; CPU ns per particle: fused ', &
+       1.0e9_wp * te / np, ', fused with one division ', 1.0e9_wp * tf / np
   write (*, '(a,es9.2)') 'largest difference full - (half, half2, blocked), relative to the largest |sum| of each sum: ', dmax
   write (*, '(a,f8.2,a,f8.2,a,f8.2,a,i0,a,f8.2,a)') 'CPU ns per particle (best of the repetitions): full ', &
        1.0e9_wp * ta / np, ', half ', 1.0e9_wp * tb / np, ', half2 ', 1.0e9_wp * tc / np, ', blocked(', bsize, ') ', &
@@ -665,4 +685,115 @@ contains
     end do
     !$omp end parallel do
   end subroutine blocked
+  !> full, fused: the kernel and the pair terms in one loop, no chunk arrays; with
+  !> `one_div`, one division gives both 1/r (the quadratic kernel) and
+  !> 1/((r^2 + eta^2)(rho_i + rho_j)) (the pair terms).
+  subroutine full_fused(s, one_div)
+    real(wp), intent(out) :: s(nv, np)
+    logical, intent(in) :: one_div
+    integer :: ii, k
+    integer(jk) :: j
+    real(wp) :: ui, wi, rhoi, prsi, sxxi, sxzi, szzi, fix, fiz, dux, duz, dot, inv_r2e, mj, vj, rhoj
+    real(wp) :: pterm, cf, xsph, rsum, vf, lam, sx, sz, rinv, ddx, ddz, d2, fac, pw, inr, r, q, rm, dd, e2, rs
+    real(wp) :: ax, az, ar, ate, uxs, wxs, wsum, gxx, gxz, gzx, gzz, vm
+    !$omp parallel do schedule(dynamic, 64) private(k, ui, wi, rhoi, prsi, sxxi, sxzi, szzi, &
+    !$omp& ax, az, ar, ate, uxs, wxs, wsum, gxx, gxz, gzx, gzz, vm)
+    do ii = 1, np
+       ui = u(ii); wi = w(ii); rhoi = rho(ii); prsi = prs(ii)
+       sxxi = sxx(ii); sxzi = sxz(ii); szzi = szz(ii)
+       ax = 0; az = 0; ar = 0; ate = 0; uxs = 0; wxs = 0; wsum = 0; gxx = 0; gxz = 0; gzx = 0; gzz = 0
+       vm = -huge(1.0_wp)
+       if (one_div) then
+          !$omp simd private(j, fix, fiz, dux, duz, dot, inv_r2e, mj, vj, rhoj, pterm, cf, xsph, rsum, &
+          !$omp& vf, lam, sx, sz, rinv, ddx, ddz, d2, fac, pw, inr, r, q, rm, dd, e2, rs) &
+          !$omp& reduction(+:ax, az, ar, ate, uxs, wxs, wsum, gxx, gxz, gzx, gzz) reduction(max:vm)
+          do k = first(ii), first(ii + 1) - 1
+             j = lj(k)
+             ddx = x(ii) - x(j); ddz = z(ii) - z(j)
+             d2 = ddx * ddx + ddz * ddz
+             r = sqrt(d2)
+             inr = merge(1.0_wp, 0.0_wp, r * ih < 2.0_wp .and. d2 < four_h2 .and. d2 >= 1.0e-18_wp)
+             q = min(r * ih, 2.0_wp)
+             pw = a * (0.25_wp * q * q - q + 1.0_wp) * inr
+             rhoj = rho(j)
+             rm = max(r, 1.0e-9_wp); e2 = d2 + eta2; rs = rhoi + rhoj
+             dd = 1.0_wp / (rm * e2 * rs)
+             fac = a * ih * (0.5_wp * ih - dd * e2 * rs) * inr
+             rinv = dd * rm
+             fix = fac * ddx; fiz = fac * ddz
+             dux = ui - u(j); duz = wi - w(j)
+             inv_r2e = rinv * rs
+             rsum = rinv * e2
+             dot = ddx * dux + ddz * duz
+             vm = max(vm, merge(dot * inv_r2e, -huge(1.0_wp), inr > 0.0_wp))
+             mj = mass(j); vj = vol(j)
+             vf = dux * fix + duz * fiz
+             ar = ar + mj * vf
+             pterm = prsi + prs(j)
+             cf = mj * pterm
+             ax = ax - cf * fix
+             az = az - cf * fiz
+             ate = ate + 0.5_wp * mj * pterm * vf
+             lam = mj * four_nu * rsum * (ddx * fix + ddz * fiz) * inv_r2e
+             ax = ax + lam * dux
+             az = az + lam * duz
+             sx = (sxxi + sxx(j)) * fix + (sxzi + sxz(j)) * fiz
+             sz = (sxzi + sxz(j)) * fix + (szzi + szz(j)) * fiz
+             ax = ax + mj * sx
+             az = az + mj * sz
+             xsph = 2.0_wp * pw * rsum
+             uxs = uxs - mj * dux * xsph
+             wxs = wxs - mj * duz * xsph
+             wsum = wsum + vj * pw
+             gxx = gxx - vj * dux * fix
+             gxz = gxz - vj * dux * fiz
+             gzx = gzx - vj * duz * fix
+             gzz = gzz - vj * duz * fiz
+          end do
+       else
+          !$omp simd private(j, fix, fiz, dux, duz, dot, inv_r2e, mj, vj, rhoj, pterm, cf, xsph, rsum, &
+          !$omp& vf, lam, sx, sz, rinv, ddx, ddz, d2, fac, pw, inr) &
+          !$omp& reduction(+:ax, az, ar, ate, uxs, wxs, wsum, gxx, gxz, gzx, gzz) reduction(max:vm)
+          do k = first(ii), first(ii + 1) - 1
+             j = lj(k)
+             ddx = x(ii) - x(j); ddz = z(ii) - z(j)
+             d2 = ddx * ddx + ddz * ddz
+             call quad(d2, pw, fac, inr)
+             fix = fac * ddx; fiz = fac * ddz
+             dux = ui - u(j); duz = wi - w(j)
+             rhoj = rho(j)
+             rinv = 1.0_wp / ((d2 + eta2) * (rhoi + rhoj))
+             inv_r2e = rinv * (rhoi + rhoj)
+             rsum = rinv * (d2 + eta2)
+             dot = ddx * dux + ddz * duz
+             vm = max(vm, merge(dot * inv_r2e, -huge(1.0_wp), inr > 0.0_wp))
+             mj = mass(j); vj = vol(j)
+             vf = dux * fix + duz * fiz
+             ar = ar + mj * vf
+             pterm = prsi + prs(j)
+             cf = mj * pterm
+             ax = ax - cf * fix
+             az = az - cf * fiz
+             ate = ate + 0.5_wp * mj * pterm * vf
+             lam = mj * four_nu * rsum * (ddx * fix + ddz * fiz) * inv_r2e
+             ax = ax + lam * dux
+             az = az + lam * duz
+             sx = (sxxi + sxx(j)) * fix + (sxzi + sxz(j)) * fiz
+             sz = (sxzi + sxz(j)) * fix + (szzi + szz(j)) * fiz
+             ax = ax + mj * sx
+             az = az + mj * sz
+             xsph = 2.0_wp * pw * rsum
+             uxs = uxs - mj * dux * xsph
+             wxs = wxs - mj * duz * xsph
+             wsum = wsum + vj * pw
+             gxx = gxx - vj * dux * fix
+             gxz = gxz - vj * dux * fiz
+             gzx = gzx - vj * duz * fix
+             gzz = gzz - vj * duz * fiz
+          end do
+       end if
+       s(:, ii) = [ax, az, ar, ate, uxs, wxs, wsum, gxx, gxz, gzx, gzz, vm]
+    end do
+    !$omp end parallel do
+  end subroutine full_fused
 end program half_list
