@@ -50,6 +50,7 @@ kernel_src = [build_src] + files(
   'fortran/sph_energy.f90',
   'fortran/sph_viscosity.f90',
   'fortran/sph_gradients.f90',
+  'fortran/sph_sps_dynamic.f90',
   'fortran/sph_moving.f90',
   'fortran/sph_floating.f90',
   'fortran/sph_density_filter.f90',

@@ -19,7 +19,7 @@ module sph_checkpoint
   public :: checkpoint_sizes, checkpoint_pack, checkpoint_unpack
 
   !> Bump when the sequence of items changes.
-  integer, parameter, public :: checkpoint_version = 4
+  integer, parameter, public :: checkpoint_version = 5
 
   integer, parameter :: op_count = 0, op_pack = 1, op_unpack = 2
 
@@ -184,6 +184,9 @@ contains
       call real_item(c, r, bg%t0); call real_item(c, r, bg%steps)
       call real_item(c, r, bg%mismatch); call real_item(c, r, bg%mismatch_rho)
     end associate
+    ! the dynamic SPS coefficient of the last evaluation (version 5; an output field like
+    ! the velocity gradients above: a resumed run reads the same field before its first step)
+    call real_array(c, r, iv, s%st%sps_cdyn)
   end subroutine walk
 
   !> An allocatable real matrix: its two extents (-1: not allocated) in iv, its values in r.

@@ -180,6 +180,7 @@ contains
     call permute_r(st%dudx); call permute_r(st%dudz); call permute_r(st%dwdx); call permute_r(st%dwdz)
     call permute_r(st%vort)
     call permute_r(st%l11); call permute_r(st%l12); call permute_r(st%l21); call permute_r(st%l22)
+    call permute_r(st%sps_cdyn)
     if (size(st%vol) == np) then
        call permute_r(st%vol); call permute_r(st%volo); call permute_r(st%dvoldt); call permute_r(st%masso)
        call permute_r(st%dmassdt); call permute_r(st%mass_ini)

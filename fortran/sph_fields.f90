@@ -10,17 +10,17 @@ module sph_fields
   public :: real_field, int_field, config_int, config_real
 
   !> The names, in code order: code k of a table is its k-th name.
-  character(len=20), parameter, public :: real_field_names(31) = [character(len=20) :: 'x', 'z', &
+  character(len=20), parameter, public :: real_field_names(32) = [character(len=20) :: 'x', 'z', &
        'u', 'w', 'rho', 'p', 'mass', 'cs', 'te', 'dudt', 'dwdt', 'drhodt', 'dtedt', 'xcor', &
        'zcor', 'dudx', 'dudz', 'dwdx', 'dwdz', 'vort', 'sps_xx', 'sps_xz', 'sps_zz', 'l11', 'l12', &
        'l21', 'l22', &
-       'vol', 'dvoldt', 'dmassdt', 'mass_ini']
+       'vol', 'dvoldt', 'dmassdt', 'mass_ini', 'sps_cdyn']
   character(len=20), parameter, public :: int_field_names(3) = [character(len=20) :: 'iflag', &
        'kind', 'id']
-  character(len=20), parameter, public :: config_int_names(17) = [character(len=20) :: 'i_kernel', &
+  character(len=20), parameter, public :: config_int_names(18) = [character(len=20) :: 'i_kernel', &
        'i_algorithm', 'i_density_filter', 'ndt_filter', 'i_kernel_correction', 'i_viscos', &
        'i_eos', 'ibc', 'ndt_dbc', 'lattice', 'ivar_dt', 'i_periodic_x', 'ndt_verlet', 'i_compat', &
-       'i_riemann', 'i_tvd', 'i_budget']
+       'i_riemann', 'i_tvd', 'i_budget', 'i_sps']
   character(len=20), parameter, &
        public :: config_real_names(21) = [character(len=20) :: 'viscos_val', 'h_swl', 'coef', &
        'b_tait', 'gamma', 'rho0', 'eps', 'visc_wall', 'dx', 'dz', 'h', 'dt', 'cfl', 'g', 'te0', &
@@ -70,6 +70,7 @@ contains
     case ('dvoldt'); p => st%dvoldt
     case ('dmassdt'); p => st%dmassdt
     case ('mass_ini'); p => st%mass_ini
+    case ('sps_cdyn'); p => st%sps_cdyn
     end select
   end function real_field
 
@@ -116,6 +117,7 @@ contains
     case ('i_riemann'); p => cfg%i_riemann
     case ('i_tvd'); p => cfg%i_tvd
     case ('i_budget'); p => cfg%i_budget
+    case ('i_sps'); p => cfg%i_sps
     end select
   end function config_int
 

@@ -11,6 +11,7 @@ module sph_ini
   use sph_step, only: sph_work, algo_predictor_corrector, algo_beeman, algo_symplectic
   use sph_riemann, only: riemann_none, riemann_conservative, riemann_nonconservative
   use sph_budget, only: budget_supported
+  use sph_sps_dynamic, only: sps_static, sps_dynamic
   implicit none
   private
   public :: state_allocate, state_initialise
@@ -64,6 +65,7 @@ contains
     ! The Riemann-solver arrays are sized by state_initialise, for the runs that use them.
     allocate (st%vol(0), st%volo(0), st%dvoldt(0), st%masso(0), st%dmassdt(0), st%mass_ini(0))
     allocate (st%tvd_g(8, 0), st%tvd_new(8, 0))
+    allocate (st%sps_cdyn(np), source=0.0_wp)
   end subroutine state_allocate
 
   !> Check the configuration, set kernel constants and c0, and finish the
@@ -210,6 +212,10 @@ contains
        errmsg = 'every particle needs a positive density and mass'
     else if (len_trim(budget_supported(cfg)) > 0) then
        errmsg = budget_supported(cfg)
+    else if (cfg%i_sps /= sps_static .and. cfg%i_sps /= sps_dynamic) then
+       write (errmsg, '(a,i0,a)') 'unknown SPS model i_sps = ', cfg%i_sps, ' (expected 0 static or 1 dynamic)'
+    else if (cfg%i_sps == sps_dynamic .and. cfg%i_viscos /= visc_laminar_sps) then
+       write (errmsg, '(a,i0)') 'the dynamic SPS model needs i_viscos = 3 (laminar + SPS), got ', cfg%i_viscos
     else
        ierr = err_ok
     end if

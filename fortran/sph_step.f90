@@ -15,6 +15,7 @@ module sph_step
   use sph_ac, only: ac_work, ac_rates, derived_fields, kc_gradient, visc_laminar_sps
   use sph_gradients, only: kgc_matrices
   use sph_viscosity, only: sps_stress
+  use sph_sps_dynamic, only: sps_dynamic_work, sps_dynamic_stress, sps_dynamic
   use sph_eos, only: eos_update, eos_point
   use sph_limits, only: check_limits
   use sph_timestep, only: variable_time_step
@@ -44,6 +45,7 @@ module sph_step
      real(wp), allocatable :: tmp(:)
      integer :: reorders = 0                          !< in-place reorders so far
      type(budget_work) :: bg                          !< energy budget (cfg%i_budget = 1 only)
+     type(sps_dynamic_work) :: sd                     !< dynamic SPS (cfg%i_sps = 1 only)
   end type sph_work
 
   public :: evaluate, time_step, prepare_neighbours, place_boundaries
@@ -111,7 +113,13 @@ contains
     if (present(budget) .and. present(dbc)) then
        if (budget) call budget_accumulate(cfg, st, wk%kp, wk%nl, wk%ac%prs, wk%ac%vol, wk%ac%rs, dbc, wk%bg)
     end if
-    if (cfg%i_viscos == visc_laminar_sps) call sps_stress(cfg, st)
+    if (cfg%i_viscos == visc_laminar_sps) then
+       if (cfg%i_sps == sps_dynamic) then
+          call sps_dynamic_stress(cfg, st, wk%kp, wk%nl, wk%ac, wk%sd)
+       else
+          call sps_stress(cfg, st)
+       end if
+    end if
     call variable_time_step(cfg, st, csmax, imax)
   end subroutine evaluate
 

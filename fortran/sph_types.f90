@@ -55,6 +55,8 @@ module sph_types
      real(wp) :: beta_lim = 1.0_wp      !< limiter beta
      !> Energy budget diagnostic (sph_budget; issue 16): 0 off, 1 on (one extra pair loop per step).
      integer :: i_budget = 0
+     !> SPS model of i_viscos = 3 (sph_sps_dynamic; issue 16): 0 static C_s = 0.12, 1 dynamic.
+     integer :: i_sps = 0
   end type sph_config
 
   !> Particle classes (`sph_state%kind`), from the SPHysics index ranges of the
@@ -153,6 +155,9 @@ module sph_types
      !> MUSCL gradients (x, z components of the 4 reconstructed variables) of the
      !> last evaluation, used by the next one (tvd_new: being summed).
      real(wp), allocatable :: tvd_g(:, :), tvd_new(:, :)
+     !> Dynamic SPS (cfg%i_sps = 1): the clipped coefficient C of the last evaluation
+     !> (nu_t = C dl^2 |S|; sph_sps_dynamic), zero for the static model.
+     real(wp), allocatable :: sps_cdyn(:)
   end type sph_state
 
   !> Prescribed motion of the forced-moving boundary particles

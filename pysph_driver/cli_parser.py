@@ -93,6 +93,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _size_option(run)
     _compat_option(run)
+    _sps_option(run)
     _gauge_options(run, "default: <case>.gauges.csv next to the case file, if present")
     _vtk_option(run)
     _control_options(run)
@@ -135,6 +136,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     solve.add_argument("--tmax", type=_positive_float, default=None, metavar="T")
     _compat_option(solve)
+    _sps_option(solve)
     solve.add_argument("--threads", type=_positive_int, default=None, metavar="N")
     solve.add_argument(
         "--resume",
@@ -255,6 +257,16 @@ def _compat_option(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help="reproduce the original SPHysics' recorded defects (README: 'Where sphdrive "
         "differs from SPHysics'), for side-by-side comparisons",
+    )
+
+
+def _sps_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--sps",
+        choices=("static", "dynamic"),
+        default="static",
+        help="SPS model of i_viscos = 3: static Smagorinsky C_s = 0.12 (SPHysics, default) or "
+        "dynamic (Germano-Lilly coefficient from a kernel test filter; recorded in run.json)",
     )
 
 

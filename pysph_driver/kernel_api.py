@@ -93,8 +93,10 @@ STATE_ARRAYS: tuple[str, ...] = (
     "l12",
     "l21",
     "l22",
+    "sps_cdyn",
 )
-"""Per-particle arrays of the Fortran state (`Solver.field`, `Solver.set_field`)."""
+"""Per-particle arrays of the Fortran state (`Solver.field`, `Solver.set_field`); ``sps_cdyn``
+is the dynamic SPS coefficient C of the last evaluation (``i_sps = 1``; nu_t = C dl^2 |S|)."""
 
 INT_ARRAYS: frozenset[str] = frozenset({"iflag"})
 

@@ -97,6 +97,7 @@ class SolverConfig:
     i_tvd: int = 0  # 1: MUSCL reconstruction with the beta-minmod limiter
     beta_lim: float = 1.0
     i_budget: int = 0  # 1: the energy budget diagnostic (pysph_driver.energy_budget; issue 16)
+    i_sps: int = 0  # SPS model of i_viscos = 3: 0 static, 1 dynamic (options.SpsModel; issue 16)
 
     @classmethod
     def from_indat(cls, indat: Indat, **overrides: float) -> SolverConfig:

@@ -27,8 +27,10 @@ __all__ = [
     "ParticleKind",
     "StartMode",
     "Riemann",
+    "SpsModel",
     "Viscosity",
     "label",
+    "sps_code",
 ]
 
 
@@ -92,6 +94,31 @@ class Viscosity(Option):
     ARTIFICIAL = 1, "artificial"
     LAMINAR = 2, "laminar"
     LAMINAR_SPS = 3, "laminar + SPS"
+
+
+class SpsModel(Option):
+    """``i_sps`` (sphdrive, not SPHysics): the SPS model of ``i_viscos = 3`` (``sps_*`` in
+    ``sph_sps_dynamic``; ``--sps`` of ``run``/``solve``)."""
+
+    STATIC = 0, "static Smagorinsky (C_s = 0.12)"
+    DYNAMIC = 1, "dynamic Smagorinsky (Germano-Lilly)"
+
+
+def sps_code(name: str) -> int:
+    """The ``i_sps`` code of an SPS model by name (``"static"`` or ``"dynamic"``, ``--sps``).
+
+    Raises
+    ------
+    SolverError
+        For any other name.
+    """
+    try:
+        return int(SpsModel[name.upper()])
+    except KeyError:
+        from .errors import SolverError
+
+        known = ", ".join(m.name.lower() for m in SpsModel)
+        raise SolverError(f"unknown SPS model {name!r}; known: {known}") from None
 
 
 class EquationOfState(Option):

@@ -18,7 +18,7 @@ from .legacy.particles_io import read_particle_file
 from .legacy.text_outputs import Restart, write_restart
 from .legacy_restart import legacy_restart, restart_particles
 from .motion import gate_from_record, paddle_from_wavemaker, paddle_mean_x, wedge_from_directory
-from .options import BoundaryCondition, PaddleType, StartMode
+from .options import BoundaryCondition, PaddleType, StartMode, sps_code
 from .particles import ParticleSet
 from .rundir import Manifest, prepare_output_dir, remove_outputs, require_input_dir
 from .runlog import RUN_LOG, RunLog, held_warnings
@@ -217,6 +217,7 @@ def solve_directory(
     sphysics_compat: bool = False,
     vtk: bool = False,
     controls: RunControls | None = None,
+    sps: str = "static",
 ) -> RunSummary:
     """Run the solver in an existing legacy case directory.
 
@@ -239,6 +240,9 @@ def solve_directory(
     sphysics_compat
         Reproduce the original SPHysics' recorded defects (config ``i_compat = 1``), for
         side-by-side comparisons; the default is the corrected behaviour.
+    sps
+        The SPS model of ``i_viscos = 3`` (config ``i_sps``, `pysph_driver.options.SpsModel`):
+        ``"static"`` (C_s = 0.12, SPHysics) or ``"dynamic"`` (Germano-Lilly).
     vtk
         Also write the ParaView series (`pysph_driver.vtk_out`): IPART.vtp, PART_####.vtp,
         EPART.vtp and particles.pvd, from the output thread.
@@ -282,6 +286,7 @@ def solve_directory(
     particles = read_ipart(case_dir, indat)
     setup = _setup_for_directory(case_dir, indat, zmax=indat.vlz)
     setup.config_overrides["i_compat"] = int(sphysics_compat)
+    setup.config_overrides["i_sps"] = sps_code(sps)
     setup.vtk = vtk
     generated = particles  # IPART: the still water of the gauges' default level
     if restart is not None:
@@ -338,6 +343,7 @@ def run_case(
     sphysics_compat: bool = False,
     vtk: bool = False,
     controls: RunControls | None = None,
+    sps: str = "static",
 ) -> RunSummary:
     """Parse and generate a case file, write the legacy inputs, solve, write the outputs.
 
@@ -368,7 +374,7 @@ def run_case(
         Refuse a case estimated to need more particles (`CaseTooLargeError`, before anything
         is built); default `pysph_driver.estimate.DEFAULT_MAX_PARTICLES` and half the
         machine's memory; a value given here lifts the memory limit.
-    sphysics_compat, vtk
+    sphysics_compat, vtk, sps
         See `solve_directory`.
     controls
         Output clocks (``out`` override, gauge interval), output choice (no PART files),
@@ -424,6 +430,7 @@ def run_case(
     manifest.add(write_case_directory(generated, run_dir))
     setup = _setup_for_directory(run_dir, generated.indat, zmax=generated.indat.vlz)
     setup.config_overrides["i_compat"] = int(sphysics_compat)
+    setup.config_overrides["i_sps"] = sps_code(sps)
     setup.vtk = vtk
     setup.controls = controls or RunControls()
     if gauges_path is not None:
@@ -493,6 +500,7 @@ def resume_run(
     particles = read_ipart(run_dir, indat)
     setup = _setup_for_directory(run_dir, indat, zmax=indat.vlz)
     setup.config_overrides["i_compat"] = int(cp.config.get("i_compat", 0))
+    setup.config_overrides["i_sps"] = int(cp.config.get("i_sps", 0))
     setup.vtk = cp.vtk
     if cp.vtk:
         require_vtk()

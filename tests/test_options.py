@@ -33,6 +33,7 @@ from pysph_driver.options import (
     PaddleType,
     ParticleKind,
     Riemann,
+    SpsModel,
     Viscosity,
     label,
 )
@@ -49,6 +50,7 @@ TWINS: dict[type[Option], tuple[str, str | None, dict[str, str]]] = {
     EquationOfState: ("eos_", "i_eos", {}),
     BoundaryCondition: ("bc_", "ibc", {}),
     Riemann: ("riemann_", "i_riemann", {"NON_CONSERVATIVE": "nonconservative"}),
+    SpsModel: ("sps_", "i_sps", {}),
     PaddleType: ("paddle_", None, {}),
     ParticleKind: ("kind_", None, {}),
 }

@@ -81,6 +81,7 @@ TIERS: dict[str, str] = {
     "checked/check_fpe_traps": "unit",  # run by .ci/run_checked only
     "test_controls": "io",
     "test_energy_budget": "physics",
+    "test_sps_dynamic": "physics",
     "test_gauge_files": "io",
     "test_plot_properties": "io",
     "test_repulsive_wall": "physics",
