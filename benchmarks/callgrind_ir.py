@@ -10,6 +10,7 @@ cycles than other instructions: confirm a gain with a wall-clock benchmark on an
 Usage::
 
     python benchmarks/callgrind_ir.py sf2005 --steps 30      # also: 5k, 20k (the dam break sizes)
+    python benchmarks/callgrind_ir.py sf2005 --sps dynamic   # the dynamic SPS model (i_sps = 1)
 
 Runs one thread, from the initial state, about 1 minute per case under valgrind. Prints the
 instructions per particle-step in the kernel and in ``fluid_sums`` (the fluid pair loops).
@@ -29,7 +30,7 @@ REPO = Path(__file__).resolve().parents[1]
 CASES = ("sf2005", "5k", "20k", "200k", "1M")
 
 
-def build_solver(case: str, workdir: Path) -> object:
+def build_solver(case: str, workdir: Path, i_sps: int = 0) -> object:
     """The solver of a benchmark case at its initial state (SF2005 as `run_case` sets it up in `workdir`)."""
     from pysph_driver.casefile import parse_case_file, parse_case_text
     from pysph_driver.generator import generate, generate_all
@@ -42,7 +43,7 @@ def build_solver(case: str, workdir: Path) -> object:
         gen = generate_all(parse_case_file(REPO / "inputs" / "SF2005.txt"))
         write_case_directory(gen, workdir)
         setup = _setup_for_directory(workdir, gen.indat, zmax=gen.indat.vlz)
-        config = SolverConfig.from_indat(gen.indat, **setup.config_overrides)
+        config = SolverConfig.from_indat(gen.indat, **setup.config_overrides, i_sps=i_sps)
         return Solver(
             config,
             gen.particles,
@@ -59,10 +60,10 @@ def build_solver(case: str, workdir: Path) -> object:
     return Solver(SolverConfig.from_indat(indat), particles)
 
 
-def worker(case: str, steps: int) -> None:
+def worker(case: str, steps: int, i_sps: int = 0) -> None:
     """Step the case (run under valgrind by `main`) and print its particle count."""
     with tempfile.TemporaryDirectory() as tmp:
-        solver = build_solver(case, Path(tmp))
+        solver = build_solver(case, Path(tmp), i_sps)
         solver.step(steps)  # type: ignore[attr-defined]
         print(f"np={solver.np}")  # type: ignore[attr-defined]
 
@@ -72,10 +73,11 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("case", choices=CASES)
     parser.add_argument("--steps", type=int, default=30)
+    parser.add_argument("--sps", choices=("static", "dynamic"), default="static", help="SPS model (sf2005)")
     parser.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.worker:
-        worker(args.case, args.steps)
+        worker(args.case, args.steps, int(args.sps == "dynamic"))
         return 0
     env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
     with tempfile.TemporaryDirectory() as tmp:
@@ -90,6 +92,8 @@ def main() -> int:
             args.case,
             "--steps",
             str(args.steps),
+            "--sps",
+            args.sps,
             "--worker",
         ]
         run = subprocess.run(cmd, capture_output=True, text=True, env=env, check=False)
@@ -107,7 +111,7 @@ def main() -> int:
     fluid = sum(int(m.group(1).replace(",", "")) for m in pattern.finditer(annotate))
     n = int(found.group(1)) * args.steps
     print(
-        f"{args.case}: {int(found.group(1))} particles, {args.steps} steps, 1 thread: "
+        f"{args.case} ({args.sps} SPS): {int(found.group(1))} particles, {args.steps} steps, 1 thread: "
         f"{total / n:.0f} instructions per particle-step in the kernel, {fluid / n:.0f} in fluid_sums"
     )
     return 0
