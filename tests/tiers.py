@@ -82,6 +82,7 @@ TIERS: dict[str, str] = {
     "test_controls": "io",
     "test_energy_budget": "physics",
     "test_sps_dynamic": "physics",
+    "test_sps_cli": "io",
     "test_gauge_files": "io",
     "test_plot_properties": "io",
     "test_repulsive_wall": "physics",
