@@ -152,7 +152,8 @@ def main() -> None:
     ax[0].set_ylabel("H [m]")
     ax[1].set_ylabel("mean level [mm]")
     ax[2].set_ylabel("mean nu_t [m²/s]")
-    ax[2].set_xlabel("x from the paddle's mean position + 0.12 m (absolute x) [m]")
+    ax[2].set_xlabel("x (flume coordinate: paddle mean at 0.12 m, slope toe at 1.92 m) [m]")
+    ax[2].set_ylim(1e-7, 3e-5)
     for a in ax:
         a.axvline(X_TOE, color="0.6", lw=0.8)
         a.legend(fontsize=8)
