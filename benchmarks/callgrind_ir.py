@@ -11,6 +11,7 @@ Usage::
 
     python benchmarks/callgrind_ir.py sf2005 --steps 30      # also: 5k, 20k (the dam break sizes)
     python benchmarks/callgrind_ir.py sf2005 --shifting      # with particle shifting (i_shifting = 1)
+    python benchmarks/callgrind_ir.py sf2005 --sps dynamic   # the dynamic SPS model (i_sps = 1)
 
 Runs one thread, from the initial state, about 1 minute per case under valgrind. Prints the
 instructions per particle-step in the kernel and in the pair sums (``ac_rates``' parallel loop, into which
@@ -31,7 +32,7 @@ REPO = Path(__file__).resolve().parents[1]
 CASES = ("sf2005", "5k", "20k", "200k", "1M")
 
 
-def build_solver(case: str, workdir: Path, shifting: bool = False) -> object:
+def build_solver(case: str, workdir: Path, shifting: bool = False, i_sps: int = 0) -> object:
     """The solver of a benchmark case at its initial state (SF2005 as `run_case` sets it up in `workdir`)."""
     from pysph_driver.casefile import parse_case_file, parse_case_text
     from pysph_driver.generator import generate, generate_all
@@ -44,7 +45,9 @@ def build_solver(case: str, workdir: Path, shifting: bool = False) -> object:
         gen = generate_all(parse_case_file(REPO / "inputs" / "SF2005.txt"))
         write_case_directory(gen, workdir)
         setup = _setup_for_directory(workdir, gen.indat, zmax=gen.indat.vlz)
-        config = SolverConfig.from_indat(gen.indat, **setup.config_overrides, i_shifting=int(shifting))
+        config = SolverConfig.from_indat(
+            gen.indat, **setup.config_overrides, i_shifting=int(shifting), i_sps=i_sps
+        )
         return Solver(
             config,
             gen.particles,
@@ -58,13 +61,13 @@ def build_solver(case: str, workdir: Path, shifting: bool = False) -> object:
     from bench_dambreak import SIZES, case_text
 
     indat, particles = generate(parse_case_text(case_text(SIZES[case].dx), "bench_case.txt"))
-    return Solver(SolverConfig.from_indat(indat, i_shifting=int(shifting)), particles)
+    return Solver(SolverConfig.from_indat(indat, i_shifting=int(shifting), i_sps=i_sps), particles)
 
 
-def worker(case: str, steps: int, shifting: bool) -> None:
+def worker(case: str, steps: int, shifting: bool = False, i_sps: int = 0) -> None:
     """Step the case (run under valgrind by `main`) and print its particle count."""
     with tempfile.TemporaryDirectory() as tmp:
-        solver = build_solver(case, Path(tmp), shifting)
+        solver = build_solver(case, Path(tmp), shifting, i_sps)
         solver.step(steps)  # type: ignore[attr-defined]
         print(f"np={solver.np}")  # type: ignore[attr-defined]
 
@@ -75,6 +78,7 @@ def main() -> int:
     parser.add_argument("case", choices=CASES)
     parser.add_argument("--steps", type=int, default=30)
     parser.add_argument("--shifting", action="store_true", help="particle shifting on (i_shifting = 1)")
+    parser.add_argument("--sps", choices=("static", "dynamic"), default="static", help="SPS model (sf2005)")
     parser.add_argument(
         "--functions",
         type=int,
@@ -85,7 +89,7 @@ def main() -> int:
     parser.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.worker:
-        worker(args.case, args.steps, args.shifting)
+        worker(args.case, args.steps, args.shifting, int(args.sps == "dynamic"))
         return 0
     env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
     with tempfile.TemporaryDirectory() as tmp:
@@ -100,6 +104,8 @@ def main() -> int:
             args.case,
             "--steps",
             str(args.steps),
+            "--sps",
+            args.sps,
             "--worker",
             *(["--shifting"] if args.shifting else []),
         ]
@@ -126,8 +132,8 @@ def main() -> int:
         for row in list(rows)[: args.functions]:
             print(f"{int(row.group(1).replace(',', '')) / n:8.0f}  {row.group(2)}")
     print(
-        f"{args.case}{' (shifting)' if args.shifting else ''}: {int(found.group(1))} particles, "
-        f"{args.steps} steps, 1 thread: "
+        f"{args.case} ({args.sps} SPS{', shifting' if args.shifting else ''}): "
+        f"{int(found.group(1))} particles, {args.steps} steps, 1 thread: "
         f"{total / n:.0f} instructions per particle-step in the kernel, "
         f"{fluid / n:.0f} in the pair sums (ac_rates)"
     )

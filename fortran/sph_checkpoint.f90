@@ -19,9 +19,9 @@ module sph_checkpoint
   public :: checkpoint_sizes, checkpoint_pack, checkpoint_unpack
 
   !> Bump when the sequence of items changes. Version 5: the budget has the term
-  !> `shift` (23 works). Particle shifting (sph_shift) carries nothing from one step
-  !> to the next: its passes start from the state at the end of the step.
-  integer, parameter, public :: checkpoint_version = 5
+  !> `shift` (23 works); particle shifting (sph_shift) carries nothing from one step
+  !> to the next. Version 6: the dynamic SPS coefficient `sps_cdyn` (an output field).
+  integer, parameter, public :: checkpoint_version = 6
 
   integer, parameter :: op_count = 0, op_pack = 1, op_unpack = 2
 
@@ -186,6 +186,9 @@ contains
       call real_item(c, r, bg%t0); call real_item(c, r, bg%steps)
       call real_item(c, r, bg%mismatch); call real_item(c, r, bg%mismatch_rho)
     end associate
+    ! the dynamic SPS coefficient of the last evaluation (version 5; an output field like
+    ! the velocity gradients above: a resumed run reads the same field before its first step)
+    call real_array(c, r, iv, s%st%sps_cdyn)
   end subroutine walk
 
   !> An allocatable real matrix: its two extents (-1: not allocated) in iv, its values in r.

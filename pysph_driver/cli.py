@@ -41,6 +41,7 @@ def _run(args: argparse.Namespace) -> int:
         max_particles=args.max_particles,
         sphysics_compat=args.sphysics_compat,
         shifting=args.shifting,
+        sps=args.sps,
         vtk=args.vtk,
         controls=_controls(args),  # type: ignore[arg-type]
         still_water_level=args.still_water_level,
@@ -129,6 +130,7 @@ def _solve(args: argparse.Namespace) -> int:
         overwrite=args.overwrite,
         sphysics_compat=args.sphysics_compat,
         shifting=args.shifting,
+        sps=args.sps,
         vtk=args.vtk,
         controls=_controls(args),  # type: ignore[arg-type]
     )

@@ -95,6 +95,7 @@ def build_parser() -> argparse.ArgumentParser:
     _size_option(run)
     _compat_option(run)
     _shifting_option(run)
+    _sps_option(run)
     _gauge_options(run, "default: <case>.gauges.csv next to the case file, if present")
     _vtk_option(run)
     _control_options(run)
@@ -139,6 +140,7 @@ def build_parser() -> argparse.ArgumentParser:
     solve.add_argument("--tmax", type=_positive_float, default=None, metavar="T")
     _compat_option(solve)
     _shifting_option(solve)
+    _sps_option(solve)
     solve.add_argument("--threads", type=_positive_int, default=None, metavar="N")
     solve.add_argument(
         "--resume",
@@ -269,6 +271,16 @@ def _shifting_option(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help="particle shifting after every step (Fickian, Lind et al. 2012 / Skillen et al. "
         "2013, with a free-surface treatment and the ALE corrections; README 'Particle shifting')",
+    )
+
+
+def _sps_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--sps",
+        choices=("static", "dynamic"),
+        default="static",
+        help="SPS model of i_viscos = 3: static Smagorinsky C_s = 0.12 (SPHysics, default) or "
+        "dynamic (Germano-Lilly coefficient from a kernel test filter; recorded in run.json)",
     )
 
 

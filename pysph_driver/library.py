@@ -103,6 +103,7 @@ class SolverConfig:
     shift_n: int = 4  # anti-clustering exponent n (Lind et al. 2012)
     shift_max: float = 0.1  # cap of the shift per step [dx]
     shift_fs: float = 1.5  # free surface where div r < shift_fs (2 in the 2-D bulk)
+    i_sps: int = 0  # SPS model of i_viscos = 3: 0 static, 1 dynamic (options.SpsModel; issue 16)
 
     @classmethod
     def from_indat(cls, indat: Indat, **overrides: float) -> SolverConfig:

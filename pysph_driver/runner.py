@@ -18,7 +18,7 @@ from .legacy.particles_io import read_particle_file
 from .legacy.text_outputs import Restart, write_restart
 from .legacy_restart import legacy_restart, restart_particles
 from .motion import gate_from_record, paddle_from_wavemaker, paddle_mean_x, wedge_from_directory
-from .options import BoundaryCondition, PaddleType, StartMode
+from .options import BoundaryCondition, PaddleType, StartMode, sps_code
 from .particles import ParticleSet
 from .rundir import Manifest, prepare_output_dir, remove_outputs, require_input_dir
 from .runlog import RUN_LOG, RunLog, held_warnings
@@ -219,6 +219,7 @@ def solve_directory(
     shifting: bool = False,
     vtk: bool = False,
     controls: RunControls | None = None,
+    sps: str = "static",
 ) -> RunSummary:
     """Run the solver in an existing legacy case directory.
 
@@ -244,6 +245,9 @@ def solve_directory(
     shifting
         Particle shifting after every step (config ``i_shifting = 1``,
         `pysph_driver.shifting`); off by default.
+    sps
+        The SPS model of ``i_viscos = 3`` (config ``i_sps``, `pysph_driver.options.SpsModel`):
+        ``"static"`` (C_s = 0.12, SPHysics) or ``"dynamic"`` (Germano-Lilly).
     vtk
         Also write the ParaView series (`pysph_driver.vtk_out`): IPART.vtp, PART_####.vtp,
         EPART.vtp and particles.pvd, from the output thread.
@@ -288,6 +292,7 @@ def solve_directory(
     setup = _setup_for_directory(case_dir, indat, zmax=indat.vlz)
     setup.config_overrides["i_compat"] = int(sphysics_compat)
     setup.config_overrides.update(shifting_overrides(shifting))
+    setup.config_overrides["i_sps"] = sps_code(sps)
     setup.vtk = vtk
     generated = particles  # IPART: the still water of the gauges' default level
     if restart is not None:
@@ -345,6 +350,7 @@ def run_case(
     shifting: bool = False,
     vtk: bool = False,
     controls: RunControls | None = None,
+    sps: str = "static",
 ) -> RunSummary:
     """Parse and generate a case file, write the legacy inputs, solve, write the outputs.
 
@@ -375,7 +381,7 @@ def run_case(
         Refuse a case estimated to need more particles (`CaseTooLargeError`, before anything
         is built); default `pysph_driver.estimate.DEFAULT_MAX_PARTICLES` and half the
         machine's memory; a value given here lifts the memory limit.
-    sphysics_compat, shifting, vtk
+    sphysics_compat, shifting, vtk, sps
         See `solve_directory`.
     controls
         Output clocks (``out`` override, gauge interval), output choice (no PART files),
@@ -432,6 +438,7 @@ def run_case(
     setup = _setup_for_directory(run_dir, generated.indat, zmax=generated.indat.vlz)
     setup.config_overrides["i_compat"] = int(sphysics_compat)
     setup.config_overrides.update(shifting_overrides(shifting))
+    setup.config_overrides["i_sps"] = sps_code(sps)
     setup.vtk = vtk
     setup.controls = controls or RunControls()
     if gauges_path is not None:
@@ -502,6 +509,7 @@ def resume_run(
     setup = _setup_for_directory(run_dir, indat, zmax=indat.vlz)
     setup.config_overrides["i_compat"] = int(cp.config.get("i_compat", 0))
     setup.config_overrides.update({k: cp.config[k] for k in SHIFTING_FIELDS if k in cp.config})
+    setup.config_overrides["i_sps"] = int(cp.config.get("i_sps", 0))
     setup.vtk = cp.vtk
     if cp.vtk:
         require_vtk()

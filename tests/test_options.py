@@ -34,6 +34,7 @@ from pysph_driver.options import (
     ParticleKind,
     Riemann,
     Shifting,
+    SpsModel,
     Viscosity,
     label,
 )
@@ -51,6 +52,7 @@ TWINS: dict[type[Option], tuple[str, str | None, dict[str, str]]] = {
     BoundaryCondition: ("bc_", "ibc", {}),
     Riemann: ("riemann_", "i_riemann", {"NON_CONSERVATIVE": "nonconservative"}),
     Shifting: ("shifting_", "i_shifting", {}),
+    SpsModel: ("sps_", "i_sps", {}),
     PaddleType: ("paddle_", None, {}),
     ParticleKind: ("kind_", None, {}),
 }
