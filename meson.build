@@ -7,6 +7,14 @@ project('sphdrive', 'c', 'fortran',
 py = import('python').find_installation(pure: false)
 np_dep = dependency('numpy')
 omp_dep = dependency('openmp', language: 'fortran', required: get_option('openmp'))
+# MPI slabs along x (-Dmpi=true; .ci/run_mpi): the communication layer sph_comm over
+# mpi_f08, else its one-rank twin; the decomposition (sph_decomp) is in both builds.
+use_mpi = get_option('mpi')
+mpi_dep = []
+if use_mpi
+  mpi_dep = dependency('mpi', language: 'fortran')
+endif
+comm_src = files(use_mpi ? 'fortran/sph_comm_mpi.f90' : 'fortran/sph_comm_serial.f90')
 if get_option('native')
   add_project_arguments('-march=native', language: ['c', 'fortran'])
 endif
@@ -54,6 +62,8 @@ kernel_src = [build_src] + files(
   'fortran/sph_floating.f90',
   'fortran/sph_density_filter.f90',
   'fortran/sph_budget.f90',
+) + comm_src + files(
+  'fortran/sph_decomp.f90',
   'fortran/sph_step.f90',
   'fortran/sph_ini.f90',
   'fortran/sph_fields.f90',
@@ -79,7 +89,7 @@ wrap = custom_target('f90wrap',
 
 py.extension_module('_sph',
   [kernel_src, wrap[0], wrap[1], wrap[2], wrap[4]],
-  dependencies: [np_dep, omp_dep],
+  dependencies: [np_dep, omp_dep, mpi_dep],
   subdir: 'pysph_driver',
   install: true)
 

@@ -19,6 +19,9 @@ module sph_api
   use sph_floating, only: bodies_allocate, bodies_initialise
   use sph_types, only: kind_floating
   use sph_build, only: fpe_traps
+  use sph_moving, only: has_motion
+  use sph_decomp, only: decomp_attach, decomp_gather, decomp_stats, decomp_nstat
+  use sph_comm, only: comm_has_mpi, comm_library_version
   use, intrinsic :: ieee_exceptions, only: ieee_get_halting_mode, ieee_set_halting_mode, ieee_usual
   !$ use omp_lib, only: omp_set_num_threads, omp_get_max_threads
   implicit none
@@ -29,6 +32,7 @@ module sph_api
   public :: set_paddle, set_paddle_table, set_gate, place_boundaries_at, compute_vorticity
   public :: set_floating_bodies, get_floating_bodies
   public :: apply_pending_filter, set_wedge
+  public :: set_decomposition, gather_state, get_decomposition, mpi_info
 
 contains
 
@@ -392,4 +396,60 @@ contains
     !$ n = omp_get_max_threads()
   end subroutine get_num_threads
 
+
+  !> Decompose the run `handle` into slabs along x over the MPI communicator
+  !> whose Fortran handle is `fcomm` (mpi4py: comm.py2f(); -1: one rank, no
+  !> MPI). Collective: every rank holds the same run, initialised and with its
+  !> motion set; afterwards every kernel call on it is collective (sph_decomp).
+  subroutine set_decomposition(handle, fcomm, ierr, errmsg)
+    integer, intent(in) :: handle, fcomm
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    errmsg = ''
+    if (.not. ready(handle, ierr, errmsg)) return
+    associate (s => table(handle)%s)
+      call decomp_attach(s%wk%dc, s%cfg, s%st, has_motion(s%mo), fcomm, ierr, errmsg)
+      s%wk%nl%valid = .false.
+    end associate
+  end subroutine set_decomposition
+
+  !> Collective: rank 0 receives every particle's state from its owner, so
+  !> that its fields are those of the whole run (output); nothing when serial.
+  subroutine gather_state(handle, ierr, errmsg)
+    integer, intent(in) :: handle
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    errmsg = ''
+    if (.not. ready(handle, ierr, errmsg)) return
+    if (table(handle)%s%wk%dc%active) call decomp_gather(table(handle)%s%wk%dc, table(handle)%s%st)
+  end subroutine gather_state
+
+  !> This rank's decomposition statistics (n = 12; zeros when serial): size,
+  !> rank, owned particles, ghosts, halo bytes and messages sent, particles
+  !> migrated in, list rebuilds, evaluations, seconds in communication, and
+  !> the slab [x_lo, x_hi) [m].
+  subroutine get_decomposition(handle, n, values, ierr, errmsg)
+    integer, intent(in) :: handle, n
+    real(wp), intent(out) :: values(n)
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    errmsg = ''
+    values = 0.0_wp
+    if (.not. ready(handle, ierr, errmsg)) return
+    if (n /= decomp_nstat) then
+       ierr = err_setup
+       write (errmsg, '(a,i0,a,i0)') 'get_decomposition: expected n = ', decomp_nstat, ', found ', n
+       return
+    end if
+    call decomp_stats(table(handle)%s%wk%dc, table(handle)%s%st, values)
+  end subroutine get_decomposition
+
+  !> has_mpi = 1 when the kernel was built with MPI (meson -Dmpi=true), and the
+  !> MPI library's version string.
+  subroutine mpi_info(has_mpi, version)
+    integer, intent(out) :: has_mpi
+    character(len=512), intent(out) :: version
+    has_mpi = merge(1, 0, comm_has_mpi)
+    call comm_library_version(version)
+  end subroutine mpi_info
 end module sph_api

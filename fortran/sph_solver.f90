@@ -13,6 +13,7 @@ module sph_solver
   use sph_eos, only: eos_update
   use sph_divide, only: ensure_real
   use sph_budget, only: budget_filter_jump, budget_reset
+  use sph_decomp, only: decomp_agree_stop, decomp_check_stability
   implicit none
   private
 
@@ -101,6 +102,7 @@ contains
     do while (s%st%time < t_end .and. nsteps < max_steps)
        !$omp atomic read
        stop_now = s%stop_request
+       if (s%wk%dc%active) stop_now = decomp_agree_stop(s%wk%dc, stop_now)   ! all ranks stop together
        if (stop_now /= 0) return
        ! SPHysics filters after the outputs of a step: a filter due after the last
        ! step is applied at the start of the next one, so that the outputs written
@@ -122,7 +124,11 @@ contains
        if (s%cfg%i_density_filter /= filter_none) then
           s%filter_pending = (mod(s%st%itime, s%cfg%ndt_filter) == 0)
        end if
-       call check_stability(s%cfg, s%st, ierr, errmsg)
+       if (s%wk%dc%active) then
+          call decomp_check_stability(s%wk%dc, s%cfg, s%st, ierr, errmsg)   ! agreed by all ranks
+       else
+          call check_stability(s%cfg, s%st, ierr, errmsg)
+       end if
        if (ierr /= err_ok) return
     end do
   end subroutine solver_advance

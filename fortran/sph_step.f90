@@ -23,6 +23,7 @@ module sph_step
   use sph_floating, only: move_bodies, stage_predictor, stage_final
   use sph_riemann, only: riemann_conservative
   use sph_budget, only: budget_work, budget_accumulate
+  use sph_decomp, only: decomp_t, decomp_refresh, decomp_rebuild, decomp_reduce_rates
   implicit none
   private
 
@@ -44,6 +45,7 @@ module sph_step
      real(wp), allocatable :: tmp(:)
      integer :: reorders = 0                          !< in-place reorders so far
      type(budget_work) :: bg                          !< energy budget (cfg%i_budget = 1 only)
+     type(decomp_t) :: dc                             !< MPI slabs (sph_decomp; inactive when serial)
   end type sph_work
 
   public :: evaluate, time_step, prepare_neighbours, place_boundaries
@@ -62,8 +64,14 @@ contains
     integer, intent(out) :: ierr
     character(len=*), intent(inout) :: errmsg
     real(wp) :: rc, support
+    logical :: stale
     ierr = err_ok
-    if (.not. list_is_stale(wk%nl, st)) return
+    if (wk%dc%active) then
+       call decomp_refresh(wk%dc, st, wk%nl, stale)   ! ghosts, parked particles, agreed staleness
+    else
+       stale = list_is_stale(wk%nl, st)
+    end if
+    if (.not. stale) return
     support = 2.0_wp * wk%kp%h
     rc = (1.0_wp + cfg%skin) * support
     ! A short X-periodic domain needs three cell columns: the skin shrinks to fit.
@@ -74,12 +82,18 @@ contains
             ' m is not longer than three cells of ', support, ' m (= 2h): not supported'
        return
     end if
-    call bin_particles(wk%cg, st%x, st%z, st%iflag, rc, 0.1_wp * wk%kp%h, &
-         st%xmin_container, st%x_period, ierr, errmsg)
-    if (ierr /= err_ok) return
-    if (reorder) then
-       call reorder_state(st, wk%cg, wk%perm, wk%tmp, wk%itmp)
-       wk%reorders = wk%reorders + 1
+    if (wk%dc%active) then
+       call decomp_rebuild(wk%dc, st, wk%cg, rc, 0.1_wp * wk%kp%h, reorder, wk%perm, wk%tmp, wk%itmp, ierr, errmsg)
+       if (ierr /= err_ok) return
+       if (reorder) wk%reorders = wk%reorders + 1
+    else
+       call bin_particles(wk%cg, st%x, st%z, st%iflag, rc, 0.1_wp * wk%kp%h, &
+            st%xmin_container, st%x_period, ierr, errmsg)
+       if (ierr /= err_ok) return
+       if (reorder) then
+          call reorder_state(st, wk%cg, wk%perm, wk%tmp, wk%itmp)
+          wk%reorders = wk%reorders + 1
+       end if
     end if
     call build_list(wk%nl, wk%cg, st, list_interaction, cfg%ibc == bc_dynamic, rc, rc - support)
   end subroutine prepare_neighbours
@@ -107,6 +121,7 @@ contains
     call derived_fields(st, wk%ac)
     if (cfg%i_kernel_correction == kc_gradient) call kgc_matrices(cfg, st, wk%kp, wk%nl, wk%ac)
     call ac_rates(cfg, st, wk%kp, wk%nl, wk%ac, vmax, csmax, imax)
+    if (wk%dc%active) call decomp_reduce_rates(wk%dc, st, wk%ac%best_f, vmax, csmax, imax)
     st%visc_dt = vmax
     if (present(budget) .and. present(dbc)) then
        if (budget) call budget_accumulate(cfg, st, wk%kp, wk%nl, wk%ac%prs, wk%ac%vol, wk%ac%rs, dbc, wk%bg)

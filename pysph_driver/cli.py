@@ -15,6 +15,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from .cli_parser import UsageError, _controls, build_parser
+from .mpi_env import launched_ranks
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -209,7 +210,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     warnings.showwarning = show_warning
     previous = signal.signal(signal.SIGTERM, terminate) if _main_thread() else None
     try:
-        return COMMANDS[args.command](args)
+        command = COMMANDS[args.command]
+        if launched_ranks() > 1:  # mpirun -np N: rank 0 runs the command, the others serve it
+            from .parallel import launch
+
+            return launch(lambda: command(args))
+        return command(args)
     except NumericalInstability as exc:
         print(f"sphdrive: {exc}; the outputs written so far are valid", file=sys.stderr)
         return exc.exit_code

@@ -61,8 +61,9 @@ from .legacy.normals import Normals
 from .legacy.particles_io import write_particle_file
 from .legacy.text_outputs import DtLog, EnergyLog, Restart, write_dt, write_energy, write_restart, write_vort
 from .legacy_restart import LegacyRestart
-from .library import Solver, SolverConfig, get_num_threads, set_num_threads
+from .library import SolverConfig, get_num_threads, set_num_threads
 from .motion import GateMotion, PaddleMotion, WedgeMotion
+from .parallel import make_solver
 from .particles import ParticleSet
 from .progress import Progress
 from .run_threads import KernelThread, OutputWriter, StopSignals
@@ -226,13 +227,13 @@ def solve(
     kernel_thread = KernelThread(get_num_threads())
     try:
         settle_steps = resume.settle_steps if resume is not None else setup.settle_steps
-        solver = Solver(
+        solver = make_solver(  # a DistributedSolver on rank 0 of an MPI launch
             config,
             particles,
             normals=setup.normals,
             paddle=setup.paddle,
             gate=setup.gate,
-            bodies=setup.bodies,  # type: ignore[arg-type]
+            bodies=setup.bodies,
             wedge=setup.wedge,
         )
         loop = LoopState()

@@ -1,0 +1,767 @@
+!> Slab decomposition along x (docs/mpi.md): the fluid and boundary particles
+!> are owned by the rank whose slab [cuts(r), cuts(r+1)) holds them; a rank
+!> computes the rates of its own particles only, from its own particles and
+!> ghost copies of the other ranks' particles within the list radius.
+!>
+!> The state arrays stay replicated in slot order on every rank (every rank
+!> holds all np slots; a particle that is neither owned nor a ghost here is
+!> parked with iflag = 0, so that every loop of the kernel skips it), and the
+!> slot order is the serial one: at a list rebuild the owners' positions are
+!> gathered on every rank and the serial binning and reorder run on all of
+!> them; the neighbour list is then built from the owned and ghost particles
+!> on the same cell grid. Each particle's neighbours are visited in the serial
+!> order and every global reduction is exact (maxima, minima, integer sums),
+!> so the results are bit-identical to the serial run for any rank count.
+!> Per evaluation: ghosts get their owners' fields (a point-to-point exchange,
+!> nhalo doubles per ghost); one sum of (stale list, lost particles); one
+!> all-gather of the step's candidates. Per rebuild: an all-gather of (id, x,
+!> z, iflag) of every particle, and, at the start of a step, migration of the
+!> full state (nfull doubles) of the particles that changed slab.
+!> Communication goes through sph_comm (MPI, or one rank without MPI).
+module sph_decomp
+  use sph_kinds, only: wp, err_ok, err_setup, err_instability
+  use sph_types, only: sph_config, sph_state, kind_fluid
+  use sph_divide, only: cell_grid, bin_particles, reorder_state, ensure_int, ensure_real
+  use sph_neighbours, only: neighbour_list
+  use sph_limits, only: check_stability
+  use sph_ac, only: kc_gradient
+  use sph_riemann, only: riemann_none
+  use sph_comm, only: comm_t, comm_attach, comm_allreduce_int, comm_allgather_real, comm_allgatherv_real, &
+       comm_exchange_real, comm_bcast_string, op_sum, op_max, op_min
+  use, intrinsic :: iso_fortran_env, only: int64
+  implicit none
+  private
+
+  integer, parameter :: nfull = 40   !< doubles of a particle's full state (migration, gather)
+  integer, parameter :: nhalo = 13   !< doubles of a ghost's refresh
+  !> The fields a ghost gets from its owner before every evaluation (codes of full_array):
+  !> x, z, u, w, rho, p, mass, cs, te, the lagged SPS stress and iflag.
+  integer, parameter :: halo_fields(nhalo) = [1, 2, 3, 4, 5, 6, 7, 8, 9, 28, 29, 30, 40]
+  integer, parameter, public :: decomp_nstat = 12
+
+  type, public :: decomp_t
+     logical :: active = .false.
+     type(comm_t) :: c
+     integer :: nlost0 = 0                 !< nlost at attach, less the parked fluid then
+     real(wp), allocatable :: cuts(:)      !< 0:size; rank r owns [cuts(r), cuts(r+1))
+     integer, allocatable :: owner(:)      !< by id: the owning rank
+     logical, allocatable :: ghost(:)      !< by id: a ghost on this rank
+     integer, allocatable :: scount(:), sdisp(:), rcount(:), rdisp(:)  !< halo lists, 0:size-1
+     integer, allocatable :: sslot(:), rslot(:)  !< halo slots (valid until the next rebuild)
+     integer, allocatable :: gflag(:)      !< the ghosts' iflag while they are masked
+     integer, allocatable :: cnt(:), cnt2(:), dsp(:), dsp2(:)          !< work, 0:size-1
+     real(wp), allocatable :: sbuf(:), rbuf(:), gbuf(:)
+     logical :: lists = .false.            !< halo lists built
+     ! Statistics (this rank): bytes and messages sent, particles migrated here, ...
+     real(wp) :: halo_bytes = 0.0_wp, halo_msgs = 0.0_wp, migrated = 0.0_wp
+     real(wp) :: rebuilds = 0.0_wp, evaluations = 0.0_wp, comm_s = 0.0_wp, coll = 0.0_wp
+  end type decomp_t
+
+  public :: decomp_attach, decomp_refresh, decomp_rebuild, decomp_reduce_rates
+  public :: decomp_check_stability, decomp_agree_stop, decomp_gather, decomp_stats
+
+contains
+
+  !> Start the decomposition of a ready, replicated run over the communicator
+  !> with Fortran handle `fcomm` (< 0: one rank, no MPI): static cuts at the
+  !> quantiles of the particles' x, ownership by slab. Refuses the options
+  !> whose state or pair sums are not decomposed yet (one message).
+  subroutine decomp_attach(dc, cfg, st, motion, fcomm, ierr, errmsg)
+    type(decomp_t), intent(inout) :: dc
+    type(sph_config), intent(in) :: cfg
+    type(sph_state), intent(in) :: st
+    logical, intent(in) :: motion
+    integer, intent(in) :: fcomm
+    integer, intent(out) :: ierr
+    character(len=*), intent(inout) :: errmsg
+    integer :: s, n, r, p
+    real(wp), allocatable :: xs(:)
+
+    ierr = err_setup
+    if (st%x_period > 0.0_wp) then
+       errmsg = 'MPI decomposition: X-periodic domains are not decomposed yet; run serially'
+    else if (st%fb%n > 0) then
+       errmsg = 'MPI decomposition: floating bodies are not decomposed yet; run serially'
+    else if (motion) then
+       errmsg = 'MPI decomposition: moving boundaries (paddle, gate, wedge) are not decomposed yet; run serially'
+    else if (cfg%i_riemann /= riemann_none) then
+       errmsg = 'MPI decomposition: Riemann-solver SPH is not decomposed yet; run serially'
+    else if (cfg%i_kernel_correction == kc_gradient) then
+       errmsg = 'MPI decomposition: the kernel gradient correction is not decomposed yet; run serially'
+    else if (cfg%i_budget == 1) then
+       errmsg = 'MPI decomposition: the energy budget is not decomposed yet; run serially'
+    else
+       ierr = err_ok
+    end if
+    if (ierr /= err_ok) return
+    call comm_attach(dc%c, fcomm, ierr, errmsg)
+    if (ierr /= err_ok) return
+    p = dc%c%size
+    ! Static cuts: equal particle counts, midway between neighbouring x.
+    n = count(st%iflag(1:st%np) /= 0)
+    allocate (xs(max(n, 1)))
+    n = 0
+    do s = 1, st%np
+       if (st%iflag(s) == 0) cycle
+       n = n + 1
+       xs(n) = st%x(s)
+    end do
+    call heapsort(xs(1:n))
+    if (allocated(dc%cuts)) deallocate (dc%cuts)
+    allocate (dc%cuts(0:p))
+    dc%cuts(0) = -huge(1.0_wp)
+    dc%cuts(p) = huge(1.0_wp)
+    do r = 1, p - 1
+       s = max(1, min(n - 1, (r * n) / p))
+       if (n >= 2) then
+          dc%cuts(r) = 0.5_wp * (xs(s) + xs(s + 1))
+       else
+          dc%cuts(r) = huge(1.0_wp)
+       end if
+    end do
+    call alloc_int(dc%owner, st%np)
+    if (allocated(dc%ghost)) deallocate (dc%ghost)
+    allocate (dc%ghost(st%np), source=.false.)
+    do s = 1, st%np
+       dc%owner(st%id(s)) = slab_of(dc, st%x(s))
+    end do
+    call alloc_int0(dc%scount, p); call alloc_int0(dc%sdisp, p)
+    call alloc_int0(dc%rcount, p); call alloc_int0(dc%rdisp, p)
+    call alloc_int0(dc%cnt, p); call alloc_int0(dc%cnt2, p)
+    call alloc_int0(dc%dsp, p); call alloc_int0(dc%dsp2, p)
+    dc%nlost0 = st%nlost - count(st%iflag(1:st%np) == 0 .and. st%kind(1:st%np) == kind_fluid)
+    dc%lists = .false.
+    dc%active = .true.
+  end subroutine decomp_attach
+
+  !> Before the pair sums of an evaluation (and of the filter and vorticity):
+  !> refresh the ghosts, park the particles that are neither owned nor ghosts,
+  !> and agree on the lost count and on whether the list is stale.
+  subroutine decomp_refresh(dc, st, nl, stale)
+    type(decomp_t), intent(inout) :: dc
+    type(sph_state), intent(inout), target :: st
+    type(neighbour_list), intent(in) :: nl
+    logical, intent(out) :: stale
+    integer :: s, idp, a(2)
+    real(wp) :: d2max, ddx, ddz
+    integer(int64) :: t0
+
+    dc%evaluations = dc%evaluations + 1.0_wp
+    if (dc%lists) call halo_exchange(dc, st)
+    call park_remote(dc, st)
+    a = 0
+    if (.not. nl%valid .or. nl%n /= st%np) then
+       a(1) = 1
+    else
+       d2max = 0.0_wp
+       do s = 1, st%np
+          idp = st%id(s)
+          if (dc%owner(idp) /= dc%c%rank .and. .not. dc%ghost(idp)) cycle
+          ddx = st%x(s) - nl%xref(s)   ! not periodic (refused)
+          ddz = st%z(s) - nl%zref(s)
+          d2max = max(d2max, ddx * ddx + ddz * ddz)
+       end do
+       if (.not. (d2max <= nl%half_skin2)) a(1) = 1
+    end if
+    do s = 1, st%np
+       if (st%iflag(s) == 0 .and. st%kind(s) == kind_fluid .and. dc%owner(st%id(s)) == dc%c%rank) a(2) = a(2) + 1
+    end do
+    call tick(t0)
+    call comm_allreduce_int(dc%c, a, op_sum)
+    call tock(dc, t0)
+    stale = (a(1) > 0)
+    st%nlost = dc%nlost0 + a(2)
+  end subroutine decomp_refresh
+
+  !> A list rebuild, on every rank: every particle's (x, z, iflag) from its
+  !> owner, the serial binning (and, with `reorder`, the serial reorder and
+  !> the migration of the particles that changed slab), the halo lists, the
+  !> ghosts' fields, and the owned and ghost particles binned on the same grid
+  !> (the ghosts get no list of their own).
+  subroutine decomp_rebuild(dc, st, cg, rc, pad, reorder, perm, tmp, itmp, ierr, errmsg)
+    type(decomp_t), intent(inout) :: dc
+    type(sph_state), intent(inout), target :: st
+    type(cell_grid), intent(inout) :: cg
+    real(wp), intent(in) :: rc, pad
+    logical, intent(in) :: reorder
+    integer, allocatable, intent(inout) :: perm(:), itmp(:)
+    real(wp), allocatable, intent(inout) :: tmp(:)
+    integer, intent(out) :: ierr
+    character(len=*), intent(inout) :: errmsg
+
+    dc%rebuilds = dc%rebuilds + 1.0_wp
+    call gather_positions(dc, st)
+    call bin_particles(cg, st%x, st%z, st%iflag, rc, pad, st%xmin_container, st%x_period, ierr, errmsg)
+    if (ierr /= err_ok) return
+    if (reorder) then
+       call reorder_state(st, cg, perm, tmp, itmp)
+       call migrate(dc, st)
+    end if
+    call halo_lists(dc, st, rc)
+    call halo_exchange(dc, st)
+    call park_remote(dc, st)
+    call bin_local(dc, cg, st)
+  end subroutine decomp_rebuild
+
+  !> After the pair sums: the step's reductions over all ranks, exactly as the
+  !> serial ac_rates makes them: vmax and csmax are maxima; the largest force
+  !> (|a|^2 of each rank's best, from `best_f`) with ties to the smallest
+  !> index, and its rates copied into its slot here, so that
+  !> variable_time_step computes the serial dt1 on every rank.
+  subroutine decomp_reduce_rates(dc, st, best_f, vmax, csmax, imax)
+    type(decomp_t), intent(inout) :: dc
+    type(sph_state), intent(inout) :: st
+    real(wp), intent(in) :: best_f(:)
+    real(wp), intent(inout) :: vmax, csmax
+    integer, intent(inout) :: imax
+    real(wp) :: mine(6)
+    real(wp), allocatable :: cand(:)
+    real(wp) :: fbest, idbest
+    integer :: r, k, s
+    integer(int64) :: t0
+
+    mine = [maxval(best_f), real(huge(1), wp), 0.0_wp, 0.0_wp, vmax, csmax]
+    if (imax < huge(1)) then
+       s = st%slot(imax)
+       mine(2:4) = [real(imax, wp), st%dudt(s), st%dwdt(s)]
+    end if
+    allocate (cand(6 * dc%c%size))
+    call tick(t0)
+    call comm_allgather_real(dc%c, mine, cand)
+    call tock(dc, t0)
+    fbest = -huge(1.0_wp)
+    idbest = real(huge(1), wp)
+    k = 0
+    do r = 0, dc%c%size - 1
+       vmax = max(vmax, cand(6 * r + 5))
+       csmax = max(csmax, cand(6 * r + 6))
+       if (cand(6 * r + 2) >= real(huge(1), wp)) cycle
+       if (cand(6 * r + 1) > fbest .or. (cand(6 * r + 1) == fbest .and. cand(6 * r + 2) < idbest)) then
+          fbest = cand(6 * r + 1)
+          idbest = cand(6 * r + 2)
+          k = r
+       end if
+    end do
+    if (idbest >= real(huge(1), wp)) then
+       imax = huge(1)
+       return
+    end if
+    imax = nint(idbest)
+    s = st%slot(imax)
+    st%dudt(s) = cand(6 * k + 3)
+    st%dwdt(s) = cand(6 * k + 4)
+  end subroutine decomp_reduce_rates
+
+  !> check_stability over the owned particles, agreed by all ranks: a bad
+  !> particle anywhere (the smallest index, its owner's message) comes first,
+  !> as in the serial check; the time-step and lost-particle checks are global.
+  subroutine decomp_check_stability(dc, cfg, st, ierr, errmsg)
+    type(decomp_t), intent(inout) :: dc
+    type(sph_config), intent(in) :: cfg
+    type(sph_state), intent(inout) :: st
+    integer, intent(out) :: ierr
+    character(len=*), intent(inout) :: errmsg
+    integer :: a(1)
+    integer(int64) :: t0
+
+    call mask_ghosts(dc, st, .true.)
+    call check_stability(cfg, st, ierr, errmsg)
+    call mask_ghosts(dc, st, .false.)
+    a(1) = huge(1)
+    if (ierr /= err_ok .and. st%err_particle > 0) a(1) = st%err_particle
+    call tick(t0)
+    call comm_allreduce_int(dc%c, a, op_min)
+    if (a(1) < huge(1)) then
+       call comm_bcast_string(dc%c, errmsg, dc%owner(a(1)))
+       ierr = err_instability
+       st%err_time = st%time
+       st%err_step = st%itime
+       st%err_particle = a(1)
+    end if
+    call tock(dc, t0)
+  end subroutine decomp_check_stability
+
+  !> The stop request of any rank stops every rank before the same step.
+  integer function decomp_agree_stop(dc, flag) result(agreed)
+    type(decomp_t), intent(inout) :: dc
+    integer, intent(in) :: flag
+    integer :: a(1)
+    integer(int64) :: t0
+    a(1) = flag
+    call tick(t0)
+    call comm_allreduce_int(dc%c, a, op_max)
+    call tock(dc, t0)
+    agreed = a(1)
+  end function decomp_agree_stop
+
+  !> Collective: rank 0 receives the full state of every particle from its
+  !> owner, so that its state is the whole run (output, checkpoints); the
+  !> other ranks' slots are parked again at the next evaluation.
+  subroutine decomp_gather(dc, st)
+    type(decomp_t), intent(inout) :: dc
+    type(sph_state), intent(inout), target :: st
+    integer :: s, r, me, n
+    integer(int64) :: t0
+    me = dc%c%rank
+    dc%cnt = 0; dc%cnt2 = 0; dc%dsp = 0; dc%dsp2 = 0
+    do s = 1, st%np
+       r = dc%owner(st%id(s))
+       if (me /= 0 .and. r == me) dc%cnt(0) = dc%cnt(0) + nfull
+       if (me == 0 .and. r /= 0) dc%cnt2(r) = dc%cnt2(r) + nfull
+    end do
+    call offsets(dc%cnt2, dc%dsp2)
+    call ensure_real(dc%sbuf, max(dc%cnt(0), 1))
+    call ensure_real(dc%rbuf, max(sum(dc%cnt2), 1))
+    n = 0
+    if (me /= 0) then
+       do s = 1, st%np
+          if (dc%owner(st%id(s)) /= me) cycle
+          call pack_full(st, s, dc%sbuf(n + 1:n + nfull))
+          n = n + nfull
+       end do
+    end if
+    call tick(t0)
+    call comm_exchange_real(dc%c, dc%sbuf, dc%cnt, dc%dsp, dc%rbuf, dc%cnt2, dc%dsp2, n)
+    call tock(dc, t0)
+    if (me /= 0) return
+    dc%cnt = dc%dsp2
+    do s = 1, st%np
+       r = dc%owner(st%id(s))
+       if (r == 0) cycle
+       call unpack_full(st, s, dc%rbuf(dc%cnt(r) + 1:dc%cnt(r) + nfull))
+       dc%cnt(r) = dc%cnt(r) + nfull
+    end do
+  end subroutine decomp_gather
+
+  !> Statistics of this rank: size, rank, owned, ghosts, halo bytes and
+  !> messages sent, particles migrated in, list rebuilds, evaluations, wall
+  !> seconds in communication, the cut to the left and to the right [m].
+  subroutine decomp_stats(dc, st, values)
+    type(decomp_t), intent(in) :: dc
+    type(sph_state), intent(in) :: st
+    real(wp), intent(out) :: values(decomp_nstat)
+    integer :: s, owned
+    values = 0.0_wp
+    if (.not. dc%active) return
+    owned = 0
+    do s = 1, st%np
+       if (dc%owner(st%id(s)) == dc%c%rank .and. st%iflag(s) /= 0) owned = owned + 1
+    end do
+    values = [real(dc%c%size, wp), real(dc%c%rank, wp), real(owned, wp), real(count(dc%ghost), wp), &
+         dc%halo_bytes, dc%halo_msgs, dc%migrated, dc%rebuilds, dc%evaluations, dc%comm_s, &
+         dc%cuts(dc%c%rank), dc%cuts(dc%c%rank + 1)]
+  end subroutine decomp_stats
+
+  ! -- internals ---------------------------------------------------------------
+
+  integer function slab_of(dc, x) result(r)
+    type(decomp_t), intent(in) :: dc
+    real(wp), intent(in) :: x
+    r = 0
+    do while (r < dc%c%size - 1)
+       if (x < dc%cuts(r + 1)) exit
+       r = r + 1
+    end do
+  end function slab_of
+
+  !> Every particle's (id, x, z, iflag) from its owner, on every rank.
+  subroutine gather_positions(dc, st)
+    type(decomp_t), intent(inout) :: dc
+    type(sph_state), intent(inout) :: st
+    integer :: s, n, k, idp, me
+    integer(int64) :: t0
+    me = dc%c%rank
+    dc%cnt = 0
+    do s = 1, st%np
+       k = dc%owner(st%id(s))
+       dc%cnt(k) = dc%cnt(k) + 4
+    end do
+    call ensure_real(dc%sbuf, max(dc%cnt(me), 1))
+    call ensure_real(dc%gbuf, max(sum(dc%cnt), 1))
+    n = 0
+    do s = 1, st%np
+       if (dc%owner(st%id(s)) /= me) cycle
+       dc%sbuf(n + 1:n + 4) = [real(st%id(s), wp), st%x(s), st%z(s), real(st%iflag(s), wp)]
+       n = n + 4
+    end do
+    call tick(t0)
+    call comm_allgatherv_real(dc%c, dc%sbuf, dc%cnt, dc%gbuf)
+    call tock(dc, t0)
+    do k = 1, sum(dc%cnt), 4
+       idp = nint(dc%gbuf(k))
+       s = st%slot(idp)
+       st%x(s) = dc%gbuf(k + 1)
+       st%z(s) = dc%gbuf(k + 2)
+       st%iflag(s) = nint(dc%gbuf(k + 3))
+    end do
+    dc%ghost = .false.
+  end subroutine gather_positions
+
+  !> At the start of a step: the active particles that left their slab move
+  !> to the new owner with their whole state (everyone knows every position,
+  !> so both sides know the counts; records in slot order).
+  subroutine migrate(dc, st)
+    type(decomp_t), intent(inout) :: dc
+    type(sph_state), intent(inout), target :: st
+    integer :: s, r, o, me, n, idp
+    integer(int64) :: t0
+    me = dc%c%rank
+    dc%cnt = 0; dc%cnt2 = 0
+    do s = 1, st%np
+       if (st%iflag(s) == 0) cycle
+       o = dc%owner(st%id(s))
+       r = slab_of(dc, st%x(s))
+       if (r == o) cycle
+       if (o == me) dc%cnt(r) = dc%cnt(r) + nfull
+       if (r == me) dc%cnt2(o) = dc%cnt2(o) + nfull
+    end do
+    call offsets(dc%cnt, dc%dsp)
+    call offsets(dc%cnt2, dc%dsp2)
+    call ensure_real(dc%sbuf, max(sum(dc%cnt), 1))
+    call ensure_real(dc%rbuf, max(sum(dc%cnt2), 1))
+    dc%cnt = dc%dsp
+    do s = 1, st%np
+       if (st%iflag(s) == 0) cycle
+       o = dc%owner(st%id(s))
+       r = slab_of(dc, st%x(s))
+       if (r == o .or. o /= me) cycle
+       call pack_full(st, s, dc%sbuf(dc%cnt(r) + 1:dc%cnt(r) + nfull))
+       dc%cnt(r) = dc%cnt(r) + nfull
+    end do
+    dc%cnt = dc%cnt - dc%dsp
+    call tick(t0)
+    call comm_exchange_real(dc%c, dc%sbuf, dc%cnt, dc%dsp, dc%rbuf, dc%cnt2, dc%dsp2, n)
+    call tock(dc, t0)
+    dc%halo_msgs = dc%halo_msgs + n
+    dc%halo_bytes = dc%halo_bytes + 8.0_wp * sum(dc%cnt)
+    dc%cnt = dc%dsp2
+    do s = 1, st%np
+       if (st%iflag(s) == 0) cycle
+       idp = st%id(s)
+       o = dc%owner(idp)
+       r = slab_of(dc, st%x(s))
+       if (r == o) cycle
+       if (r == me) then
+          call unpack_full(st, s, dc%rbuf(dc%cnt(o) + 1:dc%cnt(o) + nfull))
+          dc%cnt(o) = dc%cnt(o) + nfull
+          dc%migrated = dc%migrated + 1.0_wp
+       end if
+       dc%owner(idp) = r
+    end do
+  end subroutine migrate
+
+  !> The halo lists from the current (gathered) positions: a particle is a
+  !> ghost on rank r when it is active, owned elsewhere and within the list
+  !> radius `rc` of the x range of r's active particles, so that every list
+  !> neighbour of r's particles is there.
+  subroutine halo_lists(dc, st, rc)
+    type(decomp_t), intent(inout) :: dc
+    type(sph_state), intent(in) :: st
+    real(wp), intent(in) :: rc
+    real(wp) :: xlo(0:dc%c%size - 1), xhi(0:dc%c%size - 1)
+    integer :: s, r, o, me, pass, ns, nr
+    me = dc%c%rank
+    xlo = huge(1.0_wp)
+    xhi = -huge(1.0_wp)
+    do s = 1, st%np
+       if (st%iflag(s) == 0) cycle
+       o = dc%owner(st%id(s))
+       xlo(o) = min(xlo(o), st%x(s))
+       xhi(o) = max(xhi(o), st%x(s))
+    end do
+    xlo = xlo - rc
+    xhi = xhi + rc
+    do pass = 1, 2
+       dc%scount = 0; dc%rcount = 0
+       do s = 1, st%np
+          if (st%iflag(s) == 0) cycle
+          o = dc%owner(st%id(s))
+          if (o == me) then
+             do r = 0, dc%c%size - 1
+                if (r == me .or. st%x(s) < xlo(r) .or. st%x(s) > xhi(r)) cycle
+                if (pass == 2) dc%sslot(dc%sdisp(r) + dc%scount(r) + 1) = s
+                dc%scount(r) = dc%scount(r) + 1
+             end do
+          else if (st%x(s) >= xlo(me) .and. st%x(s) <= xhi(me)) then
+             if (pass == 2) then
+                dc%rslot(dc%rdisp(o) + dc%rcount(o) + 1) = s
+                dc%ghost(st%id(s)) = .true.
+             end if
+             dc%rcount(o) = dc%rcount(o) + 1
+          end if
+       end do
+       if (pass == 1) then
+          call offsets(dc%scount, dc%sdisp)
+          call offsets(dc%rcount, dc%rdisp)
+          ns = sum(dc%scount); nr = sum(dc%rcount)
+          call alloc_int(dc%sslot, ns)
+          call alloc_int(dc%rslot, nr)
+       end if
+    end do
+    dc%lists = .true.
+  end subroutine halo_lists
+
+  !> The ghosts get their owners' halo fields.
+  subroutine halo_exchange(dc, st)
+    type(decomp_t), intent(inout) :: dc
+    type(sph_state), intent(inout), target :: st
+    integer :: k, m, n, ns, nr
+    real(wp), pointer :: a(:)
+    integer(int64) :: t0
+    ns = sum(dc%scount)
+    nr = sum(dc%rcount)
+    call ensure_real(dc%sbuf, max(nhalo * ns, 1))
+    call ensure_real(dc%rbuf, max(nhalo * nr, 1))
+    do m = 1, nhalo
+       if (halo_fields(m) == nfull) then
+          do k = 1, ns
+             dc%sbuf(nhalo * (k - 1) + m) = real(st%iflag(dc%sslot(k)), wp)
+          end do
+       else
+          a => full_array(st, halo_fields(m))
+          do k = 1, ns
+             dc%sbuf(nhalo * (k - 1) + m) = a(dc%sslot(k))
+          end do
+       end if
+    end do
+    call tick(t0)
+    call comm_exchange_real(dc%c, dc%sbuf, nhalo * dc%scount, nhalo * dc%sdisp, dc%rbuf, nhalo * dc%rcount, &
+         nhalo * dc%rdisp, n)
+    call tock(dc, t0)
+    dc%halo_msgs = dc%halo_msgs + n
+    dc%halo_bytes = dc%halo_bytes + 8.0_wp * nhalo * ns
+    do m = 1, nhalo
+       if (halo_fields(m) == nfull) then
+          do k = 1, nr
+             st%iflag(dc%rslot(k)) = nint(dc%rbuf(nhalo * (k - 1) + m))
+          end do
+       else
+          a => full_array(st, halo_fields(m))
+          do k = 1, nr
+             a(dc%rslot(k)) = dc%rbuf(nhalo * (k - 1) + m)
+          end do
+       end if
+    end do
+  end subroutine halo_exchange
+
+  !> iflag = 0 for the particles that are neither owned nor ghosts here.
+  subroutine park_remote(dc, st)
+    type(decomp_t), intent(in) :: dc
+    type(sph_state), intent(inout) :: st
+    integer :: s, idp
+    do s = 1, st%np
+       idp = st%id(s)
+       if (dc%owner(idp) /= dc%c%rank .and. .not. dc%ghost(idp)) st%iflag(s) = 0
+    end do
+  end subroutine park_remote
+
+  !> Park the ghosts (`on`: iflag = 0, the values kept in gflag) or restore them.
+  subroutine mask_ghosts(dc, st, on)
+    type(decomp_t), intent(inout) :: dc
+    type(sph_state), intent(inout) :: st
+    logical, intent(in) :: on
+    integer :: k, n
+    n = sum(dc%rcount)
+    if (on) then
+       call ensure_int(dc%gflag, max(n, 1))
+       do k = 1, n
+          dc%gflag(k) = st%iflag(dc%rslot(k))
+          st%iflag(dc%rslot(k)) = 0
+       end do
+    else
+       do k = 1, n
+          st%iflag(dc%rslot(k)) = dc%gflag(k)
+       end do
+    end if
+  end subroutine mask_ghosts
+
+  !> Bin the particles with iflag /= 0 (owned and ghosts) on the grid of the
+  !> last bin_particles (sph_divide: same cells, counting sort, slot order
+  !> within a cell); the ghosts then leave their cell of the slot map, so that
+  !> the list has no entries of their own.
+  subroutine bin_local(dc, cg, st)
+    type(decomp_t), intent(in) :: dc
+    type(cell_grid), intent(inout) :: cg
+    type(sph_state), intent(in) :: st
+    integer :: i, c, kx, kz, n, s
+    cg%pcell(1:st%np) = 0
+    if (cg%ncell == 0) return
+    cg%cell_start(1:cg%ncell + 1) = 0
+    n = 0
+    do i = 1, st%np
+       if (st%iflag(i) == 0) cycle
+       kx = min(max(int((st%x(i) - cg%xmin) / cg%side_x) + 1, 1), cg%ncx)
+       kz = int((st%z(i) - cg%zmin) / cg%side) + 1
+       c = kz + (kx - 1) * cg%ncz
+       cg%pcell(i) = c
+       cg%cell_start(c + 1) = cg%cell_start(c + 1) + 1
+       n = n + 1
+    end do
+    cg%n = n
+    cg%cell_start(1) = 1
+    do c = 1, cg%ncell
+       cg%cell_start(c + 1) = cg%cell_start(c + 1) + cg%cell_start(c)
+    end do
+    do i = 1, st%np
+       c = cg%pcell(i)
+       if (c > 0) then
+          s = cg%cell_start(c)
+          cg%order(s) = i
+          cg%cell_start(c) = s + 1
+       end if
+    end do
+    do c = cg%ncell, 1, -1
+       cg%cell_start(c + 1) = cg%cell_start(c)
+    end do
+    cg%cell_start(1) = 1
+    do i = 1, sum(dc%rcount)
+       cg%pcell(dc%rslot(i)) = 0
+    end do
+  end subroutine bin_local
+
+  !> The real per-particle array with code m of the full state (1..nfull-1; nfull is iflag).
+  function full_array(st, m) result(a)
+    type(sph_state), intent(in), target :: st
+    integer, intent(in) :: m
+    real(wp), pointer :: a(:)
+    select case (m)
+    case (1); a => st%x
+    case (2); a => st%z
+    case (3); a => st%u
+    case (4); a => st%w
+    case (5); a => st%rho
+    case (6); a => st%p
+    case (7); a => st%mass
+    case (8); a => st%cs
+    case (9); a => st%te
+    case (10); a => st%dudt
+    case (11); a => st%dwdt
+    case (12); a => st%drhodt
+    case (13); a => st%dtedt
+    case (14); a => st%xcor
+    case (15); a => st%zcor
+    case (16); a => st%xo
+    case (17); a => st%zo
+    case (18); a => st%uo
+    case (19); a => st%wo
+    case (20); a => st%rhoo
+    case (21); a => st%teo
+    case (22); a => st%dudt_m
+    case (23); a => st%dwdt_m
+    case (24); a => st%drhodt_m
+    case (25); a => st%um
+    case (26); a => st%wm
+    case (27); a => st%rhom
+    case (28); a => st%sps_xx
+    case (29); a => st%sps_xz
+    case (30); a => st%sps_zz
+    case (31); a => st%dudx
+    case (32); a => st%dudz
+    case (33); a => st%dwdx
+    case (34); a => st%dwdz
+    case (35); a => st%vort
+    case (36); a => st%l11
+    case (37); a => st%l12
+    case (38); a => st%l21
+    case (39); a => st%l22
+    case default; a => st%x
+    end select
+  end function full_array
+
+  subroutine pack_full(st, s, buf)
+    type(sph_state), intent(in), target :: st
+    integer, intent(in) :: s
+    real(wp), intent(out) :: buf(nfull)
+    integer :: m
+    real(wp), pointer :: a(:)
+    do m = 1, nfull - 1
+       a => full_array(st, m)
+       buf(m) = a(s)
+    end do
+    buf(nfull) = real(st%iflag(s), wp)
+  end subroutine pack_full
+
+  subroutine unpack_full(st, s, buf)
+    type(sph_state), intent(inout), target :: st
+    integer, intent(in) :: s
+    real(wp), intent(in) :: buf(nfull)
+    integer :: m
+    real(wp), pointer :: a(:)
+    do m = 1, nfull - 1
+       a => full_array(st, m)
+       a(s) = buf(m)
+    end do
+    st%iflag(s) = nint(buf(nfull))
+  end subroutine unpack_full
+
+  subroutine offsets(counts, displs)
+    integer, intent(in) :: counts(0:)
+    integer, intent(out) :: displs(0:)
+    integer :: r
+    displs(0) = 0
+    do r = 1, size(counts) - 1
+       displs(r) = displs(r - 1) + counts(r - 1)
+    end do
+  end subroutine offsets
+
+  subroutine alloc_int(a, n)
+    integer, allocatable, intent(inout) :: a(:)
+    integer, intent(in) :: n
+    call ensure_int(a, n)
+  end subroutine alloc_int
+
+  subroutine alloc_int0(a, p)
+    integer, allocatable, intent(inout) :: a(:)
+    integer, intent(in) :: p
+    if (allocated(a)) deallocate (a)
+    allocate (a(0:p - 1), source=0)
+  end subroutine alloc_int0
+
+  subroutine tick(t0)
+    integer(int64), intent(out) :: t0
+    call system_clock(t0)
+  end subroutine tick
+
+  subroutine tock(dc, t0)
+    type(decomp_t), intent(inout) :: dc
+    integer(int64), intent(in) :: t0
+    integer(int64) :: t1, rate
+    call system_clock(t1, rate)
+    dc%comm_s = dc%comm_s + real(t1 - t0, wp) / real(rate, wp)
+    dc%coll = dc%coll + 1.0_wp
+  end subroutine tock
+
+  !> Sort a ascending (heapsort, in place).
+  subroutine heapsort(a)
+    real(wp), intent(inout) :: a(:)
+    integer :: n, i, k
+    real(wp) :: t
+    n = size(a)
+    do i = n / 2, 1, -1
+       call sift(i, n)
+    end do
+    do k = n, 2, -1
+       t = a(1); a(1) = a(k); a(k) = t
+       call sift(1, k - 1)
+    end do
+  contains
+    subroutine sift(lo, hi)
+      integer, intent(in) :: lo, hi
+      integer :: r, c
+      real(wp) :: v
+      r = lo
+      v = a(r)
+      do
+         c = 2 * r
+         if (c > hi) exit
+         if (c < hi) then
+            if (a(c + 1) > a(c)) c = c + 1
+         end if
+         if (a(c) <= v) exit
+         a(r) = a(c)
+         r = c
+      end do
+      a(r) = v
+    end subroutine sift
+  end subroutine heapsort
+end module sph_decomp

@@ -1,0 +1,49 @@
+"""Run a regression case under MPI and save the results by particle id (not a test module).
+
+``mpirun -np N python tests/mpi/run_case.py NAME OUT.npz STEPS...``: rank 0 runs the case of
+``tests/regression/cases.py`` through `pysph_driver.parallel` (a `DistributedSolver`; the other
+ranks serve it), takes ``solver.step(n)`` for each n of STEPS, and writes the fields of
+`FIELDS` in the original particle order, the run's scalars and the per-rank decomposition
+statistics into OUT.npz. Run without mpirun it makes the plain serial run.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent / "regression"))
+
+from cases import CASES, build  # noqa: E402 - after the path
+
+from pysph_driver import parallel  # noqa: E402
+
+FIELDS = ("x", "z", "u", "w", "rho", "p", "dudt", "dwdt", "drhodt", "iflag")
+
+
+def main(argv: list[str]) -> int:
+    name, out, steps = argv[0], Path(argv[1]), [int(n) for n in argv[2:]]
+
+    def command() -> int:
+        config, particles, kwargs = build(CASES[name])
+        solver = parallel.make_solver(config, particles, **kwargs)
+        for n in steps:
+            solver.step(n)
+        result = {f: solver.field(f) for f in FIELDS}
+        result["scalars"] = np.array([solver.time, solver.itime, solver.nlost, *solver.dt_record])
+        result["energy"] = solver.energy()
+        if isinstance(solver, parallel.DistributedSolver):
+            stats = solver.decomposition()
+            for key, values in stats.items():
+                result[f"stat_{key}"] = np.array(values)
+        np.savez(out, **result)
+        return 0
+
+    return parallel.launch(command)
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
