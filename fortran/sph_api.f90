@@ -19,7 +19,6 @@ module sph_api
   use sph_floating, only: bodies_allocate, bodies_initialise
   use sph_types, only: kind_floating
   use sph_build, only: fpe_traps
-  use sph_moving, only: has_motion
   use sph_decomp, only: decomp_attach, decomp_gather, decomp_stats, decomp_nstat
   use sph_comm, only: comm_has_mpi, comm_library_version
   use, intrinsic :: ieee_exceptions, only: ieee_get_halting_mode, ieee_set_halting_mode, ieee_usual
@@ -408,7 +407,7 @@ contains
     errmsg = ''
     if (.not. ready(handle, ierr, errmsg)) return
     associate (s => table(handle)%s)
-      call decomp_attach(s%wk%dc, s%cfg, s%st, has_motion(s%mo), fcomm, ierr, errmsg)
+      call decomp_attach(s%wk%dc, s%cfg, s%st, fcomm, ierr, errmsg)
       s%wk%nl%valid = .false.
     end associate
   end subroutine set_decomposition

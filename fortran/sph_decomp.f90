@@ -24,7 +24,6 @@ module sph_decomp
   use sph_divide, only: cell_grid, bin_particles, reorder_state, ensure_int, ensure_real
   use sph_neighbours, only: neighbour_list
   use sph_limits, only: check_stability
-  use sph_ac, only: kc_gradient
   use sph_riemann, only: riemann_none
   use sph_comm, only: comm_t, comm_attach, comm_allreduce_int, comm_allgather_real, comm_allgatherv_real, &
        comm_exchange_real, comm_bcast_string, op_sum, op_max, op_min
@@ -37,6 +36,8 @@ module sph_decomp
   !> The fields a ghost gets from its owner before every evaluation (codes of full_array):
   !> x, z, u, w, rho, p, mass, cs, te, the lagged SPS stress and iflag.
   integer, parameter :: halo_fields(nhalo) = [1, 2, 3, 4, 5, 6, 7, 8, 9, 28, 29, 30, 40]
+  !> ... and, under KGC, the L matrices after kgc_matrices (decomp_refresh_kgc).
+  integer, parameter :: kgc_fields(4) = [36, 37, 38, 39]
   integer, parameter, public :: decomp_nstat = 12
 
   type, public :: decomp_t
@@ -58,7 +59,7 @@ module sph_decomp
   end type decomp_t
 
   public :: decomp_attach, decomp_refresh, decomp_rebuild, decomp_reduce_rates
-  public :: decomp_check_stability, decomp_agree_stop, decomp_gather, decomp_stats
+  public :: decomp_refresh_kgc, decomp_check_stability, decomp_agree_stop, decomp_gather, decomp_stats
 
 contains
 
@@ -66,11 +67,10 @@ contains
   !> with Fortran handle `fcomm` (< 0: one rank, no MPI): static cuts at the
   !> quantiles of the particles' x, ownership by slab. Refuses the options
   !> whose state or pair sums are not decomposed yet (one message).
-  subroutine decomp_attach(dc, cfg, st, motion, fcomm, ierr, errmsg)
+  subroutine decomp_attach(dc, cfg, st, fcomm, ierr, errmsg)
     type(decomp_t), intent(inout) :: dc
     type(sph_config), intent(in) :: cfg
     type(sph_state), intent(in) :: st
-    logical, intent(in) :: motion
     integer, intent(in) :: fcomm
     integer, intent(out) :: ierr
     character(len=*), intent(inout) :: errmsg
@@ -82,12 +82,8 @@ contains
        errmsg = 'MPI decomposition: X-periodic domains are not decomposed yet; run serially'
     else if (st%fb%n > 0) then
        errmsg = 'MPI decomposition: floating bodies are not decomposed yet; run serially'
-    else if (motion) then
-       errmsg = 'MPI decomposition: moving boundaries (paddle, gate, wedge) are not decomposed yet; run serially'
     else if (cfg%i_riemann /= riemann_none) then
        errmsg = 'MPI decomposition: Riemann-solver SPH is not decomposed yet; run serially'
-    else if (cfg%i_kernel_correction == kc_gradient) then
-       errmsg = 'MPI decomposition: the kernel gradient correction is not decomposed yet; run serially'
     else if (cfg%i_budget == 1) then
        errmsg = 'MPI decomposition: the energy budget is not decomposed yet; run serially'
     else
@@ -147,7 +143,7 @@ contains
     integer(int64) :: t0
 
     dc%evaluations = dc%evaluations + 1.0_wp
-    if (dc%lists) call halo_exchange(dc, st)
+    if (dc%lists) call halo_exchange(dc, st, halo_fields)
     call park_remote(dc, st)
     a = 0
     if (.not. nl%valid .or. nl%n /= st%np) then
@@ -198,10 +194,18 @@ contains
        call migrate(dc, st)
     end if
     call halo_lists(dc, st, rc)
-    call halo_exchange(dc, st)
+    call halo_exchange(dc, st, halo_fields)
     call park_remote(dc, st)
     call bin_local(dc, cg, st)
   end subroutine decomp_rebuild
+
+  !> Under KGC: the ghosts get their owners' L matrices (after kgc_matrices,
+  !> before the pair sums that correct the kernel gradient with them).
+  subroutine decomp_refresh_kgc(dc, st)
+    type(decomp_t), intent(inout) :: dc
+    type(sph_state), intent(inout) :: st
+    call halo_exchange(dc, st, kgc_fields)
+  end subroutine decomp_refresh_kgc
 
   !> After the pair sums: the step's reductions over all ranks, exactly as the
   !> serial ac_rates makes them: vmax and csmax are maxima; the largest force
@@ -501,44 +505,46 @@ contains
     dc%lists = .true.
   end subroutine halo_lists
 
-  !> The ghosts get their owners' halo fields.
-  subroutine halo_exchange(dc, st)
+  !> The ghosts get their owners' values of `fields` (codes of full_array).
+  subroutine halo_exchange(dc, st, fields)
     type(decomp_t), intent(inout) :: dc
     type(sph_state), intent(inout), target :: st
-    integer :: k, m, n, ns, nr
+    integer, intent(in) :: fields(:)
+    integer :: k, m, n, ns, nr, nf
     real(wp), pointer :: a(:)
     integer(int64) :: t0
+    nf = size(fields)
     ns = sum(dc%scount)
     nr = sum(dc%rcount)
-    call ensure_real(dc%sbuf, max(nhalo * ns, 1))
-    call ensure_real(dc%rbuf, max(nhalo * nr, 1))
-    do m = 1, nhalo
-       if (halo_fields(m) == nfull) then
+    call ensure_real(dc%sbuf, max(nf * ns, 1))
+    call ensure_real(dc%rbuf, max(nf * nr, 1))
+    do m = 1, nf
+       if (fields(m) == nfull) then
           do k = 1, ns
-             dc%sbuf(nhalo * (k - 1) + m) = real(st%iflag(dc%sslot(k)), wp)
+             dc%sbuf(nf * (k - 1) + m) = real(st%iflag(dc%sslot(k)), wp)
           end do
        else
-          a => full_array(st, halo_fields(m))
+          a => full_array(st, fields(m))
           do k = 1, ns
-             dc%sbuf(nhalo * (k - 1) + m) = a(dc%sslot(k))
+             dc%sbuf(nf * (k - 1) + m) = a(dc%sslot(k))
           end do
        end if
     end do
     call tick(t0)
-    call comm_exchange_real(dc%c, dc%sbuf, nhalo * dc%scount, nhalo * dc%sdisp, dc%rbuf, nhalo * dc%rcount, &
-         nhalo * dc%rdisp, n)
+    call comm_exchange_real(dc%c, dc%sbuf, nf * dc%scount, nf * dc%sdisp, dc%rbuf, nf * dc%rcount, &
+         nf * dc%rdisp, n)
     call tock(dc, t0)
     dc%halo_msgs = dc%halo_msgs + n
-    dc%halo_bytes = dc%halo_bytes + 8.0_wp * nhalo * ns
-    do m = 1, nhalo
-       if (halo_fields(m) == nfull) then
+    dc%halo_bytes = dc%halo_bytes + 8.0_wp * nf * ns
+    do m = 1, nf
+       if (fields(m) == nfull) then
           do k = 1, nr
-             st%iflag(dc%rslot(k)) = nint(dc%rbuf(nhalo * (k - 1) + m))
+             st%iflag(dc%rslot(k)) = nint(dc%rbuf(nf * (k - 1) + m))
           end do
        else
-          a => full_array(st, halo_fields(m))
+          a => full_array(st, fields(m))
           do k = 1, nr
-             a(dc%rslot(k)) = dc%rbuf(nhalo * (k - 1) + m)
+             a(dc%rslot(k)) = dc%rbuf(nf * (k - 1) + m)
           end do
        end if
     end do

@@ -13,7 +13,7 @@ module sph_solver
   use sph_eos, only: eos_update
   use sph_divide, only: ensure_real
   use sph_budget, only: budget_filter_jump, budget_reset
-  use sph_decomp, only: decomp_agree_stop, decomp_check_stability
+  use sph_decomp, only: decomp_agree_stop, decomp_check_stability, decomp_refresh_kgc
   implicit none
   private
 
@@ -179,7 +179,10 @@ contains
     character(len=*), intent(inout) :: errmsg
     call prepare_pair_sums(s, ierr, errmsg)
     if (ierr /= err_ok) return
-    if (s%cfg%i_kernel_correction == kc_gradient) call kgc_matrices(s%cfg, s%st, s%wk%kp, s%wk%nl, s%wk%ac)
+    if (s%cfg%i_kernel_correction == kc_gradient) then
+       call kgc_matrices(s%cfg, s%st, s%wk%kp, s%wk%nl, s%wk%ac)
+       if (s%wk%dc%active) call decomp_refresh_kgc(s%wk%dc, s%st)
+    end if
     call velocity_gradients(s%cfg, s%st, s%wk%kp, s%wk%nl, s%wk%ac)
   end subroutine solver_vorticity
 

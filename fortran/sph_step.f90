@@ -23,7 +23,7 @@ module sph_step
   use sph_floating, only: move_bodies, stage_predictor, stage_final
   use sph_riemann, only: riemann_conservative
   use sph_budget, only: budget_work, budget_accumulate
-  use sph_decomp, only: decomp_t, decomp_refresh, decomp_rebuild, decomp_reduce_rates
+  use sph_decomp, only: decomp_t, decomp_refresh, decomp_rebuild, decomp_reduce_rates, decomp_refresh_kgc
   implicit none
   private
 
@@ -119,7 +119,10 @@ contains
     call prepare_neighbours(cfg, st, wk, reorder, ierr, errmsg)
     if (ierr /= err_ok) return
     call derived_fields(st, wk%ac)
-    if (cfg%i_kernel_correction == kc_gradient) call kgc_matrices(cfg, st, wk%kp, wk%nl, wk%ac)
+    if (cfg%i_kernel_correction == kc_gradient) then
+       call kgc_matrices(cfg, st, wk%kp, wk%nl, wk%ac)
+       if (wk%dc%active) call decomp_refresh_kgc(wk%dc, st)
+    end if
     call ac_rates(cfg, st, wk%kp, wk%nl, wk%ac, vmax, csmax, imax)
     if (wk%dc%active) call decomp_reduce_rates(wk%dc, st, wk%ac%best_f, vmax, csmax, imax)
     st%visc_dt = vmax
