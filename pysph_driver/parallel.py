@@ -31,6 +31,7 @@ from .mpi_env import launched_rank, launched_ranks
 
 __all__ = [
     "DistributedSolver",
+    "attach",
     "kernel_has_mpi",
     "launch",
     "launched_ranks",
@@ -156,8 +157,18 @@ def serve(comm: Any) -> int:
             pass
 
 
+def attach(solver: Solver, fcomm: int) -> None:
+    """Decompose ``solver``'s run over the communicator with Fortran handle ``fcomm``.
+
+    ``comm.py2f()`` of an mpi4py communicator (collective: every rank holds the same run), or
+    -1 for one rank without MPI (the decomposed code path with no peer). Refused with a
+    `SolverError` for the options that are not decomposed yet.
+    """
+    _call(_api.set_decomposition, solver._handle, int(fcomm))
+
+
 def _decompose(solver: Solver, comm: Any) -> None:
-    _call(_api.set_decomposition, solver._handle, int(comm.py2f()))
+    attach(solver, int(comm.py2f()))
 
 
 def _stats(solver: Solver) -> list[float]:

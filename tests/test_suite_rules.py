@@ -49,12 +49,14 @@ def python_files() -> list[Path]:
 
 
 def module_files() -> list[Path]:
-    """The test modules: ``test_*.py`` anywhere below ``tests/``, and ``tests/checked/check_*.py``.
+    """The test modules: ``test_*.py`` anywhere below ``tests/``, and ``tests/{checked,mpi}/check_*.py``.
 
-    (``tests/checked`` holds the modules only ``.ci/run_checked`` runs, against the checked kernel.)
+    (``tests/checked`` holds the modules only ``.ci/run_checked`` runs, against the checked kernel;
+    ``tests/mpi`` those of ``.ci/run_mpi``, against the MPI kernel.)
     """
     found = [p for p in TESTS_DIR.rglob("test_*.py") if p.relative_to(TESTS_DIR).parts[0] != "data"]
-    return sorted(found + list((TESTS_DIR / "checked").glob("check_*.py")))
+    extra = [p for d in ("checked", "mpi") for p in (TESTS_DIR / d).glob("check_*.py")]
+    return sorted(found + extra)
 
 
 # ------------------------------------------------------------------------------------------ tiers

@@ -79,6 +79,8 @@ TIERS: dict[str, str] = {
     "test_readme": "io",
     "test_spec_citations": "unit",
     "checked/check_fpe_traps": "unit",  # run by .ci/run_checked only
+    "mpi/check_mpi": "regression",  # run by .ci/run_mpi only
+    "test_parallel": "regression",
     "test_controls": "io",
     "test_energy_budget": "physics",
     "test_gauge_files": "io",
