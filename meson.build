@@ -14,7 +14,9 @@ mpi_dep = []
 if use_mpi
   mpi_dep = dependency('mpi', language: 'fortran')
 endif
-comm_src = files(use_mpi ? 'fortran/sph_comm_mpi.f90' : 'fortran/sph_comm_serial.f90')
+comm_impl = use_mpi ? 'sph_comm_mpi' : 'sph_comm_serial'
+comm_src = files('fortran' / comm_impl + '.f90') + [configure_file(input: 'fortran/sph_comm.f90.in',
+  output: 'sph_comm.f90', configuration: {'COMM_MODULE': comm_impl})]
 if get_option('native')
   add_project_arguments('-march=native', language: ['c', 'fortran'])
 endif

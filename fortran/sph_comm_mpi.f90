@@ -1,12 +1,12 @@
 !> The communication layer of the slab decomposition (sph_decomp) over MPI
-!> (Fortran `mpi_f08`; meson option `mpi`). Python owns MPI: mpi4py initialises
+!> (Fortran `mpi_f08`; meson option `mpi`; sph_comm re-exports it). Python owns MPI: mpi4py initialises
 !> it and hands over a communicator as its Fortran handle (`comm.py2f()`), so
 !> f90wrap only ever sees an integer (docs: docs/mpi.md). Every routine is
 !> collective over the communicator except comm_library_version; all are
 !> called outside OpenMP regions (MPI_THREAD_FUNNELED is enough for the kernel;
 !> Python asks for MPI_THREAD_SERIALIZED because its kernel thread and main
 !> thread take turns).
-module sph_comm
+module sph_comm_mpi
   use sph_kinds, only: wp, err_ok, err_setup
   use mpi_f08, only: MPI_Comm, MPI_Request, MPI_Initialized, MPI_Comm_rank, MPI_Comm_size, &
        MPI_Allreduce, MPI_Allgather, MPI_Allgatherv, MPI_Isend, MPI_Irecv, MPI_Waitall, MPI_Bcast, &
@@ -162,4 +162,4 @@ contains
     call MPI_Get_library_version(v, n)
     version = v(1:min(n, len(version)))
   end subroutine comm_library_version
-end module sph_comm
+end module sph_comm_mpi

@@ -1,9 +1,9 @@
 !> The communication layer of the slab decomposition (sph_decomp) for a build
-!> without MPI (meson option `mpi` off): the same module and interface as
-!> sph_comm_mpi.f90, for one process only. A decomposition over one rank
+!> without MPI (meson option `mpi` off; sph_comm re-exports it): the same
+!> interface as sph_comm_mpi, for one process only. A decomposition over one rank
 !> (fcomm < 0) runs the decomposed code path with no peer, so the default
 !> build tests it; an MPI communicator (fcomm >= 0) is refused with one message.
-module sph_comm
+module sph_comm_serial
   use sph_kinds, only: wp, err_ok, err_setup
   implicit none
   private
@@ -94,4 +94,4 @@ contains
     character(len=*), intent(out) :: version
     version = 'none (built without MPI)'
   end subroutine comm_library_version
-end module sph_comm
+end module sph_comm_serial
