@@ -146,3 +146,32 @@ def test_an_option_not_decomposed_is_refused_on_one_line(tmp_path: Path) -> None
     assert proc.returncode != 0
     lines = [line for line in proc.stderr.splitlines() if "X-periodic" in line]
     assert lines and "not decomposed yet" in lines[0]
+
+
+@pytest.mark.slow
+def test_the_flume_with_its_paddle_and_gauges_is_the_serial_run(tmp_path: Path) -> None:
+    # SF2005 (piston paddle, repulsive walls, laminar+SPS, Shepard filter) for 0.02 s with its
+    # in-situ gauges: the legacy files byte for byte, every NetCDF gauge variable bit for bit.
+    import netCDF4
+
+    args = ["run", str(REPO / "inputs" / "SF2005.txt"), "--tmax", "0.02", "--out", "0.01", "-q"]
+    serial = subprocess.run(
+        [*SPHDRIVE, *args, "-o", str(tmp_path / "serial")],
+        env=ENV,
+        capture_output=True,
+        text=True,
+        timeout=TIMEOUT,
+    )
+    assert serial.returncode == 0, serial.stderr
+    proc = mpirun(2, *SPHDRIVE, *args, "-o", str(tmp_path / "slabs"))
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    for name in ["DT", "ENERGY", "EPART", "RESTART", "PART_0001"]:
+        assert (tmp_path / "serial" / name).read_bytes() == (tmp_path / "slabs" / name).read_bytes(), name
+    for name in ["gauges.nc", "gauges_profiles.nc"]:
+        with (
+            netCDF4.Dataset(tmp_path / "serial" / name) as one,
+            netCDF4.Dataset(tmp_path / "slabs" / name) as many,
+        ):
+            assert set(one.variables) == set(many.variables)
+            for var in one.variables:
+                assert np.array_equal(np.asarray(one[var][:]), np.asarray(many[var][:])), f"{name}: {var}"
