@@ -15,8 +15,9 @@
 !> Per evaluation: ghosts get their owners' fields (a point-to-point exchange,
 !> nhalo doubles per ghost); one sum of (stale list, lost particles); one
 !> all-gather of the step's candidates. Per rebuild: an all-gather of (id, x,
-!> z, iflag) of every particle, and, at the start of a step, migration of the
-!> full state (nfull doubles) of the particles that changed slab.
+!> z, iflag) of every particle, and, at the start of a step, new cuts if the
+!> slabs' particle counts are imbalanced by more than lb_threshold, and the
+!> migration of the full state (nfull doubles) of the particles that changed slab.
 !> Communication goes through sph_comm (MPI, or one rank without MPI).
 module sph_decomp
   use sph_kinds, only: wp, err_ok, err_setup, err_instability
@@ -38,7 +39,9 @@ module sph_decomp
   integer, parameter :: halo_fields(nhalo) = [1, 2, 3, 4, 5, 6, 7, 8, 9, 28, 29, 30, 40]
   !> ... and, under KGC, the L matrices after kgc_matrices (decomp_refresh_kgc).
   integer, parameter :: kgc_fields(4) = [36, 37, 38, 39]
-  integer, parameter, public :: decomp_nstat = 12
+  integer, parameter, public :: decomp_nstat = 13
+  !> Rebalance when the largest slab holds more than (1 + lb_threshold) times the mean.
+  real(wp), parameter :: lb_threshold = 0.05_wp
 
   type, public :: decomp_t
      logical :: active = .false.
@@ -56,6 +59,7 @@ module sph_decomp
      ! Statistics (this rank): bytes and messages sent, particles migrated here, ...
      real(wp) :: halo_bytes = 0.0_wp, halo_msgs = 0.0_wp, migrated = 0.0_wp
      real(wp) :: rebuilds = 0.0_wp, evaluations = 0.0_wp, comm_s = 0.0_wp, coll = 0.0_wp
+     real(wp) :: rebalances = 0.0_wp
   end type decomp_t
 
   public :: decomp_attach, decomp_refresh, decomp_rebuild, decomp_reduce_rates
@@ -74,8 +78,7 @@ contains
     integer, intent(in) :: fcomm
     integer, intent(out) :: ierr
     character(len=*), intent(inout) :: errmsg
-    integer :: s, n, r, p
-    real(wp), allocatable :: xs(:)
+    integer :: s, p
 
     ierr = err_setup
     if (st%x_period > 0.0_wp) then
@@ -93,28 +96,9 @@ contains
     call comm_attach(dc%c, fcomm, ierr, errmsg)
     if (ierr /= err_ok) return
     p = dc%c%size
-    ! Static cuts: equal particle counts, midway between neighbouring x.
-    n = count(st%iflag(1:st%np) /= 0)
-    allocate (xs(max(n, 1)))
-    n = 0
-    do s = 1, st%np
-       if (st%iflag(s) == 0) cycle
-       n = n + 1
-       xs(n) = st%x(s)
-    end do
-    call heapsort(xs(1:n))
     if (allocated(dc%cuts)) deallocate (dc%cuts)
     allocate (dc%cuts(0:p))
-    dc%cuts(0) = -huge(1.0_wp)
-    dc%cuts(p) = huge(1.0_wp)
-    do r = 1, p - 1
-       s = max(1, min(n - 1, (r * n) / p))
-       if (n >= 2) then
-          dc%cuts(r) = 0.5_wp * (xs(s) + xs(s + 1))
-       else
-          dc%cuts(r) = huge(1.0_wp)
-       end if
-    end do
+    call place_cuts(dc, st)
     call alloc_int(dc%owner, st%np)
     if (allocated(dc%ghost)) deallocate (dc%ghost)
     allocate (dc%ghost(st%np), source=.false.)
@@ -191,6 +175,7 @@ contains
     if (ierr /= err_ok) return
     if (reorder) then
        call reorder_state(st, cg, perm, tmp, itmp)
+       call rebalance(dc, st)
        call migrate(dc, st)
     end if
     call halo_lists(dc, st, rc)
@@ -339,7 +324,8 @@ contains
 
   !> Statistics of this rank: size, rank, owned, ghosts, halo bytes and
   !> messages sent, particles migrated in, list rebuilds, evaluations, wall
-  !> seconds in communication, the cut to the left and to the right [m].
+  !> seconds in communication, the cut to the left and to the right [m], and
+  !> the rebalances so far.
   subroutine decomp_stats(dc, st, values)
     type(decomp_t), intent(in) :: dc
     type(sph_state), intent(in) :: st
@@ -353,10 +339,57 @@ contains
     end do
     values = [real(dc%c%size, wp), real(dc%c%rank, wp), real(owned, wp), real(count(dc%ghost), wp), &
          dc%halo_bytes, dc%halo_msgs, dc%migrated, dc%rebuilds, dc%evaluations, dc%comm_s, &
-         dc%cuts(dc%c%rank), dc%cuts(dc%c%rank + 1)]
+         dc%cuts(dc%c%rank), dc%cuts(dc%c%rank + 1), dc%rebalances]
   end subroutine decomp_stats
 
   ! -- internals ---------------------------------------------------------------
+
+  !> Cuts at the quantiles of the active particles' x (equal counts, midway
+  !> between neighbouring x); every rank computes the same from the same x.
+  subroutine place_cuts(dc, st)
+    type(decomp_t), intent(inout) :: dc
+    type(sph_state), intent(in) :: st
+    real(wp), allocatable :: xs(:)
+    integer :: s, n, r, p
+    p = dc%c%size
+    n = count(st%iflag(1:st%np) /= 0)
+    allocate (xs(max(n, 1)))
+    n = 0
+    do s = 1, st%np
+       if (st%iflag(s) == 0) cycle
+       n = n + 1
+       xs(n) = st%x(s)
+    end do
+    call heapsort(xs(1:n))
+    dc%cuts(0) = -huge(1.0_wp)
+    dc%cuts(p) = huge(1.0_wp)
+    do r = 1, p - 1
+       s = max(1, min(n - 1, (r * n) / p))
+       if (n >= 2) then
+          dc%cuts(r) = 0.5_wp * (xs(s) + xs(s + 1))
+       else
+          dc%cuts(r) = huge(1.0_wp)
+       end if
+    end do
+  end subroutine place_cuts
+
+  !> Dynamic load balancing (work = active particles): at the start of a step,
+  !> when the slabs by the current cuts would be imbalanced by more than
+  !> lb_threshold, new cuts at the quantiles (migrate then moves the particles).
+  !> Every rank decides the same from the gathered positions.
+  subroutine rebalance(dc, st)
+    type(decomp_t), intent(inout) :: dc
+    type(sph_state), intent(in) :: st
+    integer :: s, n(0:dc%c%size - 1)
+    if (dc%c%size == 1) return
+    n = 0
+    do s = 1, st%np
+       if (st%iflag(s) /= 0) n(slab_of(dc, st%x(s))) = n(slab_of(dc, st%x(s))) + 1
+    end do
+    if (real(maxval(n), wp) * real(dc%c%size, wp) <= (1.0_wp + lb_threshold) * real(sum(n), wp)) return
+    call place_cuts(dc, st)
+    dc%rebalances = dc%rebalances + 1.0_wp
+  end subroutine rebalance
 
   integer function slab_of(dc, x) result(r)
     type(decomp_t), intent(in) :: dc

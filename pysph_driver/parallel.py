@@ -40,7 +40,7 @@ __all__ = [
     "serve",
 ]
 
-N_STATS = 12
+N_STATS = 13
 STAT_NAMES = (
     "size",
     "rank",
@@ -54,6 +54,7 @@ STAT_NAMES = (
     "comm_seconds",
     "x_lo",
     "x_hi",
+    "rebalances",
 )
 """The columns of `DistributedSolver.decomposition` (``sph_api::get_decomposition``)."""
 

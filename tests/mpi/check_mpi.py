@@ -101,12 +101,17 @@ def test_slabs_give_the_serial_bits(tmp_path: Path, ranks: int, name: str, steps
 
 
 @pytest.mark.slow
-def test_particles_cross_the_cuts_and_stay_bit_identical(tmp_path: Path) -> None:
-    # The sloshing tank and the ideal gas move fluid across the cuts: migration is exercised.
-    slabs = run_case(tmp_path, 3, "ideal_gas", "80")
-    serial = run_case(tmp_path, 1, "ideal_gas", "80")
-    assert slabs["stat_migrated_in"].sum() > 0
-    assert np.array_equal(serial["x"], slabs["x"]) and np.array_equal(serial["scalars"], slabs["scalars"])
+def test_the_cuts_follow_the_dam_break_front_and_stay_bit_identical(tmp_path: Path) -> None:
+    # In 1000 steps the front runs along the floor: the slabs' counts drift apart by more than
+    # 5 %, the cuts move to the new quantiles and the particles migrate. None of this changes
+    # the sums: the results stay the serial bits.
+    slabs = run_case(tmp_path, 3, "dambreak", "1000")
+    serial = run_case(tmp_path, 1, "dambreak", "1000")
+    assert np.all(slabs["stat_rebalances"] > 0) and slabs["stat_migrated_in"].sum() > 0
+    for key in ("x", "z", "u", "w", "rho", "scalars", "energy"):
+        assert np.array_equal(serial[key], slabs[key]), key
+    owned = slabs["stat_owned"]
+    assert owned.max() * len(owned) <= 1.05 * owned.sum() + len(owned)  # balanced at the last rebalance check
 
 
 @pytest.mark.slow
