@@ -180,3 +180,34 @@ def test_the_flume_with_its_paddle_and_gauges_is_the_serial_run(tmp_path: Path) 
             assert set(one.variables) == set(many.variables)
             for var in one.variables:
                 assert np.array_equal(np.asarray(one[var][:]), np.asarray(many[var][:])), f"{name}: {var}"
+
+
+@pytest.mark.slow
+def test_hybrid_mpi_and_openmp_give_the_serial_bits(tmp_path: Path) -> None:
+    # 2 ranks x 2 OpenMP threads (the MPI calls are outside the parallel regions) against
+    # 1 rank x 1 thread: the pair loops are gather-only, so the threads change nothing either.
+    serial = run_case(tmp_path, 1, "sf2005_mini", "300")
+    out = tmp_path / "hybrid.npz"
+    proc = subprocess.run(
+        [
+            "mpirun",
+            "-np",
+            "2",
+            "--bind-to",
+            "none",
+            sys.executable,
+            str(RUN_CASE),
+            "sf2005_mini",
+            str(out),
+            "300",
+        ],
+        cwd=REPO,
+        env=dict(ENV, OMP_NUM_THREADS="2"),
+        capture_output=True,
+        text=True,
+        timeout=TIMEOUT,
+    )
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    with np.load(out) as hybrid:
+        for key in ("x", "z", "u", "w", "rho", "p", "scalars", "energy"):
+            assert np.array_equal(serial[key], hybrid[key]), key
