@@ -3,8 +3,9 @@
 ``mpirun -np N python tests/mpi/run_case.py NAME OUT.npz STEPS... [name=value ...]``: rank 0
 runs the case of ``tests/regression/cases.py`` through `pysph_driver.parallel` (a
 `DistributedSolver`; the other ranks serve it), with the configuration overrides given as
-name=value, takes ``solver.step(n)`` for each n of STEPS, and writes the fields of `FIELDS` in
-the original particle order, the run's scalars, the error message of a failed run
+name=value, takes ``solver.step(n)`` for each n of STEPS, calls the case's ``finish``
+methods (``density_filter``, ``evaluate_rates``) and writes the fields of `FIELDS` in the
+original particle order, the run's scalars, the error message of a failed run
 (``error``) and the per-rank decomposition statistics into OUT.npz. Run without mpirun it
 makes the plain serial run.
 """
@@ -41,6 +42,8 @@ def main(argv: list[str]) -> int:
         try:
             for n in steps:
                 solver.step(n)
+            for method in CASES[name].finish:  # e.g. density_filter(), evaluate_rates()
+                getattr(solver, method)()
         except SphdriveError as exc:
             error = str(exc)
         result = {f: solver.field(f) for f in FIELDS}
