@@ -176,14 +176,16 @@ def test_an_interrupted_sweep_resumes_its_runs_from_their_checkpoints(tmp_path: 
     # state and checkpoint, --resume continues it; its DT and gauges are byte for byte those
     # of the same run made straight through (resume is bit-identical, tests/test_resume.py)
     spec = sweep_folder(tmp_path)
-    spec.write_text('case = "flume.txt"\n[set]\ntmax = 0.3\nout = 0.01\n[run]\nthreads = 1\n')
+    # tmax: long enough that the run is still going when the signal lands on an idle machine
+    # (0.3 s of flow finished first there: the 252-particle case runs ~1 s of flow per second)
+    spec.write_text('case = "flume.txt"\n[set]\ntmax = 1.5\nout = 0.01\n[run]\nthreads = 1\n')
     directory = tmp_path / "sw"
     env = {**os.environ, "OMP_NUM_THREADS": "1"}
     command = [sys.executable, "-m", "pysph_driver.cli", "sweep", str(spec), "-o", str(directory), "-q"]
     proc = subprocess.Popen(command, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     info = directory / "0000" / "run.json"
     deadline = time.monotonic() + 120
-    while time.monotonic() < deadline and proc.poll() is None:  # until the run is 1/6 of the way
+    while time.monotonic() < deadline and proc.poll() is None:  # until the run is under way
         try:
             if json.loads(info.read_text()).get("last_output_time", 0.0) >= 0.05:
                 break
@@ -194,7 +196,7 @@ def test_an_interrupted_sweep_resumes_its_runs_from_their_checkpoints(tmp_path: 
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err
     stopped = json.loads(info.read_text())
-    assert stopped["status"] == "interrupted" and 0.05 <= stopped["sim_time"] < 0.3
+    assert stopped["status"] == "interrupted" and 0.05 <= stopped["sim_time"] < 1.5
     assert read_sweep(directory).runs[0].status == "interrupted"
     result = resume_sweep(directory, progress=False)
     assert [r.status for r in result.runs] == ["completed"] and result.runs[0].attempts == 2
