@@ -41,6 +41,7 @@ kernel_src = [build_src] + files(
   'fortran/sph_divide.f90',
   'fortran/sph_neighbours.f90',
   'fortran/sph_boundary.f90',
+  'fortran/sph_ac_modern.f90',
   'fortran/sph_pair_types.f90',
   'fortran/sph_ac_riemann.f90',
   'fortran/sph_ac_floating.f90',

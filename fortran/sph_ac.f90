@@ -19,6 +19,8 @@ module sph_ac
   use sph_pair_types, only: ac_work, pair_options, sums
   use sph_ac_riemann, only: riemann_fields, conservative_rates, nonconservative_pairs, conservative_pairs
   use sph_ac_floating, only: floating_sums, boundary_pair_vmax
+  use sph_ac_modern, only: modern_setup, modern_pairs
+  use sph_divide, only: ensure_real
   use, intrinsic :: ieee_arithmetic, only: ieee_value, ieee_quiet_nan
   !$ use omp_lib, only: omp_get_max_threads, omp_get_thread_num
   implicit none
@@ -101,6 +103,9 @@ contains
     op%cs0 = st%cs0
     op%eps = cfg%eps
     op%riemann = cfg%i_riemann
+    op%md = modern_setup(cfg, st%cs0, kp%h)
+    op%modern = (op%md%diffusion .or. op%md%corrected .or. op%md%difference)
+    call ensure_real(wk%gbeta, st%np)   ! set by modern_matrices where it is used
     if (op%riemann /= riemann_none) then
        op%tvd = (cfg%i_tvd == 1)
        op%beta = cfg%beta_lim
@@ -216,6 +221,10 @@ contains
           call artificial_pairs(kp, op, i, m, jn, drx, drz, rr2, pw, frx, frz, inr, st%u, st%w, st%rho, st%cs, &
                st%mass, wk%vol, wk%prs, wk%rs, sm)
        end if
+       ! the low-dissipation terms (sph_ac_modern), fluid neighbours = the first nfl entries
+       if (op%modern) call modern_pairs(op%md, i, m, max(0, min(m, nl%first(i) + nl%nfl(i) - k0)), jn, &
+            drx, drz, rr2, frx, frz, st%u, st%w, st%rho, st%p, st%mass, wk%vol, wk%prs, st%l11, st%l12, &
+            st%l21, st%l22, wk%gbeta, sm%ax, sm%az, sm%ar, sm%ate)
     end do
     if (op%kc) then
        ! Kernel (Shepard) correction of XSPH (docs/spec/numerics.md §corrections)

@@ -37,6 +37,7 @@ module sph_budget
   use sph_neighbours, only: neighbour_list, chunk, jk, load_chunk, min_image
   use sph_boundary, only: bc_repulsive, bc_dynamic, repulsive_force
   use sph_divide, only: ensure_real
+  use sph_ac_modern, only: modern_params, modern_setup, modern_pairs
   implicit none
   private
 
@@ -64,7 +65,9 @@ module sph_budget
   integer, parameter, public :: bt_integrator = 20       !< PC position update: m g (w^{n+1/2} - wbar)
   integer, parameter, public :: bt_filter = 21           !< density filter jumps (Shepard, Eq. 13, or MLS)
   integer, parameter, public :: bt_clamp = 22            !< DBC density clamp at rho0
-  integer, parameter, public :: n_terms = 22
+  !> elastic energy from the density diffusion (sph_ac_modern): m p/rho^2 D_i
+  integer, parameter, public :: bt_diffusion = 23
+  integer, parameter, public :: n_terms = 23
   integer, parameter, public :: n_energies = 5           !< Ek, Ep, Eel, Eel_bound, Ewall
 
   character(len=20), parameter, public :: budget_term_names(n_terms) = [character(len=20) :: &
@@ -72,7 +75,7 @@ module sph_budget
        'compression_bound', 'tensile', 'artificial', 'laminar', 'sps', 'wall_friction', &
        'moving_friction', 'wall_force', 'wall_stiffness', 'wall_damping', &
        'moving_force', 'wall_viscosity', 'moving_viscosity', &
-       'xsph', 'integrator', 'filter', 'clamp']
+       'xsph', 'integrator', 'filter', 'clamp', 'diffusion']
 
   !> Accumulated works since the last reset and the per-particle scratch.
   type, public :: budget_work
@@ -245,18 +248,19 @@ contains
   !> the half-step evaluation, after ac_rates (st%dudt, dwdt, drhodt, zcor are
   !> the rates of the step; st%uo, wo, rhoo the state at t^n; st%dt the step)
   !> and before sps_stress. `dbc`: the boundary densities are integrated in
-  !> this step. `wk_prs`, `wk_vol`, `wk_rs`: P/rho^2, m/rho and R of sph_ac's
+  !> this step. `wk_prs`, `wk_vol`, `wk_rs`, `wk_gbeta`: P/rho^2, m/rho, R and the corrected
+  !> gradient's bulk weight of sph_ac's
   !> derived_fields for this state.
-  subroutine budget_accumulate(cfg, st, kp, nl, wk_prs, wk_vol, wk_rs, dbc, bg)
+  subroutine budget_accumulate(cfg, st, kp, nl, wk_prs, wk_vol, wk_rs, wk_gbeta, dbc, bg)
     type(sph_config), intent(in) :: cfg
     type(sph_state), intent(in) :: st
     type(kernel_params), intent(in) :: kp
     type(neighbour_list), intent(in) :: nl
-    real(wp), intent(in) :: wk_prs(:), wk_vol(:), wk_rs(:)
+    real(wp), intent(in) :: wk_prs(:), wk_vol(:), wk_rs(:), wk_gbeta(:)
     logical, intent(in) :: dbc
     type(budget_work), intent(inout) :: bg
     integer :: i, k
-    real(wp) :: dt, half, amax, rmax, dmax, drmax, ax(n_terms), az(n_terms), ar(2)
+    real(wp) :: dt, half, amax, rmax, dmax, drmax, ax(n_terms), az(n_terms), ar(3)
     real(wp) :: ub, wb, rnew, epsr, tot(n_terms)
 
     dt = st%dt
@@ -272,7 +276,7 @@ contains
        bg%pp(:, i) = 0.0_wp
        if (st%iflag(i) == 0) cycle
        if (st%kind(i) == kind_fluid) then
-          call fluid_terms(cfg, st, kp, nl, wk_prs, wk_vol, wk_rs, i, ax, az, ar)
+          call fluid_terms(cfg, st, kp, nl, wk_prs, wk_vol, wk_rs, wk_gbeta, i, ax, az, ar)
           ub = st%uo(i) + half * st%dudt(i)       ! (v^n + v^{n+1})/2
           wb = st%wo(i) + half * st%dwdt(i)
           do k = 1, n_terms
@@ -280,6 +284,7 @@ contains
           end do
           bg%pp(bt_compression, i) = st%mass(i) * wk_prs(i) * ar(1)
           bg%pp(bt_compression_wall, i) = st%mass(i) * wk_prs(i) * ar(2)
+          bg%pp(bt_diffusion, i) = st%mass(i) * wk_prs(i) * ar(3)
           if (cfg%i_algorithm == 1) then
              bg%pp(bt_xsph, i) = st%mass(i) * cfg%g * st%zcor(i)
              bg%pp(bt_integrator, i) = st%mass(i) * cfg%g * (st%w(i) - wb)
@@ -288,7 +293,7 @@ contains
           amax = max(amax, abs(st%dudt(i)), abs(st%dwdt(i)))
           dmax = max(dmax, abs(sum(ax) - st%dudt(i)), abs(sum(az) - cfg%g - st%dwdt(i)))
           rmax = max(rmax, abs(st%drhodt(i)))
-          drmax = max(drmax, abs(ar(1) + ar(2) - st%drhodt(i)))
+          drmax = max(drmax, abs(ar(1) + ar(2) + ar(3) - st%drhodt(i)))
        else if (dbc .and. cfg%ibc == bc_dynamic) then
           ! DBC particle: its elastic energy changes by p/rho^2 drho (continuity over its
           ! fluid neighbours), and the clamp at rho0 (sph_step) makes a jump
@@ -318,23 +323,25 @@ contains
 
   !> The acceleration of fluid particle i by term (ax, az; gravity in the pressure
   !> slot's complement: the caller adds -g) and its continuity sums ar = [fluid
-  !> pairs, boundary pairs], with the pair arithmetic of sph_ac's artificial_pairs /
-  !> laminar_pairs / tensile_pairs / wall_pairs (seed Eq. 4-6, 10), KGC applied
-  !> to the SPH pairs as in fluid_sums.
-  subroutine fluid_terms(cfg, st, kp, nl, prs, vol, rs, i, ax, az, ar)
+  !> pairs, boundary pairs, density diffusion], with the pair arithmetic of sph_ac's
+  !> artificial_pairs / laminar_pairs / tensile_pairs / wall_pairs (seed Eq. 4-6, 10)
+  !> and of sph_ac_modern::modern_pairs (the corrected pressure gradient goes to the
+  !> pressure term), KGC applied to the SPH pairs as in fluid_sums.
+  subroutine fluid_terms(cfg, st, kp, nl, prs, vol, rs, gbeta, i, ax, az, ar)
     type(sph_config), intent(in) :: cfg
     type(sph_state), intent(in) :: st
     type(kernel_params), intent(in) :: kp
     type(neighbour_list), intent(in) :: nl
-    real(wp), intent(in) :: prs(:), vol(:), rs(:)
+    real(wp), intent(in) :: prs(:), vol(:), rs(:), gbeta(:)
     integer, intent(in) :: i
-    real(wp), intent(out) :: ax(n_terms), az(n_terms), ar(2)
+    real(wp), intent(out) :: ax(n_terms), az(n_terms), ar(3)
     integer(jk) :: jn(chunk)   ! padded entries (the particle itself, r = 0) add exact zeros
     real(wp) :: drx(chunk), drz(chunk), rr2(chunk), pw(chunk), frx(chunk), frz(chunk), inr(chunk)
     integer :: k0, kend, kfl, m, k, j, tp, tv, tf
     real(wp) :: eta2, fix, fiz, dux, duz, dot, rinv, inv_r2e, rsum, mj, pvisc, lam, sx, sz, cf, tw
-    real(wp) :: fx, fz, gx, gz, alpha, c2
+    real(wp) :: fx, fz, gx, gz, alpha, c2, mx, mz, mr, me
     logical :: laminar, repulsive, jfluid, jfixed
+    type(modern_params) :: md
 
     ax = 0.0_wp; az = 0.0_wp; ar = 0.0_wp
     eta2 = 0.01_wp * kp%h * kp%h                   ! eta^2 = 0.01 h^2 (seed Eq. 6)
@@ -342,6 +349,7 @@ contains
     alpha = 0.0_wp
     if (cfg%i_viscos == 1) alpha = cfg%viscos_val
     repulsive = (cfg%ibc == bc_repulsive)
+    md = modern_setup(cfg, st%cs0, kp%h)
     kfl = nl%first(i) + nl%nfl(i)                  ! first boundary entry
     kend = nl%first(i + 1) - 1
     if (repulsive) kend = kfl - 1
@@ -411,6 +419,16 @@ contains
              az(tv) = az(tv) - mj * pvisc * fiz
           end if
        end do
+       if (md%diffusion .or. md%corrected .or. md%difference) then
+          ! sph_ac_modern: the corrected pressure gradient's difference from the plain one and
+          ! the density diffusion, with the hot loop's own arithmetic
+          mx = 0.0_wp; mz = 0.0_wp; mr = 0.0_wp; me = 0.0_wp
+          call modern_pairs(md, i, m, max(0, min(m, kfl - k0)), jn, drx, drz, rr2, frx, frz, st%u, st%w, &
+               st%rho, st%p, st%mass, vol, prs, st%l11, st%l12, st%l21, st%l22, gbeta, mx, mz, mr, me)
+          ax(bt_pressure) = ax(bt_pressure) + mx
+          az(bt_pressure) = az(bt_pressure) + mz
+          ar(3) = ar(3) + mr
+       end if
     end do
     if (.not. repulsive) return
     ! Repulsive walls (iBC = 1, docs/spec/numerics.md §repulsive): force and wall viscosity

@@ -19,7 +19,7 @@ module sph_checkpoint
   public :: checkpoint_sizes, checkpoint_pack, checkpoint_unpack
 
   !> Bump when the sequence of items changes.
-  integer, parameter, public :: checkpoint_version = 4
+  integer, parameter, public :: checkpoint_version = 5  !< 5: the budget's diffusion term (n_terms 23)
 
   integer, parameter :: op_count = 0, op_pack = 1, op_unpack = 2
 

@@ -17,15 +17,15 @@ module sph_fields
        'vol', 'dvoldt', 'dmassdt', 'mass_ini']
   character(len=20), parameter, public :: int_field_names(3) = [character(len=20) :: 'iflag', &
        'kind', 'id']
-  character(len=20), parameter, public :: config_int_names(17) = [character(len=20) :: 'i_kernel', &
+  character(len=20), parameter, public :: config_int_names(19) = [character(len=20) :: 'i_kernel', &
        'i_algorithm', 'i_density_filter', 'ndt_filter', 'i_kernel_correction', 'i_viscos', &
        'i_eos', 'ibc', 'ndt_dbc', 'lattice', 'ivar_dt', 'i_periodic_x', 'ndt_verlet', 'i_compat', &
-       'i_riemann', 'i_tvd', 'i_budget']
+       'i_riemann', 'i_tvd', 'i_budget', 'i_density_diffusion', 'i_pressure_gradient']
   character(len=20), parameter, &
-       public :: config_real_names(21) = [character(len=20) :: 'viscos_val', 'h_swl', 'coef', &
+       public :: config_real_names(24) = [character(len=20) :: 'viscos_val', 'h_swl', 'coef', &
        'b_tait', 'gamma', 'rho0', 'eps', 'visc_wall', 'dx', 'dz', 'h', 'dt', 'cfl', 'g', 'te0', &
        'rho_min_ratio', 'rho_max_ratio', 'dt_min', 'max_lost_fraction', 'skin', &
-       'beta_lim']
+       'beta_lim', 'delta_sph', 'grad_det_lo', 'grad_det_hi']
 
 contains
 
@@ -116,6 +116,8 @@ contains
     case ('i_riemann'); p => cfg%i_riemann
     case ('i_tvd'); p => cfg%i_tvd
     case ('i_budget'); p => cfg%i_budget
+    case ('i_density_diffusion'); p => cfg%i_density_diffusion
+    case ('i_pressure_gradient'); p => cfg%i_pressure_gradient
     end select
   end function config_int
 
@@ -150,6 +152,9 @@ contains
     case ('max_lost_fraction'); p => cfg%max_lost_fraction
     case ('skin'); p => cfg%skin
     case ('beta_lim'); p => cfg%beta_lim
+    case ('delta_sph'); p => cfg%delta_sph
+    case ('grad_det_lo'); p => cfg%grad_det_lo
+    case ('grad_det_hi'); p => cfg%grad_det_hi
     end select
   end function config_real
 end module sph_fields

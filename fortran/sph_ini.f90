@@ -11,6 +11,7 @@ module sph_ini
   use sph_step, only: sph_work, algo_predictor_corrector, algo_beeman, algo_symplectic
   use sph_riemann, only: riemann_none, riemann_conservative, riemann_nonconservative
   use sph_budget, only: budget_supported
+  use sph_ac_modern, only: modern_supported
   implicit none
   private
   public :: state_allocate, state_initialise
@@ -210,6 +211,8 @@ contains
        errmsg = 'every particle needs a positive density and mass'
     else if (len_trim(budget_supported(cfg)) > 0) then
        errmsg = budget_supported(cfg)
+    else if (len_trim(modern_supported(cfg)) > 0) then
+       errmsg = modern_supported(cfg)
     else
        ierr = err_ok
     end if

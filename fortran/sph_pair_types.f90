@@ -3,6 +3,7 @@
 module sph_pair_types
   use sph_kinds, only: wp
   use sph_riemann, only: riemann_eos, riemann_none
+  use sph_ac_modern, only: modern_params
   implicit none
   private
 
@@ -17,6 +18,8 @@ module sph_pair_types
      !> Riemann SPH: the 4 reconstructed variables of every particle (
      !> docs/spec/riemann.md §riemann): (u, w, rho, e) non-conservative, (rho, rho u, rho w, E) conservative.
      real(wp), allocatable :: phi(:, :)
+     !> corrected pressure gradient (sph_ac_modern::modern_matrices): the bulk weight beta_i
+     real(wp), allocatable :: gbeta(:)
   end type ac_work
 
   !> Loop-invariant constants of the pair sums.
@@ -29,6 +32,9 @@ module sph_pair_types
      logical :: tvd = .false., compat = .false.
      real(wp) :: beta = 1.0_wp
      type(riemann_eos) :: re
+     ! the low-dissipation terms of sph_ac_modern (density diffusion, corrected pressure gradient)
+     logical :: modern = .false.
+     type(modern_params) :: md
   end type pair_options
 
   !> The sums of one particle.

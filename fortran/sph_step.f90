@@ -23,6 +23,7 @@ module sph_step
   use sph_floating, only: move_bodies, stage_predictor, stage_final
   use sph_riemann, only: riemann_conservative
   use sph_budget, only: budget_work, budget_accumulate
+  use sph_ac_modern, only: modern_matrices, pgrad_standard
   implicit none
   private
 
@@ -106,10 +107,12 @@ contains
     if (ierr /= err_ok) return
     call derived_fields(st, wk%ac)
     if (cfg%i_kernel_correction == kc_gradient) call kgc_matrices(cfg, st, wk%kp, wk%nl, wk%ac)
+    if (cfg%i_pressure_gradient /= pgrad_standard) call modern_matrices(cfg, st, wk%kp, wk%nl, wk%ac%vol, wk%ac%gbeta)
     call ac_rates(cfg, st, wk%kp, wk%nl, wk%ac, vmax, csmax, imax)
     st%visc_dt = vmax
     if (present(budget) .and. present(dbc)) then
-       if (budget) call budget_accumulate(cfg, st, wk%kp, wk%nl, wk%ac%prs, wk%ac%vol, wk%ac%rs, dbc, wk%bg)
+       if (budget) call budget_accumulate(cfg, st, wk%kp, wk%nl, wk%ac%prs, wk%ac%vol, wk%ac%rs, wk%ac%gbeta, &
+            dbc, wk%bg)
     end if
     if (cfg%i_viscos == visc_laminar_sps) call sps_stress(cfg, st)
     call variable_time_step(cfg, st, csmax, imax)

@@ -40,6 +40,7 @@ def _run(args: argparse.Namespace) -> int:
         gauges=args.gauges,
         max_particles=args.max_particles,
         sphysics_compat=args.sphysics_compat,
+        numerics=args.numerics,
         vtk=args.vtk,
         controls=_controls(args),  # type: ignore[arg-type]
         still_water_level=args.still_water_level,
@@ -122,6 +123,7 @@ def _solve(args: argparse.Namespace) -> int:
         output=args.output,
         overwrite=args.overwrite,
         sphysics_compat=args.sphysics_compat,
+        numerics=args.numerics,
         vtk=args.vtk,
         controls=_controls(args),  # type: ignore[arg-type]
     )

@@ -93,6 +93,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _size_option(run)
     _compat_option(run)
+    _numerics_option(run)
     _gauge_options(run, "default: <case>.gauges.csv next to the case file, if present")
     _vtk_option(run)
     _control_options(run)
@@ -135,6 +136,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     solve.add_argument("--tmax", type=_positive_float, default=None, metavar="T")
     _compat_option(solve)
+    _numerics_option(solve)
     solve.add_argument("--threads", type=_positive_int, default=None, metavar="N")
     solve.add_argument(
         "--resume",
@@ -255,6 +257,17 @@ def _compat_option(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help="reproduce the original SPHysics' recorded defects (README: 'Where sphdrive "
         "differs from SPHysics'), for side-by-side comparisons",
+    )
+
+
+def _numerics_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--numerics",
+        choices=("sphysics", "modern"),
+        default="sphysics",
+        help="sphysics (default): the case file's numerics; modern: the low-dissipation scheme "
+        "(density diffusion, corrected pressure gradient, laminar nu = 1e-6, free-slip walls, "
+        "no filter, no XSPH; README 'Low-dissipation numerics'), recorded in run.json",
     )
 
 

@@ -58,6 +58,7 @@ TERM_DESCRIPTIONS: dict[str, str] = {
     "integrator": "predictor-corrector position update",
     "filter": "density filter jumps (Shepard Eq. 13 / MLS)",
     "clamp": "dynamic-boundary density clamp at rho0",
+    "diffusion": "elastic energy from the density diffusion (delta-SPH, Fourtakas correction)",
 }
 
 #: Term groups whose sum is conservative for the SPHysics scheme (pressure work against

@@ -97,6 +97,12 @@ class SolverConfig:
     i_tvd: int = 0  # 1: MUSCL reconstruction with the beta-minmod limiter
     beta_lim: float = 1.0
     i_budget: int = 0  # 1: the energy budget diagnostic (pysph_driver.energy_budget; issue 16)
+    # the low-dissipation scheme (fortran/sph_ac_modern.f90; pysph_driver.numerics, --numerics modern)
+    i_density_diffusion: int = 0  # DensityDiffusion: 1 delta-SPH (Molteni-Colagrossi + Fourtakas)
+    delta_sph: float = 0.1  # delta of the density diffusion
+    i_pressure_gradient: int = 0  # PressureGradient: 1 symmetric corrected gradient
+    grad_det_lo: float = 0.5  # corrected gradient: det M at or below which L = I (free surface)
+    grad_det_hi: float = 0.8  # ... at or above which L = M^-1
 
     @classmethod
     def from_indat(cls, indat: Indat, **overrides: float) -> SolverConfig:

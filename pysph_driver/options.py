@@ -14,6 +14,7 @@ from enum import IntEnum
 __all__ = [
     "BoundaryCondition",
     "BodyShape",
+    "DensityDiffusion",
     "DensityFilter",
     "EquationOfState",
     "GeometryType",
@@ -24,6 +25,7 @@ __all__ = [
     "ObstacleKind",
     "Option",
     "PaddleType",
+    "PressureGradient",
     "ParticleKind",
     "StartMode",
     "Riemann",
@@ -115,6 +117,21 @@ class Riemann(Option):
     NONE = 0, "none"
     CONSERVATIVE = 1, "conservative (Vila)"
     NON_CONSERVATIVE = 2, "non-conservative (Parshikov)"
+
+
+class DensityDiffusion(Option):
+    """``i_density_diffusion``: a diffusive term in the continuity equation (not in SPHysics)."""
+
+    NONE = 0, "none"
+    FOURTAKAS = 1, "delta-SPH with hydrostatic correction (Fourtakas 2019)"
+
+
+class PressureGradient(Option):
+    """``i_pressure_gradient``: the discrete pressure gradient (1 is not in SPHysics)."""
+
+    STANDARD = 0, "symmetric (SPHysics)"
+    CORRECTED = 1, "symmetric corrected, free-surface fallback"
+    DIFFERENCE = 2, "corrected difference form (NCPress), free-surface fallback"
 
 
 class StartMode(Option):

@@ -18,6 +18,7 @@ from .legacy.particles_io import read_particle_file
 from .legacy.text_outputs import Restart, write_restart
 from .legacy_restart import legacy_restart, restart_particles
 from .motion import gate_from_record, paddle_from_wavemaker, paddle_mean_x, wedge_from_directory
+from .numerics import apply_preset, preset_of
 from .options import BoundaryCondition, PaddleType, StartMode
 from .particles import ParticleSet
 from .rundir import Manifest, prepare_output_dir, remove_outputs, require_input_dir
@@ -215,6 +216,7 @@ def solve_directory(
     output: Path | str | None = None,
     overwrite: bool = False,
     sphysics_compat: bool = False,
+    numerics: str = "sphysics",
     vtk: bool = False,
     controls: RunControls | None = None,
 ) -> RunSummary:
@@ -239,6 +241,9 @@ def solve_directory(
     sphysics_compat
         Reproduce the original SPHysics' recorded defects (config ``i_compat = 1``), for
         side-by-side comparisons; the default is the corrected behaviour.
+    numerics
+        ``"sphysics"`` (the case's numerics) or ``"modern"``: the low-dissipation preset
+        (`pysph_driver.numerics`), recorded in run.json; not with ``sphysics_compat``.
     vtk
         Also write the ParaView series (`pysph_driver.vtk_out`): IPART.vtp, PART_####.vtp,
         EPART.vtp and particles.pvd, from the output thread.
@@ -282,6 +287,7 @@ def solve_directory(
     particles = read_ipart(case_dir, indat)
     setup = _setup_for_directory(case_dir, indat, zmax=indat.vlz)
     setup.config_overrides["i_compat"] = int(sphysics_compat)
+    apply_preset(setup.config_overrides, numerics, sphysics_compat)
     setup.vtk = vtk
     generated = particles  # IPART: the still water of the gauges' default level
     if restart is not None:
@@ -336,6 +342,7 @@ def run_case(
     progress: bool | None = None,
     max_particles: int | None = None,
     sphysics_compat: bool = False,
+    numerics: str = "sphysics",
     vtk: bool = False,
     controls: RunControls | None = None,
 ) -> RunSummary:
@@ -368,7 +375,7 @@ def run_case(
         Refuse a case estimated to need more particles (`CaseTooLargeError`, before anything
         is built); default `pysph_driver.estimate.DEFAULT_MAX_PARTICLES` and half the
         machine's memory; a value given here lifts the memory limit.
-    sphysics_compat, vtk
+    sphysics_compat, numerics, vtk
         See `solve_directory`.
     controls
         Output clocks (``out`` override, gauge interval), output choice (no PART files),
@@ -424,6 +431,7 @@ def run_case(
     manifest.add(write_case_directory(generated, run_dir))
     setup = _setup_for_directory(run_dir, generated.indat, zmax=generated.indat.vlz)
     setup.config_overrides["i_compat"] = int(sphysics_compat)
+    apply_preset(setup.config_overrides, numerics, sphysics_compat)
     setup.vtk = vtk
     setup.controls = controls or RunControls()
     if gauges_path is not None:
@@ -493,6 +501,7 @@ def resume_run(
     particles = read_ipart(run_dir, indat)
     setup = _setup_for_directory(run_dir, indat, zmax=indat.vlz)
     setup.config_overrides["i_compat"] = int(cp.config.get("i_compat", 0))
+    apply_preset(setup.config_overrides, preset_of(cp.config))
     setup.vtk = cp.vtk
     if cp.vtk:
         require_vtk()

@@ -63,6 +63,7 @@ from .legacy.text_outputs import DtLog, EnergyLog, Restart, write_dt, write_ener
 from .legacy_restart import LegacyRestart
 from .library import Solver, SolverConfig, get_num_threads, set_num_threads
 from .motion import GateMotion, PaddleMotion, WedgeMotion
+from .numerics import preset_of
 from .particles import ParticleSet
 from .progress import Progress
 from .run_threads import KernelThread, OutputWriter, StopSignals
@@ -111,6 +112,8 @@ class RunSummary:
     still_water_level: float | None = None  # the gauges' still-water level [m]
     gauge_records: int = 0
     checkpoints: int = 0  # checkpoints written in this session
+    numerics_preset: str = "sphysics"  # the --numerics preset (pysph_driver.numerics)
+    numerics: dict = field(default_factory=dict)  # every SolverConfig field of the run
 
     def write(self, path: Path) -> None:
         """Write the summary as JSON, atomically."""
@@ -267,6 +270,8 @@ def solve(
         settle_time=controls.settle_time,
         settle_steps=settle_steps,
         still_water_level=getattr(getattr(setup.gauge_recorder, "sampler", None), "still_water_level", None),
+        numerics_preset=preset_of(asdict(config)),
+        numerics=asdict(config),
     )
     summary.files = list(loop.files)
     summary.n_part_files = loop.ngrab if controls.part_files else 0

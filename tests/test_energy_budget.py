@@ -7,7 +7,11 @@ channel, 61 x 8 fluid particles, a few seconds per test), followed for 0.15 s fr
 Tolerances, from what was measured:
 - the terms add up to the kernel's rates to round-off: measured mismatch 1e-13 -> 1e-10;
 - closure |dE - sum W| / |dE|: measured 5e-6 (repulsive bed, PC, with AV, laminar or SPS),
-  2e-6 (symplectic, MLS), 2e-3 (dynamic bed; Wendland with KGC) over this interval. The
+  2e-6 (symplectic, MLS), 2e-3 (dynamic bed; Wendland with KGC) over this interval; with
+  the modern preset (density diffusion, its term `diffusion`; corrected pressure gradient)
+  7e-6 (repulsive bed) and 1.2e-3 (dynamic bed, difference form), and the diffusion
+  removes energy (-0.24 and -3.0 J/m over the interval: it smooths the densities, and
+  the elastic energy is convex in rho). The
   residual is the O(dt^2) per step of the elastic energy (the works use the half-step
   rates), so it is bounded, not zero: 1 % asserted, 5x below the issue's 5 % and far
   above the measured values;
@@ -28,6 +32,7 @@ from pysph_driver.energy_budget import TERMS, interval, read_budget, restart_bud
 from pysph_driver.errors import SphdriveError
 from pysph_driver.generator import generate_all
 from pysph_driver.library import Solver, SolverConfig
+from pysph_driver.numerics import MODERN
 from pysph_driver.standing_wave import StandingWaveCase, _mode, dispersion
 
 ON = {"i_budget": 1}
@@ -72,6 +77,16 @@ COARSE = StandingWaveCase(dx=0.04, viscosity=2)
             dataclasses.replace(COARSE, kernel=5, h_coefficient=1.3),
             {**ON, "i_kernel_correction": 2},
         ),
+        (
+            "Wendland, the modern preset",
+            dataclasses.replace(COARSE, kernel=5, h_coefficient=1.3),
+            {**ON, **MODERN},
+        ),
+        (
+            "dynamic bed, diffusion and the difference form",
+            dataclasses.replace(COARSE, kernel=5, h_coefficient=1.3, boundary=2),
+            {**ON, **MODERN, "i_pressure_gradient": 2},
+        ),
     ],
 )
 def test_budget_closes(name: str, case: StandingWaveCase, overrides: dict) -> None:
@@ -81,6 +96,8 @@ def test_budget_closes(name: str, case: StandingWaveCase, overrides: dict) -> No
     assert b.mismatch < 1e-10 and b.mismatch_rho < 1e-10, name
     assert abs(iv.delta_energy) > 1e-3, name  # something to close
     assert iv.closure < 0.01, (name, iv.delta_energy, iv.residual)
+    if overrides.get("i_density_diffusion"):
+        assert iv.work["diffusion"] < 0.0, name
 
 
 def test_terms_that_are_off_do_no_work() -> None:
@@ -100,6 +117,7 @@ def test_terms_that_are_off_do_no_work() -> None:
         "moving_force",
         "clamp",
         "tensile",
+        "diffusion",
     )
     for term in off:
         assert w[term] == 0.0, term

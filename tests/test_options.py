@@ -24,6 +24,7 @@ from pysph_driver.constants import G
 from pysph_driver.errors import FORTRAN_ERRORS, CapacityError, NumericalInstability, SolverError
 from pysph_driver.options import (
     BoundaryCondition,
+    DensityDiffusion,
     DensityFilter,
     EquationOfState,
     Integrator,
@@ -32,6 +33,7 @@ from pysph_driver.options import (
     Option,
     PaddleType,
     ParticleKind,
+    PressureGradient,
     Riemann,
     Viscosity,
     label,
@@ -49,6 +51,8 @@ TWINS: dict[type[Option], tuple[str, str | None, dict[str, str]]] = {
     EquationOfState: ("eos_", "i_eos", {}),
     BoundaryCondition: ("bc_", "ibc", {}),
     Riemann: ("riemann_", "i_riemann", {"NON_CONSERVATIVE": "nonconservative"}),
+    DensityDiffusion: ("ddiff_", "i_density_diffusion", {}),
+    PressureGradient: ("pgrad_", "i_pressure_gradient", {}),
     PaddleType: ("paddle_", None, {}),
     ParticleKind: ("kind_", None, {}),
 }

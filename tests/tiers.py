@@ -60,6 +60,8 @@ TIERS: dict[str, str] = {
     "test_riemann": "physics",
     "test_standing_wave": "physics",
     "test_wedge": "physics",
+    "test_modern_scheme": "physics",
+    "test_modern_standing_wave": "physics",
     # io
     "test_case_dir": "io",
     "test_cli": "io",
@@ -74,6 +76,7 @@ TIERS: dict[str, str] = {
     "test_legacy_objects": "io",
     "test_legacy_restart": "io",
     "test_netcdf": "io",
+    "test_numerics_preset": "io",
     "test_output_safety": "io",
     "test_plots": "io",
     "test_readme": "io",
