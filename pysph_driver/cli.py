@@ -65,6 +65,8 @@ def _resume_refusals(args: argparse.Namespace, what: str) -> None:
         given.append("--checkpoint-interval")
     if given:
         raise UsageError(f"{what} goes on with the output clocks of its checkpoint: no {', '.join(given)}")
+    if args.numerics != "sphysics":
+        raise UsageError(f"{what} goes on with the numerics of its checkpoint: no --numerics")
 
 
 def _check(args: argparse.Namespace) -> int:

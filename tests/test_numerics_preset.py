@@ -45,6 +45,9 @@ def test_run_and_solve_with_the_modern_preset_record_every_field(tmp_path: Path)
     assert preset == "modern"
     assert set(numerics) == {f.name for f in dataclasses.fields(SolverConfig)}
     assert all(numerics[k] == v for k, v in MODERN.items())
+    res = run_cli("run", "--resume", str(out), "--tmax", "0.02", "-q")  # the checkpoint keeps the preset
+    assert res.returncode == 0, res.stderr
+    assert numerics_of(out)[0] == "modern"
     case_dir = tmp_path / "case"
     assert run_cli("generate", str(DAMBREAK), "-o", str(case_dir)).returncode == 0
     res = run_cli("solve", str(case_dir), "--tmax", "0.01", "-q", "--numerics", "modern")
