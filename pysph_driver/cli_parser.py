@@ -267,7 +267,7 @@ def _numerics_option(parser: argparse.ArgumentParser) -> None:
         default="sphysics",
         help="sphysics (default): the case file's numerics; modern: the low-dissipation scheme "
         "(density diffusion, corrected pressure gradient, laminar nu = 1e-6, free-slip walls, "
-        "no filter, no XSPH; README 'Low-dissipation numerics'), recorded in run.json",
+        "no filter; README 'Low-dissipation numerics'), recorded in run.json",
     )
 
 

@@ -10,12 +10,14 @@ scheme of issue 16 on together, over whatever the case file chose:
 * the symmetric corrected pressure gradient in the bulk with the free-surface fallback
   (``i_pressure_gradient``; `pysph_driver.options.PressureGradient`);
 * laminar viscosity at the physical nu = 1e-6 m2/s, no artificial viscosity and no SPS;
-* a free-slip repulsive wall (``visc_wall = 0``);
-* no XSPH (``eps = 0``).
+* a free-slip repulsive wall (``visc_wall = 0``).
 
-The kernel, the smoothing length, the integrator and the boundary condition stay those of
-the case: the scheme is meant for the Wendland kernel (``i_kernel = 5``) with an h
-coefficient of 1.3 or more (validation/modern_scheme/README.md). The fields that a preset
+The kernel, the smoothing length, the integrator, XSPH and the boundary condition stay
+those of the case: the scheme is meant for the Wendland kernel (``i_kernel = 5``) with an h
+coefficient of 1.3 or more, and on the standing wave it reaches its lowest damping over a
+dynamic-boundary bed with XSPH kept (validation/modern_scheme/README.md: switching XSPH off
+doubled the loss there; the repulsive wall's velocity-dependent force dominates the loss
+over a repulsive bed). The fields that a preset
 sets are recorded in ``run.json`` (``numerics``: every `SolverConfig` field of the run, and
 ``numerics_preset``).
 """
@@ -30,7 +32,15 @@ from .options import DensityDiffusion, DensityFilter, PressureGradient, Viscosit
 if TYPE_CHECKING:
     from .library import SolverConfig
 
-__all__ = ["MODERN", "PRESETS", "apply_preset", "modern_config", "numerics_overrides", "preset_of"]
+__all__ = [
+    "MODERN",
+    "PRESETS",
+    "apply_preset",
+    "check_preset",
+    "modern_config",
+    "numerics_overrides",
+    "preset_of",
+]
 
 #: The SolverConfig fields of the modern preset.
 MODERN: dict[str, int | float] = {
@@ -41,7 +51,6 @@ MODERN: dict[str, int | float] = {
     "i_viscos": int(Viscosity.LAMINAR),
     "viscos_val": 1.0e-6,
     "visc_wall": 0.0,
-    "eps": 0.0,
     # Particle shifting: the coordinator adds the option of the shifting branch here
     # ("i_shifting": its code), so that --numerics modern switches it on with the rest.
 }
@@ -69,14 +78,10 @@ def preset_of(config: dict[str, object]) -> str:
     return "modern" if modern else "sphysics"
 
 
-def apply_preset(overrides: dict[str, object], name: str, sphysics_compat: bool = False) -> None:
-    """Add the preset ``name``'s fields to the `SolverConfig` overrides of a run.
+def check_preset(name: str, sphysics_compat: bool = False) -> None:
+    """Refuse an unknown preset, or "modern" with ``sphysics_compat`` (`InputPathError`).
 
-    Raises
-    ------
-    InputPathError
-        ``name`` is not a preset, or "modern" with ``sphysics_compat`` (the compatibility
-        mode reproduces the original's defects; it has no modern scheme to compare with).
+    The compatibility mode reproduces the original's defects; it has no modern scheme.
     """
     from .errors import InputPathError
 
@@ -84,4 +89,9 @@ def apply_preset(overrides: dict[str, object], name: str, sphysics_compat: bool 
         raise InputPathError(f"unknown numerics preset {name!r} (expected one of {', '.join(PRESETS)})")
     if name != "sphysics" and sphysics_compat:
         raise InputPathError(f"--numerics {name} cannot be combined with --sphysics-compat")
+
+
+def apply_preset(overrides: dict[str, object], name: str, sphysics_compat: bool = False) -> None:
+    """Add the preset ``name``'s fields to the `SolverConfig` overrides of a run (`check_preset` first)."""
+    check_preset(name, sphysics_compat)
     overrides.update(PRESETS[name])

@@ -18,7 +18,7 @@ from .legacy.particles_io import read_particle_file
 from .legacy.text_outputs import Restart, write_restart
 from .legacy_restart import legacy_restart, restart_particles
 from .motion import gate_from_record, paddle_from_wavemaker, paddle_mean_x, wedge_from_directory
-from .numerics import apply_preset, preset_of
+from .numerics import apply_preset, check_preset, preset_of
 from .options import BoundaryCondition, PaddleType, StartMode
 from .particles import ParticleSet
 from .rundir import Manifest, prepare_output_dir, remove_outputs, require_input_dir
@@ -252,6 +252,7 @@ def solve_directory(
     """
     from .support import check_directory_supported
 
+    check_preset(numerics, sphysics_compat)
     if vtk:
         require_vtk()
     case_dir = require_input_dir(case_dir, ("INDAT", "IPART"))
@@ -391,6 +392,7 @@ def run_case(
     from .generator import generate_all
     from .support import check_case_supported
 
+    check_preset(numerics, sphysics_compat)
     if vtk:
         require_vtk()
     case_file = Path(case_file)

@@ -62,11 +62,15 @@ def test_run_and_solve_with_the_modern_preset_record_every_field(tmp_path: Path)
 
 
 @pytest.mark.slow
-def test_modern_with_the_compatibility_mode_is_refused() -> None:
-    res = run_cli("run", str(DAMBREAK), "--numerics", "modern", "--sphysics-compat", "--tmax", "0.01")
+def test_modern_with_the_compatibility_mode_is_refused(tmp_path: Path) -> None:
+    out = tmp_path / "db"
+    res = run_cli(
+        "run", str(DAMBREAK), "-o", str(out), "--numerics", "modern", "--sphysics-compat", "--tmax", "0.01"
+    )
     assert res.returncode != 0
     assert res.stderr.strip().endswith("--numerics modern cannot be combined with --sphysics-compat")
     assert res.stderr.count("\n") == 1 and "Traceback" not in res.stderr
+    assert not out.exists()  # refused before anything is written
 
 
 def test_apply_preset_adds_the_fields() -> None:

@@ -5,7 +5,7 @@ a = 0.03 m; `pysph_driver.standing_wave`) with the Wendland kernel at h = 1.3 sq
 laminar viscosity nu = 1e-6 m2/s and no density filter, on the repulsive bed and on the
 dynamic-boundary bed. Each variant adds one piece of ``--numerics modern``
 (`pysph_driver.numerics.MODERN`): density diffusion (dd), the corrected pressure gradient
-(pg), both, and the whole preset (also without XSPH).
+(pg), and the whole preset (both; also without XSPH, and with the difference form).
 
 Usage::
 
@@ -46,14 +46,18 @@ VARIANTS: dict[str, tuple[str, StandingWaveCase]] = {
     "rep-baseline": ("repulsive bed: Wendland, laminar, no filter, XSPH", _case(1)),
     "rep-dd": ("+ density diffusion", _case(1, **DD)),
     "rep-pg": ("+ corrected pressure gradient", _case(1, **PG)),
-    "rep-dd-pg": ("+ both", _case(1, **DD, **PG)),
-    "rep-preset": ("--numerics modern (both, no XSPH)", _case(1, **MODERN)),
+    "rep-preset": ("--numerics modern (both)", _case(1, **MODERN)),
+    "rep-preset-eps0": ("the same without XSPH", _case(1, **MODERN, eps=0.0)),
+    "rep-preset-difference": (
+        "the same, difference form (i_pressure_gradient = 2)",
+        _case(1, **MODERN, eps=0.0, i_pressure_gradient=2),
+    ),
     "dbc-baseline": ("dynamic bed: Wendland, laminar, no filter, XSPH", _case(2)),
     "dbc-dd": ("+ density diffusion", _case(2, **DD)),
     "dbc-pg": ("+ corrected pressure gradient", _case(2, **PG)),
-    "dbc-dd-pg": ("+ both", _case(2, **DD, **PG)),
-    "dbc-preset": ("--numerics modern (both, no XSPH)", _case(2, **MODERN)),
-    "dbc-preset-dx0.01": ("the same at dx = 0.01 m", _case(2, dx=0.01, **MODERN)),
+    "dbc-preset": ("--numerics modern (both)", _case(2, **MODERN)),
+    "dbc-preset-eps0": ("the same without XSPH", _case(2, **MODERN, eps=0.0)),
+    "dbc-preset-dx0.01": ("--numerics modern at dx = 0.01 m", _case(2, dx=0.01, **MODERN)),
 }
 
 
