@@ -23,7 +23,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from pysph_driver.library import Solver
+from pysph_driver.library import Solver, get_num_threads, set_num_threads
 from pysph_driver.numerics import MODERN, modern_config, numerics_overrides, preset_of
 from pysph_driver.options import DensityDiffusion, PressureGradient
 
@@ -235,3 +235,27 @@ def test_bad_modern_settings_are_refused(overrides: dict, message: str) -> None:
     x, z = lattice(6, dx)
     with pytest.raises(Exception, match=message):
         Solver(solver_config(dx=dx, **overrides), fluid_particles(x, z, dx))
+
+
+def test_modern_terms_are_bit_identical_for_any_thread_count() -> None:
+    # Gather-only pair sums (CONTRIBUTING): each particle writes its own L and rates, so
+    # one and two threads give the same bits (the preset and the difference form, 30 steps).
+    dx = 0.01
+    x, z = lattice(16, dx, jitter=0.1, seed=21)
+    parts = fluid_particles(x, z, dx)
+    parts.rho[:] *= 1.0 + 0.002 * np.random.default_rng(22).standard_normal(parts.np)
+    before = get_num_threads()
+    try:
+        for pgrad in (PressureGradient.CORRECTED, PressureGradient.DIFFERENCE):
+            cfg = modern_config(solver_config(dx=dx, i_kernel=5, h=1.3 * np.sqrt(2) * dx))
+            cfg = dataclasses.replace(cfg, i_pressure_gradient=pgrad)
+            fields = []
+            for n in (1, 2):
+                set_num_threads(n)
+                s = Solver(cfg, parts)
+                s.step(30)
+                fields.append([s.field(k).copy() for k in ("x", "z", "u", "w", "rho", "l11", "l12")])
+            for a, b in zip(*fields, strict=True):
+                assert np.array_equal(a, b)
+    finally:
+        set_num_threads(before)
