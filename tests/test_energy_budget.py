@@ -77,15 +77,17 @@ COARSE = StandingWaveCase(dx=0.04, viscosity=2)
             dataclasses.replace(COARSE, kernel=5, h_coefficient=1.3),
             {**ON, "i_kernel_correction": 2},
         ),
-        (
+        pytest.param(
             "Wendland, the modern preset",
             dataclasses.replace(COARSE, kernel=5, h_coefficient=1.3),
             {**ON, **MODERN},
+            marks=pytest.mark.slow,
         ),
-        (
+        pytest.param(
             "dynamic bed, diffusion and the difference form",
             dataclasses.replace(COARSE, kernel=5, h_coefficient=1.3, boundary=2),
             {**ON, **MODERN, "i_pressure_gradient": 2},
+            marks=pytest.mark.slow,
         ),
     ],
 )
