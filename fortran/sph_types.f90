@@ -58,7 +58,7 @@ module sph_types
      ! Low-dissipation ("modern") scheme (sph_ac_modern; issue 16 item 2).
      integer :: i_density_diffusion = 0 !< 0 none, 1 delta-SPH (Molteni-Colagrossi + Fourtakas hydrostatic)
      real(wp) :: delta_sph = 0.1_wp      !< delta of the density diffusion
-     integer :: i_pressure_gradient = 0 !< 0 SPHysics (seed Eq. 5), 1 symmetric corrected gradient
+     integer :: i_pressure_gradient = 0 !< 0 SPHysics (seed Eq. 5), 1 symmetric corrected, 2 difference form
      real(wp) :: grad_det_lo = 0.5_wp    !< corrected gradient: det M at or below which L = I (free surface)
      real(wp) :: grad_det_hi = 0.8_wp    !< ... at or above which L = M^-1 (blended between)
   end type sph_config
