@@ -50,14 +50,17 @@ VARIANTS: dict[str, tuple[str, StandingWaveCase]] = {
     "rep-preset-eps0": ("the same without XSPH", _case(1, **MODERN, eps=0.0)),
     "rep-preset-difference": (
         "the same, difference form (i_pressure_gradient = 2)",
-        _case(1, **MODERN, eps=0.0, i_pressure_gradient=2),
+        _case(1, **{**MODERN, "eps": 0.0, "i_pressure_gradient": 2}),
     ),
     "dbc-baseline": ("dynamic bed: Wendland, laminar, no filter, XSPH", _case(2)),
     "dbc-dd": ("+ density diffusion", _case(2, **DD)),
     "dbc-pg": ("+ corrected pressure gradient", _case(2, **PG)),
     "dbc-preset": ("--numerics modern (both)", _case(2, **MODERN)),
     "dbc-preset-eps0": ("the same without XSPH", _case(2, **MODERN, eps=0.0)),
-    "dbc-preset-delta0.03": ("--numerics modern with delta_sph = 0.03", _case(2, **MODERN, delta_sph=0.03)),
+    "dbc-preset-delta0.03": (
+        "--numerics modern with delta_sph = 0.03",
+        _case(2, **{**MODERN, "delta_sph": 0.03}),
+    ),
     "dbc-baseline-dx0.01": ("dbc-baseline at dx = 0.01 m", _case(2, dx=0.01)),
     "dbc-preset-dx0.01": ("--numerics modern at dx = 0.01 m", _case(2, dx=0.01, **MODERN)),
 }
