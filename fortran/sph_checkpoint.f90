@@ -21,7 +21,8 @@ module sph_checkpoint
   !> Bump when the sequence of items changes. Version 5: the budget has the term
   !> `shift` (23 works); particle shifting (sph_shift) carries nothing from one step
   !> to the next. Version 6: the dynamic SPS coefficient `sps_cdyn` (an output field).
-  integer, parameter, public :: checkpoint_version = 6
+  !> Version 7: the budget's density-diffusion term (24 works).
+  integer, parameter, public :: checkpoint_version = 7
 
   integer, parameter :: op_count = 0, op_pack = 1, op_unpack = 2
 

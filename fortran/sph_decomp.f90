@@ -93,6 +93,9 @@ contains
        errmsg = 'MPI decomposition: particle shifting is not decomposed yet; run serially'
     else if (cfg%i_sps /= 0) then
        errmsg = 'MPI decomposition: the dynamic SPS model is not decomposed yet; run serially'
+    else if (cfg%i_density_diffusion /= 0 .or. cfg%i_pressure_gradient /= 0) then
+       errmsg = 'MPI decomposition: the modern scheme (density diffusion, corrected pressure gradient) ' // &
+            'is not decomposed yet; run serially'
     else
        ierr = err_ok
     end if

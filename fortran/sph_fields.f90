@@ -17,15 +17,16 @@ module sph_fields
        'vol', 'dvoldt', 'dmassdt', 'mass_ini', 'sps_cdyn']
   character(len=20), parameter, public :: int_field_names(3) = [character(len=20) :: 'iflag', &
        'kind', 'id']
-  character(len=20), parameter, public :: config_int_names(20) = [character(len=20) :: 'i_kernel', &
+  character(len=20), parameter, public :: config_int_names(22) = [character(len=20) :: 'i_kernel', &
        'i_algorithm', 'i_density_filter', 'ndt_filter', 'i_kernel_correction', 'i_viscos', &
        'i_eos', 'ibc', 'ndt_dbc', 'lattice', 'ivar_dt', 'i_periodic_x', 'ndt_verlet', 'i_compat', &
-       'i_riemann', 'i_tvd', 'i_budget', 'i_shifting', 'shift_n', 'i_sps']
+       'i_riemann', 'i_tvd', 'i_budget', 'i_shifting', 'shift_n', 'i_sps', 'i_density_diffusion', &
+       'i_pressure_gradient']
   character(len=20), parameter, &
-       public :: config_real_names(25) = [character(len=20) :: 'viscos_val', 'h_swl', 'coef', &
+       public :: config_real_names(28) = [character(len=20) :: 'viscos_val', 'h_swl', 'coef', &
        'b_tait', 'gamma', 'rho0', 'eps', 'visc_wall', 'dx', 'dz', 'h', 'dt', 'cfl', 'g', 'te0', &
        'rho_min_ratio', 'rho_max_ratio', 'dt_min', 'max_lost_fraction', 'skin', &
-       'beta_lim', 'shift_a', 'shift_r', 'shift_max', 'shift_fs']
+       'beta_lim', 'shift_a', 'shift_r', 'shift_max', 'shift_fs', 'delta_sph', 'grad_det_lo', 'grad_det_hi']
 
 contains
 
@@ -120,6 +121,8 @@ contains
     case ('i_shifting'); p => cfg%i_shifting
     case ('shift_n'); p => cfg%shift_n
     case ('i_sps'); p => cfg%i_sps
+    case ('i_density_diffusion'); p => cfg%i_density_diffusion
+    case ('i_pressure_gradient'); p => cfg%i_pressure_gradient
     end select
   end function config_int
 
@@ -158,6 +161,9 @@ contains
     case ('shift_r'); p => cfg%shift_r
     case ('shift_max'); p => cfg%shift_max
     case ('shift_fs'); p => cfg%shift_fs
+    case ('delta_sph'); p => cfg%delta_sph
+    case ('grad_det_lo'); p => cfg%grad_det_lo
+    case ('grad_det_hi'); p => cfg%grad_det_hi
     end select
   end function config_real
 end module sph_fields

@@ -13,6 +13,7 @@ module sph_ini
   use sph_budget, only: budget_supported
   use sph_shift, only: shift_supported
   use sph_sps_dynamic, only: sps_static, sps_dynamic
+  use sph_ac_modern, only: modern_supported
   implicit none
   private
   public :: state_allocate, state_initialise
@@ -219,6 +220,8 @@ contains
        write (errmsg, '(a,i0,a)') 'unknown SPS model i_sps = ', cfg%i_sps, ' (expected 0 static or 1 dynamic)'
     else if (cfg%i_sps == sps_dynamic .and. cfg%i_viscos /= visc_laminar_sps) then
        write (errmsg, '(a,i0)') 'the dynamic SPS model needs i_viscos = 3 (laminar + SPS), got ', cfg%i_viscos
+    else if (len_trim(modern_supported(cfg)) > 0) then
+       errmsg = modern_supported(cfg)
     else
        ierr = err_ok
     end if

@@ -26,6 +26,7 @@ module sph_step
   use sph_budget, only: budget_work, budget_accumulate
   use sph_shift, only: shift_work, shift_particles, shifting_off
   use sph_decomp, only: decomp_t, decomp_refresh, decomp_rebuild, decomp_reduce_rates, decomp_refresh_kgc
+  use sph_ac_modern, only: modern_matrices, pgrad_standard
   implicit none
   private
 
@@ -127,11 +128,13 @@ contains
        call kgc_matrices(cfg, st, wk%kp, wk%nl, wk%ac)
        if (wk%dc%active) call decomp_refresh_kgc(wk%dc, st)
     end if
+    if (cfg%i_pressure_gradient /= pgrad_standard) call modern_matrices(cfg, st, wk%kp, wk%nl, wk%ac%vol, wk%ac%gbeta)
     call ac_rates(cfg, st, wk%kp, wk%nl, wk%ac, vmax, csmax, imax)
     if (wk%dc%active) call decomp_reduce_rates(wk%dc, st, wk%ac%best_f, vmax, csmax, imax)
     st%visc_dt = vmax
     if (present(budget) .and. present(dbc)) then
-       if (budget) call budget_accumulate(cfg, st, wk%kp, wk%nl, wk%ac%prs, wk%ac%vol, wk%ac%rs, dbc, wk%bg)
+       if (budget) call budget_accumulate(cfg, st, wk%kp, wk%nl, wk%ac%prs, wk%ac%vol, wk%ac%rs, wk%ac%gbeta, &
+            dbc, wk%bg)
     end if
     if (cfg%i_viscos == visc_laminar_sps) then
        if (cfg%i_sps == sps_dynamic) then

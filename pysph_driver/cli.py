@@ -43,6 +43,7 @@ def _run(args: argparse.Namespace) -> int:
         sphysics_compat=args.sphysics_compat,
         shifting=args.shifting,
         sps=args.sps,
+        numerics=args.numerics,
         vtk=args.vtk,
         controls=_controls(args),  # type: ignore[arg-type]
         still_water_level=args.still_water_level,
@@ -68,6 +69,8 @@ def _resume_refusals(args: argparse.Namespace, what: str) -> None:
         given.append("--checkpoint-interval")
     if given:
         raise UsageError(f"{what} goes on with the output clocks of its checkpoint: no {', '.join(given)}")
+    if args.numerics != "sphysics":
+        raise UsageError(f"{what} goes on with the numerics of its checkpoint: no --numerics")
 
 
 def _check(args: argparse.Namespace) -> int:
@@ -132,6 +135,7 @@ def _solve(args: argparse.Namespace) -> int:
         sphysics_compat=args.sphysics_compat,
         shifting=args.shifting,
         sps=args.sps,
+        numerics=args.numerics,
         vtk=args.vtk,
         controls=_controls(args),  # type: ignore[arg-type]
     )

@@ -96,6 +96,7 @@ def build_parser() -> argparse.ArgumentParser:
     _compat_option(run)
     _shifting_option(run)
     _sps_option(run)
+    _numerics_option(run)
     _gauge_options(run, "default: <case>.gauges.csv next to the case file, if present")
     _vtk_option(run)
     _control_options(run)
@@ -141,6 +142,7 @@ def build_parser() -> argparse.ArgumentParser:
     _compat_option(solve)
     _shifting_option(solve)
     _sps_option(solve)
+    _numerics_option(solve)
     solve.add_argument("--threads", type=_positive_int, default=None, metavar="N")
     solve.add_argument(
         "--resume",
@@ -281,6 +283,17 @@ def _sps_option(parser: argparse.ArgumentParser) -> None:
         default="static",
         help="SPS model of i_viscos = 3: static Smagorinsky C_s = 0.12 (SPHysics, default) or "
         "dynamic (Germano-Lilly coefficient from a kernel test filter; recorded in run.json)",
+    )
+
+
+def _numerics_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--numerics",
+        choices=("sphysics", "modern"),
+        default="sphysics",
+        help="sphysics (default): the case file's numerics; modern: the low-dissipation scheme "
+        "(density diffusion, corrected pressure gradient, laminar nu = 1e-6, free-slip walls, "
+        "no filter; README 'Low-dissipation numerics'), recorded in run.json",
     )
 
 

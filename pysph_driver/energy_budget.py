@@ -59,6 +59,7 @@ TERM_DESCRIPTIONS: dict[str, str] = {
     "filter": "density filter jumps (Shepard Eq. 13 / MLS)",
     "clamp": "dynamic-boundary density clamp at rho0",
     "shift": "particle shifting's jump of E (positions, ALE corrections of rho and u)",
+    "diffusion": "elastic energy from the density diffusion (delta-SPH, Fourtakas correction)",
 }
 
 #: Term groups whose sum is conservative for the SPHysics scheme (pressure work against

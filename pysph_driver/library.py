@@ -104,6 +104,12 @@ class SolverConfig:
     shift_max: float = 0.1  # cap of the shift per step [dx]
     shift_fs: float = 1.5  # free surface where div r < shift_fs (2 in the 2-D bulk)
     i_sps: int = 0  # SPS model of i_viscos = 3: 0 static, 1 dynamic (options.SpsModel; issue 16)
+    # the low-dissipation scheme (fortran/sph_ac_modern.f90; pysph_driver.numerics, --numerics modern)
+    i_density_diffusion: int = 0  # DensityDiffusion: 1 delta-SPH (Molteni-Colagrossi + Fourtakas)
+    delta_sph: float = 0.1  # delta of the density diffusion
+    i_pressure_gradient: int = 0  # PressureGradient: 1 symmetric corrected gradient
+    grad_det_lo: float = 0.5  # corrected gradient: det M at or below which L = I (free surface)
+    grad_det_hi: float = 0.8  # ... at or above which L = M^-1
 
     @classmethod
     def from_indat(cls, indat: Indat, **overrides: float) -> SolverConfig:

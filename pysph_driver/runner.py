@@ -18,6 +18,7 @@ from .legacy.particles_io import read_particle_file
 from .legacy.text_outputs import Restart, write_restart
 from .legacy_restart import legacy_restart, restart_particles
 from .motion import gate_from_record, paddle_from_wavemaker, paddle_mean_x, wedge_from_directory
+from .numerics import apply_preset, check_preset, preset_of
 from .options import BoundaryCondition, PaddleType, StartMode, sps_code
 from .particles import ParticleSet
 from .rundir import Manifest, prepare_output_dir, remove_outputs, require_input_dir
@@ -217,6 +218,7 @@ def solve_directory(
     overwrite: bool = False,
     sphysics_compat: bool = False,
     shifting: bool = False,
+    numerics: str = "sphysics",
     vtk: bool = False,
     controls: RunControls | None = None,
     sps: str = "static",
@@ -248,6 +250,9 @@ def solve_directory(
     sps
         The SPS model of ``i_viscos = 3`` (config ``i_sps``, `pysph_driver.options.SpsModel`):
         ``"static"`` (C_s = 0.12, SPHysics) or ``"dynamic"`` (Germano-Lilly).
+    numerics
+        ``"sphysics"`` (the case's numerics) or ``"modern"``: the low-dissipation preset
+        (`pysph_driver.numerics`), recorded in run.json; not with ``sphysics_compat``.
     vtk
         Also write the ParaView series (`pysph_driver.vtk_out`): IPART.vtp, PART_####.vtp,
         EPART.vtp and particles.pvd, from the output thread.
@@ -256,6 +261,7 @@ def solve_directory(
     """
     from .support import check_directory_supported
 
+    check_preset(numerics, sphysics_compat)
     if vtk:
         require_vtk()
     case_dir = require_input_dir(case_dir, ("INDAT", "IPART"))
@@ -293,6 +299,7 @@ def solve_directory(
     setup.config_overrides["i_compat"] = int(sphysics_compat)
     setup.config_overrides.update(shifting_overrides(shifting))
     setup.config_overrides["i_sps"] = sps_code(sps)
+    apply_preset(setup.config_overrides, numerics, sphysics_compat)
     setup.vtk = vtk
     generated = particles  # IPART: the still water of the gauges' default level
     if restart is not None:
@@ -348,6 +355,7 @@ def run_case(
     max_particles: int | None = None,
     sphysics_compat: bool = False,
     shifting: bool = False,
+    numerics: str = "sphysics",
     vtk: bool = False,
     controls: RunControls | None = None,
     sps: str = "static",
@@ -381,7 +389,7 @@ def run_case(
         Refuse a case estimated to need more particles (`CaseTooLargeError`, before anything
         is built); default `pysph_driver.estimate.DEFAULT_MAX_PARTICLES` and half the
         machine's memory; a value given here lifts the memory limit.
-    sphysics_compat, shifting, vtk, sps
+    sphysics_compat, shifting, numerics, vtk, sps
         See `solve_directory`.
     controls
         Output clocks (``out`` override, gauge interval), output choice (no PART files),
@@ -397,6 +405,7 @@ def run_case(
     from .generator import generate_all
     from .support import check_case_supported
 
+    check_preset(numerics, sphysics_compat)
     if vtk:
         require_vtk()
     case_file = Path(case_file)
@@ -439,6 +448,7 @@ def run_case(
     setup.config_overrides["i_compat"] = int(sphysics_compat)
     setup.config_overrides.update(shifting_overrides(shifting))
     setup.config_overrides["i_sps"] = sps_code(sps)
+    apply_preset(setup.config_overrides, numerics, sphysics_compat)
     setup.vtk = vtk
     setup.controls = controls or RunControls()
     if gauges_path is not None:
@@ -510,6 +520,7 @@ def resume_run(
     setup.config_overrides["i_compat"] = int(cp.config.get("i_compat", 0))
     setup.config_overrides.update({k: cp.config[k] for k in SHIFTING_FIELDS if k in cp.config})
     setup.config_overrides["i_sps"] = int(cp.config.get("i_sps", 0))
+    apply_preset(setup.config_overrides, preset_of(cp.config))
     setup.vtk = cp.vtk
     if cp.vtk:
         require_vtk()
