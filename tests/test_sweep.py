@@ -182,7 +182,15 @@ def test_an_interrupted_sweep_resumes_its_runs_from_their_checkpoints(tmp_path: 
     directory = tmp_path / "sw"
     env = {**os.environ, "OMP_NUM_THREADS": "1"}
     command = [sys.executable, "-m", "pysph_driver.cli", "sweep", str(spec), "-o", str(directory), "-q"]
-    proc = subprocess.Popen(command, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    # SIGINT at its default in the child: a shell's background job (`pytest ... &`) ignores it,
+    # and an ignored SIGINT is inherited, so Python would never raise KeyboardInterrupt
+    proc = subprocess.Popen(
+        command,
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),  # noqa: PLW1509 - no threads here
+    )
     info = directory / "0000" / "run.json"
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline and proc.poll() is None:  # until the run is under way

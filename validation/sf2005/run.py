@@ -65,13 +65,21 @@ def main() -> None:
     parser.add_argument("--run", type=Path, default=REPO / "runs" / "SF2005")
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--periods", type=int, default=6, help="analysis window: the last N periods")
+    parser.add_argument(
+        "--dest",
+        type=Path,
+        default=HERE,
+        help="folder for numbers.md, the CSV files and figures/ (default: here)",
+    )
     args = parser.parse_args()
     run = args.run
+    dest = args.dest
+    dest.mkdir(parents=True, exist_ok=True)
     if not (run / "EPART").exists():
         run_case(REPO / "inputs" / "SF2005.txt", run, threads=args.threads, overwrite=True)
-    out = HERE / "out"
+    out = dest / "out"
     out.mkdir(exist_ok=True)
-    figs = HERE / "figures"
+    figs = dest / "figures"
     figs.mkdir(exist_ok=True)
     summary = json.loads((run / "run.json").read_text())
     indat = read_indat(run / "INDAT")
@@ -153,8 +161,8 @@ def main() -> None:
         gauges=["G08", "G10", "G21", "G23"],
         formats=("png",),
     )
-    shutil.copyfile(out / "analysis.csv", HERE / "gauges_analysis.csv")
-    shutil.copyfile(out / "dense_analysis.csv", HERE / "dense_analysis.csv")
+    shutil.copyfile(out / "analysis.csv", dest / "gauges_analysis.csv")
+    shutil.copyfile(out / "dense_analysis.csv", dest / "dense_analysis.csv")
 
     def pct(a: float, b: float) -> str:
         return f"{100 * (a / b - 1):+.1f} %"
@@ -220,7 +228,7 @@ Per gauge (undertow negative = seaward; NaN where the gauge is too often dry):
 
 All figures of `sphdrive plot` are in `figures/`.
 """
-    (HERE / "numbers.md").write_text(text)
+    (dest / "numbers.md").write_text(text)
     print(text)
 
 
