@@ -72,9 +72,9 @@ def _resume_refusals(args: argparse.Namespace, what: str) -> None:
 
 def _check(args: argparse.Namespace) -> int:
     from .casefile import parse_case_file
-    from .check import check_case_file
+    from .check.case import check_case_file
     from .errors import printable
-    from .support import unsupported_options
+    from .check.support import unsupported_options
 
     refusals = unsupported_options(parse_case_file(args.case))
     if refusals:  # every one at once, on the one line of a user error

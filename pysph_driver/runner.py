@@ -8,7 +8,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from .check import case_warnings
+from .check.case import case_warnings
 from .controls import RunControls
 from .errors import InputPathError, SphdriveWarning, UnsupportedOptionError
 from .legacy.indat import Indat, read_indat
@@ -28,7 +28,7 @@ from .vtk_out import require_vtk
 
 if TYPE_CHECKING:  # the gauge code (netCDF4) is imported only by runs with gauges
     from .casefile.model import Case
-    from .estimate import CaseEstimate
+    from .check.estimate import CaseEstimate
     from .gauges import GaugeSampler
     from .netcdf_out import GaugeRecorder
 
@@ -62,7 +62,7 @@ def _copy_into(source: Path, run_dir: Path, manifest: Manifest) -> Path:
 
 def check_case_size(case: Case, max_particles: int | None = None) -> CaseEstimate:
     """The `CaseEstimate` of ``case``, or `CaseTooLargeError` above the limits (see `run_case`)."""
-    from .estimate import check_size
+    from .check.estimate import check_size
 
     return check_size(case) if max_particles is None else check_size(case, max_particles, None)
 
@@ -254,7 +254,7 @@ def solve_directory(
     controls
         Output clocks, output choice, checkpoint clock and settled start (`RunControls`).
     """
-    from .support import check_directory_supported
+    from .check.support import check_directory_supported
 
     if vtk:
         require_vtk()
@@ -379,7 +379,7 @@ def run_case(
         See `solve`.
     max_particles
         Refuse a case estimated to need more particles (`CaseTooLargeError`, before anything
-        is built); default `pysph_driver.estimate.DEFAULT_MAX_PARTICLES` and half the
+        is built); default `pysph_driver.check.estimate.DEFAULT_MAX_PARTICLES` and half the
         machine's memory; a value given here lifts the memory limit.
     sphysics_compat, shifting, vtk, sps
         See `solve_directory`.
@@ -390,12 +390,12 @@ def run_case(
     Warns
     -----
     SphdriveWarning
-        For settings that run but look inconsistent (`pysph_driver.check.case_warnings`).
+        For settings that run but look inconsistent (`pysph_driver.check.case.case_warnings`).
     """
     from .case_dir import write_case_directory
     from .casefile import parse_case_file
     from .generator import generate_all
-    from .support import check_case_supported
+    from .check.support import check_case_supported
 
     if vtk:
         require_vtk()
@@ -491,7 +491,7 @@ def resume_run(
     """
     from .checkpoint import CHECKPOINT, read_checkpoint
     from .errors import RunDirectoryError
-    from .support import check_directory_supported
+    from .check.support import check_directory_supported
 
     run_dir = require_input_dir(run_dir, ("INDAT", "IPART"))
     cp = read_checkpoint(run_dir / CHECKPOINT)

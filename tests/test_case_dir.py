@@ -1,4 +1,4 @@
-"""Tests of pysph_driver.case_dir and pysph_driver.describe."""
+"""Tests of pysph_driver.case_dir and pysph_driver.check.describe."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import pytest
 
 from pysph_driver.case_dir import generate_case_directory, write_case_directory
 from pysph_driver.casefile import parse_case_file, parse_case_text
-from pysph_driver.describe import describe_case
+from pysph_driver.check.describe import describe_case
 from pysph_driver.errors import CaseFileError, RunDirectoryError
 from pysph_driver.generator import generate_all
 from pysph_driver.legacy import (

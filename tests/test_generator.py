@@ -214,7 +214,7 @@ def test_drop() -> None:
     top = round(2.2 / dx) * dx  # hydrostatic below nint((Zc + R)/dz) dz: deeper is denser
     expected = 1000.0 * (1 + 1000.0 * 9.81 * (top - z) / indat.B) ** (1 / 7)
     np.testing.assert_allclose(p.rho[p.nb :], expected, rtol=2e-7)
-    from pysph_driver.estimate import estimate_case
+    from pysph_driver.check.estimate import estimate_case
 
     est = estimate_case(case)
     assert est.exact and est.n_fluid == len(x)

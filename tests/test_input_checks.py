@@ -10,9 +10,9 @@ from pathlib import Path
 import pytest
 
 from pysph_driver.casefile import parse_case_file, parse_case_text
-from pysph_driver.check import case_warnings, cfl_time_step, check_case_file
+from pysph_driver.check.case import case_warnings, cfl_time_step, check_case_file
 from pysph_driver.errors import CaseFileError, LegacyFormatError
-from pysph_driver.estimate import estimate_case
+from pysph_driver.check.estimate import estimate_case
 from pysph_driver.gauges import read_gauges
 from pysph_driver.legacy.indat import read_indat
 from pysph_driver.legacy.particles_io import check_particle_rows, count_rows, read_particle_file
@@ -232,7 +232,7 @@ def test_truncated_ipart_is_refused_by_solve(tmp_path: Path) -> None:
 
 
 def test_ipart_with_extra_rows_is_refused(tmp_path: Path) -> None:
-    from pysph_driver.support import check_directory_supported
+    from pysph_driver.check.support import check_directory_supported
 
     d = copy_case1(tmp_path)
     rows = (d / "IPART").read_text().splitlines(keepends=True)
@@ -337,7 +337,7 @@ def test_other_inconsistent_settings_warn() -> None:
 
 
 def test_summary_escapes_the_paddle_file_name() -> None:
-    from pysph_driver.describe import describe_case
+    from pysph_driver.check.describe import describe_case
 
     lines = demo_lines("Case7")
     line = next(i for i, text in enumerate(lines, start=1) if text.startswith("FocusWavePaddle.dat"))

@@ -15,7 +15,7 @@ from pysph_driver.legacy import read_dt, read_indat, read_normals, read_particle
 from pysph_driver.library import Solver, SolverConfig
 from pysph_driver.motion import WedgeMotion, read_wedge_table, wedge_from_directory
 from pysph_driver.runner import solve_directory
-from pysph_driver.support import check_case_supported, check_directory_supported
+from pysph_driver.check.support import check_case_supported, check_directory_supported
 from tests.conftest import LEGACY
 
 CASE4 = LEGACY / "case4_wedge"

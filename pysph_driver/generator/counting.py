@@ -1,4 +1,4 @@
-"""Particle counts of a case without generating the particles (used by :mod:`pysph_driver.estimate`).
+"""Particle counts of a case without generating the particles (used by :mod:`pysph_driver.check.estimate`).
 
 Boundary particles lie on lines, so their count is taken by running the generator's
 own boundary routines on a :class:`CountingBoundary`, which keeps only the count

@@ -5,13 +5,13 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-from .casefile.model import BeachGeometry, BoxGeometry, Case, Obstacle
-from .casefile.validate import validate_case
-from .constants import G
-from .errors import printable
+from ..casefile.model import BeachGeometry, BoxGeometry, Case, Obstacle
+from ..casefile.validate import validate_case
+from ..constants import G
+from ..errors import printable
 from .estimate import CaseEstimate, format_bytes
-from .generator import Generated
-from .options import (
+from ..generator import Generated
+from ..options import (
     BodyShape,
     BoundaryCondition,
     DensityFilter,
@@ -154,7 +154,7 @@ def describe_case(
     generated
         Its generated particles, for their counts.
     estimate
-        Counts estimated from the geometry (:func:`~pysph_driver.estimate.estimate_case`),
+        Counts estimated from the geometry (:func:`~pysph_driver.check.estimate.estimate_case`),
         used when ``generated`` is not given; the memory estimate is shown too.
     warnings
         The warnings to list last; by default those of ``generated``, else of

@@ -1,8 +1,8 @@
 """``sphdrive check``: parse, validate and estimate a case file without generating its particles.
 
 ``check_case_file(path) -> CheckResult`` gives the readable summary of
-:func:`~pysph_driver.describe.describe_case` with the counts of
-:func:`~pysph_driver.estimate.estimate_case`, and the warnings of
+:func:`~pysph_driver.check.describe.describe_case` with the counts of
+:func:`~pysph_driver.check.estimate.estimate_case`, and the warnings of
 :func:`~pysph_driver.casefile.validate_case` followed by those of :func:`case_warnings`.
 """
 
@@ -12,14 +12,14 @@ import math
 import os
 from dataclasses import dataclass, field
 
-from .casefile import parse_case_file, validate_case
-from .casefile.model import BeachGeometry, BoxGeometry, Case, Fill
-from .constants import G
+from ..casefile import parse_case_file, validate_case
+from ..casefile.model import BeachGeometry, BoxGeometry, Case, Fill
+from ..constants import G
 from .describe import describe_case
 from .estimate import DEFAULT_MAX_MEMORY_BYTES, DEFAULT_MAX_PARTICLES, CaseEstimate, check_size
-from .generator import check_generator_supported
-from .generator.lattice import nint
-from .options import EquationOfState, PaddleType
+from ..generator import check_generator_supported
+from ..generator.lattice import nint
+from ..options import EquationOfState, PaddleType
 
 __all__ = ["CheckResult", "case_warnings", "cfl_time_step", "check_case_file"]
 
@@ -55,7 +55,7 @@ def check_case_file(
     path
         The SPHysics case file.
     max_particles, max_memory_bytes
-        Limits of :func:`~pysph_driver.estimate.check_size` (``None``: no limit).
+        Limits of :func:`~pysph_driver.check.estimate.check_size` (``None``: no limit).
 
     Raises
     ------
@@ -88,8 +88,8 @@ def check_paddle_table(case: Case) -> None:
     LegacyFormatError
         For a malformed table (see :func:`~pysph_driver.motion.read_paddle_table`).
     """
-    from .generator.wavemaker import paddle_file
-    from .motion import TABLE, read_paddle_table
+    from ..generator.wavemaker import paddle_file
+    from ..motion import TABLE, read_paddle_table
 
     wavemakers = getattr(case.geometry, "wavemakers", ())
     if wavemakers and wavemakers[0].paddle_type == TABLE:

@@ -32,21 +32,21 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from .casefile.model import BeachGeometry, BoxGeometry, Case, ExternalGeometry, Fill
-from .casefile.validate import validate_case
-from .errors import CaseTooLargeError
-from .generator.beach import right_wall
-from .generator.counting import CountingBoundary, LocalMask, Mask, count_fill, count_obstacle
-from .generator.fill import FillLattice, fill_top
-from .generator.floating import CLEARANCE as BODY_CLEARANCE
-from .generator.floating import Body, body_particles, make_body
-from .generator.gate import gate_particles
-from .generator.objects import trapezoid_keep
-from .generator.walls import box_walls, extra_wall
-from .generator.wavemaker import make_paddle, paddle_particles
-from .generator.wedge import CLEARANCE as WEDGE_CLEARANCE
-from .generator.wedge import PlacedWedge, make_wedge, wedge_particles
-from .options import BoundaryCondition, Lattice
+from ..casefile.model import BeachGeometry, BoxGeometry, Case, ExternalGeometry, Fill
+from ..casefile.validate import validate_case
+from ..errors import CaseTooLargeError
+from ..generator.beach import right_wall
+from ..generator.counting import CountingBoundary, LocalMask, Mask, count_fill, count_obstacle
+from ..generator.fill import FillLattice, fill_top
+from ..generator.floating import CLEARANCE as BODY_CLEARANCE
+from ..generator.floating import Body, body_particles, make_body
+from ..generator.gate import gate_particles
+from ..generator.objects import trapezoid_keep
+from ..generator.walls import box_walls, extra_wall
+from ..generator.wavemaker import make_paddle, paddle_particles
+from ..generator.wedge import CLEARANCE as WEDGE_CLEARANCE
+from ..generator.wedge import PlacedWedge, make_wedge, wedge_particles
+from ..options import BoundaryCondition, Lattice
 
 __all__ = [
     "DEFAULT_MAX_MEMORY_BYTES",
@@ -194,7 +194,7 @@ def estimate_case(case: Case) -> CaseEstimate:
     validate_case(case)
     g = case.geometry
     if isinstance(g, ExternalGeometry):  # the counts are INI_POS_VEL's header (its rows are not read)
-        from .generator.external import read_ini_pos_vel_header
+        from ..generator.external import read_ini_pos_vel_header
 
         base = Path(case.path).parent if case.path else Path(".")
         n, nb, nbf = read_ini_pos_vel_header(base / g.filename)
@@ -208,7 +208,7 @@ def estimate_case(case: Case) -> CaseEstimate:
         for wall in g.walls:
             extra_wall(wall, g, ibc, b)
     else:
-        from .generator.beach import beach_boundary
+        from ..generator.beach import beach_boundary
 
         beach_boundary(g, ibc, b)
     monotone, local, partner = [], [], []
@@ -256,7 +256,7 @@ def _fluid(
     if isinstance(g, BoxGeometry) and g.initial == 1 and g.particle_list is not None:
         return len(g.particle_list.particles), True, ""
     if isinstance(g, BoxGeometry) and g.initial == 3 and g.drop is not None:
-        from .generator.initial import drop_points
+        from ..generator.initial import drop_points
 
         return len(drop_points(g.drop, g.dx, g.dz, n.lattice)[0]), True, ""
     total, exact = 0, True

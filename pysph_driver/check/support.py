@@ -9,11 +9,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .casefile.model import Case
-from .errors import UnsupportedOptionError
-from .legacy.indat import Indat
-from .legacy.particles_io import check_particle_rows
-from .options import BoundaryCondition, Integrator, Riemann, Viscosity
+from ..casefile.model import Case
+from ..errors import UnsupportedOptionError
+from ..legacy.indat import Indat
+from ..legacy.particles_io import check_particle_rows
+from ..options import BoundaryCondition, Integrator, Riemann, Viscosity
 
 
 def case_refusals(case: Case) -> list[UnsupportedOptionError]:
@@ -43,7 +43,7 @@ def check_case_supported(case: Case) -> None:
 
 def unsupported_options(case: Case) -> list[UnsupportedOptionError]:
     """Every option of ``case`` that sphdrive refuses (generator, then solver), sorted by line."""
-    from .generator import generator_refusals
+    from ..generator import generator_refusals
 
     return sorted(generator_refusals(case) + case_refusals(case), key=lambda e: e.line)
 
@@ -98,7 +98,7 @@ def check_directory_supported(case_dir: Path, indat: Indat) -> None:
     if ipart.is_file():
         check_particle_rows(ipart, indat.np, indat.nb, indat.nbf)
     check_indat_supported(indat, case_dir / "INDAT")
-    from .legacy.objects import read_floating_bodies
+    from ..legacy.objects import read_floating_bodies
 
     fb_path = case_dir / "Floating_Bodies.txt"
     if fb_path.exists():
