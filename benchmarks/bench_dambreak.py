@@ -175,7 +175,7 @@ def measure_case(text: str, threads: int, steps: int, warmup: int) -> dict[str, 
     import pysph_driver
     from pysph_driver.casefile import parse_case_text
     from pysph_driver.generator import generate
-    from pysph_driver.library import Solver, SolverConfig, get_num_threads, set_num_threads
+    from pysph_driver.solver.core import Solver, SolverConfig, get_num_threads, set_num_threads
 
     indat, particles = generate(parse_case_text(text, "bench_case.txt"))
     set_num_threads(threads)

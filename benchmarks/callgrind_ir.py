@@ -36,7 +36,7 @@ def build_solver(case: str, workdir: Path, shifting: bool = False, i_sps: int = 
     """The solver of a benchmark case at its initial state (SF2005 as `run_case` sets it up in `workdir`)."""
     from pysph_driver.casefile import parse_case_file, parse_case_text
     from pysph_driver.generator import generate, generate_all
-    from pysph_driver.library import Solver, SolverConfig
+    from pysph_driver.solver.core import Solver, SolverConfig
 
     if case == "sf2005":
         from pysph_driver.case_dir import write_case_directory

@@ -12,7 +12,7 @@ of the previous interval meanwhile. These routines touch no Python object
 
 The Fortran wrappers raise ``RuntimeError(errmsg)`` when ``ierr /= 0`` and drop ``ierr``.
 ``tag_error_codes`` puts the code in front of the message, ``"ierr=<code>: <errmsg>"``
-(``ERROR_PREFIX``), so that ``pysph_driver.library`` picks the exception class by the code
+(``ERROR_PREFIX``), so that ``pysph_driver.solver.native`` picks the exception class by the code
 (``pysph_driver.errors.FORTRAN_ERRORS``), never by the message text.
 """
 

@@ -16,7 +16,7 @@ from concurrent.futures import Future, ThreadPoolExecutor
 from contextlib import contextmanager
 from typing import TypeVar
 
-from .library import set_num_threads
+from .solver.core import set_num_threads
 
 __all__ = ["KernelThread", "OutputWriter", "StopSignals"]
 

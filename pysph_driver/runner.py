@@ -17,7 +17,7 @@ from .legacy.objects import Wavemaker, read_gate, read_wavemaker
 from .legacy.particles_io import read_particle_file
 from .legacy.text_outputs import Restart, write_restart
 from .legacy_restart import legacy_restart, restart_particles
-from .motion import gate_from_record, paddle_from_wavemaker, paddle_mean_x, wedge_from_directory
+from .solver.motion import gate_from_record, paddle_from_wavemaker, paddle_mean_x, wedge_from_directory
 from .options import BoundaryCondition, PaddleType, StartMode, sps_code
 from .particles import ParticleSet
 from .rundir import Manifest, prepare_output_dir, remove_outputs, require_input_dir

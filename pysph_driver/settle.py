@@ -23,7 +23,7 @@ from __future__ import annotations
 
 from .errors import InputPathError, Interrupted
 from .legacy.indat import Indat
-from .library import Solver, SolverConfig, get_num_threads
+from .solver.core import Solver, SolverConfig, get_num_threads
 from .particles import ParticleSet
 from .progress import Progress
 from .run_threads import KernelThread, StopSignals

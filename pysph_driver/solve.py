@@ -61,8 +61,8 @@ from .legacy.normals import Normals
 from .legacy.particles_io import write_particle_file
 from .legacy.text_outputs import DtLog, EnergyLog, Restart, write_dt, write_energy, write_restart, write_vort
 from .legacy_restart import LegacyRestart
-from .library import SolverConfig, get_num_threads, set_num_threads
-from .motion import GateMotion, PaddleMotion, WedgeMotion
+from .solver.core import SolverConfig, get_num_threads, set_num_threads
+from .solver.motion import GateMotion, PaddleMotion, WedgeMotion
 from .parallel import make_solver
 from .particles import ParticleSet
 from .progress import Progress

@@ -32,7 +32,7 @@ from numpy.typing import NDArray
 from .casefile import parse_case_text
 from .constants import G
 from .generator import generate_all
-from .library import Solver, SolverConfig
+from .solver.core import Solver, SolverConfig
 from .options import BoundaryCondition
 
 
@@ -161,7 +161,7 @@ def run_standing_wave(
     """Generate, start and follow the standing wave of ``case`` to ``tmax`` seconds.
 
     ``on_sample(solver)``, if given, is called at the start and after every ``sample``
-    seconds (e.g. to read the energy budget, `pysph_driver.energy_budget`).
+    seconds (e.g. to read the energy budget, `pysph_driver.solver.energy_budget`).
     """
     gen = generate_all(parse_case_text(case.case_text(), "<standing wave>"))
     parts, nb = gen.particles, gen.indat.nb

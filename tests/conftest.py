@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pysph_driver.library import SolverConfig
+from pysph_driver.solver.core import SolverConfig
 from pysph_driver.particles import ParticleSet
 from tests.tiers import TIER_NAMES, TIERS, TierError, module_key, tier_of, untiered_message
 

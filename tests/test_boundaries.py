@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pysph_driver.library import Solver
+from pysph_driver.solver.core import Solver
 from pysph_driver.particles import ParticleSet
 from tests.helpers.tanks import tank, tank_config
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pysph_driver.library import Solver
+from pysph_driver.solver.core import Solver
 
 from .conftest import fluid_particles, solver_config
 

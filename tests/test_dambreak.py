@@ -14,7 +14,7 @@ import pytest
 
 from pysph_driver.casefile import parse_case_file
 from pysph_driver.generator import generate
-from pysph_driver.library import Solver, SolverConfig
+from pysph_driver.solver.core import Solver, SolverConfig
 from tests.helpers.dambreak import A, best_shift
 
 from .conftest import REPO, VALIDATION_DATA, read_validation_csv

@@ -13,7 +13,7 @@ import pytest
 
 from pysph_driver.detail import DetailClock
 from pysph_driver.legacy import read_dt, read_indat, read_particle_file
-from pysph_driver.library import Solver, SolverConfig
+from pysph_driver.solver.core import Solver, SolverConfig
 from pysph_driver.runner import solve_directory
 from pysph_driver.check.support import check_indat_supported
 from tests.conftest import LEGACY

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pysph_driver.library import Solver
+from pysph_driver.solver.core import Solver
 
 from .conftest import fluid_particles, solver_config
 

@@ -1,4 +1,4 @@
-"""The energy budget diagnostic (`pysph_driver.energy_budget`, fortran/sph_budget.f90).
+"""The energy budget diagnostic (`pysph_driver.solver.energy_budget`, fortran/sph_budget.f90).
 
 Cases: the periodic standing wave of `pysph_driver.standing_wave` at dx = 0.04 m (a coarse
 channel, 61 x 8 fluid particles, a few seconds per test), followed for 0.15 s from its start
@@ -24,10 +24,10 @@ import numpy as np
 import pytest
 
 from pysph_driver.casefile import parse_case_text
-from pysph_driver.energy_budget import TERMS, interval, read_budget, restart_budget
+from pysph_driver.solver.energy_budget import TERMS, interval, read_budget, restart_budget
 from pysph_driver.errors import SphdriveError
 from pysph_driver.generator import generate_all
-from pysph_driver.library import Solver, SolverConfig
+from pysph_driver.solver.core import Solver, SolverConfig
 from pysph_driver.standing_wave import StandingWaveCase, _mode, dispersion
 
 ON = {"i_budget": 1}
@@ -169,7 +169,7 @@ def test_budget_closes_with_a_moving_boundary() -> None:
     fixed particles widen the container (its extent at t = 0): a particle that leaves it
     takes its energy, which the budget does not count. Measured closure 7e-4 (the DBC's
     O(dt^2)); 1 % asserted."""
-    from pysph_driver.motion import PISTON, PaddleMotion
+    from pysph_driver.solver.motion import PISTON, PaddleMotion
 
     from .conftest import solver_config
 

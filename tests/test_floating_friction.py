@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pysph_driver import library
+from pysph_driver.solver import core as library
 from pysph_driver.legacy.bodies_out import read_body_history
 from pysph_driver.runner import run_case
 from tests.helpers.tanks import tank_case

@@ -11,7 +11,7 @@ import pytest
 
 from pysph_driver.casefile import parse_case_file
 from pysph_driver.generator import generate
-from pysph_driver.library import Solver, SolverConfig
+from pysph_driver.solver.core import Solver, SolverConfig
 
 from .conftest import REPO
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pysph_driver.library import kernel_values
+from pysph_driver.solver.core import kernel_values
 
 KERNELS = {1: "gaussian", 2: "quadratic", 3: "cubic", 5: "wendland"}
 # The Gaussian is truncated at q = 2: its integral over the support is 1 - exp(-4), and its

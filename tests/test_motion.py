@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 from pysph_driver.errors import SolverError
-from pysph_driver.library import Solver
-from pysph_driver.motion import FLAP, PISTON, TABLE, GateMotion, PaddleMotion
+from pysph_driver.solver.core import Solver
+from pysph_driver.solver.motion import FLAP, PISTON, TABLE, GateMotion, PaddleMotion
 from pysph_driver.particles import ParticleSet
 
 from .conftest import solver_config
@@ -192,7 +192,7 @@ def test_table_paddle_with_restarting_times_is_read_as_sphysics_does(t: float, x
 
 
 def test_case7_paddle_table_is_read_whole(tmp_path) -> None:  # noqa: ANN001 - pytest fixture
-    from pysph_driver.motion import read_paddle_table
+    from pysph_driver.solver.motion import read_paddle_table
 
     from .conftest import REPO
 

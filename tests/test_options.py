@@ -19,7 +19,7 @@ from pathlib import Path
 import pytest
 
 import pysph_driver
-from pysph_driver import library
+from pysph_driver.solver import core as library
 from pysph_driver.constants import G
 from pysph_driver.errors import FORTRAN_ERRORS, CapacityError, NumericalInstability, SolverError
 from pysph_driver.options import (

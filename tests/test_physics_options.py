@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from pysph_driver.errors import SolverError
-from pysph_driver.library import Solver, kernel_values
+from pysph_driver.solver.core import Solver, kernel_values
 from pysph_driver.particles import ParticleSet
 from tests.helpers.tanks import tank, tank_config
 

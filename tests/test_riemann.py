@@ -11,10 +11,10 @@ import dataclasses
 import numpy as np
 import pytest
 
-from pysph_driver import library
+from pysph_driver.solver import core as library
 from pysph_driver.casefile import parse_case_text
 from pysph_driver.generator import generate_all
-from pysph_driver.library import Solver, SolverConfig, _call, _data
+from pysph_driver.solver.core import Solver, SolverConfig, _call, _data
 from tests.helpers.dambreak import A, best_shift
 
 from .conftest import REPO, VALIDATION_DATA, read_validation_csv

@@ -86,10 +86,10 @@ def check_paddle_table(case: Case) -> None:
     CaseFileError
         When the paddle motion file is missing.
     LegacyFormatError
-        For a malformed table (see :func:`~pysph_driver.motion.read_paddle_table`).
+        For a malformed table (see :func:`~pysph_driver.solver.motion.read_paddle_table`).
     """
     from ..generator.wavemaker import paddle_file
-    from ..motion import TABLE, read_paddle_table
+    from ..solver.motion import TABLE, read_paddle_table
 
     wavemakers = getattr(case.geometry, "wavemakers", ())
     if wavemakers and wavemakers[0].paddle_type == TABLE:

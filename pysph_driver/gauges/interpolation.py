@@ -2,7 +2,7 @@
 
 All functions work on flat arrays of fluid particles and query points and use
 :class:`~pysph_driver.gauges.neighbours.CellGrid` pair lists; kernel values come
-from the Fortran kernels through :func:`pysph_driver.library.kernel_values`.
+from the Fortran kernels through :func:`pysph_driver.solver.core.kernel_values`.
 
 Formulas (V_j = m_j / rho_j, W_ij = W(r_i - r_j, h), support 2h):
 
@@ -31,7 +31,7 @@ FloatArray = NDArray[np.float64]
 def _kernel(
     i_kernel: int, h: float, rx: FloatArray, rz: FloatArray
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
-    from ..library import kernel_values  # lazy: reading gauge files needs no compiled kernel
+    from ..solver.core import kernel_values  # lazy: reading gauge files needs no compiled kernel
 
     if rx.size == 0:
         empty = np.zeros(0)

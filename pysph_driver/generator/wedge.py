@@ -127,7 +127,7 @@ def initial_positions_text(x: NDArray[np.float64], z: NDArray[np.float64]) -> st
 
 def wedge_table_beside(case: Case) -> Path | None:
     """``Benchmark_4_run30.txt`` beside the case file or in the current directory, if there."""
-    from ..motion import WEDGE_TABLE
+    from ..solver.motion import WEDGE_TABLE
 
     here = [Path(case.path).parent / WEDGE_TABLE] if case.path else []
     return next((c for c in [*here, Path.cwd() / WEDGE_TABLE] if c.is_file()), None)

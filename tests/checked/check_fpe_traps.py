@@ -18,7 +18,7 @@ from ..conftest import REPO
 PROGRAM = textwrap.dedent(
     """
     import numpy as np
-    from pysph_driver.library import Solver
+    from pysph_driver.solver.core import Solver
     from tests.conftest import fluid_particles, solver_config
     s = Solver(solver_config(), fluid_particles(np.array([0.0, 0.01, 0.02]), np.zeros(3), 0.01))
     s.step(1)

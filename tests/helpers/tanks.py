@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from pysph_driver.legacy.normals import Normals
-from pysph_driver.library import SolverConfig
+from pysph_driver.solver.core import SolverConfig
 from pysph_driver.particles import ParticleSet
 from tests.conftest import LEGACY, solver_config
 

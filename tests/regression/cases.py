@@ -310,8 +310,8 @@ def build(case: RegressionCase) -> tuple[Any, Any, dict[str, Any]]:
     """
     from pysph_driver.casefile import parse_case_text
     from pysph_driver.generator import generate_all
-    from pysph_driver.library import SolverConfig
-    from pysph_driver.motion import gate_from_record, paddle_from_wavemaker
+    from pysph_driver.solver.core import SolverConfig
+    from pysph_driver.solver.motion import gate_from_record, paddle_from_wavemaker
 
     parsed = parse_case_text(case.case_file.read_text(), case.case_file)
     gen = generate_all(parsed)
@@ -364,7 +364,7 @@ def run(
         The `RegressionCase.fields`, ``vort`` (if `RegressionCase.vorticity`) and the
         `SCALARS`, all in original particle order.
     """
-    from pysph_driver.library import Solver
+    from pysph_driver.solver.core import Solver
 
     config, particles, kwargs = build(case)
     order = np.arange(particles.np)

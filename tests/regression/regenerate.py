@@ -131,7 +131,7 @@ def main(argv: list[str] | None = None) -> int:
     if unknown:
         parser.error(f"unknown case(s): {', '.join(unknown)}; known: {', '.join(CASES)}")
     import pysph_driver
-    from pysph_driver.library import get_num_threads
+    from pysph_driver.solver.core import get_num_threads
 
     package = Path(pysph_driver.__file__).resolve().parent
     repo = Path(__file__).resolve().parents[2]

@@ -15,7 +15,7 @@ import pytest
 from cases import CASES, _initial_state, build, field
 
 from pysph_driver.errors import SolverError
-from pysph_driver.library import Solver
+from pysph_driver.solver.core import Solver
 
 pytestmark = pytest.mark.regression
 

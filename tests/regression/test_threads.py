@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from cases import CASES, run
 
-from pysph_driver import library
+from pysph_driver.solver import core as library
 
 pytestmark = pytest.mark.regression
 

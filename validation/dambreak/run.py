@@ -32,7 +32,7 @@ import numpy as np  # noqa: E402
 from pysph_driver.casefile import parse_case_text  # noqa: E402
 from pysph_driver.constants import G  # noqa: E402
 from pysph_driver.generator import generate  # noqa: E402
-from pysph_driver.library import Solver, SolverConfig, get_num_threads, set_num_threads  # noqa: E402
+from pysph_driver.solver.core import Solver, SolverConfig, get_num_threads, set_num_threads  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]

@@ -1,7 +1,7 @@
 """Energy budget of the standing wave and the piston flume: which term removes the energy.
 
 Every variant runs with the kernel's energy budget on (``SolverConfig(i_budget=1)``,
-`pysph_driver.energy_budget`): once per step the work of every term of the momentum and
+`pysph_driver.solver.energy_budget`): once per step the work of every term of the momentum and
 continuity equations, plus the jumps of the density filter, is added up, and each reading
 compares the sum with the change of E = kinetic + potential + elastic energy. Standing wave:
 `pysph_driver.standing_wave` (2.48 m X-periodic channel, 0.34 m deep, a = 0.03 m, dx = 0.02 m),
@@ -35,10 +35,10 @@ import numpy as np  # noqa: E402
 
 from pysph_driver.casefile import parse_case_text  # noqa: E402
 from pysph_driver.constants import G  # noqa: E402
-from pysph_driver.energy_budget import ENERGIES, TERMS, BudgetReading, read_budget  # noqa: E402
+from pysph_driver.solver.energy_budget import ENERGIES, TERMS, BudgetReading, read_budget  # noqa: E402
 from pysph_driver.generator import generate_all  # noqa: E402
-from pysph_driver.library import Solver, SolverConfig, set_num_threads  # noqa: E402
-from pysph_driver.motion import paddle_from_wavemaker  # noqa: E402
+from pysph_driver.solver.core import Solver, SolverConfig, set_num_threads  # noqa: E402
+from pysph_driver.solver.motion import paddle_from_wavemaker  # noqa: E402
 from pysph_driver.standing_wave import StandingWaveCase, dispersion, run_standing_wave  # noqa: E402
 
 HERE = Path(__file__).resolve().parent

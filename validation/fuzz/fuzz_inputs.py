@@ -518,7 +518,7 @@ def build_fixtures(root: Path) -> dict:
     from pysph_driver.case_dir import generate_case_directory
     from pysph_driver.legacy import read_indat
     from pysph_driver.legacy.text_outputs import DtLog, write_dt
-    from pysph_driver.motion import paddle_mean_x
+    from pysph_driver.solver.motion import paddle_mean_x
 
     root.mkdir(parents=True, exist_ok=True)
     fx: dict = {}

@@ -31,7 +31,7 @@ import matplotlib  # noqa: E402
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from pysph_driver.library import set_num_threads  # noqa: E402
+from pysph_driver.solver.core import set_num_threads  # noqa: E402
 from pysph_driver.standing_wave import (  # noqa: E402
     StandingWaveCase,
     StandingWaveResult,

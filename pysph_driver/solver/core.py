@@ -1,4 +1,4 @@
-"""The solver facade: `SolverConfig` and `Solver` on the compiled kernel (`pysph_driver.kernel_api`).
+"""The solver facade: `SolverConfig` and `Solver` on the compiled kernel (`pysph_driver.solver.native`).
 
 The Fortran module ``sph_api`` holds a table of solver instances addressed by
 integer handles. `Solver` owns one instance: it copies a `SolverConfig` and a
@@ -16,9 +16,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .constants import G
-from .errors import SolverError
-from .kernel_api import (  # noqa: F401 - re-exported: library is the public face of the kernel
+from ..constants import G
+from ..errors import SolverError
+from .native import (  # noqa: F401 - re-exported: library is the public face of the kernel
     _CONFIG_INT,
     _CONFIG_REAL,
     _INT_FIELDS,
@@ -36,8 +36,8 @@ from .kernel_api import (  # noqa: F401 - re-exported: library is the public fac
     kernel_values,
     set_num_threads,
 )
-from .options import PaddleType, Riemann
-from .particles import COLUMNS, ParticleSet
+from ..options import PaddleType, Riemann
+from ..particles import COLUMNS, ParticleSet
 
 # Spelt once here: inside Solver, ``np`` is the particle count.
 _F64 = NDArray[np.float64]
@@ -45,9 +45,9 @@ _I32 = NDArray[np.int32]
 _I64 = NDArray[np.int64]
 
 if TYPE_CHECKING:
-    from .legacy.indat import Indat
-    from .legacy.normals import Normals
-    from .legacy.objects import FloatingBodies
+    from ..legacy.indat import Indat
+    from ..legacy.normals import Normals
+    from ..legacy.objects import FloatingBodies
     from .motion import GateMotion, PaddleMotion, WedgeMotion
 
 

@@ -1,6 +1,6 @@
 """The compiled Fortran kernel's Python side: import guard, name tables, calls and errors.
 
-`pysph_driver.library` builds `Solver` and `SolverConfig` on these. Every call into the
+`pysph_driver.solver.core` builds `Solver` and `SolverConfig` on these. Every call into the
 generated f90wrap module goes through `_call`, which turns the kernel's ``(ierr, errmsg)``
 into the exception class of that code (`errors.FORTRAN_ERRORS`).
 """
@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .errors import FORTRAN_ERRORS, NumericalInstability, SolverError
+from ..errors import FORTRAN_ERRORS, NumericalInstability, SolverError
 
 __all__ = [
     "INT_ARRAYS",
@@ -38,7 +38,7 @@ if "OMP_WAIT_POLICY" not in os.environ:
     os.environ.setdefault("GOMP_SPINCOUNT", "1000")
 
 try:
-    from . import _sphwrap as _wrap  # type: ignore[attr-defined, unused-ignore]  # written at build time
+    from .. import _sphwrap as _wrap  # type: ignore[attr-defined, unused-ignore]  # written at build time
 except ImportError as exc:  # pragma: no cover - depends on the installation
     raise ImportError(
         "the compiled sphdrive kernel (pysph_driver._sph) could not be imported; "

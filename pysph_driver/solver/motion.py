@@ -14,9 +14,9 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from .errors import LegacyFormatError
-from .legacy.fortran_format import parse_fortran_float
-from .legacy.objects import Gate, Wavemaker, read_wavemaker
+from ..errors import LegacyFormatError
+from ..legacy.fortran_format import parse_fortran_float
+from ..legacy.objects import Gate, Wavemaker, read_wavemaker
 
 PISTON, FLAP, TABLE = 1, 2, 3
 
@@ -187,7 +187,7 @@ def wedge_from_directory(case_dir: Path, nbf: int, nbfm: int) -> WedgeMotion | N
 
     As in SPHysics, the forced-moving particles ``nbf+1..nbfm`` are the wedge (docs/spec/motion.md §wedge).
     """
-    from .legacy.objects import read_tsunami_landslide
+    from ..legacy.objects import read_tsunami_landslide
 
     path = Path(case_dir) / "Tsunami_Landslide.txt"
     if not path.exists():
