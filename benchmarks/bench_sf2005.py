@@ -26,7 +26,7 @@ from pathlib import Path
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # idle BLAS threads would spin against OpenMP
 
-from pysph_driver.runner import run_case
+from pysph_driver.run.runner import run_case
 
 REPO = Path(__file__).resolve().parents[1]
 CASE = REPO / "inputs" / "SF2005.txt"

@@ -39,8 +39,8 @@ def build_solver(case: str, workdir: Path, shifting: bool = False, i_sps: int = 
     from pysph_driver.solver.core import Solver, SolverConfig
 
     if case == "sf2005":
-        from pysph_driver.case_dir import write_case_directory
-        from pysph_driver.runner import _setup_for_directory
+        from pysph_driver.run.case_dir import write_case_directory
+        from pysph_driver.run.runner import _setup_for_directory
 
         gen = generate_all(parse_case_file(REPO / "inputs" / "SF2005.txt"))
         write_case_directory(gen, workdir)

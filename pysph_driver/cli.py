@@ -19,7 +19,7 @@ from .mpi_env import launched_ranks
 
 
 def _run(args: argparse.Namespace) -> int:
-    from .runner import resume_run, run_case
+    from .run.runner import resume_run, run_case
 
     if (args.case is None) == (args.resume is None):
         raise UsageError("run needs a CASE file, or --resume RUNDIR without one")
@@ -54,7 +54,7 @@ def _run(args: argparse.Namespace) -> int:
 
 def _resume_refusals(args: argparse.Namespace, what: str) -> None:
     """A resumed run keeps the controls of its checkpoint: refuse new ones."""
-    from .controls import DEFAULT_CHECKPOINT_INTERVAL
+    from .run.controls import DEFAULT_CHECKPOINT_INTERVAL
 
     options = (
         ("--out", args.out),
@@ -93,7 +93,7 @@ def _check(args: argparse.Namespace) -> int:
 
 
 def _generate(args: argparse.Namespace) -> int:
-    from .case_dir import generate_case_directory
+    from .run.case_dir import generate_case_directory
 
     generated = generate_case_directory(
         args.case,
@@ -108,7 +108,7 @@ def _generate(args: argparse.Namespace) -> int:
 
 
 def _solve(args: argparse.Namespace) -> int:
-    from .runner import resume_run, solve_directory
+    from .run.runner import resume_run, solve_directory
 
     if args.resume:
         if args.output is not None or args.gauges is not None or args.overwrite or args.vtk:
@@ -140,7 +140,7 @@ def _solve(args: argparse.Namespace) -> int:
 
 
 def _convert(args: argparse.Namespace) -> int:
-    from .convert import convert_run, convert_vtk
+    from .run.convert import convert_run, convert_vtk
     from .errors import RunDirectoryError
 
     if args.output is None and args.vtk is None:

@@ -325,7 +325,7 @@ def _gauge_options(parser: argparse.ArgumentParser, default: str) -> None:
 
 
 def _control_options(parser: argparse.ArgumentParser) -> None:
-    from .controls import DEFAULT_CHECKPOINT_INTERVAL
+    from .run.controls import DEFAULT_CHECKPOINT_INTERVAL
 
     parser.add_argument(
         "--out",
@@ -369,7 +369,7 @@ def _control_options(parser: argparse.ArgumentParser) -> None:
 
 
 def _controls(args: argparse.Namespace) -> object:
-    from .controls import RunControls
+    from .run.controls import RunControls
 
     return RunControls(
         out=args.out,

@@ -26,7 +26,7 @@ import pytest
 
 from pysph_driver.legacy import read_dt, read_energy, read_floating_bodies, read_indat, read_particle_file
 from pysph_driver.legacy.bodies_out import read_body_history
-from pysph_driver.runner import solve_directory
+from pysph_driver.run.runner import solve_directory
 
 INPUTS = (
     "INDAT",

@@ -16,13 +16,13 @@ import numpy as np
 import pytest
 import xarray as xr
 
-import pysph_driver.solve as solve_module
-from pysph_driver.checkpoint import CHECKPOINT
+import pysph_driver.run.loop as solve_module
+from pysph_driver.run.checkpoint import CHECKPOINT
 from pysph_driver.cli import main
-from pysph_driver.controls import CheckpointClock, RunControls
+from pysph_driver.run.controls import CheckpointClock, RunControls
 from pysph_driver.errors import InputPathError
-from pysph_driver.rundir import read_manifest
-from pysph_driver.runner import resume_run, run_case
+from pysph_driver.run.rundir import read_manifest
+from pysph_driver.run.runner import resume_run, run_case
 
 from .conftest import REPO
 
@@ -284,7 +284,7 @@ def test_the_output_writer_lets_two_tasks_wait() -> None:
     import threading
     import time
 
-    from pysph_driver.run_threads import OutputWriter
+    from pysph_driver.run.threads import OutputWriter
 
     writer = OutputWriter()
     release, order = threading.Event(), []

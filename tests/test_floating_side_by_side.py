@@ -25,7 +25,7 @@ import pytest
 
 from pysph_driver.legacy import read_dt, read_energy, read_floating_bodies, read_indat, read_particle_file
 from pysph_driver.legacy.bodies_out import read_body_history, write_floating_bodies_restart
-from pysph_driver.runner import solve_directory
+from pysph_driver.run.runner import solve_directory
 
 INPUTS = ("INDAT", "IPART", "wavemaker", "gate", "Floating_Bodies.txt", "Tsunami_Landslide.txt", "obstacle")
 CASE = "case8_periodic_floating"

@@ -27,7 +27,7 @@ import pytest
 from pysph_driver.solver import core as library
 from pysph_driver.legacy import read_particle_file
 from pysph_driver.legacy.bodies_out import read_body_history
-from pysph_driver.runner import run_case
+from pysph_driver.run.runner import run_case
 from tests.helpers.tanks import tank_case
 
 SWL, DZ, B, H, S = 0.31, 0.02, 0.2, 0.1, 0.5
@@ -164,7 +164,7 @@ def test_two_threads_give_the_same_bits(ibc: int, tmp_path: Path) -> None:
 
 @pytest.mark.slow
 def test_a_resumed_run_with_a_body_is_the_uninterrupted_run(tmp_path: Path) -> None:
-    from pysph_driver.runner import resume_run
+    from pysph_driver.run.runner import resume_run
 
     case = tank_case(tmp_path / "Tank.txt", tmax=0.08)
     run_case(case, tmp_path / "whole", progress=False)

@@ -216,7 +216,7 @@ def test_count_rows_ignores_trailing_blank_lines(tmp_path: Path) -> None:
 
 
 def test_truncated_ipart_is_refused_by_solve(tmp_path: Path) -> None:
-    from pysph_driver.runner import solve_directory
+    from pysph_driver.run.runner import solve_directory
 
     d = copy_case1(tmp_path, outputs=False)
     rows = (d / "IPART").read_text().splitlines(keepends=True)
@@ -246,7 +246,7 @@ def test_ipart_with_extra_rows_is_refused(tmp_path: Path) -> None:
 
 
 def test_truncated_part_file_is_refused_by_convert(tmp_path: Path) -> None:
-    from pysph_driver.convert import convert_run
+    from pysph_driver.run.convert import convert_run
 
     d = copy_case1(tmp_path)
     rows = (d / "PART_0002").read_text().splitlines(keepends=True)

@@ -22,7 +22,7 @@ import pytest
 
 from pysph_driver.cli import main
 from pysph_driver.legacy import read_dt, read_indat, read_particle_file, read_wavemaker
-from pysph_driver.runner import run_case, solve_directory
+from pysph_driver.run.runner import run_case, solve_directory
 
 from .conftest import REPO
 

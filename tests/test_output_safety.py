@@ -17,7 +17,7 @@ import pytest
 
 from pysph_driver.cli import main
 from pysph_driver.legacy import read_dt, read_indat, read_particle_file
-from pysph_driver.rundir import MANIFEST, read_manifest
+from pysph_driver.run.rundir import MANIFEST, read_manifest
 
 from .conftest import REPO
 

@@ -33,7 +33,7 @@ UNIT = re.compile(r"\[[^\]]+\]")
 @pytest.fixture(scope="module")
 def run_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A 0.3 s SF2005 run (about 10 s): the real bathymetry (a 1:35 beach) and 24 gauges, some 5 cm apart."""
-    from pysph_driver.runner import run_case
+    from pysph_driver.run.runner import run_case
 
     d = tmp_path_factory.mktemp("sf2005") / "run"
     run_case(REPO / "inputs" / "SF2005.txt", d, tmax=0.3, progress=False)

@@ -119,7 +119,7 @@ def test_plot_all_without_profiles_or_run(synthetic_files, tmp_path: Path) -> No
 @pytest.fixture(scope="module")
 def sf2005_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A real SF2005 run of 0.3 s (about 10 s)."""
-    from pysph_driver.runner import run_case
+    from pysph_driver.run.runner import run_case
 
     run_dir = tmp_path_factory.mktemp("sf2005") / "run"
     run_case(REPO / "inputs" / "SF2005.txt", run_dir, tmax=0.3, progress=False)

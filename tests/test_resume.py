@@ -23,7 +23,7 @@ import pytest
 import xarray as xr
 
 from pysph_driver.cli import main
-from pysph_driver.runner import resume_run, run_case
+from pysph_driver.run.runner import resume_run, run_case
 
 from .conftest import REPO
 

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from pysph_driver.legacy import read_dt, read_energy, read_indat, read_particle_file
-from pysph_driver.runner import solve_directory
+from pysph_driver.run.runner import solve_directory
 
 INPUTS = (
     "INDAT",

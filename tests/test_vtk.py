@@ -18,15 +18,15 @@ import numpy as np
 import pytest
 
 from pysph_driver.cli import main
-from pysph_driver.convert import convert_vtk
+from pysph_driver.run.convert import convert_vtk
 from pysph_driver.errors import MissingDependencyError, RunDirectoryError
 from pysph_driver.legacy import read_run_directory
 from pysph_driver.legacy.fortran_format import format_e
 from pysph_driver.legacy.particles_io import format_particle_table, read_particle_file
 from pysph_driver.legacy.text_outputs import read_dt
 from pysph_driver.particles import ParticleSet
-from pysph_driver.rundir import read_manifest
-from pysph_driver.runner import resume_run, run_case
+from pysph_driver.run.rundir import read_manifest
+from pysph_driver.run.runner import resume_run, run_case
 from pysph_driver.vtk_out import PVD_NAME, particle_kinds, read_pvd, read_vtp, write_pvd
 
 REPO = Path(__file__).resolve().parents[1]

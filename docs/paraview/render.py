@@ -142,7 +142,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     run_dir = args.run
     if run_dir is None:
-        from pysph_driver.runner import run_case
+        from pysph_driver.run.runner import run_case
 
         run_dir = REPO / "runs" / "dambreak-vtk"
         run_case(REPO / "inputs" / "dambreak.txt", run_dir, tmax=0.3, overwrite=True, vtk=True,

@@ -186,7 +186,7 @@ def resolve_window(
 def start_up(attrs: dict, win: Window, t_first: float, cfg: AnalysisConfig) -> tuple[int, str]:
     """Whether the record had a settled start, and the ``analysis_start_up`` text that says so.
 
-    A run without a settled start (``case_settle_time`` absent or 0, `pysph_driver.settle`)
+    A run without a settled start (``case_settle_time`` absent or 0, `pysph_driver.run.settle`)
     begins with the generated lattice's adjustment, which raises the surface by a few mm
     at every gauge in the first tenths of a second; a window that starts less than
     ``cfg.spinup_periods`` periods into such a record includes it (the CLI warns).

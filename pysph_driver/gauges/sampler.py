@@ -1,7 +1,7 @@
 """Eulerian gauges sampled from one particle frame: the single code path.
 
 :class:`GaugeSampler` is used both in-situ during a run and by
-:func:`pysph_driver.convert.convert_run`.
+:func:`pysph_driver.run.convert.convert_run`.
 
 Free-surface elevation
 ----------------------

@@ -52,7 +52,7 @@ def still_water_sampler(
     """A `GaugeSampler` whose still-water level is ``still_water_level`` or, by default, the filled level.
 
     ``what`` names the initial water in the warning (``"filled"``, or ``"settled"`` for the
-    particles of a settled start, `pysph_driver.settle`).
+    particles of a settled start, `pysph_driver.run.settle`).
 
     Warns
     -----

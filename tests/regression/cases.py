@@ -304,7 +304,7 @@ def case_digest(case: RegressionCase) -> str:
 def build(case: RegressionCase) -> tuple[Any, Any, dict[str, Any]]:
     """Parse and generate the case: (config, particles, solver keyword arguments).
 
-    As ``pysph_driver.runner.run_case`` does it: the generator's normals (iBC = 1), the
+    As ``pysph_driver.run.runner.run_case`` does it: the generator's normals (iBC = 1), the
     paddle of the ``wavemaker`` record (a type-3 table is read beside the case file) and
     the first gate, with the domain height as the gate's top.
     """

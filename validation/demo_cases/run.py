@@ -1,7 +1,7 @@
 """The seven SPHysics 2-D demo cases run with ``sphdrive run`` (issue 12 item 8).
 
 Each demo case file of the original distribution (``tests/data/legacy_sphysics/demo_cases``,
-with the data files they name) is run with `pysph_driver.runner.run_case`, to its own tmax
+with the data files they name) is run with `pysph_driver.run.runner.run_case`, to its own tmax
 or to ``--tmax`` if given (a shorter check), and the script records the simulated time,
 steps, particles lost, wall time and particle-steps per second, and draws a particle
 snapshot of the last PART file (fluid coloured by speed).
@@ -32,7 +32,7 @@ matplotlib.use("Agg")
 
 from pysph_driver.errors import SphdriveError  # noqa: E402
 from pysph_driver.plots.particles import find_snapshot, plot_particle_speed  # noqa: E402
-from pysph_driver.runner import run_case  # noqa: E402
+from pysph_driver.run.runner import run_case  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]

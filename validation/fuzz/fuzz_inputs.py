@@ -515,7 +515,7 @@ def case_is_small(path: Path) -> bool:
 
 def build_fixtures(root: Path) -> dict:
     """Copies of the reference runs with gauge files inside their domains, and a one-frame SF2005 run."""
-    from pysph_driver.case_dir import generate_case_directory
+    from pysph_driver.run.case_dir import generate_case_directory
     from pysph_driver.legacy import read_indat
     from pysph_driver.legacy.text_outputs import DtLog, write_dt
     from pysph_driver.solver.motion import paddle_mean_x
@@ -763,8 +763,8 @@ OWNERS = {
     ),
     "CLI and runs (cli, runner, solve, errors)": (
         "pysph_driver/cli.py",
-        "pysph_driver/runner.py",
-        "pysph_driver/solve.py",
+        "pysph_driver/run/runner.py",
+        "pysph_driver/run/loop.py",
         "pysph_driver/errors.py",
     ),
 }

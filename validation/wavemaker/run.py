@@ -48,8 +48,8 @@ import xarray as xr  # noqa: E402
 
 from pysph_driver.analysis import zero_upcrossing  # noqa: E402
 from pysph_driver.constants import G  # noqa: E402
-from pysph_driver.convert import convert_run  # noqa: E402
-from pysph_driver.runner import run_case  # noqa: E402
+from pysph_driver.run.convert import convert_run  # noqa: E402
+from pysph_driver.run.runner import run_case  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]

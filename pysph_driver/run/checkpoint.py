@@ -2,7 +2,7 @@
 
 ``sphdrive-checkpoint.npz`` in the run directory is rewritten (atomically) at
 the start of a run, at output steps on a wall clock of its own
-(`pysph_driver.controls.RunControls.checkpoint_interval`) and at the end or stop. It holds the kernel's
+(`pysph_driver.run.controls.RunControls.checkpoint_interval`) and at the end or stop. It holds the kernel's
 complete run state (`Solver.checkpoint`: two flat buffers in the kernel's own
 layout, version-checked by the kernel) and the output loop's own state (the PART
 number, the ENERGY clock, the DT and ENERGY rows written so far, the number of
@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .errors import InputPathError
+from ..errors import InputPathError
 
 __all__ = ["CHECKPOINT", "Checkpoint", "LoopState", "read_checkpoint", "write_checkpoint"]
 
@@ -34,7 +34,7 @@ FORMAT_VERSION = 1
 
 @dataclass
 class LoopState:
-    """Where the output loop of a run stands (`pysph_driver.solve`)."""
+    """Where the output loop of a run stands (`pysph_driver.run.loop`)."""
 
     ngrab: int = 0  #: PART files written
     t_energy: float = 0.0  #: time of the last ENERGY row [s]

@@ -1,6 +1,6 @@
 """The threads of a run: the kernel thread, the signal handlers and the output writer.
 
-The time loop of `pysph_driver.solve` runs in a `KernelThread` (the main thread
+The time loop of `pysph_driver.run.loop` runs in a `KernelThread` (the main thread
 stays free for SIGINT and SIGTERM, which `StopSignals` turns into a stop request
 to the kernel), and its files are written by an `OutputWriter` while the kernel
 computes the next interval.
@@ -16,7 +16,7 @@ from concurrent.futures import Future, ThreadPoolExecutor
 from contextlib import contextmanager
 from typing import TypeVar
 
-from .solver.core import set_num_threads
+from ..solver.core import set_num_threads
 
 __all__ = ["KernelThread", "OutputWriter", "StopSignals"]
 

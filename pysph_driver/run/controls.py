@@ -30,7 +30,7 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass, fields
 from typing import Any
 
-from .errors import InputPathError
+from ..errors import InputPathError
 
 __all__ = ["DEFAULT_CHECKPOINT_INTERVAL", "CheckpointClock", "RunControls"]
 

@@ -21,13 +21,13 @@ settle again (its checkpoint holds the state). Floating bodies are refused
 
 from __future__ import annotations
 
-from .errors import InputPathError, Interrupted
-from .legacy.indat import Indat
-from .solver.core import Solver, SolverConfig, get_num_threads
-from .particles import ParticleSet
+from ..errors import InputPathError, Interrupted
+from ..legacy.indat import Indat
+from ..solver.core import Solver, SolverConfig, get_num_threads
+from ..particles import ParticleSet
 from .progress import Progress
-from .run_threads import KernelThread, StopSignals
-from .solve import RunSetup
+from .threads import KernelThread, StopSignals
+from .loop import RunSetup
 
 __all__ = ["settle"]
 
@@ -51,7 +51,7 @@ def settle(
     threads
         OpenMP threads (default: the OpenMP default).
     progress
-        As for `pysph_driver.solve.solve`.
+        As for `pysph_driver.run.loop.solve`.
 
     Returns
     -------

@@ -8,29 +8,29 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from .check.case import case_warnings
+from ..check.case import case_warnings
 from .controls import RunControls
-from .errors import InputPathError, SphdriveWarning, UnsupportedOptionError
-from .legacy.indat import Indat, read_indat
-from .legacy.normals import read_normals
-from .legacy.objects import Wavemaker, read_gate, read_wavemaker
-from .legacy.particles_io import read_particle_file
-from .legacy.text_outputs import Restart, write_restart
+from ..errors import InputPathError, SphdriveWarning, UnsupportedOptionError
+from ..legacy.indat import Indat, read_indat
+from ..legacy.normals import read_normals
+from ..legacy.objects import Wavemaker, read_gate, read_wavemaker
+from ..legacy.particles_io import read_particle_file
+from ..legacy.text_outputs import Restart, write_restart
 from .legacy_restart import legacy_restart, restart_particles
-from .solver.motion import gate_from_record, paddle_from_wavemaker, paddle_mean_x, wedge_from_directory
-from .options import BoundaryCondition, PaddleType, StartMode, sps_code
-from .particles import ParticleSet
+from ..solver.motion import gate_from_record, paddle_from_wavemaker, paddle_mean_x, wedge_from_directory
+from ..options import BoundaryCondition, PaddleType, StartMode, sps_code
+from ..particles import ParticleSet
 from .rundir import Manifest, prepare_output_dir, remove_outputs, require_input_dir
 from .runlog import RUN_LOG, RunLog, held_warnings
-from .shifting import SHIFTING_FIELDS, shifting_overrides
-from .solve import RunSetup, RunSummary, solve
-from .vtk_out import require_vtk
+from ..shifting import SHIFTING_FIELDS, shifting_overrides
+from .loop import RunSetup, RunSummary, solve
+from ..vtk_out import require_vtk
 
 if TYPE_CHECKING:  # the gauge code (netCDF4) is imported only by runs with gauges
-    from .casefile.model import Case
-    from .check.estimate import CaseEstimate
-    from .gauges import GaugeSampler
-    from .netcdf_out import GaugeRecorder
+    from ..casefile.model import Case
+    from ..check.estimate import CaseEstimate
+    from ..gauges import GaugeSampler
+    from ..netcdf_out import GaugeRecorder
 
 GAUGE_SUFFIX = ".gauges.csv"
 
@@ -62,7 +62,7 @@ def _copy_into(source: Path, run_dir: Path, manifest: Manifest) -> Path:
 
 def check_case_size(case: Case, max_particles: int | None = None) -> CaseEstimate:
     """The `CaseEstimate` of ``case``, or `CaseTooLargeError` above the limits (see `run_case`)."""
-    from .check.estimate import check_size
+    from ..check.estimate import check_size
 
     return check_size(case) if max_particles is None else check_size(case, max_particles, None)
 
@@ -86,7 +86,7 @@ def gauge_sampler(
     The still-water level defaults to the filled water level of ``particles``
     (`pysph_driver.gauges.still_water`), with a `SphdriveWarning` where it is not h_SWL.
     """
-    from .gauges import read_gauges, still_water_sampler
+    from ..gauges import read_gauges, still_water_sampler
 
     gauges = read_gauges(gauges_path, paddle_x=paddle_x)
     return still_water_sampler(gauges, indat, particles, still_water_level, what=what)
@@ -102,13 +102,13 @@ def gauge_recorder(
 ) -> GaugeRecorder:
     """An in-situ `GaugeRecorder` writing ``gauges.nc`` and ``gauges_profiles.nc`` in ``run_dir``.
 
-    ``settle_time`` (a settled start, `pysph_driver.settle`) is written with INDAT's
+    ``settle_time`` (a settled start, `pysph_driver.run.settle`) is written with INDAT's
     values, as the global attribute ``case_settle_time``. The paddle of ``wavemaker``
     (default: the ``wavemaker`` file of ``run_dir``, if any) is described in ``paddle_*``
     global attributes (`cf.paddle_attributes`).
     """
-    from .cf import paddle_attributes
-    from .netcdf_out import GaugeRecorder, metadata_from
+    from ..cf import paddle_attributes
+    from ..netcdf_out import GaugeRecorder, metadata_from
 
     if wavemaker is None and (run_dir / "wavemaker").is_file():
         wavemaker = read_wavemaker(run_dir / "wavemaker")
@@ -164,7 +164,7 @@ def read_ipart(case_dir: Path, indat: Indat) -> ParticleSet:
     """The IPART of a case directory, with the moving-boundary count of its Floating_Bodies.txt."""
     nbfm = indat.nbf
     if (case_dir / "Floating_Bodies.txt").exists():
-        from .legacy.objects import read_floating_bodies
+        from ..legacy.objects import read_floating_bodies
 
         nbfm = read_floating_bodies(case_dir / "Floating_Bodies.txt").nbfm or indat.nbf
     return read_particle_file(
@@ -185,7 +185,7 @@ def _setup_for_directory(case_dir: Path, indat: Indat, zmax: float) -> RunSetup:
         gate = gate_from_record(read_gate(case_dir / "gate"), zmax)
     bodies = None
     if (case_dir / "Floating_Bodies.txt").exists():
-        from .legacy.objects import read_floating_bodies
+        from ..legacy.objects import read_floating_bodies
 
         bodies = read_floating_bodies(case_dir / "Floating_Bodies.txt")
     wedge = wedge_from_directory(case_dir, indat.nbf, _nbfm(case_dir, indat))
@@ -195,7 +195,7 @@ def _setup_for_directory(case_dir: Path, indat: Indat, zmax: float) -> RunSetup:
 def _nbfm(case_dir: Path, indat: Indat) -> int:
     """The last forced-moving particle: ``nb`` less the floating bodies' particles
     (docs/spec/generator.md §layout)."""
-    from .legacy.objects import read_floating_bodies
+    from ..legacy.objects import read_floating_bodies
 
     path = case_dir / "Floating_Bodies.txt"
     if path.exists():
@@ -254,7 +254,7 @@ def solve_directory(
     controls
         Output clocks, output choice, checkpoint clock and settled start (`RunControls`).
     """
-    from .check.support import check_directory_supported
+    from ..check.support import check_directory_supported
 
     if vtk:
         require_vtk()
@@ -360,7 +360,7 @@ def run_case(
         An SPHysics case file (SPHYSICSgen2D input).
     run_dir
         Output directory; default ``runs/<case name>``. It must be missing or empty, unless
-        ``overwrite`` (see `pysph_driver.rundir.prepare_output_dir` for what that may remove).
+        ``overwrite`` (see `pysph_driver.run.rundir.prepare_output_dir` for what that may remove).
     tmax
         Override the case's end time [s] (e.g. a short run).
     threads
@@ -385,7 +385,7 @@ def run_case(
         See `solve_directory`.
     controls
         Output clocks (``out`` override, gauge interval), output choice (no PART files),
-        checkpoint clock and settled start (`pysph_driver.controls.RunControls`).
+        checkpoint clock and settled start (`pysph_driver.run.controls.RunControls`).
 
     Warns
     -----
@@ -393,9 +393,9 @@ def run_case(
         For settings that run but look inconsistent (`pysph_driver.check.case.case_warnings`).
     """
     from .case_dir import write_case_directory
-    from .casefile import parse_case_file
-    from .generator import generate_all
-    from .check.support import check_case_supported
+    from ..casefile import parse_case_file
+    from ..generator import generate_all
+    from ..check.support import check_case_supported
 
     if vtk:
         require_vtk()
@@ -490,8 +490,8 @@ def resume_run(
         Its inputs changed since the checkpoint, or the run already reached ``tmax``.
     """
     from .checkpoint import CHECKPOINT, read_checkpoint
-    from .errors import RunDirectoryError
-    from .check.support import check_directory_supported
+    from ..errors import RunDirectoryError
+    from ..check.support import check_directory_supported
 
     run_dir = require_input_dir(run_dir, ("INDAT", "IPART"))
     cp = read_checkpoint(run_dir / CHECKPOINT)

@@ -28,13 +28,13 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import InputPathError, RunDirectoryError, UnsupportedOptionError
-from .legacy.indat import Indat
-from .legacy.objects import read_floating_bodies
-from .legacy.particles_io import read_particle_file
-from .legacy.text_outputs import Restart, read_dt, read_restart
-from .options import StartMode
-from .particles import ParticleSet
+from ..errors import InputPathError, RunDirectoryError, UnsupportedOptionError
+from ..legacy.indat import Indat
+from ..legacy.objects import read_floating_bodies
+from ..legacy.particles_io import read_particle_file
+from ..legacy.text_outputs import Restart, read_dt, read_restart
+from ..options import StartMode
+from ..particles import ParticleSet
 
 __all__ = ["LegacyRestart", "legacy_restart", "restart_particles"]
 

@@ -7,11 +7,11 @@ import re
 from pathlib import Path
 from typing import Any
 
-from . import cf
-from .gauges import GaugeSampler, read_gauges, still_water_sampler
-from .legacy import RunDirectory, read_run_directory, read_wavemaker
-from .netcdf_out import GaugeRecorder
-from .particles import ParticleSet
+from .. import cf
+from ..gauges import GaugeSampler, read_gauges, still_water_sampler
+from ..legacy import RunDirectory, read_run_directory, read_wavemaker
+from ..netcdf_out import GaugeRecorder
+from ..particles import ParticleSet
 
 __all__ = ["convert_run", "convert_vtk", "paddle_metadata", "profile_path_for"]
 
@@ -65,7 +65,7 @@ def convert_run(
     """
     run = read_run_directory(run_dir)
     if not run.frames:
-        from .errors import LegacyFormatError
+        from ..errors import LegacyFormatError
 
         raise LegacyFormatError(Path(run_dir), 0, "no PART_#### files to convert")
     paddle = paddle_metadata(Path(run_dir))
@@ -111,7 +111,7 @@ def paddle_metadata(run_dir: Path) -> dict[str, Any]:
 
 def _records(run_dir: Path, run: RunDirectory) -> list[tuple[str, float, ParticleSet]]:
     """The outputs of a run directory in time order: IPART (t = 0, if present), PART_####, EPART."""
-    from .legacy.particles_io import read_particle_file
+    from ..legacy.particles_io import read_particle_file
 
     first = run.frames[0][1]
     out: list[tuple[str, float, ParticleSet]] = []
@@ -167,12 +167,12 @@ def convert_vtk(
     LegacyFormatError
         Malformed legacy files, or no PART files.
     RunDirectoryError
-        ``out_dir`` is refused (see `pysph_driver.rundir.prepare_output_dir`).
+        ``out_dir`` is refused (see `pysph_driver.run.rundir.prepare_output_dir`).
     """
-    from .errors import LegacyFormatError, RunDirectoryError
-    from .legacy.text_outputs import read_vort
+    from ..errors import LegacyFormatError, RunDirectoryError
+    from ..legacy.text_outputs import read_vort
     from .rundir import Manifest, prepare_output_dir, require_input_dir
-    from .vtk_out import PVD_NAME, VtkSeries, require_vtk
+    from ..vtk_out import PVD_NAME, VtkSeries, require_vtk
 
     require_vtk()
     source = require_input_dir(Path(run_dir), ("INDAT", "DT"))

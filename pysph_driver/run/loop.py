@@ -7,7 +7,7 @@ gets one line per PART file and one for EPART; RESTART is rewritten after
 every PART; VORT_k follows PART_k when ``i_vort = 1``. ``out`` may be
 overridden, PART files left out (gauges only: no PART_####, VORT_#### or
 RESTART, DT holds the EPART row only) and the gauges recorded on a clock of
-their own (`pysph_driver.controls.RunControls`). ENERGY gets a row at
+their own (`pysph_driver.run.controls.RunControls`). ENERGY gets a row at
 t = 0 and then, as in SPHysics, at the end of the first step that starts more
 than ``out`` after the previous row (a clock of its own, not aligned with PART).
 DETPART_k (docs/spec/clocks.md §detail, `DetailClock`) follows the step that *ends* in [t_sta_det,
@@ -31,11 +31,11 @@ at once. ``run.json`` is written when the run starts and after every output
 (``"status": "running"``), so that even after SIGKILL it says how far the run
 got; every other file is written atomically or synced per record.
 
-The checkpoint for ``--resume`` (`pysph_driver.checkpoint`) is taken at the
+The checkpoint for ``--resume`` (`pysph_driver.run.checkpoint`) is taken at the
 start, at the first output step at least ``checkpoint_interval`` wall seconds
 after the previous one, and at the end or stop: copying the kernel state at
 every PART output cost about half of Python's share of the wall time.
-``run.log`` (`pysph_driver.runlog`) gets the progress lines and messages.
+``run.log`` (`pysph_driver.run.runlog`) gets the progress lines and messages.
 """
 
 from __future__ import annotations
@@ -49,30 +49,30 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from . import __version__
+from .. import __version__
 from .checkpoint import CHECKPOINT, Checkpoint, LoopState, write_checkpoint
 from .controls import CheckpointClock, RunControls
 from .detail import DetailClock
-from .errors import Interrupted, RunDirectoryError
-from .legacy._common import atomic_write_text
-from .legacy.bodies_out import format_history_rows, write_body_history, write_floating_bodies_restart
-from .legacy.indat import Indat
-from .legacy.normals import Normals
-from .legacy.particles_io import write_particle_file
-from .legacy.text_outputs import DtLog, EnergyLog, Restart, write_dt, write_energy, write_restart, write_vort
+from ..errors import Interrupted, RunDirectoryError
+from ..legacy._common import atomic_write_text
+from ..legacy.bodies_out import format_history_rows, write_body_history, write_floating_bodies_restart
+from ..legacy.indat import Indat
+from ..legacy.normals import Normals
+from ..legacy.particles_io import write_particle_file
+from ..legacy.text_outputs import DtLog, EnergyLog, Restart, write_dt, write_energy, write_restart, write_vort
 from .legacy_restart import LegacyRestart
-from .solver.core import SolverConfig, get_num_threads, set_num_threads
-from .solver.motion import GateMotion, PaddleMotion, WedgeMotion
-from .parallel import make_solver
-from .particles import ParticleSet
+from ..solver.core import SolverConfig, get_num_threads, set_num_threads
+from ..solver.motion import GateMotion, PaddleMotion, WedgeMotion
+from ..parallel import make_solver
+from ..particles import ParticleSet
 from .progress import Progress
-from .run_threads import KernelThread, OutputWriter, StopSignals
+from .threads import KernelThread, OutputWriter, StopSignals
 from .rundir import Manifest
 from .runlog import RunLog
-from .vtk_out import VtkSeries
+from ..vtk_out import VtkSeries
 
 if TYPE_CHECKING:  # netCDF4 is imported only by runs with gauges
-    from .netcdf_out import GaugeRecorder
+    from ..netcdf_out import GaugeRecorder
 
 
 BODIES_RESTART = "Floating_Bodies.RESTART"
@@ -158,7 +158,7 @@ class RunSetup:
     vtk: bool = False  # the ParaView series (IPART/PART_####/EPART.vtp + particles.pvd, `vtk_out`)
     controls: RunControls = field(default_factory=RunControls)
     log: RunLog | None = None  # run.log of the run directory
-    settle_steps: int = 0  # the steps of a settled start (`pysph_driver.settle`) already taken
+    settle_steps: int = 0  # the steps of a settled start (`pysph_driver.run.settle`) already taken
 
 
 def solve(
@@ -196,7 +196,7 @@ def solve(
         ``sphdrive-checkpoint.npz`` at the start, on the checkpoint clock and at the end or stop): the
         run goes on bit-identically to the uninterrupted one, appending to its files.
     legacy
-        An SPHysics restart (``i_restartRun`` 1 or 3, `pysph_driver.legacy_restart`):
+        An SPHysics restart (``i_restartRun`` 1 or 3, `pysph_driver.run.legacy_restart`):
         ``particles`` are then the restart particles, the clock comes from RESTART.
 
     Returns

@@ -27,8 +27,8 @@ import threading
 from collections.abc import Iterable
 from pathlib import Path
 
-from .errors import InputPathError, RunDirectoryError
-from .legacy._common import atomic_write_text
+from ..errors import InputPathError, RunDirectoryError
+from ..legacy._common import atomic_write_text
 
 __all__ = [
     "INPUT_NAMES",

@@ -19,7 +19,7 @@ class Progress:
         10 % of the run; ``False``: nothing on the terminal.
     log
         Called with each plain progress line (about every 10 % of the run), whatever
-        ``enabled`` says, e.g. `pysph_driver.runlog.RunLog.line`.
+        ``enabled`` says, e.g. `pysph_driver.run.runlog.RunLog.line`.
     label
         Prefix of the plain lines (e.g. ``"settling: "``).
     """

@@ -13,9 +13,9 @@ import os
 import shutil
 from pathlib import Path
 
-from .casefile import parse_case_file
-from .generator import Generated, generate_all
-from .legacy import (
+from ..casefile import parse_case_file
+from ..generator import Generated, generate_all
+from ..legacy import (
     write_floating_bodies,
     write_gate,
     write_indat,
@@ -26,9 +26,9 @@ from .legacy import (
     write_tsunami_landslide,
     write_wavemaker,
 )
-from .legacy._common import atomic_write_text
-from .legacy.text_outputs import Restart, write_restart
-from .options import StartMode
+from ..legacy._common import atomic_write_text
+from ..legacy.text_outputs import Restart, write_restart
+from ..options import StartMode
 from .rundir import Manifest, prepare_output_dir
 
 __all__ = ["generate_case_directory", "write_case_directory"]
@@ -94,8 +94,8 @@ def generate_case_directory(
 ) -> Generated:
     """Parse, validate and generate ``case_file``, and write the case directory ``out_dir``.
 
-    ``max_particles`` is the size limit of `pysph_driver.runner.run_case`.
-    ``overwrite`` follows `pysph_driver.rundir.prepare_output_dir`: only files
+    ``max_particles`` is the size limit of `pysph_driver.run.runner.run_case`.
+    ``overwrite`` follows `pysph_driver.run.rundir.prepare_output_dir`: only files
     sphdrive wrote are removed, and a directory that holds anything else, the
     current directory or the case file is refused. The files written are
     listed in the directory's manifest. ``sphysics_compat`` builds the original's
