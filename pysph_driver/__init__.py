@@ -19,7 +19,7 @@ __all__ = ["__version__", "open_gauges"]
 
 def __getattr__(name: str) -> Any:  # xarray is imported only when open_gauges is asked for
     if name == "open_gauges":
-        from .datasets import open_gauges
+        from .netcdf.datasets import open_gauges
 
         return open_gauges
     raise AttributeError(f"module 'pysph_driver' has no attribute {name!r}")

@@ -13,7 +13,7 @@ import xarray as xr
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from pysph_driver import cf
+from pysph_driver.netcdf import cf
 from pysph_driver.analysis import (
     SUMMARY_COLUMNS,
     AnalysisConfig,

@@ -17,7 +17,7 @@ import pytest
 import xarray as xr
 
 import pysph_driver
-from pysph_driver import cf
+from pysph_driver.netcdf import cf
 from pysph_driver.analysis import analyze_files
 from pysph_driver.run.convert import convert_run
 from pysph_driver.gauges import read_gauges, still_water_sampler

@@ -12,9 +12,10 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from pysph_driver import __version__, cf
+from pysph_driver import __version__
+from pysph_driver.netcdf import cf
 from pysph_driver.gauges import GaugeSampler
-from pysph_driver.netcdf_out import GaugeRecorder
+from pysph_driver.netcdf.gauge_writer import GaugeRecorder
 from tests.helpers.flume import GAUGES, params
 from tests.helpers.netcdf import DEPTH, assert_cf_compliant, frames
 
@@ -145,7 +146,7 @@ def test_file_survives_a_crash_without_close(tmp_path: Path) -> None:
         from tests.helpers.flume import GAUGES, params
         from tests.helpers.netcdf import DEPTH, frames
         from pysph_driver.gauges import GaugeSampler
-        from pysph_driver.netcdf_out import GaugeRecorder
+        from pysph_driver.netcdf.gauge_writer import GaugeRecorder
         fr = frames()
         rec = GaugeRecorder({str(tmp_path / "c.nc")!r}, {str(tmp_path / "c_profiles.nc")!r},
                             GaugeSampler(GAUGES, params(DEPTH), fr[0][1]), {{}})

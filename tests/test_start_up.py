@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from pysph_driver import cf
+from pysph_driver.netcdf import cf
 from pysph_driver.analysis import analyze
 from pysph_driver.run.case_dir import generate_case_directory
 from pysph_driver.run.controls import RunControls

@@ -27,7 +27,7 @@ from pysph_driver.legacy.text_outputs import read_dt
 from pysph_driver.particles import ParticleSet
 from pysph_driver.run.rundir import read_manifest
 from pysph_driver.run.runner import resume_run, run_case
-from pysph_driver.vtk_out import PVD_NAME, particle_kinds, read_pvd, read_vtp, write_pvd
+from pysph_driver.paraview.series import PVD_NAME, particle_kinds, read_pvd, read_vtp, write_pvd
 
 REPO = Path(__file__).resolve().parents[1]
 CASE3 = REPO / "tests" / "data" / "legacy_sphysics" / "case3_flap_beach"

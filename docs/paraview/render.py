@@ -5,7 +5,7 @@
 
 The dam break of ``inputs/dambreak.txt`` is run to t = 0.3 s with ``--vtk`` (about a
 minute on 2 cores); three of its VTP files, read back with VTK's own reader
-(`pysph_driver.vtk_out.read_vtp`), are drawn as points coloured by the particle speed
+(`pysph_driver.paraview.series.read_vtp`), are drawn as points coloured by the particle speed
 |velocity|, the boundary particles in grey, into ``docs/paraview/dambreak_vtk.png``.
 It needs an OpenGL that works without a display: the vtk wheels fall back to EGL
 (Mesa's software renderer here) or OSMesa.
@@ -58,7 +58,7 @@ def render(run_dir: Path, out: Path, times: tuple[float, ...] = (0.0, 0.15, 0.3)
         vtkWindowToImageFilter,
     )
 
-    from pysph_driver.vtk_out import KIND_FLUID, PVD_NAME, read_pvd, read_vtp
+    from pysph_driver.paraview.series import KIND_FLUID, PVD_NAME, read_pvd, read_vtp
 
     entries = read_pvd(run_dir / PVD_NAME)
     chosen = [min(entries, key=lambda e, t=t: abs(e[0] - t)) for t in times]

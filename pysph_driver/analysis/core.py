@@ -12,7 +12,8 @@ import numpy as np
 import xarray as xr
 from numpy.typing import NDArray
 
-from .. import __version__, cf
+from .. import __version__
+from ..netcdf import cf
 from ..errors import InputPathError, SphdriveWarning
 from .attributes import VARIABLES
 from .profiles import (

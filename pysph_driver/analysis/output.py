@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from .. import cf
+from ..netcdf import cf
 
 __all__ = ["SUMMARY_COLUMNS", "summary_rows", "write_analysis", "write_summary_csv"]
 

@@ -16,7 +16,7 @@ import pandas as pd
 import xarray as xr
 from numpy.typing import ArrayLike, NDArray
 
-from .. import cf
+from ..netcdf import cf
 from ..constants import G
 from ..errors import SphdriveError
 
@@ -94,7 +94,7 @@ def time_seconds(ds: xr.Dataset | xr.DataArray) -> NDArray[np.float64]:
 
     Works for files opened with or without ``decode_times``: datetime64 values are
     converted back using the ``units`` of the variable's encoding (default
-    :data:`pysph_driver.cf.TIME_UNITS`).
+    :data:`pysph_driver.netcdf.cf.TIME_UNITS`).
     """
     t = ds["time"]
     values = np.asarray(t.values)

@@ -7,10 +7,10 @@ import re
 from pathlib import Path
 from typing import Any
 
-from .. import cf
+from ..netcdf import cf
 from ..gauges import GaugeSampler, read_gauges, still_water_sampler
 from ..legacy import RunDirectory, read_run_directory, read_wavemaker
-from ..netcdf_out import GaugeRecorder
+from ..netcdf.gauge_writer import GaugeRecorder
 from ..particles import ParticleSet
 
 __all__ = ["convert_run", "convert_vtk", "paddle_metadata", "profile_path_for"]
@@ -144,7 +144,7 @@ def convert_vtk(
 
     Works for directories written by sphdrive or by the original SPHysics (INDAT, DT
     and PART_#### are needed; IPART, EPART and VORT_#### are used when present). The
-    values are those of the legacy files (`pysph_driver.vtk_out` gives the layout).
+    values are those of the legacy files (`pysph_driver.paraview.series` gives the layout).
 
     Parameters
     ----------
@@ -172,7 +172,7 @@ def convert_vtk(
     from ..errors import LegacyFormatError, RunDirectoryError
     from ..legacy.text_outputs import read_vort
     from .rundir import Manifest, prepare_output_dir, require_input_dir
-    from ..vtk_out import PVD_NAME, VtkSeries, require_vtk
+    from ..paraview.series import PVD_NAME, VtkSeries, require_vtk
 
     require_vtk()
     source = require_input_dir(Path(run_dir), ("INDAT", "DT"))

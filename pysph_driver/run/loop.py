@@ -69,10 +69,10 @@ from .progress import Progress
 from .threads import KernelThread, OutputWriter, StopSignals
 from .rundir import Manifest
 from .runlog import RunLog
-from ..vtk_out import VtkSeries
+from ..paraview.series import VtkSeries
 
 if TYPE_CHECKING:  # netCDF4 is imported only by runs with gauges
-    from ..netcdf_out import GaugeRecorder
+    from ..netcdf.gauge_writer import GaugeRecorder
 
 
 BODIES_RESTART = "Floating_Bodies.RESTART"

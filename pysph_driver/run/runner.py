@@ -24,13 +24,13 @@ from .rundir import Manifest, prepare_output_dir, remove_outputs, require_input_
 from .runlog import RUN_LOG, RunLog, held_warnings
 from ..shifting import SHIFTING_FIELDS, shifting_overrides
 from .loop import RunSetup, RunSummary, solve
-from ..vtk_out import require_vtk
+from ..paraview.series import require_vtk
 
 if TYPE_CHECKING:  # the gauge code (netCDF4) is imported only by runs with gauges
     from ..casefile.model import Case
     from ..check.estimate import CaseEstimate
     from ..gauges import GaugeSampler
-    from ..netcdf_out import GaugeRecorder
+    from ..netcdf.gauge_writer import GaugeRecorder
 
 GAUGE_SUFFIX = ".gauges.csv"
 
@@ -107,8 +107,8 @@ def gauge_recorder(
     (default: the ``wavemaker`` file of ``run_dir``, if any) is described in ``paddle_*``
     global attributes (`cf.paddle_attributes`).
     """
-    from ..cf import paddle_attributes
-    from ..netcdf_out import GaugeRecorder, metadata_from
+    from ..netcdf.cf import paddle_attributes
+    from ..netcdf.gauge_writer import GaugeRecorder, metadata_from
 
     if wavemaker is None and (run_dir / "wavemaker").is_file():
         wavemaker = read_wavemaker(run_dir / "wavemaker")
@@ -249,7 +249,7 @@ def solve_directory(
         The SPS model of ``i_viscos = 3`` (config ``i_sps``, `pysph_driver.options.SpsModel`):
         ``"static"`` (C_s = 0.12, SPHysics) or ``"dynamic"`` (Germano-Lilly).
     vtk
-        Also write the ParaView series (`pysph_driver.vtk_out`): IPART.vtp, PART_####.vtp,
+        Also write the ParaView series (`pysph_driver.paraview.series`): IPART.vtp, PART_####.vtp,
         EPART.vtp and particles.pvd, from the output thread.
     controls
         Output clocks, output choice, checkpoint clock and settled start (`RunControls`).

@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
-from pysph_driver import cf
+from pysph_driver.netcdf import cf
 
 G = 9.81
 T, H, SETUP, C, DEPTH = 2.0, 0.1, 0.005, 1.2, 0.3

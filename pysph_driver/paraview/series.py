@@ -37,9 +37,9 @@ from xml.sax.saxutils import quoteattr
 import numpy as np
 from numpy.typing import NDArray
 
-from .errors import LegacyFormatError, MissingDependencyError
-from .legacy._common import atomic_write_text
-from .particles import ParticleSet
+from ..errors import LegacyFormatError, MissingDependencyError
+from ..legacy._common import atomic_write_text
+from ..particles import ParticleSet
 
 __all__ = [
     "KIND_FIXED",

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from .errors import InputPathError
+from ..errors import InputPathError
 
 __all__ = ["open_gauges"]
 

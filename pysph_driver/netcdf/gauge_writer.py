@@ -1,6 +1,6 @@
 """CF NetCDF gauge files, written incrementally (one record per output frame).
 
-Two files per run (attributes from :mod:`pysph_driver.cf`):
+Two files per run (attributes from :mod:`pysph_driver.netcdf.cf`):
 
 * ``eta_path`` (``featureType = "timeSeries"``): ``eta(time, gauge)``;
 * ``profile_path`` (``featureType = "timeSeriesProfile"``): ``u, w, p, vorticity (time, gauge, z)``.
@@ -27,8 +27,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import cf
-from .gauges.sampler import PROFILE_FIELDS, GaugeSampler
-from .particles import ParticleSet
+from ..gauges.sampler import PROFILE_FIELDS, GaugeSampler
+from ..particles import ParticleSet
 
 __all__ = ["FORMAT", "GaugeRecorder", "metadata_from"]
 

@@ -16,7 +16,7 @@ epoch: `pysph_driver.open_gauges` opens a file with it as float seconds. The pad
 the run is described in global ``paddle_*`` attributes (`paddle_attributes`).
 
 Every variable's attributes sit next to its name below; the writers
-(:mod:`pysph_driver.netcdf_out`) copy them verbatim. Standard names were checked
+(:mod:`pysph_driver.netcdf.gauge_writer`) copy them verbatim. Standard names were checked
 against the CF standard-name table (v93, as packaged with the IOOS compliance
 checker); quantities without a fitting standard name (the across-flume
 vorticity component, the bed height above the flume datum) carry a
@@ -33,8 +33,8 @@ from typing import Any
 
 import numpy as np
 
-from . import __version__
-from .options import PaddleType
+from .. import __version__
+from ..options import PaddleType
 
 __all__ = [
     "CONVENTIONS",
