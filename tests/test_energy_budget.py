@@ -1,6 +1,6 @@
 """The energy budget diagnostic (`pysph_driver.solver.energy_budget`, fortran/sph_budget.f90).
 
-Cases: the periodic standing wave of `pysph_driver.standing_wave` at dx = 0.04 m (a coarse
+Cases: the periodic standing wave of `pysph_driver.experiments.standing_wave` at dx = 0.04 m (a coarse
 channel, 61 x 8 fluid particles, a few seconds per test), followed for 0.15 s from its start
 (the repulsive bed lifts the generated column and the wave moves: |dE| = 4-10 J/m).
 
@@ -28,7 +28,7 @@ from pysph_driver.solver.energy_budget import TERMS, interval, read_budget, rest
 from pysph_driver.errors import SphdriveError
 from pysph_driver.generator import generate_all
 from pysph_driver.solver.core import Solver, SolverConfig
-from pysph_driver.standing_wave import StandingWaveCase, _mode, dispersion
+from pysph_driver.experiments.standing_wave import StandingWaveCase, _mode, dispersion
 
 ON = {"i_budget": 1}
 

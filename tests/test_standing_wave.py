@@ -1,4 +1,4 @@
-"""Linear standing wave in a periodic channel (`pysph_driver.standing_wave`).
+"""Linear standing wave in a periodic channel (`pysph_driver.experiments.standing_wave`).
 
 The wave (L = 2.48 m, h = 0.34 m, kh = 0.86, a = 0.03 m, dx = 0.02 m) is followed for one
 and a half periods with the least dissipative SPHysics option set (Wendland kernel,
@@ -17,7 +17,7 @@ import pytest
 
 from pysph_driver.casefile import parse_case_text
 from pysph_driver.generator import generate_all
-from pysph_driver.standing_wave import StandingWaveCase, dispersion, run_standing_wave
+from pysph_driver.experiments.standing_wave import StandingWaveCase, dispersion, run_standing_wave
 
 
 @pytest.fixture(scope="module")

@@ -4,7 +4,7 @@ Every variant runs with the kernel's energy budget on (``SolverConfig(i_budget=1
 `pysph_driver.solver.energy_budget`): once per step the work of every term of the momentum and
 continuity equations, plus the jumps of the density filter, is added up, and each reading
 compares the sum with the change of E = kinetic + potential + elastic energy. Standing wave:
-`pysph_driver.standing_wave` (2.48 m X-periodic channel, 0.34 m deep, a = 0.03 m, dx = 0.02 m),
+`pysph_driver.experiments.standing_wave` (2.48 m X-periodic channel, 0.34 m deep, a = 0.03 m, dx = 0.02 m),
 the numerics of ``inputs/SF2005.txt`` with laminar viscosity only and the variants of issue 16's
 table, plus a deep channel (depth L/2, kd = pi: the bed moves at 9 % of the surface velocity)
 and the repulsive bed without wall viscosity (free slip: the repulsive force is normal to the
@@ -39,7 +39,7 @@ from pysph_driver.solver.energy_budget import ENERGIES, TERMS, BudgetReading, re
 from pysph_driver.generator import generate_all  # noqa: E402
 from pysph_driver.solver.core import Solver, SolverConfig, set_num_threads  # noqa: E402
 from pysph_driver.solver.motion import paddle_from_wavemaker  # noqa: E402
-from pysph_driver.standing_wave import StandingWaveCase, dispersion, run_standing_wave  # noqa: E402
+from pysph_driver.experiments.standing_wave import StandingWaveCase, dispersion, run_standing_wave  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]

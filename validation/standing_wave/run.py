@@ -2,7 +2,7 @@
 
 An X-periodic channel one wavelength (2.48 m) long, 0.34 m deep, the wave period
 1.51 s (kh = 0.86, the shorter period of validation/wavemaker), amplitude 0.03 m
-(`pysph_driver.standing_wave`). Each variant changes one thing from the SPHysics
+(`pysph_driver.experiments.standing_wave`). Each variant changes one thing from the SPHysics
 numerics of ``inputs/SF2005.txt`` (quadratic kernel, h = 0.92 sqrt(2) dx, predictor-
 corrector, Shepard every 30 steps, laminar + SPS, repulsive bed, XSPH eps = 0.5,
 c0 = 10 sqrt(g h)) and reports the temporal damping rate gamma, the loss per period and
@@ -32,7 +32,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from pysph_driver.solver.core import set_num_threads  # noqa: E402
-from pysph_driver.standing_wave import (  # noqa: E402
+from pysph_driver.experiments.standing_wave import (  # noqa: E402
     StandingWaveCase,
     StandingWaveResult,
     run_standing_wave,

@@ -29,11 +29,11 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from .casefile import parse_case_text
-from .constants import G
-from .generator import generate_all
-from .solver.core import Solver, SolverConfig
-from .options import BoundaryCondition
+from ..casefile import parse_case_text
+from ..constants import G
+from ..generator import generate_all
+from ..solver.core import Solver, SolverConfig
+from ..options import BoundaryCondition
 
 
 @dataclass(frozen=True)
