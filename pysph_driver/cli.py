@@ -73,8 +73,8 @@ def _resume_refusals(args: argparse.Namespace, what: str) -> None:
 def _check(args: argparse.Namespace) -> int:
     from .casefile import parse_case_file
     from .check.case import check_case_file
-    from .errors import printable
     from .check.support import unsupported_options
+    from .errors import printable
 
     refusals = unsupported_options(parse_case_file(args.case))
     if refusals:  # every one at once, on the one line of a user error
@@ -140,8 +140,8 @@ def _solve(args: argparse.Namespace) -> int:
 
 
 def _convert(args: argparse.Namespace) -> int:
-    from .run.convert import convert_run, convert_vtk
     from .errors import RunDirectoryError
+    from .run.convert import convert_run, convert_vtk
 
     if args.output is None and args.vtk is None:
         raise UsageError("convert needs --gauges FILE -o OUT.nc, or --vtk VTKDIR, or both")

@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pysph_driver.solver.core import SolverConfig
 from pysph_driver.particles import ParticleSet
+from pysph_driver.solver.core import SolverConfig
 from tests.tiers import TIER_NAMES, TIERS, TierError, module_key, tier_of, untiered_message
 
 REPO = Path(__file__).resolve().parents[1]

@@ -13,7 +13,6 @@ import xarray as xr
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from pysph_driver.netcdf import cf
 from pysph_driver.analysis import (
     SUMMARY_COLUMNS,
     AnalysisConfig,
@@ -38,6 +37,7 @@ from pysph_driver.analysis import (
     write_analysis,
     zero_upcrossing,
 )
+from pysph_driver.netcdf import cf
 from tests.helpers.records import (
     DEPTH,
     NEAR_BED,

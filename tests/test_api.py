@@ -9,8 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pysph_driver.solver import core as library
 from pysph_driver.errors import SolverError
+from pysph_driver.solver import core as library
 from pysph_driver.solver.core import STATE_ARRAYS, Solver
 
 from .conftest import REPO, fluid_particles, solver_config

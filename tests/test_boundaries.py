@@ -8,8 +8,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pysph_driver.solver.core import Solver
 from pysph_driver.particles import ParticleSet
+from pysph_driver.solver.core import Solver
 from tests.helpers.tanks import tank, tank_config
 
 from .conftest import solver_config

@@ -8,7 +8,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pysph_driver.run.case_dir import generate_case_directory, write_case_directory
 from pysph_driver.casefile import parse_case_file, parse_case_text
 from pysph_driver.check.describe import describe_case
 from pysph_driver.errors import CaseFileError, RunDirectoryError
@@ -20,6 +19,7 @@ from pysph_driver.legacy import (
     read_restart,
     read_wavemaker,
 )
+from pysph_driver.run.case_dir import generate_case_directory, write_case_directory
 from pysph_driver.run.rundir import MANIFEST
 
 from .conftest import LEGACY

@@ -17,10 +17,10 @@ import pytest
 import xarray as xr
 
 import pysph_driver.run.loop as solve_module
-from pysph_driver.run.checkpoint import CHECKPOINT
 from pysph_driver.cli import main
-from pysph_driver.run.controls import CheckpointClock, RunControls
 from pysph_driver.errors import InputPathError
+from pysph_driver.run.checkpoint import CHECKPOINT
+from pysph_driver.run.controls import CheckpointClock, RunControls
 from pysph_driver.run.rundir import read_manifest
 from pysph_driver.run.runner import resume_run, run_case
 

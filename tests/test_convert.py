@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from pysph_driver.run.convert import convert_run, profile_path_for
 from pysph_driver.errors import LegacyFormatError, SphdriveWarning
 from pysph_driver.gauges import Gauge, write_gauges
 from pysph_driver.legacy import INDAT_FIELDS, read_run_directory
+from pysph_driver.run.convert import convert_run, profile_path_for
 from tests.helpers.netcdf import assert_cf_compliant
 
 from .conftest import LEGACY

@@ -11,11 +11,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pysph_driver.run.detail import DetailClock
-from pysph_driver.legacy import read_dt, read_indat, read_particle_file
-from pysph_driver.solver.core import Solver, SolverConfig
-from pysph_driver.run.runner import solve_directory
 from pysph_driver.check.support import check_indat_supported
+from pysph_driver.legacy import read_dt, read_indat, read_particle_file
+from pysph_driver.run.detail import DetailClock
+from pysph_driver.run.runner import solve_directory
+from pysph_driver.solver.core import Solver, SolverConfig
 from tests.conftest import LEGACY
 
 CASE1 = LEGACY / "case1_dambreak"

@@ -24,11 +24,11 @@ import numpy as np
 import pytest
 
 from pysph_driver.casefile import parse_case_text
-from pysph_driver.solver.energy_budget import TERMS, interval, read_budget, restart_budget
 from pysph_driver.errors import SphdriveError
+from pysph_driver.experiments.standing_wave import StandingWaveCase, _mode, dispersion
 from pysph_driver.generator import generate_all
 from pysph_driver.solver.core import Solver, SolverConfig
-from pysph_driver.experiments.standing_wave import StandingWaveCase, _mode, dispersion
+from pysph_driver.solver.energy_budget import TERMS, interval, read_budget, restart_budget
 
 ON = {"i_budget": 1}
 

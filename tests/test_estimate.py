@@ -1,4 +1,4 @@
-"""Tests of the particle-count and memory estimate (pysph_driver.check.estimate) and of `check` (no generation)."""
+"""Tests of the particle-count and memory estimate (pysph_driver.check.estimate) and of `sphdrive check`."""
 
 from __future__ import annotations
 
@@ -9,10 +9,9 @@ from pathlib import Path
 
 import pytest
 
-from pysph_driver.check import estimate as est_mod
 from pysph_driver.casefile import Case, Obstacle, parse_case_file, parse_case_text
+from pysph_driver.check import estimate as est_mod
 from pysph_driver.check.case import check_case_file
-from pysph_driver.errors import CaseTooLargeError
 from pysph_driver.check.estimate import (
     DEFAULT_MAX_MEMORY_BYTES,
     SOLVE_BYTES_PER_PARTICLE,
@@ -20,6 +19,7 @@ from pysph_driver.check.estimate import (
     check_size,
     estimate_case,
 )
+from pysph_driver.errors import CaseTooLargeError
 from pysph_driver.generator import counting, generate_all
 
 from .conftest import LEGACY, REPO

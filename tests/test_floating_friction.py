@@ -19,9 +19,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pysph_driver.solver import core as library
 from pysph_driver.legacy.bodies_out import read_body_history
 from pysph_driver.run.runner import run_case
+from pysph_driver.solver import core as library
 from tests.helpers.tanks import tank_case
 
 G, U0 = 9.81, 0.3

@@ -24,10 +24,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pysph_driver.solver import core as library
 from pysph_driver.legacy import read_particle_file
 from pysph_driver.legacy.bodies_out import read_body_history
 from pysph_driver.run.runner import run_case
+from pysph_driver.solver import core as library
 from tests.helpers.tanks import tank_case
 
 SWL, DZ, B, H, S = 0.31, 0.02, 0.2, 0.1, 0.5

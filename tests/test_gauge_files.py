@@ -17,13 +17,13 @@ import pytest
 import xarray as xr
 
 import pysph_driver
-from pysph_driver.netcdf import cf
 from pysph_driver.analysis import analyze_files
-from pysph_driver.run.convert import convert_run
 from pysph_driver.gauges import read_gauges, still_water_sampler
 from pysph_driver.legacy import read_run_directory, read_wavemaker
 from pysph_driver.legacy.particles_io import read_particle_file
 from pysph_driver.legacy.text_outputs import read_dt
+from pysph_driver.netcdf import cf
+from pysph_driver.run.convert import convert_run
 from pysph_driver.run.runner import resume_run, run_case, solve_directory
 
 REPO = Path(__file__).resolve().parents[1]

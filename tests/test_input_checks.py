@@ -11,8 +11,8 @@ import pytest
 
 from pysph_driver.casefile import parse_case_file, parse_case_text
 from pysph_driver.check.case import case_warnings, cfl_time_step, check_case_file
-from pysph_driver.errors import CaseFileError, LegacyFormatError
 from pysph_driver.check.estimate import estimate_case
+from pysph_driver.errors import CaseFileError, LegacyFormatError
 from pysph_driver.gauges import read_gauges
 from pysph_driver.legacy.indat import read_indat
 from pysph_driver.legacy.particles_io import check_particle_rows, count_rows, read_particle_file

@@ -15,8 +15,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pysph_driver.solver.core import Solver
 from pysph_driver.particles import ParticleSet
+from pysph_driver.solver.core import Solver
 
 from .conftest import fluid_particles, solver_config
 

@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 
 from pysph_driver.errors import SolverError
+from pysph_driver.particles import ParticleSet
 from pysph_driver.solver.core import Solver
 from pysph_driver.solver.motion import FLAP, PISTON, TABLE, GateMotion, PaddleMotion
-from pysph_driver.particles import ParticleSet
 
 from .conftest import solver_config
 

@@ -13,8 +13,8 @@ import pytest
 import xarray as xr
 
 from pysph_driver import __version__
-from pysph_driver.netcdf import cf
 from pysph_driver.gauges import GaugeSampler
+from pysph_driver.netcdf import cf
 from pysph_driver.netcdf.gauge_writer import GaugeRecorder
 from tests.helpers.flume import GAUGES, params
 from tests.helpers.netcdf import DEPTH, assert_cf_compliant, frames

@@ -19,7 +19,6 @@ from pathlib import Path
 import pytest
 
 import pysph_driver
-from pysph_driver.solver import core as library
 from pysph_driver.constants import G
 from pysph_driver.errors import FORTRAN_ERRORS, CapacityError, NumericalInstability, SolverError
 from pysph_driver.options import (
@@ -38,6 +37,7 @@ from pysph_driver.options import (
     Viscosity,
     label,
 )
+from pysph_driver.solver import core as library
 
 FORTRAN = Path(__file__).resolve().parents[1] / "fortran"
 

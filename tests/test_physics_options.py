@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from pysph_driver.errors import SolverError
-from pysph_driver.solver.core import Solver, kernel_values
 from pysph_driver.particles import ParticleSet
+from pysph_driver.solver.core import Solver, kernel_values
 from tests.helpers.tanks import tank, tank_config
 
 from .conftest import fluid_particles, solver_config

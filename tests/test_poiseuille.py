@@ -14,9 +14,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from pysph_driver.particles import ParticleSet
 from pysph_driver.solver.core import Solver
 from pysph_driver.solver.motion import GateMotion
-from pysph_driver.particles import ParticleSet
 
 from .conftest import solver_config
 

@@ -17,8 +17,8 @@ import pytest
 
 from pysph_driver.errors import NumericalInstability
 from pysph_driver.legacy.normals import Normals
-from pysph_driver.solver.core import Solver
 from pysph_driver.particles import ParticleSet
+from pysph_driver.solver.core import Solver
 
 from .conftest import solver_config
 

@@ -11,9 +11,9 @@ import dataclasses
 import numpy as np
 import pytest
 
-from pysph_driver.solver import core as library
 from pysph_driver.casefile import parse_case_text
 from pysph_driver.generator import generate_all
+from pysph_driver.solver import core as library
 from pysph_driver.solver.core import Solver, SolverConfig, _call, _data
 from tests.helpers.dambreak import A, best_shift
 

@@ -16,8 +16,8 @@ import numpy as np
 import pytest
 
 from pysph_driver.casefile import parse_case_text
-from pysph_driver.generator import generate_all
 from pysph_driver.experiments.standing_wave import StandingWaveCase, dispersion, run_standing_wave
+from pysph_driver.generator import generate_all
 
 
 @pytest.fixture(scope="module")

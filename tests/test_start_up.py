@@ -18,14 +18,14 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from pysph_driver.netcdf import cf
 from pysph_driver.analysis import analyze
-from pysph_driver.run.case_dir import generate_case_directory
-from pysph_driver.run.controls import RunControls
-from pysph_driver.run.convert import convert_run
 from pysph_driver.errors import InputPathError, SphdriveWarning
 from pysph_driver.gauges import Gauge, filled_water_level, still_water_sampler
 from pysph_driver.legacy.indat import read_indat
+from pysph_driver.netcdf import cf
+from pysph_driver.run.case_dir import generate_case_directory
+from pysph_driver.run.controls import RunControls
+from pysph_driver.run.convert import convert_run
 from pysph_driver.run.runner import _setup_for_directory, read_ipart, resume_run, run_case
 from pysph_driver.run.settle import settle
 

@@ -18,16 +18,16 @@ import numpy as np
 import pytest
 
 from pysph_driver.cli import main
-from pysph_driver.run.convert import convert_vtk
 from pysph_driver.errors import MissingDependencyError, RunDirectoryError
 from pysph_driver.legacy import read_run_directory
 from pysph_driver.legacy.fortran_format import format_e
 from pysph_driver.legacy.particles_io import format_particle_table, read_particle_file
 from pysph_driver.legacy.text_outputs import read_dt
+from pysph_driver.paraview.series import PVD_NAME, particle_kinds, read_pvd, read_vtp, write_pvd
 from pysph_driver.particles import ParticleSet
+from pysph_driver.run.convert import convert_vtk
 from pysph_driver.run.rundir import read_manifest
 from pysph_driver.run.runner import resume_run, run_case
-from pysph_driver.paraview.series import PVD_NAME, particle_kinds, read_pvd, read_vtp, write_pvd
 
 REPO = Path(__file__).resolve().parents[1]
 CASE3 = REPO / "tests" / "data" / "legacy_sphysics" / "case3_flap_beach"

@@ -10,12 +10,12 @@ import numpy as np
 import pytest
 
 from pysph_driver.casefile import parse_case_file
+from pysph_driver.check.support import check_case_supported, check_directory_supported
 from pysph_driver.errors import LegacyFormatError
 from pysph_driver.legacy import read_dt, read_indat, read_normals, read_particle_file
+from pysph_driver.run.runner import solve_directory
 from pysph_driver.solver.core import Solver, SolverConfig
 from pysph_driver.solver.motion import WedgeMotion, read_wedge_table, wedge_from_directory
-from pysph_driver.run.runner import solve_directory
-from pysph_driver.check.support import check_case_supported, check_directory_supported
 from tests.conftest import LEGACY
 
 CASE4 = LEGACY / "case4_wedge"

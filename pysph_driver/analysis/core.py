@@ -13,8 +13,8 @@ import xarray as xr
 from numpy.typing import NDArray
 
 from .. import __version__
-from ..netcdf import cf
 from ..errors import InputPathError, SphdriveWarning
+from ..netcdf import cf
 from .attributes import VARIABLES
 from .profiles import (
     depth_averaged_velocity,

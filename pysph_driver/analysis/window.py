@@ -16,9 +16,9 @@ import pandas as pd
 import xarray as xr
 from numpy.typing import ArrayLike, NDArray
 
-from ..netcdf import cf
 from ..constants import G
 from ..errors import SphdriveError
+from ..netcdf import cf
 
 __all__ = ["AnalysisConfig", "AnalysisError", "Window", "resolve_window", "start_up", "time_seconds"]
 

@@ -11,7 +11,12 @@ from __future__ import annotations
 from .case import CheckResult, case_warnings, cfl_time_step, check_case_file
 from .describe import describe_case
 from .estimate import CaseEstimate, check_size, estimate_case
-from .support import check_case_supported, check_directory_supported, check_indat_supported, unsupported_options
+from .support import (
+    check_case_supported,
+    check_directory_supported,
+    check_indat_supported,
+    unsupported_options,
+)
 
 __all__ = [
     "CaseEstimate",

@@ -15,11 +15,11 @@ from dataclasses import dataclass, field
 from ..casefile import parse_case_file, validate_case
 from ..casefile.model import BeachGeometry, BoxGeometry, Case, Fill
 from ..constants import G
-from .describe import describe_case
-from .estimate import DEFAULT_MAX_MEMORY_BYTES, DEFAULT_MAX_PARTICLES, CaseEstimate, check_size
 from ..generator import check_generator_supported
 from ..generator.lattice import nint
 from ..options import EquationOfState, PaddleType
+from .describe import describe_case
+from .estimate import DEFAULT_MAX_MEMORY_BYTES, DEFAULT_MAX_PARTICLES, CaseEstimate, check_size
 
 __all__ = ["CheckResult", "case_warnings", "cfl_time_step", "check_case_file"]
 

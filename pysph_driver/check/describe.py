@@ -9,7 +9,6 @@ from ..casefile.model import BeachGeometry, BoxGeometry, Case, Obstacle
 from ..casefile.validate import validate_case
 from ..constants import G
 from ..errors import printable
-from .estimate import CaseEstimate, format_bytes
 from ..generator import Generated
 from ..options import (
     BodyShape,
@@ -26,6 +25,7 @@ from ..options import (
     Viscosity,
     label,
 )
+from .estimate import CaseEstimate, format_bytes
 
 __all__ = ["describe_case"]
 

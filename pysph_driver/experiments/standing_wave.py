@@ -32,8 +32,8 @@ from numpy.typing import NDArray
 from ..casefile import parse_case_text
 from ..constants import G
 from ..generator import generate_all
-from ..solver.core import Solver, SolverConfig
 from ..options import BoundaryCondition
+from ..solver.core import Solver, SolverConfig
 
 
 @dataclass(frozen=True)

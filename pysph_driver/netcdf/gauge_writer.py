@@ -26,9 +26,9 @@ import netCDF4
 import numpy as np
 from numpy.typing import NDArray
 
-from . import cf
 from ..gauges.sampler import PROFILE_FIELDS, GaugeSampler
 from ..particles import ParticleSet
+from . import cf
 
 __all__ = ["FORMAT", "GaugeRecorder", "metadata_from"]
 

@@ -7,9 +7,9 @@ import re
 from pathlib import Path
 from typing import Any
 
-from ..netcdf import cf
 from ..gauges import GaugeSampler, read_gauges, still_water_sampler
 from ..legacy import RunDirectory, read_run_directory, read_wavemaker
+from ..netcdf import cf
 from ..netcdf.gauge_writer import GaugeRecorder
 from ..particles import ParticleSet
 
@@ -171,8 +171,8 @@ def convert_vtk(
     """
     from ..errors import LegacyFormatError, RunDirectoryError
     from ..legacy.text_outputs import read_vort
-    from .rundir import Manifest, prepare_output_dir, require_input_dir
     from ..paraview.series import PVD_NAME, VtkSeries, require_vtk
+    from .rundir import Manifest, prepare_output_dir, require_input_dir
 
     require_vtk()
     source = require_input_dir(Path(run_dir), ("INDAT", "DT"))

@@ -50,9 +50,6 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .. import __version__
-from .checkpoint import CHECKPOINT, Checkpoint, LoopState, write_checkpoint
-from .controls import CheckpointClock, RunControls
-from .detail import DetailClock
 from ..errors import Interrupted, RunDirectoryError
 from ..legacy._common import atomic_write_text
 from ..legacy.bodies_out import format_history_rows, write_body_history, write_floating_bodies_restart
@@ -60,16 +57,19 @@ from ..legacy.indat import Indat
 from ..legacy.normals import Normals
 from ..legacy.particles_io import write_particle_file
 from ..legacy.text_outputs import DtLog, EnergyLog, Restart, write_dt, write_energy, write_restart, write_vort
-from .legacy_restart import LegacyRestart
+from ..parallel import make_solver
+from ..paraview.series import VtkSeries
+from ..particles import ParticleSet
 from ..solver.core import SolverConfig, get_num_threads, set_num_threads
 from ..solver.motion import GateMotion, PaddleMotion, WedgeMotion
-from ..parallel import make_solver
-from ..particles import ParticleSet
+from .checkpoint import CHECKPOINT, Checkpoint, LoopState, write_checkpoint
+from .controls import CheckpointClock, RunControls
+from .detail import DetailClock
+from .legacy_restart import LegacyRestart
 from .progress import Progress
-from .threads import KernelThread, OutputWriter, StopSignals
 from .rundir import Manifest
 from .runlog import RunLog
-from ..paraview.series import VtkSeries
+from .threads import KernelThread, OutputWriter, StopSignals
 
 if TYPE_CHECKING:  # netCDF4 is imported only by runs with gauges
     from ..netcdf.gauge_writer import GaugeRecorder

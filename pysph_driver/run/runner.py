@@ -9,22 +9,22 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..check.case import case_warnings
-from .controls import RunControls
 from ..errors import InputPathError, SphdriveWarning, UnsupportedOptionError
 from ..legacy.indat import Indat, read_indat
 from ..legacy.normals import read_normals
 from ..legacy.objects import Wavemaker, read_gate, read_wavemaker
 from ..legacy.particles_io import read_particle_file
 from ..legacy.text_outputs import Restart, write_restart
-from .legacy_restart import legacy_restart, restart_particles
-from ..solver.motion import gate_from_record, paddle_from_wavemaker, paddle_mean_x, wedge_from_directory
 from ..options import BoundaryCondition, PaddleType, StartMode, sps_code
+from ..paraview.series import require_vtk
 from ..particles import ParticleSet
+from ..shifting import SHIFTING_FIELDS, shifting_overrides
+from ..solver.motion import gate_from_record, paddle_from_wavemaker, paddle_mean_x, wedge_from_directory
+from .controls import RunControls
+from .legacy_restart import legacy_restart, restart_particles
+from .loop import RunSetup, RunSummary, solve
 from .rundir import Manifest, prepare_output_dir, remove_outputs, require_input_dir
 from .runlog import RUN_LOG, RunLog, held_warnings
-from ..shifting import SHIFTING_FIELDS, shifting_overrides
-from .loop import RunSetup, RunSummary, solve
-from ..paraview.series import require_vtk
 
 if TYPE_CHECKING:  # the gauge code (netCDF4) is imported only by runs with gauges
     from ..casefile.model import Case
@@ -392,10 +392,10 @@ def run_case(
     SphdriveWarning
         For settings that run but look inconsistent (`pysph_driver.check.case.case_warnings`).
     """
-    from .case_dir import write_case_directory
     from ..casefile import parse_case_file
-    from ..generator import generate_all
     from ..check.support import check_case_supported
+    from ..generator import generate_all
+    from .case_dir import write_case_directory
 
     if vtk:
         require_vtk()
@@ -489,9 +489,9 @@ def resume_run(
     RunDirectoryError
         Its inputs changed since the checkpoint, or the run already reached ``tmax``.
     """
-    from .checkpoint import CHECKPOINT, read_checkpoint
-    from ..errors import RunDirectoryError
     from ..check.support import check_directory_supported
+    from ..errors import RunDirectoryError
+    from .checkpoint import CHECKPOINT, read_checkpoint
 
     run_dir = require_input_dir(run_dir, ("INDAT", "IPART"))
     cp = read_checkpoint(run_dir / CHECKPOINT)

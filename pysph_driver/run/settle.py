@@ -23,11 +23,11 @@ from __future__ import annotations
 
 from ..errors import InputPathError, Interrupted
 from ..legacy.indat import Indat
-from ..solver.core import Solver, SolverConfig, get_num_threads
 from ..particles import ParticleSet
+from ..solver.core import Solver, SolverConfig, get_num_threads
+from .loop import RunSetup
 from .progress import Progress
 from .threads import KernelThread, StopSignals
-from .loop import RunSetup
 
 __all__ = ["settle"]
 

@@ -18,6 +18,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..constants import G
 from ..errors import SolverError
+from ..options import PaddleType, Riemann
+from ..particles import COLUMNS, ParticleSet
 from .native import (  # noqa: F401 - re-exported: library is the public face of the kernel
     _CONFIG_INT,
     _CONFIG_REAL,
@@ -36,8 +38,6 @@ from .native import (  # noqa: F401 - re-exported: library is the public face of
     kernel_values,
     set_num_threads,
 )
-from ..options import PaddleType, Riemann
-from ..particles import COLUMNS, ParticleSet
 
 # Spelt once here: inside Solver, ``np`` is the particle count.
 _F64 = NDArray[np.float64]

@@ -24,8 +24,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from .native import _call, _data, _names
 from .core import Solver
+from .native import _call, _data, _names
 
 #: The terms, in the kernel's order (``sph_budget::budget_term_names``).
 TERMS: tuple[str, ...] = tuple(_names(5))

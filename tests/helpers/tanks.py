@@ -12,8 +12,8 @@ from pathlib import Path
 import numpy as np
 
 from pysph_driver.legacy.normals import Normals
-from pysph_driver.solver.core import SolverConfig
 from pysph_driver.particles import ParticleSet
+from pysph_driver.solver.core import SolverConfig
 from tests.conftest import LEGACY, solver_config
 
 RHO0, G = 1000.0, 9.81

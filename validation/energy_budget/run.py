@@ -35,11 +35,11 @@ import numpy as np  # noqa: E402
 
 from pysph_driver.casefile import parse_case_text  # noqa: E402
 from pysph_driver.constants import G  # noqa: E402
-from pysph_driver.solver.energy_budget import ENERGIES, TERMS, BudgetReading, read_budget  # noqa: E402
+from pysph_driver.experiments.standing_wave import StandingWaveCase, dispersion, run_standing_wave  # noqa: E402
 from pysph_driver.generator import generate_all  # noqa: E402
 from pysph_driver.solver.core import Solver, SolverConfig, set_num_threads  # noqa: E402
+from pysph_driver.solver.energy_budget import ENERGIES, TERMS, BudgetReading, read_budget  # noqa: E402
 from pysph_driver.solver.motion import paddle_from_wavemaker  # noqa: E402
-from pysph_driver.experiments.standing_wave import StandingWaveCase, dispersion, run_standing_wave  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]

@@ -515,9 +515,9 @@ def case_is_small(path: Path) -> bool:
 
 def build_fixtures(root: Path) -> dict:
     """Copies of the reference runs with gauge files inside their domains, and a one-frame SF2005 run."""
-    from pysph_driver.run.case_dir import generate_case_directory
     from pysph_driver.legacy import read_indat
     from pysph_driver.legacy.text_outputs import DtLog, write_dt
+    from pysph_driver.run.case_dir import generate_case_directory
     from pysph_driver.solver.motion import paddle_mean_x
 
     root.mkdir(parents=True, exist_ok=True)

@@ -59,8 +59,8 @@ from pysph_driver.errors import SphdriveError  # noqa: E402
 from pysph_driver.generator import generate_all  # noqa: E402
 from pysph_driver.legacy import read_indat  # noqa: E402
 from pysph_driver.legacy.particles_io import read_particle_file  # noqa: E402
-from pysph_driver.solver.core import Solver, SolverConfig, get_num_threads, set_num_threads  # noqa: E402
 from pysph_driver.run.runner import run_case  # noqa: E402
+from pysph_driver.solver.core import Solver, SolverConfig, get_num_threads, set_num_threads  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]

@@ -31,10 +31,10 @@ import xarray as xr  # noqa: E402
 
 from pysph_driver.analysis import analyze, analyze_files, write_analysis  # noqa: E402
 from pysph_driver.constants import G  # noqa: E402
-from pysph_driver.run.convert import convert_run  # noqa: E402
 from pysph_driver.legacy import read_indat  # noqa: E402
 from pysph_driver.plots import plot_all  # noqa: E402
 from pysph_driver.plots.gauges import plot_gauge_timeseries, plot_height_setup  # noqa: E402
+from pysph_driver.run.convert import convert_run  # noqa: E402
 from pysph_driver.run.runner import run_case  # noqa: E402
 
 HERE = Path(__file__).resolve().parent

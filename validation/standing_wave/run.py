@@ -31,12 +31,12 @@ import matplotlib  # noqa: E402
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from pysph_driver.solver.core import set_num_threads  # noqa: E402
 from pysph_driver.experiments.standing_wave import (  # noqa: E402
     StandingWaveCase,
     StandingWaveResult,
     run_standing_wave,
 )
+from pysph_driver.solver.core import set_num_threads  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 WENDLAND = dict(kernel=5, h_coefficient=1.3)
