@@ -130,4 +130,4 @@ def test_version_is_exposed() -> None:
     import pysph_driver
 
     assert re.fullmatch(r"\d+\.\d+\.\d+", pysph_driver.__version__)
-    assert Path(library.__file__).name == "library.py"
+    assert Path(library.__file__).name == "core.py"

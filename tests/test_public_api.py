@@ -1,0 +1,120 @@
+"""The package's face: every ``__all__`` name exists, the lazy faces load nothing heavy, the layers hold.
+
+The layout (CONTRIBUTING, "Layout and layering"): one subpackage per pipeline stage, the shared
+modules and the command line at the top. These tests fail when a public name goes missing, when
+a stage imports a later one, or when a loose module appears at the top.
+"""
+
+from __future__ import annotations
+
+import ast
+import importlib
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import pysph_driver
+
+PACKAGE = Path(pysph_driver.__file__).resolve().parent
+
+# The stages in import order: a module may import its own stage, the earlier ones and SHARED.
+STAGES = (
+    "legacy",
+    "casefile",
+    "generator",
+    "solver",
+    "check",
+    "gauges",
+    "netcdf",
+    "paraview",
+    "run",
+    "analysis",
+    "plots",
+    "experiments",
+)
+SHARED = ("_lazy", "constants", "errors", "options", "particles")
+TOP = ("__init__", "cli", "cli_parser", *SHARED)
+# Lazy imports that cross a layer on purpose, each with its reason.
+EXCEPTIONS = {
+    # the wedge's motion table is looked for beside the case file at generation; its file
+    # name is the solver's (solver.motion reads it)
+    ("generator", "solver"),
+}
+SUBPACKAGES = sorted(p.name for p in PACKAGE.iterdir() if (p / "__init__.py").is_file())
+
+
+def test_top_level_holds_only_the_shared_modules_and_the_cli() -> None:
+    loose = sorted(p.stem for p in PACKAGE.glob("*.py") if p.stem not in TOP)
+    assert not loose, f"loose modules at the top of pysph_driver (move them into a stage): {loose}"
+    assert sorted(SUBPACKAGES) == sorted(STAGES), "a subpackage is missing from STAGES (or gone)"
+
+
+@pytest.mark.parametrize("name", ["pysph_driver", *(f"pysph_driver.{p}" for p in SUBPACKAGES)])
+def test_every_public_name_imports(name: str) -> None:
+    module = importlib.import_module(name)
+    public = module.__all__
+    assert len(public) == len(set(public)), f"{name}.__all__ repeats a name"
+    missing = [n for n in public if not hasattr(module, n)]
+    assert not missing, f"{name}.__all__ names that do not exist: {missing}"
+    assert set(public) <= set(dir(module))
+    with pytest.raises(AttributeError, match="no attribute"):
+        _ = module.no_such_name  # type: ignore[attr-defined]
+
+
+@pytest.mark.parametrize("name", [f"pysph_driver.{p}" for p in SUBPACKAGES])
+def test_public_names_are_no_submodule_names(name: str) -> None:
+    """A name equal to a submodule's would be replaced by the submodule once that is imported."""
+    module = importlib.import_module(name)
+    submodules = {p.stem for p in Path(module.__file__).parent.glob("*.py")}  # type: ignore[arg-type]
+    assert not set(module.__all__) & submodules
+
+
+def test_importing_the_faces_loads_neither_the_kernel_nor_xarray() -> None:
+    faces = ", ".join(f"pysph_driver.{p}" for p in ("solver", "run", "netcdf", "experiments", "gauges"))
+    code = (
+        f"import sys, pysph_driver, {faces}\n"
+        "heavy = [m for m in ('pysph_driver._sph', 'pysph_driver._sphwrap', 'xarray') if m in sys.modules]\n"
+        "print(heavy)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]", out.stdout + out.stderr
+
+
+def _imported_stages(path: Path) -> set[str]:
+    """The pysph_driver top-level names a module imports (relative or absolute, lazy included)."""
+    rel = path.relative_to(PACKAGE).with_suffix("").parts
+    package = ["pysph_driver", *rel[:-1]]  # the package a relative import starts from
+    found: set[str] = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        targets: list[list[str]] = []
+        if isinstance(node, ast.ImportFrom):
+            base = package[: len(package) - node.level + 1] if node.level else []
+            mod = base + (node.module.split(".") if node.module else [])
+            if mod == ["pysph_driver"]:
+                targets = [[*mod, alias.name] for alias in node.names]
+            else:
+                targets = [mod]
+        elif isinstance(node, ast.Import):
+            targets = [alias.name.split(".") for alias in node.names]
+        found |= {t[1] for t in targets if len(t) > 1 and t[0] == "pysph_driver"}
+    return found
+
+
+@pytest.mark.parametrize("stage", STAGES)
+def test_a_stage_imports_only_earlier_stages(stage: str) -> None:
+    rank = STAGES.index(stage)
+    later = set(STAGES[rank + 1 :]) | {"cli", "cli_parser"}
+    bad = {}
+    for path in sorted((PACKAGE / stage).rglob("*.py")):
+        hits = sorted(s for s in _imported_stages(path) & later if (stage, s) not in EXCEPTIONS)
+        if hits:
+            bad[str(path.relative_to(PACKAGE))] = hits
+    assert not bad, f"{stage} imports later stages: {bad}"
+
+
+def test_shared_modules_import_no_stage() -> None:
+    for name in SHARED:
+        hits = _imported_stages(PACKAGE / f"{name}.py") - set(SHARED) - {"__version__"}
+        assert not hits, f"pysph_driver/{name}.py imports {sorted(hits)}"
