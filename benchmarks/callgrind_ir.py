@@ -32,19 +32,17 @@ REPO = Path(__file__).resolve().parents[1]
 CASES = ("sf2005", "5k", "20k", "200k", "1M")
 
 
-def build_solver(case: str, workdir: Path, shifting: bool = False, i_sps: int = 0) -> object:
-    """The solver of a benchmark case at its initial state (SF2005 as `run_case` sets it up in `workdir`)."""
+def build_solver(case: str, shifting: bool = False, i_sps: int = 0) -> object:
+    """The solver of a benchmark case at its initial state (SF2005 as `run_case` sets it up)."""
     from pysph_driver.casefile import parse_case_file, parse_case_text
     from pysph_driver.generator import generate, generate_all
     from pysph_driver.solver.core import Solver, SolverConfig
 
     if case == "sf2005":
-        from pysph_driver.run.case_dir import write_case_directory
-        from pysph_driver.run.runner import _setup_for_directory
+        from pysph_driver.run.setup import RunSetup
 
         gen = generate_all(parse_case_file(REPO / "inputs" / "SF2005.txt"))
-        write_case_directory(gen, workdir)
-        setup = _setup_for_directory(workdir, gen.indat, zmax=gen.indat.vlz)
+        setup = RunSetup.from_generated(gen)
         config = SolverConfig.from_indat(
             gen.indat, **setup.config_overrides, i_shifting=int(shifting), i_sps=i_sps
         )
@@ -66,10 +64,9 @@ def build_solver(case: str, workdir: Path, shifting: bool = False, i_sps: int = 
 
 def worker(case: str, steps: int, shifting: bool = False, i_sps: int = 0) -> None:
     """Step the case (run under valgrind by `main`) and print its particle count."""
-    with tempfile.TemporaryDirectory() as tmp:
-        solver = build_solver(case, Path(tmp), shifting, i_sps)
-        solver.step(steps)  # type: ignore[attr-defined]
-        print(f"np={solver.np}")  # type: ignore[attr-defined]
+    solver = build_solver(case, shifting, i_sps)
+    solver.step(steps)  # type: ignore[attr-defined]
+    print(f"np={solver.np}")  # type: ignore[attr-defined]
 
 
 def main() -> int:

@@ -26,8 +26,9 @@ from pysph_driver.netcdf import cf
 from pysph_driver.run.case_dir import generate_case_directory
 from pysph_driver.run.controls import RunControls
 from pysph_driver.run.convert import convert_run
-from pysph_driver.run.runner import _setup_for_directory, read_ipart, resume_run, run_case
+from pysph_driver.run.runner import resume_run, run_case
 from pysph_driver.run.settle import settle
+from pysph_driver.run.setup import RunSetup, read_ipart
 
 from .conftest import LEGACY, REPO
 
@@ -86,7 +87,7 @@ def test_settling_holds_the_paddle_and_moves_the_fluid(tmp_path: Path) -> None:
     case = still_flume(tmp_path, tmax=0.02, out=0.01)
     generated = generate_case_directory(case, tmp_path / "gen").particles
     indat = read_indat(tmp_path / "gen" / "INDAT")
-    setup = _setup_for_directory(tmp_path / "gen", indat, zmax=indat.vlz)
+    setup = RunSetup.from_directory(tmp_path / "gen", indat)
     assert setup.paddle is not None
     setup.controls = RunControls(settle_time=0.02)
     settled, steps = settle(indat, generated, setup, progress=False)

@@ -98,6 +98,7 @@ TIERS: dict[str, str] = {
     "test_repulsive_wall": "physics",
     "test_start_up": "physics",
     "test_vtk": "io",
+    "test_run_setup": "io",
     "test_resume": "io",
     "test_signals": "io",
     # regression

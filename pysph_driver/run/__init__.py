@@ -3,7 +3,9 @@
 :mod:`.runner` is the entry (`run_case`: case file -> generated case directory -> in-process
 solve; `solve_directory` for an existing legacy case directory; `resume_run` from a
 checkpoint), :mod:`.case_dir` writes the legacy case directory (``sphdrive generate``),
-:mod:`.loop` is the output loop (`solve`: the kernel advances, Python writes the files), with
+:mod:`.setup` builds the run's set-up (`RunSetup`: in memory from a generated case, or read from
+a legacy case directory), :mod:`.loop` is the output loop (`solve`: the kernel advances, Python
+writes the files; :mod:`.summary`: ``run.json``), with
 its clocks (:mod:`.controls`, :mod:`.detail`), the checkpoint (:mod:`.checkpoint`), the settled
 start (:mod:`.settle`), SPHysics' own restarts (:mod:`.legacy_restart`), the threads
 (:mod:`.threads`), the progress lines and ``run.log`` (:mod:`.progress`, :mod:`.runlog`) and
@@ -22,15 +24,17 @@ if TYPE_CHECKING:
     from .case_dir import generate_case_directory, write_case_directory
     from .controls import RunControls
     from .convert import convert_run, convert_vtk
-    from .loop import RunSetup, RunSummary, solve
+    from .loop import solve
     from .rundir import Manifest, prepare_output_dir
     from .runner import resume_run, run_case, solve_directory
+    from .setup import RunSetup
+    from .summary import RunSummary
 
 _PUBLIC = {
     "Manifest": ".rundir",
     "RunControls": ".controls",
-    "RunSetup": ".loop",
-    "RunSummary": ".loop",
+    "RunSetup": ".setup",
+    "RunSummary": ".summary",
     "convert_run": ".convert",
     "convert_vtk": ".convert",
     "generate_case_directory": ".case_dir",

@@ -72,7 +72,7 @@ def convert_run(
     gauges = read_gauges(gauges_path, paddle_x=paddle.get("paddle_x_mean"))
     ipart = Path(run_dir) / "IPART"
     if still_water_level is None and ipart.is_file():
-        from .runner import read_ipart
+        from .setup import read_ipart
 
         sampler = still_water_sampler(gauges, run.indat, read_ipart(Path(run_dir), run.indat))
         still_water_level = sampler.still_water_level

@@ -40,9 +40,8 @@ every PART output cost about half of Python's share of the wall time.
 
 from __future__ import annotations
 
-import json
 import time as _time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict
 from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -50,115 +49,31 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .. import __version__
-from ..errors import Interrupted, RunDirectoryError
-from ..legacy._common import atomic_write_text
+from ..errors import Interrupted
 from ..legacy.bodies_out import format_history_rows, write_body_history, write_floating_bodies_restart
 from ..legacy.indat import Indat
-from ..legacy.normals import Normals
 from ..legacy.particles_io import write_particle_file
 from ..legacy.text_outputs import DtLog, EnergyLog, Restart, write_dt, write_energy, write_restart, write_vort
-from ..parallel import make_solver
 from ..paraview.series import VtkSeries
 from ..particles import ParticleSet
 from ..solver.core import SolverConfig, get_num_threads, set_num_threads
-from ..solver.motion import GateMotion, PaddleMotion, WedgeMotion
 from .checkpoint import CHECKPOINT, Checkpoint, LoopState, write_checkpoint
-from .controls import CheckpointClock, RunControls
+from .controls import CheckpointClock
 from .detail import DetailClock
 from .legacy_restart import LegacyRestart
 from .progress import Progress
 from .rundir import Manifest
-from .runlog import RunLog
+from .setup import RunSetup, start_solver
+from .summary import RunSummary, write_summary
 from .threads import KernelThread, OutputWriter, StopSignals
 
 if TYPE_CHECKING:  # netCDF4 is imported only by runs with gauges
     from ..netcdf.gauge_writer import GaugeRecorder
 
+__all__ = ["BODIES_RESTART", "BODY_HISTORY", "solve"]
 
 BODIES_RESTART = "Floating_Bodies.RESTART"
 BODY_HISTORY = "MovingBodyHistory.out"
-
-
-@dataclass
-class RunSummary:
-    """What a run did; also written to ``run.json`` in the run directory."""
-
-    run_dir: str
-    np: int
-    nb: int
-    n_fluid: int
-    threads: int
-    tmax: float
-    sim_time: float = 0.0
-    steps: int = 0
-    n_part_files: int = 0
-    particles_lost: int = 0
-    wall_time_s: float = 0.0
-    particle_steps_per_s: float = 0.0
-    wall_s_per_sim_s: float = 0.0
-    kernel_time_s: float = 0.0
-    python_share: float = 0.0
-    version: str = __version__
-    resumed_from: float | None = None  # the checkpoint time [s] of a resumed run
-    status: str = "running"  # running | completed | interrupted | failed
-    completed: bool = False
-    error: str = ""
-    last_output: str = ""
-    last_output_time: float = 0.0
-    files: list[str] = field(default_factory=list)
-    controls: dict = field(default_factory=dict)  # RunControls of the run (output clocks, settling)
-    settle_time: float = 0.0  # simulated seconds of settling before t = 0 (RunControls.settle_time)
-    settle_steps: int = 0  # the steps that settling took
-    still_water_level: float | None = None  # the gauges' still-water level [m]
-    gauge_records: int = 0
-    checkpoints: int = 0  # checkpoints written in this session
-
-    def write(self, path: Path) -> None:
-        """Write the summary as JSON, atomically."""
-        write_summary(path, asdict(self))
-
-    def describe(self) -> str:
-        """A few human-readable lines."""
-        return (
-            f"run directory : {self.run_dir}\n"
-            f"particles     : {self.np} ({self.nb} boundary, {self.n_fluid} fluid), "
-            f"{self.threads} thread(s)\n"
-            f"simulated     : {self.sim_time:.4f} s in {self.steps} steps, {self.n_part_files} PART files\n"
-            f"wall time     : {self.wall_time_s:.2f} s "
-            f"({self.particle_steps_per_s / 1e6:.3f} M particle-steps/s, "
-            f"{self.wall_s_per_sim_s:.1f} s per simulated s; "
-            f"{100 * self.python_share:.1f} % outside the kernel)\n"
-            f"particles lost: {self.particles_lost}"
-            + (
-                f"\nsettled start : {self.settle_time:g} s ({self.settle_steps} steps) before t = 0"
-                if self.settle_time > 0
-                else ""
-            )
-        )
-
-
-def write_summary(path: Path, data: dict) -> None:
-    """Write a `RunSummary` (as a dict) to ``path`` as JSON, atomically."""
-    atomic_write_text(path, json.dumps(data, indent=2) + "\n")
-
-
-@dataclass
-class RunSetup:
-    """Everything the solver needs besides INDAT and IPART (all optional)."""
-
-    normals: Normals | None = None
-    paddle: PaddleMotion | None = None
-    gate: GateMotion | None = None
-    gauge_recorder: GaugeRecorder | None = None  # .record(time, particles, output), .close()
-    config_overrides: dict = field(default_factory=dict)
-    gauge_file: str | None = None  # name of the gauge CSV in the run directory (for --resume)
-    still_water_level: float | None = None
-    bodies: object | None = None  # FloatingBodies (Floating_Bodies.txt); RESTART/history files if set
-    wedge: WedgeMotion | None = None
-    vtk: bool = False  # the ParaView series (IPART/PART_####/EPART.vtp + particles.pvd, `vtk_out`)
-    controls: RunControls = field(default_factory=RunControls)
-    log: RunLog | None = None  # run.log of the run directory
-    settle_steps: int = 0  # the steps of a settled start (`pysph_driver.run.settle`) already taken
 
 
 def solve(
@@ -226,52 +141,23 @@ def solve(
     config = SolverConfig.from_indat(indat, **setup.config_overrides)
     kernel_thread = KernelThread(get_num_threads())
     try:
-        settle_steps = resume.settle_steps if resume is not None else setup.settle_steps
-        solver = make_solver(  # a DistributedSolver on rank 0 of an MPI launch
-            config,
-            particles,
-            normals=setup.normals,
-            paddle=setup.paddle,
-            gate=setup.gate,
-            bodies=setup.bodies,
-            wedge=setup.wedge,
-        )
-        loop = LoopState()
-        if resume is not None:
-            if resume.config != asdict(config):
-                changed = sorted(k for k in resume.config if resume.config.get(k) != asdict(config).get(k))
-                raise RunDirectoryError(
-                    f"{run_dir}: the inputs differ from those of the checkpoint "
-                    f"({', '.join(changed) or 'fields'}); it cannot be resumed"
-                )
-            solver.restore(resume.real, resume.integer)
-            loop = resume.loop
-        elif legacy is not None:
-            rec = legacy.record
-            solver.set_restart_clock(rec.time, rec.itime, rec.dt)
-            if setup.paddle is not None or setup.gate is not None or setup.wedge is not None:
-                solver.place_boundaries_at(rec.time)
-            loop = LoopState(ngrab=rec.ngrab, t_energy=rec.time, dt_rows=legacy.dt_rows)
+        solver, loop = start_solver(config, particles, setup, run_dir, resume=resume, legacy=legacy)
     except BaseException:
         kernel_thread.close()
         raise
+    settle_steps = resume.settle_steps if resume is not None else setup.settle_steps
     history = [loop.body_history]  # MovingBodyHistory.out so far
-    summary = RunSummary(
-        run_dir=str(run_dir),
-        np=particles.np,
-        nb=particles.nb,
-        n_fluid=particles.n_fluid,
+    summary = RunSummary.at_start(
+        run_dir,
+        particles,
+        tmax,
+        controls,
+        loop,
         threads=get_num_threads(),
-        tmax=tmax,
         resumed_from=resume.time if resume is not None else None,
-        controls=controls.to_dict(),
-        settle_time=controls.settle_time,
         settle_steps=settle_steps,
         still_water_level=getattr(getattr(setup.gauge_recorder, "sampler", None), "still_water_level", None),
     )
-    summary.files = list(loop.files)
-    summary.n_part_files = loop.ngrab if controls.part_files else 0
-    summary.gauge_records = loop.gauge_records
     manifest = Manifest(run_dir)
     manifest.add(["run.json", "ENERGY", CHECKPOINT])
     summary.write(run_dir / "run.json")
@@ -362,10 +248,9 @@ def solve(
                 write_restart(run_dir / "RESTART", Restart(itime, time_now, ngrab, dt_next))
             if vort is not None:
                 write_vort(run_dir / f"VORT_{ngrab:04d}", vort)
-            if bodies is not None:  # docs/spec/formats.md §misc-outputs: rewritten at every output, like the
-                # original
-                manifest.add([BODIES_RESTART, BODY_HISTORY])
-                write_floating_bodies_restart(run_dir / BODIES_RESTART, setup.bodies, bodies)  # type: ignore
+            if bodies is not None:  # rewritten at every output, as the original does (formats.md below)
+                manifest.add([BODIES_RESTART, BODY_HISTORY])  # docs/spec/formats.md §misc-outputs
+                write_floating_bodies_restart(run_dir / BODIES_RESTART, setup.bodies, bodies)
                 write_body_history(run_dir / BODY_HISTORY, history_text)
             if final_gauges:
                 recorder.record(time_now, frame, name)  # type: ignore[union-attr]
@@ -424,11 +309,8 @@ def solve(
     clock = CheckpointClock(controls.checkpoint_interval)
     detail = DetailClock(indat.dtrec_det, indat.t_sta_det, indat.t_end_det, t_last=solver.time)
     if loop.detail:  # a resumed run: the detailed-recording clock as at the checkpoint
-        detail.t_last, detail.count, detail.last_step = (
-            loop.detail[0],
-            int(loop.detail[1]),
-            int(loop.detail[2]),
-        )
+        t_last, count, last_step = loop.detail
+        detail.t_last, detail.count, detail.last_step = t_last, int(count), int(last_step)
 
     def record_detail() -> None:
         # DETPART comes after the step's PART, filter and ENERGY (docs/spec/clocks.md §loop items 4-7).
@@ -510,17 +392,7 @@ def solve(
         finally:
             if recorder is not None:
                 recorder.close()
-            summary.sim_time = solver.time
-            summary.steps = solver.itime
-            summary.particles_lost = solver.nlost
-            summary.wall_time_s = _time.perf_counter() - wall0
-            summary.kernel_time_s = kernel[0]
-            steps0, time0 = (resume.itime, resume.time) if resume is not None else (0, 0.0)
-            if summary.wall_time_s > 0:  # the rates of this session (after the checkpoint, if resumed)
-                summary.particle_steps_per_s = solver.np * (solver.itime - steps0) / summary.wall_time_s
-                summary.python_share = max(summary.wall_time_s - kernel[0], 0.0) / summary.wall_time_s
-            if solver.time > time0:
-                summary.wall_s_per_sim_s = summary.wall_time_s / (solver.time - time0)
+            summary.finish(solver, _time.perf_counter() - wall0, kernel[0], resume)
             summary.write(run_dir / "run.json")
             if log is not None:
                 log.line(f"run {summary.status}" + (f": {summary.error}" if summary.error else ""))

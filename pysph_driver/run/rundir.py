@@ -23,6 +23,7 @@ from __future__ import annotations
 import json
 import os
 import re
+import shutil
 import threading
 from collections.abc import Iterable
 from pathlib import Path
@@ -35,6 +36,7 @@ __all__ = [
     "MANIFEST",
     "OUTPUT_NAMES",
     "Manifest",
+    "copy_into",
     "prepare_output_dir",
     "remove_outputs",
     "require_input_dir",
@@ -238,3 +240,14 @@ def remove_outputs(directory: Path, overwrite: bool) -> None:
     _check_writable(directory)
     for name in old:
         (directory / name).unlink(missing_ok=True)
+
+
+def copy_into(source: Path, run_dir: Path, manifest: Manifest) -> Path:
+    """Copy ``source`` into ``run_dir`` (atomically) and record it in the manifest."""
+    target = run_dir / source.name
+    tmp = target.with_name(f".{target.name}.copy.tmp")
+    with open(source, "rb") as src, open(tmp, "wb") as dst:  # also from a pipe (<(...))
+        shutil.copyfileobj(src, dst)
+    tmp.replace(target)
+    manifest.add([target.name])
+    return target

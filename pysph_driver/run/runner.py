@@ -1,8 +1,13 @@
-"""Running a case: case file -> legacy input files -> in-process solve -> legacy and NetCDF outputs."""
+"""Running a case: case file -> generated case -> in-process solve -> legacy and NetCDF outputs.
+
+`run_case` sets the solver up from the generated case in memory (`RunSetup.from_generated`); the
+legacy input files it writes into the run directory are the run's record (and what ``solve`` and
+``--resume`` start from), never read back. `solve_directory` and `resume_run` read a legacy case
+directory (`RunSetup.from_directory`).
+"""
 
 from __future__ import annotations
 
-import shutil
 import warnings
 from collections.abc import Callable
 from pathlib import Path
@@ -11,28 +16,23 @@ from typing import TYPE_CHECKING
 from ..check.case import case_warnings
 from ..errors import InputPathError, SphdriveWarning, UnsupportedOptionError
 from ..legacy.indat import Indat, read_indat
-from ..legacy.normals import read_normals
-from ..legacy.objects import Wavemaker, read_gate, read_wavemaker
-from ..legacy.particles_io import read_particle_file
+from ..legacy.objects import read_wavemaker
 from ..legacy.text_outputs import Restart, write_restart
-from ..options import BoundaryCondition, PaddleType, StartMode, sps_code
+from ..options import PaddleType, StartMode, sps_code
 from ..paraview.series import require_vtk
 from ..particles import ParticleSet
 from ..shifting import SHIFTING_FIELDS, shifting_overrides
-from ..solver.motion import gate_from_record, paddle_from_wavemaker, paddle_mean_x, wedge_from_directory
 from .controls import RunControls
 from .legacy_restart import legacy_restart, restart_particles
-from .loop import RunSetup, RunSummary, solve
-from .rundir import Manifest, prepare_output_dir, remove_outputs, require_input_dir
+from .loop import solve
+from .rundir import Manifest, copy_into, prepare_output_dir, remove_outputs, require_input_dir
 from .runlog import RUN_LOG, RunLog, held_warnings
+from .setup import GaugeRequest, RunSetup, default_gauges, gauge_recorder, gauge_sampler, read_ipart
+from .summary import RunSummary
 
 if TYPE_CHECKING:  # the gauge code (netCDF4) is imported only by runs with gauges
     from ..casefile.model import Case
     from ..check.estimate import CaseEstimate
-    from ..gauges import GaugeSampler
-    from ..netcdf.gauge_writer import GaugeRecorder
-
-GAUGE_SUFFIX = ".gauges.csv"
 
 # The legacy inputs of a case directory that `solve -o` copies into the new run directory.
 _CASE_INPUTS = (
@@ -49,17 +49,6 @@ _CASE_INPUTS = (
 )
 
 
-def _copy_into(source: Path, run_dir: Path, manifest: Manifest) -> Path:
-    """Copy ``source`` into ``run_dir`` (atomically) and record it in the manifest."""
-    target = run_dir / source.name
-    tmp = target.with_name(f".{target.name}.copy.tmp")
-    with open(source, "rb") as src, open(tmp, "wb") as dst:  # also from a pipe (<(...))
-        shutil.copyfileobj(src, dst)
-    tmp.replace(target)
-    manifest.add([target.name])
-    return target
-
-
 def check_case_size(case: Case, max_particles: int | None = None) -> CaseEstimate:
     """The `CaseEstimate` of ``case``, or `CaseTooLargeError` above the limits (see `run_case`)."""
     from ..check.estimate import check_size
@@ -67,86 +56,31 @@ def check_case_size(case: Case, max_particles: int | None = None) -> CaseEstimat
     return check_size(case) if max_particles is None else check_size(case, max_particles, None)
 
 
-def default_gauges(case_file: Path) -> Path | None:
-    """``<case>.gauges.csv`` next to the case file, if it exists."""
-    candidate = case_file.with_name(case_file.stem + GAUGE_SUFFIX)
-    return candidate if candidate.exists() else None
-
-
-def gauge_sampler(
-    gauges_path: Path,
-    indat: Indat,
-    particles: ParticleSet,
-    paddle_x: float | None,
-    still_water_level: float | None = None,
-    what: str = "filled",
-) -> GaugeSampler:
-    """The `GaugeSampler` of a gauge file; raises `GaugeError` for gauges outside the flume.
-
-    The still-water level defaults to the filled water level of ``particles``
-    (`pysph_driver.gauges.still_water`), with a `SphdriveWarning` where it is not h_SWL.
-    """
-    from ..gauges import read_gauges, still_water_sampler
-
-    gauges = read_gauges(gauges_path, paddle_x=paddle_x)
-    return still_water_sampler(gauges, indat, particles, still_water_level, what=what)
-
-
-def gauge_recorder(
-    sampler: GaugeSampler,
-    indat: Indat,
-    run_dir: Path,
-    append_after: int | None = None,
-    settle_time: float = 0.0,
-    wavemaker: Wavemaker | None = None,
-) -> GaugeRecorder:
-    """An in-situ `GaugeRecorder` writing ``gauges.nc`` and ``gauges_profiles.nc`` in ``run_dir``.
-
-    ``settle_time`` (a settled start, `pysph_driver.run.settle`) is written with INDAT's
-    values, as the global attribute ``case_settle_time``. The paddle of ``wavemaker``
-    (default: the ``wavemaker`` file of ``run_dir``, if any) is described in ``paddle_*``
-    global attributes (`cf.paddle_attributes`).
-    """
-    from ..netcdf.cf import paddle_attributes
-    from ..netcdf.gauge_writer import GaugeRecorder, metadata_from
-
-    if wavemaker is None and (run_dir / "wavemaker").is_file():
-        wavemaker = read_wavemaker(run_dir / "wavemaker")
-    metadata = {**metadata_from(indat), "settle_time": float(settle_time)}
-    return GaugeRecorder(
-        run_dir / "gauges.nc",
-        run_dir / "gauges_profiles.nc",
-        sampler,
-        metadata,
-        append_after=append_after,
-        attributes=paddle_attributes(wavemaker),
-    )
-
-
 def _start(
     indat: Indat,
     particles: ParticleSet,
     run_dir: Path,
     setup: RunSetup,
-    gauges: Path | None,
-    paddle_x: float | None,
-    still_water_level: float | None,
-    sampler: GaugeSampler | None,
+    *,
     threads: int | None,
     progress: bool | None,
-) -> tuple[ParticleSet, RunSetup]:
-    """Settle (if asked), then the gauges: the initial particles and the completed set-up of a new run."""
+) -> ParticleSet:
+    """Settle (if asked), then the gauges: the initial particles of a new run; completes ``setup``."""
     from .settle import settle
 
-    settle_time = setup.controls.settle_time
+    settle_time, request = setup.controls.settle_time, setup.gauges
     if settle_time > 0:
         particles, setup.settle_steps = settle(indat, particles, setup, threads=threads, progress=progress)
-        if gauges is not None:  # the still-water level of the settled water
-            sampler = gauge_sampler(gauges, indat, particles, paddle_x, still_water_level, what="settled")
-    if sampler is not None:
-        setup.still_water_level = sampler.still_water_level
-        setup.gauge_recorder = gauge_recorder(sampler, indat, run_dir, settle_time=settle_time)
-    return particles, setup
+        if request is not None:  # the still-water level of the settled water
+            request.sampler = gauge_sampler(
+                request.path, indat, particles, setup.paddle_x, request.level, what="settled"
+            )
+    if request is not None:
+        setup.still_water_level = request.sampler.still_water_level
+        setup.gauge_recorder = gauge_recorder(
+            request.sampler, indat, run_dir, settle_time=settle_time, wavemaker=setup.wavemaker
+        )
+    return particles
 
 
 def _solve_logged(
@@ -158,51 +92,6 @@ def _solve_logged(
         for w in early:
             log.line(f"warning: {w.message}")
         return call(log)  # solve logs how the run ended
-
-
-def read_ipart(case_dir: Path, indat: Indat) -> ParticleSet:
-    """The IPART of a case directory, with the moving-boundary count of its Floating_Bodies.txt."""
-    nbfm = indat.nbf
-    if (case_dir / "Floating_Bodies.txt").exists():
-        from ..legacy.objects import read_floating_bodies
-
-        nbfm = read_floating_bodies(case_dir / "Floating_Bodies.txt").nbfm or indat.nbf
-    return read_particle_file(
-        case_dir / "IPART", nb=indat.nb, nbf=indat.nbf, nbfm=max(nbfm, indat.nbf), n_particles=indat.np
-    )
-
-
-def _setup_for_directory(case_dir: Path, indat: Indat, zmax: float) -> RunSetup:
-    normals = (
-        read_normals(case_dir / "NORMALS.init", nb=indat.nb)
-        if indat.iBC == BoundaryCondition.REPULSIVE
-        else None
-    )
-    paddle = gate = None
-    if (case_dir / "wavemaker").exists():
-        paddle = paddle_from_wavemaker(read_wavemaker(case_dir / "wavemaker"), case_dir)
-    if (case_dir / "gate").exists():
-        gate = gate_from_record(read_gate(case_dir / "gate"), zmax)
-    bodies = None
-    if (case_dir / "Floating_Bodies.txt").exists():
-        from ..legacy.objects import read_floating_bodies
-
-        bodies = read_floating_bodies(case_dir / "Floating_Bodies.txt")
-    wedge = wedge_from_directory(case_dir, indat.nbf, _nbfm(case_dir, indat))
-    return RunSetup(normals=normals, paddle=paddle, gate=gate, bodies=bodies, wedge=wedge)
-
-
-def _nbfm(case_dir: Path, indat: Indat) -> int:
-    """The last forced-moving particle: ``nb`` less the floating bodies' particles
-    (docs/spec/generator.md §layout)."""
-    from ..legacy.objects import read_floating_bodies
-
-    path = case_dir / "Floating_Bodies.txt"
-    if path.exists():
-        fb = read_floating_bodies(path)
-        if fb.iopt_FloatingBodies == 1:
-            return fb.nbfm
-    return indat.nb
 
 
 def solve_directory(
@@ -264,12 +153,12 @@ def solve_directory(
         manifest = Manifest(run_dir)
         for name in _CASE_INPUTS:
             if (case_dir / name).is_file():
-                _copy_into(case_dir / name, run_dir, manifest)
+                copy_into(case_dir / name, run_dir, manifest)
         wavemaker = case_dir / "wavemaker"
         if wavemaker.is_file():  # a type-3 paddle's motion file travels with its case
             record = read_wavemaker(wavemaker)
             if record.iopt_wavemaker == 1 and record.i_paddleType == PaddleType.TABLE:
-                _copy_into(case_dir / record.paddle_fileName, run_dir, manifest)
+                copy_into(case_dir / record.paddle_fileName, run_dir, manifest)
         case_dir = run_dir
     indat = read_indat(case_dir / "INDAT")
     check_directory_supported(case_dir, indat)
@@ -289,7 +178,7 @@ def solve_directory(
         if overwrite and indat.i_restartRun == StartMode.NEW_CHECKPOINTING:
             write_restart(case_dir / "RESTART", Restart(0, 0.0, 0, indat.dt))
     particles = read_ipart(case_dir, indat)
-    setup = _setup_for_directory(case_dir, indat, zmax=indat.vlz)
+    setup = RunSetup.from_directory(case_dir, indat)
     setup.config_overrides["i_compat"] = int(sphysics_compat)
     setup.config_overrides.update(shifting_overrides(shifting))
     setup.config_overrides["i_sps"] = sps_code(sps)
@@ -302,32 +191,20 @@ def solve_directory(
         )
     setup.controls = controls or RunControls()
     gauges_path = Path(gauges) if gauges is not None else None
-    paddle_x = paddle_mean_x(case_dir)
     settling = setup.controls.settle_time > 0
     with held_warnings() as early:
-        sampler = None
         if gauges_path is not None:  # checked now; a settled start reads its still-water level later
             level = indat.h_SWL if settling and still_water_level is None else still_water_level
-            sampler = gauge_sampler(gauges_path, indat, generated, paddle_x, level)
+            sampler = gauge_sampler(gauges_path, indat, generated, setup.paddle_x, level)
+            setup.gauges = GaugeRequest(gauges_path, sampler, still_water_level)
     if gauges_path is not None:
         if gauges_path.resolve() != (case_dir / gauges_path.name).resolve():
-            _copy_into(gauges_path, case_dir, Manifest(case_dir))  # kept with the run (for --resume)
+            copy_into(gauges_path, case_dir, Manifest(case_dir))  # kept with the run (for --resume)
         setup.gauge_file = gauges_path.name
 
     def call(log: RunLog) -> RunSummary:
         setup.log = log
-        start, _ = _start(
-            indat,
-            particles,
-            case_dir,
-            setup,
-            gauges_path,
-            paddle_x,
-            still_water_level,
-            sampler,
-            threads,
-            progress,
-        )
+        start = _start(indat, particles, case_dir, setup, threads=threads, progress=progress)
         return solve(
             indat, start, case_dir, setup, tmax=tmax, threads=threads, progress=progress, legacy=restart
         )
@@ -417,49 +294,37 @@ def run_case(
         for text in case_warnings(case, estimate):
             warnings.warn(text, SphdriveWarning, stacklevel=2)
         generated = generate_all(case, sphysics_compat=sphysics_compat)
+        setup = RunSetup.from_generated(generated)  # from memory: the files below are its record
         gauges_path = Path(gauges) if gauges is not None else default_gauges(case_file)
         if gauges_path is not None and not gauges_path.is_file():
             what = "is not a regular file" if gauges_path.exists() else "no such gauge file"
             raise InputPathError(f"{gauges_path}: {what}")
-        sampler = None
-        wm = generated.wavemaker
-        paddle_x = wm.X_PaddleCentre if wm.iopt_wavemaker == 1 else None
         settling = controls is not None and controls.settle_time > 0
         if gauges_path is not None:  # checked before anything is written
             level = generated.indat.h_SWL if settling and still_water_level is None else still_water_level
-            sampler = gauge_sampler(gauges_path, generated.indat, generated.particles, paddle_x, level)
+            sampler = gauge_sampler(gauges_path, generated.indat, generated.particles, setup.paddle_x, level)
+            setup.gauges = GaugeRequest(gauges_path, sampler, still_water_level)
     protect = [p for p in (case_file, gauges_path, generated.paddle_file) if p is not None]
     run_dir = prepare_output_dir(
         Path(run_dir) if run_dir else Path("runs") / case_file.stem, overwrite, protect=protect
     )
     manifest = Manifest(run_dir)
-    _copy_into(case_file, run_dir, manifest)
-    manifest.add(write_case_directory(generated, run_dir))
-    setup = _setup_for_directory(run_dir, generated.indat, zmax=generated.indat.vlz)
+    copy_into(case_file, run_dir, manifest)
+    manifest.add(write_case_directory(generated, run_dir))  # provenance, and for solve / --resume
     setup.config_overrides["i_compat"] = int(sphysics_compat)
     setup.config_overrides.update(shifting_overrides(shifting))
     setup.config_overrides["i_sps"] = sps_code(sps)
     setup.vtk = vtk
     setup.controls = controls or RunControls()
     if gauges_path is not None:
-        _copy_into(gauges_path, run_dir, manifest)
+        copy_into(gauges_path, run_dir, manifest)
         setup.gauge_file = gauges_path.name
 
     def call(log: RunLog) -> RunSummary:
         setup.log = log
-        start, _ = _start(
-            generated.indat,
-            generated.particles,
-            run_dir,
-            setup,
-            gauges_path,
-            paddle_x,
-            still_water_level,
-            sampler,
-            threads,
-            progress,
-        )
-        return solve(generated.indat, start, run_dir, setup, tmax=tmax, threads=threads, progress=progress)
+        indat = generated.indat
+        start = _start(indat, generated.particles, run_dir, setup, threads=threads, progress=progress)
+        return solve(indat, start, run_dir, setup, tmax=tmax, threads=threads, progress=progress)
 
     return _solve_logged(run_dir, manifest, early, call)
 
@@ -506,7 +371,7 @@ def resume_run(
         )
     check_directory_supported(run_dir, indat)
     particles = read_ipart(run_dir, indat)
-    setup = _setup_for_directory(run_dir, indat, zmax=indat.vlz)
+    setup = RunSetup.from_directory(run_dir, indat)
     setup.config_overrides["i_compat"] = int(cp.config.get("i_compat", 0))
     setup.config_overrides.update({k: cp.config[k] for k in SHIFTING_FIELDS if k in cp.config})
     setup.config_overrides["i_sps"] = int(cp.config.get("i_sps", 0))
@@ -516,7 +381,7 @@ def resume_run(
     setup.controls = RunControls.from_dict(cp.controls)
     if cp.gauge_file is not None:
         sampler = gauge_sampler(
-            run_dir / cp.gauge_file, indat, particles, paddle_mean_x(run_dir), cp.still_water_level
+            run_dir / cp.gauge_file, indat, particles, setup.paddle_x, cp.still_water_level
         )
         setup.gauge_file, setup.still_water_level = cp.gauge_file, cp.still_water_level
         setup.gauge_recorder = gauge_recorder(
@@ -525,6 +390,7 @@ def resume_run(
             run_dir,
             append_after=cp.loop.gauge_records,
             settle_time=setup.controls.settle_time,
+            wavemaker=setup.wavemaker,
         )
     later = [
         p

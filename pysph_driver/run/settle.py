@@ -25,8 +25,8 @@ from ..errors import InputPathError, Interrupted
 from ..legacy.indat import Indat
 from ..particles import ParticleSet
 from ..solver.core import Solver, SolverConfig, get_num_threads
-from .loop import RunSetup
 from .progress import Progress
+from .setup import RunSetup
 from .threads import KernelThread, StopSignals
 
 __all__ = ["settle"]

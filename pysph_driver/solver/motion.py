@@ -16,7 +16,7 @@ from numpy.typing import NDArray
 
 from ..errors import LegacyFormatError
 from ..legacy.fortran_format import parse_fortran_float
-from ..legacy.objects import Gate, Wavemaker, read_wavemaker
+from ..legacy.objects import Gate, TsunamiLandslide, Wavemaker, read_wavemaker
 
 PISTON, FLAP, TABLE = 1, 2, 3
 
@@ -91,15 +91,21 @@ def read_paddle_table(path: Path) -> NDArray[np.float64]:
     return np.array(rows)
 
 
-def paddle_from_wavemaker(wm: Wavemaker, case_dir: Path | None = None) -> PaddleMotion | None:
-    """The paddle of a ``wavemaker`` record, or ``None`` when there is none."""
+def paddle_from_wavemaker(
+    wm: Wavemaker, case_dir: Path | None = None, *, table_file: Path | None = None
+) -> PaddleMotion | None:
+    """The paddle of a ``wavemaker`` record, or ``None`` when there is none.
+
+    A type-3 paddle's motion table is read from ``table_file`` if given, else from
+    ``paddle_fileName`` in ``case_dir`` (default: the current directory).
+    """
     if wm.iopt_wavemaker != 1:
         return None
     comps = wm.components
     table = None
     if wm.i_paddleType == TABLE:
         base = case_dir if case_dir is not None else Path(".")
-        table = read_paddle_table(base / wm.paddle_fileName)
+        table = read_paddle_table(table_file if table_file is not None else base / wm.paddle_fileName)
     return PaddleMotion(
         paddle_type=wm.i_paddleType,
         first=wm.nwavemaker_ini,
@@ -192,10 +198,16 @@ def wedge_from_directory(case_dir: Path, nbf: int, nbfm: int) -> WedgeMotion | N
     path = Path(case_dir) / "Tsunami_Landslide.txt"
     if not path.exists():
         return None
-    record = read_tsunami_landslide(path)
+    return wedge_from_record(read_tsunami_landslide(path), Path(case_dir) / WEDGE_TABLE, nbf, nbfm)
+
+
+def wedge_from_record(
+    record: TsunamiLandslide, table: Path | None, nbf: int, nbfm: int
+) -> WedgeMotion | None:
+    """The wedge of a ``Tsunami_Landslide.txt`` record with its motion table ``table``, or ``None``."""
     if record.iopt_RaichlenWedge != 1:
         return None
-    table = Path(case_dir) / WEDGE_TABLE
-    if not table.is_file():
-        raise LegacyFormatError(table, 0, f"the sliding wedge needs its motion table {WEDGE_TABLE}")
+    if table is None or not table.is_file():
+        where = table if table is not None else Path(WEDGE_TABLE)
+        raise LegacyFormatError(where, 0, f"the sliding wedge needs its motion table {WEDGE_TABLE}")
     return WedgeMotion(nbf + 1, nbfm, record.bslope, read_wedge_table(table))
