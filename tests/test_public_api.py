@@ -118,3 +118,32 @@ def test_shared_modules_import_no_stage() -> None:
     for name in SHARED:
         hits = _imported_stages(PACKAGE / f"{name}.py") - set(SHARED) - {"__version__"}
         assert not hits, f"pysph_driver/{name}.py imports {sorted(hits)}"
+
+
+def _modules() -> set[str]:
+    """Every module and package of pysph_driver, dotted."""
+    out = set()
+    for path in PACKAGE.rglob("*.py"):
+        parts = path.relative_to(PACKAGE).with_suffix("").parts
+        out.add(".".join(["pysph_driver", *(parts[:-1] if parts[-1] == "__init__" else parts)]))
+    return out
+
+
+def test_every_relative_import_resolves() -> None:
+    """Lazy imports inside functions included: a module moved into a subpackage needs one dot more."""
+    modules, bad = _modules(), []
+    for path in sorted(PACKAGE.rglob("*.py")):
+        package = ["pysph_driver", *path.relative_to(PACKAGE).parts[:-1]]
+        for node in ast.walk(ast.parse(path.read_text())):
+            if not (isinstance(node, ast.ImportFrom) and node.level):
+                continue
+            target = ".".join(package[: len(package) - node.level + 1] + (node.module or "").split("."))
+            target = target.rstrip(".")
+            names = [a.name for a in node.names] if node.module is None else []
+            if target not in modules:
+                bad.append(f"{path.relative_to(PACKAGE)}:{node.lineno}: {target}")
+            for name in names:  # ``from .. import cf``: a module, or a name the package defines
+                if f"{target}.{name}" not in modules and name != "_sphwrap":
+                    if not hasattr(importlib.import_module(target), name):
+                        bad.append(f"{path.relative_to(PACKAGE)}:{node.lineno}: {target}.{name}")
+    assert not bad, f"relative imports of modules that do not exist: {bad}"

@@ -11,10 +11,10 @@ import pytest
 
 from pysph_driver.casefile import SolitaryWave, parse_case_file, parse_case_text, render_case, validate_case
 from pysph_driver.casefile.model import BeachGeometry, Case
+from pysph_driver.check.estimate import estimate_case
 from pysph_driver.cli import main
 from pysph_driver.constants import G
 from pysph_driver.errors import CaseFileError
-from pysph_driver.estimate import estimate_case
 from pysph_driver.generator import generate_all
 from pysph_driver.generator.lattice import hydrostatic, tait_b
 from pysph_driver.generator.solitary import count_wave, elevation, length_scale

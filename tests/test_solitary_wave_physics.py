@@ -11,7 +11,7 @@ import pytest
 from pysph_driver.casefile import SolitaryWave, parse_case_file, parse_case_text, render_case
 from pysph_driver.casefile.model import Case, Fill
 from pysph_driver.generator import generate_all
-from pysph_driver.library import Solver, SolverConfig
+from pysph_driver.solver.core import Solver, SolverConfig
 
 from .conftest import LEGACY
 

@@ -266,7 +266,7 @@ def _fluid(
         total += count
         exact &= ok
     if isinstance(g, BeachGeometry) and g.solitary_wave is not None:
-        from .generator.solitary import count_wave
+        from ..generator.solitary import count_wave
 
         fills = _fills(g)
         total += count_wave(g.solitary_wave, g, n.lattice, fills[-1][0].z_max if fills else n.h_SWL)
