@@ -31,11 +31,12 @@ STAGES = (
     "paraview",
     "run",
     "analysis",
+    "sweep",
     "plots",
     "experiments",
 )
 SHARED = ("_lazy", "constants", "errors", "options", "particles")
-TOP = ("__init__", "cli", "cli_parser", *SHARED)
+TOP = ("__init__", "cli", "cli_parser", "cli_sweep", *SHARED)
 # Lazy imports that cross a layer on purpose, each with its reason.
 EXCEPTIONS = {
     # the wedge's motion table is looked for beside the case file at generation; its file
@@ -105,7 +106,7 @@ def _imported_stages(path: Path) -> set[str]:
 @pytest.mark.parametrize("stage", STAGES)
 def test_a_stage_imports_only_earlier_stages(stage: str) -> None:
     rank = STAGES.index(stage)
-    later = set(STAGES[rank + 1 :]) | {"cli", "cli_parser"}
+    later = set(STAGES[rank + 1 :]) | {"cli", "cli_parser", "cli_sweep"}
     bad = {}
     for path in sorted((PACKAGE / stage).rglob("*.py")):
         hits = sorted(s for s in _imported_stages(path) & later if (stage, s) not in EXCEPTIONS)

@@ -202,7 +202,7 @@ def test_an_interrupted_sweep_resumes_its_runs_from_their_checkpoints(tmp_path: 
     assert [r.status for r in result.runs] == ["completed"] and result.runs[0].attempts == 2
     resumed = json.loads(info.read_text())
     assert resumed["resumed_from"] == stopped["sim_time"]
-    from pysph_driver.runner import run_case
+    from pysph_driver.run.runner import run_case
 
     inputs = directory / "inputs" / "0000"
     with pytest.warns(SphdriveWarning, match="still-water level"):  # as the sweep's run.log says

@@ -15,10 +15,10 @@ from concurrent.futures import Future, as_completed
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from ..checkpoint import CHECKPOINT
 from ..errors import Interrupted
-from ..rundir import Manifest
-from ..runlog import RunLog
+from ..run.checkpoint import CHECKPOINT
+from ..run.rundir import Manifest
+from ..run.runlog import RunLog
 from .backends import Backend, available_cores, open_executor
 from .execute import RunRecord, RunTask, execute_run
 from .local import LocalPool, WorkerDied

@@ -65,9 +65,9 @@ def worker_environment(threads: int) -> None:
 
 def _run(task: RunTask) -> None:
     """The run of ``task``: continued from its checkpoint if asked and possible, else from the start."""
-    from ..controls import DEFAULT_CHECKPOINT_INTERVAL, RunControls
     from ..errors import InputPathError, RunDirectoryError
-    from ..runner import resume_run, run_case
+    from ..run.controls import DEFAULT_CHECKPOINT_INTERVAL, RunControls
+    from ..run.runner import resume_run, run_case
 
     if task.resume:
         try:
@@ -99,7 +99,7 @@ def _run(task: RunTask) -> None:
 
 
 def execute_run(task: RunTask) -> RunRecord:
-    """Run ``task`` with `pysph_driver.runner.run_case` (or `resume_run`); every failure
+    """Run ``task`` with `pysph_driver.run.runner.run_case` (or `resume_run`); every failure
     becomes the record's."""
     import platform
 

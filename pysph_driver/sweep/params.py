@@ -213,8 +213,8 @@ def _run_name(index: int, case_file: Path, several: bool, swept: dict[str, Value
 
 def _check(spec: SweepSpec, run_name: str, case: Case) -> None:
     """Render, parse back and validate ``case``; a `CaseFileError` from the first problem."""
-    from ..estimate import check_size
-    from ..support import check_case_supported
+    from ..check.estimate import check_size
+    from ..check.support import check_case_supported
 
     checked = parse_case_text(render_case(case), case.path)
     validate_case(checked)

@@ -54,11 +54,11 @@ class SweepSpecError(CaseFileError):
 
 @dataclass(frozen=True)
 class RunOptions:
-    """The options of `pysph_driver.runner.run_case` that a sweep passes to every run.
+    """The options of `pysph_driver.run.runner.run_case` that a sweep passes to every run.
 
     ``threads`` is the OpenMP threads of each run (default: the cores divided by the
     workers); ``out``, ``gauge_interval``, ``part_files``, ``settle`` and
-    ``checkpoint_interval`` are those of `pysph_driver.controls.RunControls`.
+    ``checkpoint_interval`` are those of `pysph_driver.run.controls.RunControls`.
     """
 
     threads: int | None = None

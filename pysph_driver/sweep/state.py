@@ -20,7 +20,7 @@ from pathlib import Path
 
 from ..errors import InputPathError, RunDirectoryError
 from ..legacy._common import atomic_write_text
-from ..rundir import Manifest, prepare_output_dir
+from ..run.rundir import Manifest, prepare_output_dir
 from .params import SweepRun
 from .spec import SweepSpec
 

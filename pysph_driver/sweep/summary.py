@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from ..legacy._common import atomic_write_text
-from ..rundir import Manifest
+from ..run.rundir import Manifest
 from .state import RunState, SweepState
 
 __all__ = ["SUMMARY_CSV", "SUMMARY_NC", "gauge_statistics", "summary_rows", "write_summary"]
@@ -44,7 +44,7 @@ _UNITS = {"sim_time": "s", "wall_time_s": "s", "T_mean": "s", **{s: "m" for s in
 def gauge_statistics(gauges_nc: Path, t_start: float = 0.0) -> dict[str, dict[str, float]]:
     """``{gauge: {eta_max, eta_min, eta_range, eta_mean}}`` of a run's ``gauges.nc`` (see module)."""
     from ..analysis.waves import wave_statistics
-    from ..datasets import open_gauges
+    from ..netcdf.datasets import open_gauges
 
     ds = open_gauges(gauges_nc)
     keep = np.asarray(ds.time.values) >= t_start
