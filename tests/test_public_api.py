@@ -148,3 +148,27 @@ def test_every_relative_import_resolves() -> None:
                     if not hasattr(importlib.import_module(target), name):
                         bad.append(f"{path.relative_to(PACKAGE)}:{node.lineno}: {target}.{name}")
     assert not bad, f"relative imports of modules that do not exist: {bad}"
+
+
+@pytest.mark.parametrize("top", ["tests", "validation", "benchmarks", "docs"])
+def test_the_scripts_import_existing_modules(top: str) -> None:
+    """``from pysph_driver.x import ...`` in the tests, validation and benchmark scripts and docs."""
+    modules, public, bad = _modules(), set(pysph_driver.__all__), []
+    compiled = {"pysph_driver._sph", "pysph_driver._sphwrap"}  # written at build time
+    for path in sorted((PACKAGE.parent / top).rglob("*.py")):
+        if "data" in path.relative_to(PACKAGE.parent).parts:
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            names: list[str] = []
+            if (
+                isinstance(node, ast.ImportFrom)
+                and not node.level
+                and (node.module or "").startswith("pysph_driver")
+            ):
+                names = [node.module or ""]
+                if node.module == "pysph_driver":
+                    names = [f"pysph_driver.{a.name}" for a in node.names if a.name not in public]
+            elif isinstance(node, ast.Import):
+                names = [a.name for a in node.names if a.name.startswith("pysph_driver")]
+            bad += [f"{path.name}:{node.lineno}: {n}" for n in names if n not in modules | compiled]
+    assert not bad, f"imports of pysph_driver modules that do not exist: {bad}"

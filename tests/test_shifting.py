@@ -1,4 +1,4 @@
-"""Particle shifting (fortran/sph_shift.f90; `pysph_driver.shifting`; issue 16 item 2).
+"""Particle shifting (fortran/sph_shift.f90; `pysph_driver.solver.shifting`; issue 16 item 2).
 
 The shift alone is applied with `shift_once` (the pass of the time step, outside it) to a
 square block of 30 x 30 fluid particles at dx = 0.01 m (Wendland kernel, h = 1.3 dx, no
@@ -21,14 +21,14 @@ import dataclasses
 import numpy as np
 import pytest
 
-from pysph_driver import library
+from pysph_driver.solver import core as library
 from pysph_driver.casefile import parse_case_file
-from pysph_driver.energy_budget import interval, read_budget
+from pysph_driver.solver.energy_budget import interval, read_budget
 from pysph_driver.errors import SolverError
 from pysph_driver.generator import generate
-from pysph_driver.library import Solver, SolverConfig
 from pysph_driver.options import Shifting
-from pysph_driver.shifting import BAND, BULK, ISOLATED, shift_once
+from pysph_driver.solver.core import Solver, SolverConfig
+from pysph_driver.solver.shifting import BAND, BULK, ISOLATED, shift_once
 
 from .conftest import REPO, fluid_particles, solver_config
 

@@ -32,6 +32,7 @@ from ..errors import InputPathError, RunDirectoryError
 from ..legacy._common import atomic_write_text
 
 __all__ = [
+    "CASE_INPUTS",
     "INPUT_NAMES",
     "MANIFEST",
     "OUTPUT_NAMES",
@@ -58,6 +59,20 @@ INPUT_NAMES = re.compile(
     r"|Tsunami_Landslide\.txt|RESTART)"
 )
 """Names of the legacy input files that `generate` and `run` write."""
+
+# The legacy inputs of a case directory that `solve -o` copies into the new run directory.
+CASE_INPUTS = (
+    "INDAT",
+    "IPART",
+    "NORMALS.init",
+    "wavemaker",
+    "gate",
+    "obstacle",
+    "matlabin",
+    "Floating_Bodies.txt",
+    "Tsunami_Landslide.txt",
+    "Benchmark_4_run30.txt",
+)
 
 _TEMPORARY = re.compile(r"\..+\.tmp")  # the atomic writers' temporary files (legacy._common)
 

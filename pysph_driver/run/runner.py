@@ -21,11 +21,11 @@ from ..legacy.text_outputs import Restart, write_restart
 from ..options import PaddleType, StartMode, sps_code
 from ..paraview.series import require_vtk
 from ..particles import ParticleSet
-from ..shifting import SHIFTING_FIELDS, shifting_overrides
+from ..solver.shifting import SHIFTING_FIELDS, shifting_overrides
 from .controls import RunControls
 from .legacy_restart import legacy_restart, restart_particles
 from .loop import solve
-from .rundir import Manifest, copy_into, prepare_output_dir, remove_outputs, require_input_dir
+from .rundir import CASE_INPUTS, Manifest, copy_into, prepare_output_dir, remove_outputs, require_input_dir
 from .runlog import RUN_LOG, RunLog, held_warnings
 from .setup import GaugeRequest, RunSetup, default_gauges, gauge_recorder, gauge_sampler, read_ipart
 from .summary import RunSummary
@@ -33,20 +33,6 @@ from .summary import RunSummary
 if TYPE_CHECKING:  # the gauge code (netCDF4) is imported only by runs with gauges
     from ..casefile.model import Case
     from ..check.estimate import CaseEstimate
-
-# The legacy inputs of a case directory that `solve -o` copies into the new run directory.
-_CASE_INPUTS = (
-    "INDAT",
-    "IPART",
-    "NORMALS.init",
-    "wavemaker",
-    "gate",
-    "obstacle",
-    "matlabin",
-    "Floating_Bodies.txt",
-    "Tsunami_Landslide.txt",
-    "Benchmark_4_run30.txt",
-)
 
 
 def check_case_size(case: Case, max_particles: int | None = None) -> CaseEstimate:
@@ -133,7 +119,7 @@ def solve_directory(
         side-by-side comparisons; the default is the corrected behaviour.
     shifting
         Particle shifting after every step (config ``i_shifting = 1``,
-        `pysph_driver.shifting`); off by default.
+        `pysph_driver.solver.shifting`); off by default.
     sps
         The SPS model of ``i_viscos = 3`` (config ``i_sps``, `pysph_driver.options.SpsModel`):
         ``"static"`` (C_s = 0.12, SPHysics) or ``"dynamic"`` (Germano-Lilly).
@@ -151,7 +137,7 @@ def solve_directory(
     if output is not None:
         run_dir = prepare_output_dir(Path(output), overwrite, protect=[case_dir / "INDAT"])
         manifest = Manifest(run_dir)
-        for name in _CASE_INPUTS:
+        for name in CASE_INPUTS:
             if (case_dir / name).is_file():
                 copy_into(case_dir / name, run_dir, manifest)
         wavemaker = case_dir / "wavemaker"

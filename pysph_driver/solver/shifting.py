@@ -15,10 +15,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from .options import Shifting
+from ..options import Shifting
 
 if TYPE_CHECKING:
-    from .library import Solver
+    from .core import Solver
 
 __all__ = ["BAND", "BULK", "ISOLATED", "SHIFTING_FIELDS", "shift_once", "shifting_overrides"]
 
@@ -47,7 +47,7 @@ def shift_once(solver: Solver, dt: float) -> NDArray[np.int32]:
         or near-surface particle: normal component removed), `ISOLATED` (not shifted); boundary
         particles are `BULK` and never move.
     """
-    from .kernel_api import _call, _data
+    from .native import _call, _data
 
     flags = np.zeros(solver.np, dtype=np.int32)
     _call(_data.shift_once, solver._handle, float(dt), solver.np, flags)
