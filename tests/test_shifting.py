@@ -21,13 +21,13 @@ import dataclasses
 import numpy as np
 import pytest
 
-from pysph_driver.solver import core as library
 from pysph_driver.casefile import parse_case_file
-from pysph_driver.solver.energy_budget import interval, read_budget
 from pysph_driver.errors import SolverError
 from pysph_driver.generator import generate
 from pysph_driver.options import Shifting
+from pysph_driver.solver import core as library
 from pysph_driver.solver.core import Solver, SolverConfig
+from pysph_driver.solver.energy_budget import interval, read_budget
 from pysph_driver.solver.shifting import BAND, BULK, ISOLATED, shift_once
 
 from .conftest import REPO, fluid_particles, solver_config

@@ -13,9 +13,9 @@ from pathlib import Path
 
 import pytest
 
-from pysph_driver.run.checkpoint import CHECKPOINT, read_checkpoint
 from pysph_driver.cli import main
 from pysph_driver.options import Shifting
+from pysph_driver.run.checkpoint import CHECKPOINT, read_checkpoint
 from pysph_driver.run.runner import resume_run, run_case, solve_directory
 
 from .conftest import REPO

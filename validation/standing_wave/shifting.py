@@ -22,8 +22,8 @@ from pathlib import Path
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-from pysph_driver.solver.core import set_num_threads  # noqa: E402
 from pysph_driver.experiments.standing_wave import StandingWaveCase, StandingWaveResult, run_standing_wave  # noqa: E402
+from pysph_driver.solver.core import set_num_threads  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 WENDLAND = dict(kernel=5, h_coefficient=1.3)
