@@ -3,7 +3,7 @@
 The case is `bench_dambreak.case_text` (a 0.2 x 0.4 m column in a 1.0 x 0.5 m box) at spacing
 ``--dx``. One measurement per rank count runs in a fresh process. 1 rank is the plain serial
 run, without mpirun. N > 1 is ``mpirun -np N`` of this script's worker through
-`pysph_driver.parallel`. Each one takes ``--warmup`` steps, then times ``--steps`` steps
+`pysph_driver.solver.parallel`. Each one takes ``--warmup`` steps, then times ``--steps`` steps
 (``time.perf_counter`` around one ``solver.step`` on rank 0) with OMP_NUM_THREADS=1. It reports:
 
 - wall seconds per step;
@@ -54,10 +54,10 @@ def _busy_jiffies() -> float:
 
 
 def _worker(case: Path, steps: int, warmup: int, out: Path) -> int:
-    from pysph_driver import parallel
     from pysph_driver.casefile import parse_case_text
     from pysph_driver.generator import generate_all
-    from pysph_driver.library import SolverConfig
+    from pysph_driver.solver import parallel
+    from pysph_driver.solver.core import SolverConfig
 
     def command() -> int:
         gen = generate_all(parse_case_text(case.read_text(), case))

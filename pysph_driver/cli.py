@@ -15,7 +15,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from .cli_parser import UsageError, _controls, build_parser
-from .mpi_env import launched_ranks
+from .solver.mpi_env import launched_ranks
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -228,7 +228,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         command = COMMANDS[args.command]
         if launched_ranks() > 1:  # mpirun -np N: rank 0 runs the command, the others serve it
-            from .parallel import launch
+            from .solver.parallel import launch
 
             return launch(lambda: command(args))
         return command(args)

@@ -1,6 +1,6 @@
 """The slab decomposition without MPI: one rank, the same bits; refusals; the launch guard.
 
-`pysph_driver.parallel.attach` with ``fcomm = -1`` runs the decomposed code path of the kernel
+`pysph_driver.solver.parallel.attach` with ``fcomm = -1`` runs the decomposed code path of the kernel
 (sph_decomp: the halo refresh, the agreed staleness and lost count, the rebuild with the
 serial binning and reorder, the owned-and-ghost binning on the same grid, the reductions of the
 step and the agreed stability check) over one rank with no peer, in the default (serial)
@@ -15,9 +15,10 @@ import sys
 import numpy as np
 import pytest
 
-from pysph_driver import cli, parallel
+from pysph_driver import cli
 from pysph_driver.errors import SolverError
-from pysph_driver.library import Solver
+from pysph_driver.solver import parallel
+from pysph_driver.solver.core import Solver
 
 sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parent / "regression"))
 from cases import CASES, build  # noqa: E402 - after the path

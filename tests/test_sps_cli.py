@@ -9,8 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from pysph_driver.checkpoint import CHECKPOINT, read_checkpoint
 from pysph_driver.options import SpsModel
+from pysph_driver.run.checkpoint import CHECKPOINT, read_checkpoint
 
 REPO = Path(__file__).resolve().parents[1]
 

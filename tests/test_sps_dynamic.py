@@ -15,12 +15,12 @@ import numpy as np
 import pytest
 
 from pysph_driver.casefile import parse_case_text
-from pysph_driver.energy_budget import interval, read_budget
 from pysph_driver.errors import SolverError
+from pysph_driver.experiments.standing_wave import StandingWaveCase
 from pysph_driver.generator import generate_all
-from pysph_driver.library import Solver, SolverConfig, get_num_threads, set_num_threads
 from pysph_driver.options import SpsModel, sps_code
-from pysph_driver.standing_wave import StandingWaveCase
+from pysph_driver.solver.core import Solver, SolverConfig, get_num_threads, set_num_threads
+from pysph_driver.solver.energy_budget import interval, read_budget
 from tests.helpers.sps_dynamic import CD_MAX, SPS_CS, germano
 
 from .conftest import fluid_particles, solver_config

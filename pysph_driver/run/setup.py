@@ -21,7 +21,6 @@ from ..legacy.normals import Normals, read_normals
 from ..legacy.objects import FloatingBodies, Wavemaker, read_floating_bodies, read_gate, read_wavemaker
 from ..legacy.particles_io import read_particle_file
 from ..options import BoundaryCondition
-from ..parallel import make_solver
 from ..particles import ParticleSet
 from ..solver.core import Solver, SolverConfig
 from ..solver.motion import (
@@ -33,6 +32,7 @@ from ..solver.motion import (
     wedge_from_directory,
     wedge_from_record,
 )
+from ..solver.parallel import make_solver
 from .checkpoint import Checkpoint, LoopState
 from .controls import RunControls
 

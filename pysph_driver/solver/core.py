@@ -96,7 +96,7 @@ class SolverConfig:
     i_riemann: int = 0  # 0 none, 1 conservative (Vila), 2 non-conservative (Parshikov)
     i_tvd: int = 0  # 1: MUSCL reconstruction with the beta-minmod limiter
     beta_lim: float = 1.0
-    i_budget: int = 0  # 1: the energy budget diagnostic (pysph_driver.energy_budget; issue 16)
+    i_budget: int = 0  # 1: the energy budget diagnostic (pysph_driver.solver.energy_budget; issue 16)
     i_shifting: int = 0  # particle shifting (options.Shifting; fortran/sph_shift.f90): 0 off
     shift_a: float = 2.0  # Fickian coefficient A of D = A h |u| dt (Skillen et al. 2013)
     shift_r: float = 0.2  # anti-clustering coefficient R (Lind et al. 2012)

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pysph_driver.library import Solver, kernel_values
+from pysph_driver.solver.core import Solver, kernel_values
 
 SPS_CS = 0.12
 CD_MAX = 4.0 * SPS_CS**2

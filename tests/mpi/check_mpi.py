@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pysph_driver import parallel
+from pysph_driver.solver import parallel
 
 from ..conftest import REPO
 

@@ -1,7 +1,7 @@
 """Run a regression case under MPI and save the results by particle id (not a test module).
 
 ``mpirun -np N python tests/mpi/run_case.py NAME OUT.npz STEPS... [name=value ...]``: rank 0
-runs the case of ``tests/regression/cases.py`` through `pysph_driver.parallel` (a
+runs the case of ``tests/regression/cases.py`` through `pysph_driver.solver.parallel` (a
 `DistributedSolver`; the other ranks serve it), with the configuration overrides given as
 name=value, takes ``solver.step(n)`` for each n of STEPS, calls the case's ``finish``
 methods (``density_filter``, ``evaluate_rates``) and writes the fields of `FIELDS` in the
@@ -23,8 +23,8 @@ sys.path.insert(0, str(HERE.parent / "regression"))
 
 from cases import CASES, build  # noqa: E402 - after the path
 
-from pysph_driver import parallel  # noqa: E402
 from pysph_driver.errors import SphdriveError  # noqa: E402
+from pysph_driver.solver import parallel  # noqa: E402
 
 FIELDS = ("x", "z", "u", "w", "rho", "p", "dudt", "dwdt", "drhodt", "iflag")
 

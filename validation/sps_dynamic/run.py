@@ -38,12 +38,12 @@ import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 
 from pysph_driver.analysis import analyze, analyze_files  # noqa: E402
-from pysph_driver.convert import convert_run  # noqa: E402
 from pysph_driver.legacy import read_indat  # noqa: E402
 from pysph_driver.legacy.particles_io import read_particle_file  # noqa: E402
 from pysph_driver.legacy.text_outputs import read_dt  # noqa: E402
-from pysph_driver.library import Solver, SolverConfig  # noqa: E402
 from pysph_driver.particles import ParticleSet  # noqa: E402
+from pysph_driver.run.convert import convert_run  # noqa: E402
+from pysph_driver.solver.core import Solver, SolverConfig  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 T0, X_PADDLE, X_TOE = 2.42, 0.12, 1.92

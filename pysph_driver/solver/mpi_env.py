@@ -1,7 +1,7 @@
 """What an MPI launcher says in the environment (no import of MPI or of the kernel).
 
 `pysph_driver.cli` asks `launched_ranks` before every command, so that only a launch with
-more than one rank imports `pysph_driver.parallel` (mpi4py and the kernel).
+more than one rank imports `pysph_driver.solver.parallel` (mpi4py and the kernel).
 """
 
 from __future__ import annotations

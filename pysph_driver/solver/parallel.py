@@ -24,10 +24,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import MissingDependencyError, SphdriveError
-from .kernel_api import _api, _call, _data
-from .library import Solver
+from ..errors import MissingDependencyError, SphdriveError
+from .core import Solver
 from .mpi_env import launched_rank, launched_ranks
+from .native import _api, _call, _data
 
 __all__ = [
     "DistributedSolver",
