@@ -15,11 +15,11 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from .cli_parser import UsageError, _controls, build_parser
-from .mpi_env import launched_ranks
+from .solver.mpi_env import launched_ranks
 
 
 def _run(args: argparse.Namespace) -> int:
-    from .runner import resume_run, run_case
+    from .run.runner import resume_run, run_case
 
     if (args.case is None) == (args.resume is None):
         raise UsageError("run needs a CASE file, or --resume RUNDIR without one")
@@ -55,7 +55,7 @@ def _run(args: argparse.Namespace) -> int:
 
 def _resume_refusals(args: argparse.Namespace, what: str) -> None:
     """A resumed run keeps the controls of its checkpoint: refuse new ones."""
-    from .controls import DEFAULT_CHECKPOINT_INTERVAL
+    from .run.controls import DEFAULT_CHECKPOINT_INTERVAL
 
     options = (
         ("--out", args.out),
@@ -75,9 +75,9 @@ def _resume_refusals(args: argparse.Namespace, what: str) -> None:
 
 def _check(args: argparse.Namespace) -> int:
     from .casefile import parse_case_file
-    from .check import check_case_file
+    from .check.case import check_case_file
+    from .check.support import unsupported_options
     from .errors import printable
-    from .support import unsupported_options
 
     refusals = unsupported_options(parse_case_file(args.case))
     if refusals:  # every one at once, on the one line of a user error
@@ -96,7 +96,7 @@ def _check(args: argparse.Namespace) -> int:
 
 
 def _generate(args: argparse.Namespace) -> int:
-    from .case_dir import generate_case_directory
+    from .run.case_dir import generate_case_directory
 
     generated = generate_case_directory(
         args.case,
@@ -111,7 +111,7 @@ def _generate(args: argparse.Namespace) -> int:
 
 
 def _solve(args: argparse.Namespace) -> int:
-    from .runner import resume_run, solve_directory
+    from .run.runner import resume_run, solve_directory
 
     if args.resume:
         if args.output is not None or args.gauges is not None or args.overwrite or args.vtk:
@@ -144,8 +144,8 @@ def _solve(args: argparse.Namespace) -> int:
 
 
 def _convert(args: argparse.Namespace) -> int:
-    from .convert import convert_run, convert_vtk
     from .errors import RunDirectoryError
+    from .run.convert import convert_run, convert_vtk
 
     if args.output is None and args.vtk is None:
         raise UsageError("convert needs --gauges FILE -o OUT.nc, or --vtk VTKDIR, or both")
@@ -232,7 +232,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         command = COMMANDS[args.command]
         if launched_ranks() > 1:  # mpirun -np N: rank 0 runs the command, the others serve it
-            from .parallel import launch
+            from .solver.parallel import launch
 
             return launch(lambda: command(args))
         return command(args)

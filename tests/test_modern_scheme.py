@@ -1,4 +1,4 @@
-"""The low-dissipation scheme (fortran/sph_ac_modern.f90, `pysph_driver.numerics`).
+"""The low-dissipation scheme (fortran/sph_ac_modern.f90, `pysph_driver.solver.numerics`).
 
 Density diffusion (delta-SPH, Molteni & Colagrossi 2009 with the hydrostatic correction of
 Fourtakas et al. 2019) and the symmetric corrected pressure gradient with its free-surface
@@ -23,8 +23,8 @@ import dataclasses
 import numpy as np
 import pytest
 
-from pysph_driver.library import Solver, get_num_threads, set_num_threads
-from pysph_driver.numerics import MODERN, modern_config, numerics_overrides, preset_of
+from pysph_driver.solver.core import Solver, get_num_threads, set_num_threads
+from pysph_driver.solver.numerics import MODERN, modern_config, numerics_overrides, preset_of
 from pysph_driver.options import DensityDiffusion, PressureGradient
 
 from .conftest import fluid_particles, solver_config

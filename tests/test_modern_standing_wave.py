@@ -1,6 +1,6 @@
 """The standing wave with ``--numerics modern``: a CI-sized version of validation/modern_scheme.
 
-The channel of `pysph_driver.standing_wave` (L = 2.48 m, h = 0.34 m, T = 1.51 s, a = 0.03 m)
+The channel of `pysph_driver.experiments.standing_wave` (L = 2.48 m, h = 0.34 m, T = 1.51 s, a = 0.03 m)
 at dx = 0.04 m (61 x 8 fluid particles) for 1.5 periods, Wendland kernel at h = 1.3 sqrt(2) dx,
 dynamic-boundary bed, with the modern preset (density diffusion, corrected pressure
 gradient, laminar nu = 1e-6, no filter; XSPH as the case, eps = 0.5). Measured (2026-12-18):
@@ -21,8 +21,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pysph_driver.numerics import MODERN
-from pysph_driver.standing_wave import StandingWaveCase, run_standing_wave
+from pysph_driver.solver.numerics import MODERN
+from pysph_driver.experiments.standing_wave import StandingWaveCase, run_standing_wave
 
 CASE = StandingWaveCase(
     dx=0.04, kernel=5, h_coefficient=1.3, density_filter=0, viscosity=2, boundary=2, overrides=MODERN

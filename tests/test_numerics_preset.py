@@ -11,8 +11,8 @@ from pathlib import Path
 
 import pytest
 
-from pysph_driver.library import SolverConfig
-from pysph_driver.numerics import MODERN, apply_preset
+from pysph_driver.solver.core import SolverConfig
+from pysph_driver.solver.numerics import MODERN, apply_preset
 
 from .conftest import REPO
 

@@ -18,16 +18,17 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from pysph_driver import cf
 from pysph_driver.analysis import analyze
-from pysph_driver.case_dir import generate_case_directory
-from pysph_driver.controls import RunControls
-from pysph_driver.convert import convert_run
 from pysph_driver.errors import InputPathError, SphdriveWarning
 from pysph_driver.gauges import Gauge, filled_water_level, still_water_sampler
 from pysph_driver.legacy.indat import read_indat
-from pysph_driver.runner import _setup_for_directory, read_ipart, resume_run, run_case
-from pysph_driver.settle import settle
+from pysph_driver.netcdf import cf
+from pysph_driver.run.case_dir import generate_case_directory
+from pysph_driver.run.controls import RunControls
+from pysph_driver.run.convert import convert_run
+from pysph_driver.run.runner import resume_run, run_case
+from pysph_driver.run.settle import settle
+from pysph_driver.run.setup import RunSetup, read_ipart
 
 from .conftest import LEGACY, REPO
 
@@ -86,7 +87,7 @@ def test_settling_holds_the_paddle_and_moves_the_fluid(tmp_path: Path) -> None:
     case = still_flume(tmp_path, tmax=0.02, out=0.01)
     generated = generate_case_directory(case, tmp_path / "gen").particles
     indat = read_indat(tmp_path / "gen" / "INDAT")
-    setup = _setup_for_directory(tmp_path / "gen", indat, zmax=indat.vlz)
+    setup = RunSetup.from_directory(tmp_path / "gen", indat)
     assert setup.paddle is not None
     setup.controls = RunControls(settle_time=0.02)
     settled, steps = settle(indat, generated, setup, progress=False)

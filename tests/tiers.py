@@ -34,6 +34,7 @@ TIERS: dict[str, str] = {
     # unit
     "test_analysis": "unit",
     "test_api": "unit",
+    "test_public_api": "unit",
     "test_casefile": "unit",
     "test_divide": "unit",
     "test_eos": "unit",
@@ -100,6 +101,7 @@ TIERS: dict[str, str] = {
     "test_repulsive_wall": "physics",
     "test_start_up": "physics",
     "test_vtk": "io",
+    "test_run_setup": "io",
     "test_resume": "io",
     "test_signals": "io",
     # regression

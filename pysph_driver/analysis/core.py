@@ -12,8 +12,9 @@ import numpy as np
 import xarray as xr
 from numpy.typing import NDArray
 
-from .. import __version__, cf
+from .. import __version__
 from ..errors import InputPathError, SphdriveWarning
+from ..netcdf import cf
 from .attributes import VARIABLES
 from .profiles import (
     depth_averaged_velocity,

@@ -16,9 +16,9 @@ import pandas as pd
 import xarray as xr
 from numpy.typing import ArrayLike, NDArray
 
-from .. import cf
 from ..constants import G
 from ..errors import SphdriveError
+from ..netcdf import cf
 
 __all__ = ["AnalysisConfig", "AnalysisError", "Window", "resolve_window", "start_up", "time_seconds"]
 
@@ -94,7 +94,7 @@ def time_seconds(ds: xr.Dataset | xr.DataArray) -> NDArray[np.float64]:
 
     Works for files opened with or without ``decode_times``: datetime64 values are
     converted back using the ``units`` of the variable's encoding (default
-    :data:`pysph_driver.cf.TIME_UNITS`).
+    :data:`pysph_driver.netcdf.cf.TIME_UNITS`).
     """
     t = ds["time"]
     values = np.asarray(t.values)
@@ -186,7 +186,7 @@ def resolve_window(
 def start_up(attrs: dict, win: Window, t_first: float, cfg: AnalysisConfig) -> tuple[int, str]:
     """Whether the record had a settled start, and the ``analysis_start_up`` text that says so.
 
-    A run without a settled start (``case_settle_time`` absent or 0, `pysph_driver.settle`)
+    A run without a settled start (``case_settle_time`` absent or 0, `pysph_driver.run.settle`)
     begins with the generated lattice's adjustment, which raises the surface by a few mm
     at every gauge in the first tenths of a second; a window that starts less than
     ``cfg.spinup_periods`` periods into such a record includes it (the CLI warns).

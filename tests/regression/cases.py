@@ -304,14 +304,14 @@ def case_digest(case: RegressionCase) -> str:
 def build(case: RegressionCase) -> tuple[Any, Any, dict[str, Any]]:
     """Parse and generate the case: (config, particles, solver keyword arguments).
 
-    As ``pysph_driver.runner.run_case`` does it: the generator's normals (iBC = 1), the
+    As ``pysph_driver.run.runner.run_case`` does it: the generator's normals (iBC = 1), the
     paddle of the ``wavemaker`` record (a type-3 table is read beside the case file) and
     the first gate, with the domain height as the gate's top.
     """
     from pysph_driver.casefile import parse_case_text
     from pysph_driver.generator import generate_all
-    from pysph_driver.library import SolverConfig
-    from pysph_driver.motion import gate_from_record, paddle_from_wavemaker
+    from pysph_driver.solver.core import SolverConfig
+    from pysph_driver.solver.motion import gate_from_record, paddle_from_wavemaker
 
     parsed = parse_case_text(case.case_file.read_text(), case.case_file)
     gen = generate_all(parsed)
@@ -364,7 +364,7 @@ def run(
         The `RegressionCase.fields`, ``vort`` (if `RegressionCase.vorticity`) and the
         `SCALARS`, all in original particle order.
     """
-    from pysph_driver.library import Solver
+    from pysph_driver.solver.core import Solver
 
     config, particles, kwargs = build(case)
     order = np.arange(particles.np)

@@ -515,10 +515,10 @@ def case_is_small(path: Path) -> bool:
 
 def build_fixtures(root: Path) -> dict:
     """Copies of the reference runs with gauge files inside their domains, and a one-frame SF2005 run."""
-    from pysph_driver.case_dir import generate_case_directory
     from pysph_driver.legacy import read_indat
     from pysph_driver.legacy.text_outputs import DtLog, write_dt
-    from pysph_driver.motion import paddle_mean_x
+    from pysph_driver.run.case_dir import generate_case_directory
+    from pysph_driver.solver.motion import paddle_mean_x
 
     root.mkdir(parents=True, exist_ok=True)
     fx: dict = {}
@@ -756,15 +756,15 @@ OWNERS = {
         "pysph_driver/generator/",
         "pysph_driver/legacy/",
         "pysph_driver/gauges/definitions.py",
-        "pysph_driver/describe.py",
-        "pysph_driver/support.py",
-        "pysph_driver/check.py",
-        "pysph_driver/estimate.py",
+        "pysph_driver/check/describe.py",
+        "pysph_driver/check/support.py",
+        "pysph_driver/check/case.py",
+        "pysph_driver/check/estimate.py",
     ),
     "CLI and runs (cli, runner, solve, errors)": (
         "pysph_driver/cli.py",
-        "pysph_driver/runner.py",
-        "pysph_driver/solve.py",
+        "pysph_driver/run/runner.py",
+        "pysph_driver/run/loop.py",
         "pysph_driver/errors.py",
     ),
 }

@@ -1,10 +1,10 @@
 """Standing-wave damping of the low-dissipation scheme, piece by piece (issue 16 items 2-3).
 
 The channel of validation/standing_wave (2.48 m periodic, 0.34 m deep, T = 1.51 s,
-a = 0.03 m; `pysph_driver.standing_wave`) with the Wendland kernel at h = 1.3 sqrt(2) dx,
+a = 0.03 m; `pysph_driver.experiments.standing_wave`) with the Wendland kernel at h = 1.3 sqrt(2) dx,
 laminar viscosity nu = 1e-6 m2/s and no density filter, on the repulsive bed and on the
 dynamic-boundary bed. Each variant adds one piece of ``--numerics modern``
-(`pysph_driver.numerics.MODERN`): density diffusion (dd), the corrected pressure gradient
+(`pysph_driver.solver.numerics.MODERN`): density diffusion (dd), the corrected pressure gradient
 (pg), and the whole preset (both; also without XSPH, and with the difference form).
 
 Usage::
@@ -26,9 +26,9 @@ from pathlib import Path
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-from pysph_driver.library import set_num_threads  # noqa: E402
-from pysph_driver.numerics import MODERN  # noqa: E402
-from pysph_driver.standing_wave import StandingWaveCase, run_standing_wave  # noqa: E402
+from pysph_driver.solver.core import set_num_threads  # noqa: E402
+from pysph_driver.solver.numerics import MODERN  # noqa: E402
+from pysph_driver.experiments.standing_wave import StandingWaveCase, run_standing_wave  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 DATA = HERE / "data"
