@@ -34,7 +34,6 @@ from pysph_driver.generator import generate_all
 from pysph_driver.solver.core import Solver, SolverConfig
 from pysph_driver.solver.energy_budget import TERMS, interval, read_budget, restart_budget
 from pysph_driver.solver.numerics import MODERN
-from pysph_driver.experiments.standing_wave import StandingWaveCase, _mode, dispersion
 
 ON = {"i_budget": 1}
 

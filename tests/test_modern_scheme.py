@@ -23,9 +23,9 @@ import dataclasses
 import numpy as np
 import pytest
 
+from pysph_driver.options import DensityDiffusion, PressureGradient
 from pysph_driver.solver.core import Solver, get_num_threads, set_num_threads
 from pysph_driver.solver.numerics import MODERN, modern_config, numerics_overrides, preset_of
-from pysph_driver.options import DensityDiffusion, PressureGradient
 
 from .conftest import fluid_particles, solver_config
 from .helpers.tanks import tank, tank_config

@@ -21,8 +21,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pysph_driver.solver.numerics import MODERN
 from pysph_driver.experiments.standing_wave import StandingWaveCase, run_standing_wave
+from pysph_driver.solver.numerics import MODERN
 
 CASE = StandingWaveCase(
     dx=0.04, kernel=5, h_coefficient=1.3, density_filter=0, viscosity=2, boundary=2, overrides=MODERN

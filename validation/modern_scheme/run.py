@@ -26,9 +26,9 @@ from pathlib import Path
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
+from pysph_driver.experiments.standing_wave import StandingWaveCase, run_standing_wave  # noqa: E402
 from pysph_driver.solver.core import set_num_threads  # noqa: E402
 from pysph_driver.solver.numerics import MODERN  # noqa: E402
-from pysph_driver.experiments.standing_wave import StandingWaveCase, run_standing_wave  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 DATA = HERE / "data"
