@@ -167,9 +167,11 @@ def main() -> None:
     def pct(a: float, b: float) -> str:
         return f"{100 * (a / b - 1):+.1f} %"
 
+    preset = summary.get("numerics_preset", "sphysics")
+    numerics_flag = f" --numerics {preset}" if preset != "sphysics" else ""
     text = f"""# Stansby & Feng (2005) surf-zone flume: sphdrive validation
 
-Run: `sphdrive run inputs/SF2005.txt` (tmax {summary["tmax"]:.0f} s, {summary["np"]} particles,
+Run: `sphdrive run inputs/SF2005.txt{numerics_flag}` (tmax {summary["tmax"]:.0f} s, {summary["np"]} particles,
 {summary["steps"]} steps, {summary["wall_time_s"]:.0f} s wall on {summary["threads"]} thread(s),
 {summary["particle_steps_per_s"] / 1e6:.2f} M particle-steps/s, {summary["particles_lost"]} particles lost);
 analysis: `python validation/sf2005/run.py`, window t = {t0:.2f}-{t1:.2f} s ({args.periods} periods of
