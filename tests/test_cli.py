@@ -2,10 +2,7 @@
 
 from __future__ import annotations
 
-import os
 import shutil
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -15,23 +12,11 @@ import xarray as xr
 from pysph_driver import __version__
 from pysph_driver.cli import main
 from pysph_driver.legacy import read_dt, read_energy, read_indat, read_particle_file
+from tests.helpers.cli import run_cli
 
 from .conftest import REPO
 
 DAMBREAK = REPO / "inputs" / "dambreak.txt"
-
-
-def run_cli(*args: str) -> subprocess.CompletedProcess[str]:
-    """Run ``python -m pysph_driver.cli`` as a user would (no terminal: plain progress lines)."""
-    env = dict(os.environ, OMP_NUM_THREADS="1")
-    return subprocess.run(
-        [sys.executable, "-m", "pysph_driver.cli", *args],
-        capture_output=True,
-        text=True,
-        env=env,
-        cwd=REPO,
-        timeout=600,
-    )
 
 
 def test_version_and_help(capsys: pytest.CaptureFixture[str]) -> None:

@@ -4,31 +4,17 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
 from pysph_driver.solver.core import SolverConfig
 from pysph_driver.solver.numerics import MODERN, apply_preset
+from tests.helpers.cli import run_cli
 
 from .conftest import REPO
 
 DAMBREAK = REPO / "inputs" / "dambreak.txt"
-
-
-def run_cli(*args: str) -> subprocess.CompletedProcess[str]:
-    env = dict(os.environ, OMP_NUM_THREADS="1")
-    return subprocess.run(
-        [sys.executable, "-m", "pysph_driver.cli", *args],
-        capture_output=True,
-        text=True,
-        env=env,
-        cwd=REPO,
-        timeout=600,
-    )
 
 
 def numerics_of(run_dir: Path) -> tuple[str, dict]:

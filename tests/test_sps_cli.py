@@ -2,30 +2,15 @@
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
 from pysph_driver.options import SpsModel
 from pysph_driver.run.checkpoint import CHECKPOINT, read_checkpoint
+from tests.helpers.cli import run_cli
 
 REPO = Path(__file__).resolve().parents[1]
-
-
-def run_cli(*args: str) -> subprocess.CompletedProcess[str]:
-    """``python -m pysph_driver.cli`` as a user would run it, on one thread."""
-    env = dict(os.environ, OMP_NUM_THREADS="1")
-    return subprocess.run(
-        [sys.executable, "-m", "pysph_driver.cli", *args],
-        capture_output=True,
-        text=True,
-        env=env,
-        cwd=REPO,
-        timeout=600,
-    )
 
 
 @pytest.mark.slow
