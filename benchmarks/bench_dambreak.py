@@ -132,11 +132,15 @@ def substitute(text: str, subs: dict[str, str]) -> str:
     RuntimeError
         When a pattern does not match exactly once (the input file changed).
     """
-    for pattern, repl in subs.items():
-        text, n = re.subn(pattern, repl, text, flags=re.MULTILINE)
-        if n != 1:
-            raise RuntimeError(f"inputs/dambreak.txt changed: pattern {pattern!r} matched {n} times")
-    return text
+    lines = text.splitlines(keepends=True)
+    new = list(lines)
+    for pattern, repl in subs.items():  # each matched against the original lines, so that a
+        # replacement cannot be matched again by a later pattern (dx = 0.005 is the file's own)
+        hits = [k for k, line in enumerate(lines) if re.match(pattern, line)]
+        if len(hits) != 1:
+            raise RuntimeError(f"inputs/dambreak.txt changed: pattern {pattern!r} matched {len(hits)} times")
+        new[hits[0]] = re.sub(pattern, repl, lines[hits[0]], count=1)
+    return "".join(new)
 
 
 from bench_machine import (  # noqa: E402 - the sibling module (machine, CPU accounting)
