@@ -68,6 +68,7 @@ kernel_src = [build_src] + files(
   'fortran/sph_budget.f90',
   'fortran/sph_shift.f90',
 ) + comm_src + files(
+  'fortran/sph_decomp_slabs.f90',
   'fortran/sph_decomp.f90',
   'fortran/sph_step.f90',
   'fortran/sph_ini.f90',
