@@ -88,6 +88,7 @@ TIERS: dict[str, str] = {
     "test_readme": "io",
     "test_sweep": "io",
     "test_sweep_dask": "io",
+    "test_sweep_orphans": "io",
     "test_spec_citations": "unit",
     "checked/check_fpe_traps": "unit",  # run by .ci/run_checked only
     "mpi/check_mpi": "regression",  # run by .ci/run_mpi only
@@ -103,6 +104,7 @@ TIERS: dict[str, str] = {
     "test_vtk": "io",
     "test_run_setup": "io",
     "test_resume": "io",
+    "test_resume_options": "io",
     "test_signals": "io",
     # regression
     "test_case6_side_by_side": "regression",

@@ -19,14 +19,24 @@ import os
 import secrets
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import InputPathError
 
-__all__ = ["CHECKPOINT", "Checkpoint", "LoopState", "read_checkpoint", "write_checkpoint"]
+if TYPE_CHECKING:
+    from ..legacy.indat import Indat
+
+__all__ = [
+    "CHECKPOINT",
+    "Checkpoint",
+    "LoopState",
+    "read_checkpoint",
+    "resumed_overrides",
+    "write_checkpoint",
+]
 
 CHECKPOINT = "sphdrive-checkpoint.npz"
 FORMAT_VERSION = 1
@@ -131,3 +141,21 @@ def read_checkpoint(path: Path) -> Checkpoint:
         )
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise InputPathError(f"{path} is not a readable sphdrive checkpoint ({exc})") from None
+
+
+def resumed_overrides(config: dict[str, Any], indat: Indat) -> dict[str, Any]:
+    """The `SolverConfig` overrides that continue the run whose configuration was ``config``.
+
+    Every field that INDAT does not set (`pysph_driver.solver.core.option_fields`: compat,
+    shifting, SPS model, the low-dissipation scheme, the safety limits, ...) is taken from
+    ``config``; a field missing there (an older checkpoint) keeps its default. The fields
+    INDAT sets come from ``indat``, so that an edited INDAT shows as a changed configuration,
+    except those that the run's numerics preset (`pysph_driver.solver.numerics.preset_of`)
+    overrides, which it sets again as the run did.
+    """
+    from ..solver.core import option_fields
+    from ..solver.numerics import apply_preset, preset_of
+
+    overrides = {name: config[name] for name in option_fields(indat) if name in config}
+    apply_preset(overrides, preset_of(config))
+    return overrides

@@ -21,8 +21,8 @@ from ..legacy.text_outputs import Restart, write_restart
 from ..options import PaddleType, StartMode, sps_code
 from ..paraview.series import require_vtk
 from ..particles import ParticleSet
-from ..solver.numerics import apply_preset, check_preset, preset_of
-from ..solver.shifting import SHIFTING_FIELDS, shifting_overrides
+from ..solver.numerics import apply_preset, check_preset
+from ..solver.shifting import shifting_overrides
 from .controls import RunControls
 from .legacy_restart import legacy_restart, restart_particles
 from .loop import solve
@@ -352,7 +352,7 @@ def resume_run(
     """
     from ..check.support import check_directory_supported
     from ..errors import RunDirectoryError
-    from .checkpoint import CHECKPOINT, read_checkpoint
+    from .checkpoint import CHECKPOINT, read_checkpoint, resumed_overrides
 
     run_dir = require_input_dir(run_dir, ("INDAT", "IPART"))
     cp = read_checkpoint(run_dir / CHECKPOINT)
@@ -368,10 +368,7 @@ def resume_run(
     check_directory_supported(run_dir, indat)
     particles = read_ipart(run_dir, indat)
     setup = RunSetup.from_directory(run_dir, indat)
-    setup.config_overrides["i_compat"] = int(cp.config.get("i_compat", 0))
-    setup.config_overrides.update({k: cp.config[k] for k in SHIFTING_FIELDS if k in cp.config})
-    setup.config_overrides["i_sps"] = int(cp.config.get("i_sps", 0))
-    apply_preset(setup.config_overrides, preset_of(cp.config))
+    setup.config_overrides.update(resumed_overrides(cp.config, indat))  # the run's options
     setup.vtk = cp.vtk
     if cp.vtk:
         require_vtk()

@@ -10,7 +10,7 @@ process.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -114,6 +114,11 @@ class SolverConfig:
     @classmethod
     def from_indat(cls, indat: Indat, **overrides: float) -> SolverConfig:
         """Map the INDAT record (docs/spec/formats.md §INDAT) to the solver's names."""
+        return cls(**{**cls.indat_values(indat), **overrides})
+
+    @staticmethod
+    def indat_values(indat: Indat) -> dict[str, Any]:
+        """The fields that the INDAT record sets (`from_indat` without overrides); see `option_fields`."""
         values: dict[str, Any] = dict(  # int and float fields
             i_kernel=indat.i_kernel,
             i_algorithm=indat.i_algorithm,
@@ -149,8 +154,17 @@ class SolverConfig:
         if indat.iRiemannSolver > Riemann.NONE:
             # SPHysics runs a Riemann solver without a density filter (docs/spec/riemann.md §riemann)
             values["i_density_filter"] = 0
-        values.update(overrides)
-        return cls(**values)
+        return values
+
+
+def option_fields(indat: Indat) -> tuple[str, ...]:
+    """The `SolverConfig` fields that INDAT does not set: the run's options (compat, shifting, ...).
+
+    Derived from `SolverConfig.indat_values`, so a new field is an option until the INDAT
+    mapping sets it; ``--resume`` restores exactly these from the checkpoint.
+    """
+    from_file = SolverConfig.indat_values(indat)
+    return tuple(f.name for f in fields(SolverConfig) if f.name not in from_file)
 
 
 class Solver:
