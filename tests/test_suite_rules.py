@@ -8,7 +8,7 @@
   with the ``test`` extra runs every test; what a test needs is in the repository.
 - No test reaches outside the repository: no absolute path, no ``../shared``, no path read from
   the environment or the home directory, no ``parents[N]`` / ``.parent`` chain above the
-  repository root. The only exception is listed in `OUTSIDE_ALLOWED` with its reason.
+  repository root. The exceptions are listed in `OUTSIDE_ALLOWED` with their reasons.
 """
 
 from __future__ import annotations
@@ -33,6 +33,8 @@ OUTSIDE_ALLOWED = {
         "tests/checked/check_fpe_traps.py",
         "/usr/bin:/bin",
     ): "the system PATH of a child process (a minimal environment); no file is read from it",
+    ("tests/test_sweep_orphans.py", "/proc"): "the kernel's process table: finds a sweep's run processes",
+    ("tests/test_sweep_orphans.py", "/proc/"): "the kernel's process table: the state of one process",
 }
 
 

@@ -8,10 +8,22 @@ call and wait for it: a process that dies fails its own run only, every run star
 The processes run in sessions of their own, so that a Ctrl-C at the terminal reaches only
 the sweep, which then asks each run to stop once (`LocalPool.interrupt`), as ``kill -INT``
 would: the runs write their final state and are recorded as interrupted.
+
+A run's process must not outlive the sweep: a parent killed outright (SIGKILL, the OOM
+killer) cannot stop its runs. On Linux each process asks the kernel, first thing, for
+SIGTERM when its parent dies (``prctl(PR_SET_PDEATHSIG)``, `die_with_parent`), and exits at
+once if the parent is already gone (the window between the fork and the ``prctl``). SIGTERM
+is the signal a run handles like SIGINT: it stops before its next step with its final state
+and checkpoint, so a resumed sweep continues it. The kernel delivers it whatever the run is
+doing; a parent-pid watchdog thread in the run would need the interpreter, which a long
+kernel call can hold, and would poll. Linux sends it when the *thread* that started the
+process ends: that is the pool thread, which waits for the process to end. Elsewhere
+(no ``prctl``) the runs are not stopped with the parent.
 """
 
 from __future__ import annotations
 
+import ctypes
 import os
 import pickle
 import signal
@@ -24,7 +36,9 @@ from concurrent.futures import Executor, Future, ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
 
-__all__ = ["LocalPool", "WorkerDied"]
+__all__ = ["LocalPool", "WorkerDied", "die_with_parent"]
+
+PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
 
 
 class WorkerDied(RuntimeError):
@@ -71,7 +85,8 @@ class LocalPool(Executor):
         with tempfile.TemporaryDirectory(prefix="sphdrive-sweep-") as tmp:
             job, result = Path(tmp) / "job.pickle", Path(tmp) / "result.pickle"
             job.write_bytes(pickle.dumps((fn, args, kwargs)))
-            command = [sys.executable, "-m", "pysph_driver.sweep.local", str(job), str(result)]
+            parent = str(os.getpid())
+            command = [sys.executable, "-m", "pysph_driver.sweep.local", str(job), str(result), parent]
             with self._lock:
                 if self._stopping:
                     raise WorkerDied("not started: the sweep was interrupted")
@@ -104,14 +119,38 @@ def _why(code: int, err: bytes) -> str:
     return f"the run's process exited with status {code}" + (f": {lines[-1][:300]}" if lines else "")
 
 
+def die_with_parent(parent: int, sig: int = signal.SIGTERM) -> bool:
+    """Have ``sig`` sent to this process when its parent ``parent`` ends (Linux); False elsewhere.
+
+    Exits with status 128 + ``sig`` if ``parent`` has already ended (this process was
+    handed to another parent before the request was made).
+    """
+    if not sys.platform.startswith("linux"):
+        return False
+    libc = ctypes.CDLL(None, use_errno=True)
+    if libc.prctl(PR_SET_PDEATHSIG, ctypes.c_ulong(sig), 0, 0, 0) != 0:
+        raise OSError(ctypes.get_errno(), "prctl(PR_SET_PDEATHSIG) failed")
+    if os.getppid() != parent:
+        os._exit(128 + sig)
+    return True
+
+
 def main(argv: list[str]) -> int:
-    """``python -m pysph_driver.sweep.local JOB RESULT``: unpickle a call, pickle its result."""
-    job, result = (Path(a) for a in argv)
+    """``python -m pysph_driver.sweep.local JOB RESULT PARENT``: unpickle a call, pickle its result.
+
+    PARENT is the pid of the sweep: this process ends with it (`die_with_parent`).
+    """
+    die_with_parent(int(argv[2]))
+    job, result = (Path(a) for a in argv[:2])
     fn, args, kwargs = pickle.loads(job.read_bytes())
     data = pickle.dumps(fn(*args, **kwargs))
     tmp = result.with_name(f".{result.name}.tmp")
     tmp.write_bytes(data)
     tmp.replace(result)  # whole, or not at all
+    if os.getppid() != int(argv[2]):  # the sweep died: nobody will read the result or clear up
+        for path in (job, result):
+            path.unlink(missing_ok=True)
+        job.parent.rmdir()
     return 0
 
 
