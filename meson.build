@@ -70,6 +70,8 @@ kernel_src = [build_src] + files(
 ) + comm_src + files(
   'fortran/sph_decomp_slabs.f90',
   'fortran/sph_decomp.f90',
+  'fortran/sph_evaluate.f90',
+  'fortran/sph_step_riemann.f90',
   'fortran/sph_step.f90',
   'fortran/sph_ini.f90',
   'fortran/sph_fields.f90',
