@@ -39,6 +39,7 @@ def test_sps_dynamic_runs_resumes_and_is_refused_without_sps(tmp_path: Path) -> 
         "--sps",
         "dynamic",
     )
-    assert bad.returncode == 5
+    assert bad.returncode == 2  # an input error, at the case file's viscosity line (run.refusals)
     assert "dynamic SPS model needs i_viscos = 3" in bad.stderr and "Traceback" not in bad.stderr
+    assert bad.stderr.strip().endswith("(dambreak.txt:7)") and "--sps dynamic: " in bad.stderr
     assert bad.stderr.strip().count("\n") == 0

@@ -105,6 +105,7 @@ TIERS: dict[str, str] = {
     "test_run_setup": "io",
     "test_resume": "io",
     "test_resume_options": "io",
+    "test_refusal_lines": "io",
     "test_signals": "io",
     # regression
     "test_case6_side_by_side": "regression",

@@ -26,6 +26,7 @@ from ..solver.shifting import shifting_overrides
 from .controls import RunControls
 from .legacy_restart import legacy_restart, restart_particles
 from .loop import solve
+from .refusals import OptionSource, refusals_located
 from .rundir import CASE_INPUTS, Manifest, copy_into, prepare_output_dir, remove_outputs, require_input_dir
 from .runlog import RUN_LOG, RunLog, held_warnings
 from .setup import GaugeRequest, RunSetup, default_gauges, gauge_recorder, gauge_sampler, read_ipart
@@ -71,11 +72,19 @@ def _start(
 
 
 def _solve_logged(
-    run_dir: Path, manifest: Manifest, early: list, call: Callable[[RunLog], RunSummary]
+    run_dir: Path,
+    manifest: Manifest,
+    early: list,
+    call: Callable[[RunLog], RunSummary],
+    options: tuple[OptionSource, dict],
 ) -> RunSummary:
-    """``call(log)`` with ``run.log`` of ``run_dir`` open (appended), the ``early`` warnings first."""
+    """``call(log)`` with ``run.log`` of ``run_dir`` open (appended), the ``early`` warnings first.
+
+    ``options``: where the case's options were set and the run's overrides, to name the line
+    of a combination the kernel refuses (`pysph_driver.run.refusals`).
+    """
     manifest.add([RUN_LOG])
-    with RunLog(run_dir / RUN_LOG) as log, log.warnings_logged():
+    with RunLog(run_dir / RUN_LOG) as log, log.warnings_logged(), refusals_located(*options):
         for w in early:
             log.line(f"warning: {w.message}")
         return call(log)  # solve logs how the run ended
@@ -202,7 +211,8 @@ def solve_directory(
             indat, start, case_dir, setup, tmax=tmax, threads=threads, progress=progress, legacy=restart
         )
 
-    return _solve_logged(case_dir, Manifest(case_dir), early, call)
+    source = OptionSource.of_indat(case_dir / "INDAT")
+    return _solve_logged(case_dir, Manifest(case_dir), early, call, (source, setup.config_overrides))
 
 
 def run_case(
@@ -322,7 +332,7 @@ def run_case(
         start = _start(indat, generated.particles, run_dir, setup, threads=threads, progress=progress)
         return solve(indat, start, run_dir, setup, tmax=tmax, threads=threads, progress=progress)
 
-    return _solve_logged(run_dir, manifest, early, call)
+    return _solve_logged(run_dir, manifest, early, call, (OptionSource.of_case(case), setup.config_overrides))
 
 
 def resume_run(
@@ -405,4 +415,5 @@ def resume_run(
             indat, particles, run_dir, setup, tmax=tmax, threads=threads, progress=progress, resume=cp
         )
 
-    return _solve_logged(run_dir, Manifest(run_dir), [], call)
+    source = OptionSource.of_indat(run_dir / "INDAT")
+    return _solve_logged(run_dir, Manifest(run_dir), [], call, (source, setup.config_overrides))
