@@ -11,11 +11,11 @@ module sph_gradients
   use sph_ac, only: ac_work, kc_gradient
   implicit none
   private
-  public :: kgc_matrices, velocity_gradients
+  public :: kgc_matrices, velocity_gradients, sph_end
 
 contains
 
-  !> Last list entry of the SPH neighbours of slot i.
+  !> Last list entry of the SPH neighbours of slot i (also the range of sph_shift's sums).
   pure integer function sph_end(cfg, nl, i)
     type(sph_config), intent(in) :: cfg
     type(neighbour_list), intent(in) :: nl

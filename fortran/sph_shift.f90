@@ -62,10 +62,10 @@ module sph_shift
   use sph_types, only: sph_config, sph_state, kind_fluid
   use sph_kernel, only: kernel_params, kernel_eval
   use sph_neighbours, only: neighbour_list, chunk, jk, load_chunk, min_image
-  use sph_boundary, only: bc_repulsive
   use sph_divide, only: ensure_real, ensure_int
   use sph_eos, only: eos_point
   use sph_budget, only: budget_work, bt_shift, elastic_energy
+  use sph_gradients, only: sph_end
   implicit none
   private
 
@@ -115,19 +115,6 @@ contains
             cfg%shift_fs
     end if
   end function shift_supported
-
-  !> Last list entry of the SPH neighbours of slot i (as sph_gradients: boundary
-  !> particles only under DBC).
-  pure integer function sph_end(cfg, nl, i)
-    type(sph_config), intent(in) :: cfg
-    type(neighbour_list), intent(in) :: nl
-    integer, intent(in) :: i
-    if (cfg%ibc == bc_repulsive) then
-       sph_end = nl%first(i) + nl%nfl(i) - 1
-    else
-       sph_end = nl%first(i + 1) - 1
-    end if
-  end function sph_end
 
   !> Shift the active fluid particles for a step of length dt (module header).
   !> The neighbour list must be valid for the current positions. With a budget
