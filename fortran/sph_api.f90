@@ -423,10 +423,11 @@ contains
     if (table(handle)%s%wk%dc%active) call decomp_gather(table(handle)%s%wk%dc, table(handle)%s%st)
   end subroutine gather_state
 
-  !> This rank's decomposition statistics (n = 13; zeros when serial): size,
+  !> This rank's decomposition statistics (n = 15; zeros when serial): size,
   !> rank, owned particles, ghosts, halo bytes and messages sent, particles
   !> migrated in, list rebuilds, evaluations, seconds in communication, the
-  !> slab [x_lo, x_hi) [m] and the rebalances so far.
+  !> slab [x_lo, x_hi) [m], the rebalances so far, and the collectives and the
+  !> bytes of their results on this rank.
   subroutine get_decomposition(handle, n, values, ierr, errmsg)
     integer, intent(in) :: handle, n
     real(wp), intent(out) :: values(n)

@@ -29,7 +29,7 @@ module sph_decomp
   use sph_comm, only: comm_t, comm_attach, comm_allreduce_int, comm_allgather_real, comm_allgatherv_real, &
        comm_exchange_real, comm_bcast_string, op_sum, op_max, op_min
   use sph_decomp_slabs, only: decomp_t, nfull, full_array, pack_full, unpack_full, place_cuts, rebalance, &
-       slab_of, offsets, alloc_int, alloc_int0, tick, tock
+       slab_of, offsets, alloc_int, alloc_int0, tick, tock, collective
   use, intrinsic :: iso_fortran_env, only: int64
   implicit none
   private
@@ -40,7 +40,7 @@ module sph_decomp
   integer, parameter :: halo_fields(nhalo) = [1, 2, 3, 4, 5, 6, 7, 8, 9, 28, 29, 30, 40]
   !> ... and, under KGC, the L matrices after kgc_matrices (decomp_refresh_kgc).
   integer, parameter :: kgc_fields(4) = [36, 37, 38, 39]
-  integer, parameter, public :: decomp_nstat = 13
+  integer, parameter, public :: decomp_nstat = 15
 
   public :: decomp_t
   public :: decomp_attach, decomp_refresh, decomp_rebuild, decomp_reduce_rates
@@ -137,6 +137,7 @@ contains
     call tick(t0)
     call comm_allreduce_int(dc%c, a, op_sum)
     call tock(dc, t0)
+    call collective(dc, 4.0_wp * size(a))
     stale = (a(1) > 0)
     st%nlost = dc%nlost0 + a(2)
   end subroutine decomp_refresh
@@ -206,6 +207,7 @@ contains
     call tick(t0)
     call comm_allgather_real(dc%c, mine, cand)
     call tock(dc, t0)
+    call collective(dc, 8.0_wp * size(cand))
     fbest = -huge(1.0_wp)
     idbest = real(huge(1), wp)
     k = 0
@@ -248,8 +250,10 @@ contains
     if (ierr /= err_ok .and. st%err_particle > 0) a(1) = st%err_particle
     call tick(t0)
     call comm_allreduce_int(dc%c, a, op_min)
+    call collective(dc, 4.0_wp)
     if (a(1) < huge(1)) then
        call comm_bcast_string(dc%c, errmsg, dc%owner(a(1)))
+       call collective(dc, real(len(errmsg), wp))
        ierr = err_instability
        st%err_time = st%time
        st%err_step = st%itime
@@ -268,6 +272,7 @@ contains
     call tick(t0)
     call comm_allreduce_int(dc%c, a, op_max)
     call tock(dc, t0)
+    call collective(dc, 4.0_wp)
     agreed = a(1)
   end function decomp_agree_stop
 
@@ -312,8 +317,8 @@ contains
 
   !> Statistics of this rank: size, rank, owned, ghosts, halo bytes and
   !> messages sent, particles migrated in, list rebuilds, evaluations, wall
-  !> seconds in communication, the cut to the left and to the right [m], and
-  !> the rebalances so far.
+  !> seconds in communication, the cut to the left and to the right [m], the
+  !> rebalances so far, and the collectives and the bytes of their results here.
   subroutine decomp_stats(dc, st, values)
     type(decomp_t), intent(in) :: dc
     type(sph_state), intent(in) :: st
@@ -327,7 +332,7 @@ contains
     end do
     values = [real(dc%c%size, wp), real(dc%c%rank, wp), real(owned, wp), real(count(dc%ghost), wp), &
          dc%halo_bytes, dc%halo_msgs, dc%migrated, dc%rebuilds, dc%evaluations, dc%comm_s, &
-         dc%cuts(dc%c%rank), dc%cuts(dc%c%rank + 1), dc%rebalances]
+         dc%cuts(dc%c%rank), dc%cuts(dc%c%rank + 1), dc%rebalances, dc%coll_calls, dc%coll_bytes]
   end subroutine decomp_stats
 
   ! -- internals ---------------------------------------------------------------
@@ -355,6 +360,7 @@ contains
     call tick(t0)
     call comm_allgatherv_real(dc%c, dc%sbuf, dc%cnt, dc%gbuf)
     call tock(dc, t0)
+    call collective(dc, 8.0_wp * sum(dc%cnt))
     do k = 1, sum(dc%cnt), 4
        idp = nint(dc%gbuf(k))
        s = st%slot(idp)

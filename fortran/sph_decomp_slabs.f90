@@ -33,10 +33,12 @@ module sph_decomp_slabs
      real(wp) :: halo_bytes = 0.0_wp, halo_msgs = 0.0_wp, migrated = 0.0_wp
      real(wp) :: rebuilds = 0.0_wp, evaluations = 0.0_wp, comm_s = 0.0_wp, coll = 0.0_wp
      real(wp) :: rebalances = 0.0_wp
+     ! ... and the collectives (reductions, all-gathers, broadcasts) and the bytes of their results here
+     real(wp) :: coll_calls = 0.0_wp, coll_bytes = 0.0_wp
   end type decomp_t
 
   public :: full_array, pack_full, unpack_full, place_cuts, rebalance, slab_of
-  public :: offsets, alloc_int, alloc_int0, tick, tock, heapsort
+  public :: offsets, alloc_int, alloc_int0, tick, tock, collective, heapsort
 
 contains
 
@@ -208,6 +210,15 @@ contains
     dc%comm_s = dc%comm_s + real(t1 - t0, wp) / real(rate, wp)
     dc%coll = dc%coll + 1.0_wp
   end subroutine tock
+
+  !> Count one collective whose result on this rank is `nbytes` bytes (statistics only).
+  subroutine collective(dc, nbytes)
+    type(decomp_t), intent(inout) :: dc
+    real(wp), intent(in) :: nbytes
+    if (dc%c%size == 1) return
+    dc%coll_calls = dc%coll_calls + 1.0_wp
+    dc%coll_bytes = dc%coll_bytes + nbytes
+  end subroutine collective
 
   !> Sort a ascending (heapsort, in place).
   subroutine heapsort(a)

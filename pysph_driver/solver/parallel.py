@@ -40,7 +40,7 @@ __all__ = [
     "serve",
 ]
 
-N_STATS = 13
+N_STATS = 15
 STAT_NAMES = (
     "size",
     "rank",
@@ -55,6 +55,8 @@ STAT_NAMES = (
     "x_lo",
     "x_hi",
     "rebalances",
+    "collectives",
+    "collective_bytes",
 )
 """The columns of `DistributedSolver.decomposition` (``sph_api::get_decomposition``)."""
 

@@ -98,6 +98,11 @@ def test_slabs_give_the_serial_bits(tmp_path: Path, ranks: int, name: str, steps
     assert np.all(slabs["stat_owned"] > 0) and np.all(slabs["stat_ghosts"] > 0)
     assert slabs["stat_owned"].sum() == np.count_nonzero(slabs["iflag"])
     assert np.all(slabs["stat_halo_messages"] > 0)
+    # Every rank takes part in every collective (the same count on each), and each list rebuild
+    # all-gathers (id, x, z, iflag) of every particle: at least 32 B per particle and rebuild.
+    assert len(set(slabs["stat_collectives"])) == 1 and slabs["stat_collectives"][0] > 0
+    rebuild_bytes = 32 * slabs["iflag"].size * slabs["stat_list_rebuilds"]
+    assert np.all(slabs["stat_collective_bytes"] >= rebuild_bytes)
 
 
 @pytest.mark.slow
