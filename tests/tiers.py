@@ -34,6 +34,7 @@ TIERS: dict[str, str] = {
     # unit
     "test_analysis": "unit",
     "test_api": "unit",
+    "test_mpi_cost_model": "unit",
     "test_public_api": "unit",
     "test_casefile": "unit",
     "test_divide": "unit",
