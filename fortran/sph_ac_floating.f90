@@ -8,6 +8,7 @@ module sph_ac_floating
   use sph_neighbours, only: neighbour_list, chunk, jk, load_chunk
   use sph_boundary, only: bc_repulsive, repulsive_force
   use sph_pair_types, only: ac_work, pair_options, sums
+  use sph_riemann, only: riemann_conservative
   implicit none
   private
 
@@ -69,6 +70,9 @@ contains
                      st%bnx(idi), st%bnz(idi), st%bdb_minus(idi), st%bdb_plus(idi), st%z(i), st%u(i), &
                      st%w(i), ffx, ffz)
                 lam = wk%vol(j) * op%visc_wall * (drx(k) * frx(k) + drz(k) * frz(k)) * inv_r2e
+                ! conservative Riemann under i_compat = 1: the fluid gets no wall viscosity
+                ! (sph_ac wall_pairs), so neither does the body (-M_j f only)
+                if (compat .and. op%riemann == riemann_conservative) lam = 0.0_wp
                 fx = fx - st%mass(j) * (ffx - lam * dux)
                 fz = fz - st%mass(j) * (ffz - lam * duz)
              else if (bj /= bi) then

@@ -10,10 +10,11 @@ The original's ``MovingBodyHistory.out`` is empty, so the bodies are compared at
 angle is the least-squares rotation of the EPART body particles from IPART, as for Case8).
 
 Measured (2026-12-18): fluid positions RMS 1.6e-4 dx (PART_0001) and 4.4e-4 dx (EPART); body
-particles within 8e-4 dx; DT times to 2e-6 relative, dt2 to 2e-6; ENERGY kinetic within 0.21 %,
-potential within 2e-5; bodies 1 and 3 (centre, U, W, spin) within 1e-3 relative; body 2 centre and
-W within 1e-5, but U -0.003635 against -0.003732 (2.6 %), X drift 0.1166 mm against 0.1200 mm and
-spin 0.24201 against 0.24452 (1.03 %): open, see ``BODY2_TOLERANCE``.
+particles within 8e-4 dx; DT times to 2e-6 relative, dt1 to 7e-6, dt2 to 2e-6; ENERGY kinetic
+within 0.21 %, potential within 2e-5; bodies 1 and 3 (centre, U, W, spin) within 1e-3
+relative; body 2 centre and W within 1e-5, but U -0.003635 against -0.003732 (2.6 %), X drift
+0.1166 mm against 0.1200 mm and spin 0.24201 against 0.24452 (1.03 %): open, see
+``BODY2_TOLERANCE``.
 """
 
 from __future__ import annotations
@@ -42,11 +43,17 @@ CASE = "case6_floating_riemann"
 # Body 2's horizontal velocity, drift and spin differ from the original's by 2.6 %, 2.8 % and
 # 1.03 % at EPART (at PART_0001, fitted from the body particles' velocities, they agree to 1e-3, as
 # do bodies 1 and 3 throughout): not explained yet. Its horizontal force is the small difference
-# of the wall forces on its two sides (~1e-4 of each); perturbing the initial fluid densities by
-# one unit of IPART's last digit moves U by 0.25 % only, so it is not that rounding alone. The
-# fluid next to body 2 agrees to 1e-7 m at PART_0001; at EPART its largest difference (1.6e-5 m,
-# particle 4778) is at the body's bottom-right corner, 1.4 mm outside the right face (q = 0.05),
-# where the wall force grows like psi^-1/2 and drops to 0 at psi = 0: the likely amplifier.
+# of the wall forces on its two sides (~1e-4 of each), and it is about ten times as sensitive as
+# body 1's (measured 2026-12-18 by perturbing IPART): fluid x moved by +-1e-7 m (IPART's last
+# digit) at random changes body 2's U by 7.7 % and spin by 3.1 % (body 1's by 0.75 % and 0.33 %);
+# densities moved by +-1e-4 kg/m3, by 0.3 %. Not the original's single precision as far as
+# tested: rounding every particle's u, w to single after every step changes U by 0.02 % only.
+# Not the time step: dt1 now comes from the body particles as in the original (DT within 7e-6)
+# and dt_new never depended on it. At EPART the fluid difference is coherent below body 2's
+# bottom-right corner: about eight particles there move faster in +x by ~1e-4 m/s, the sign of
+# body 2's U offset; the largest (1.6e-5 m, particle 4778) sits 1.4 mm right of the right face
+# (q = 0.05), 6.5 mm below the corner, inside the corner particle's range |xi| < db, where the
+# wall force grows like psi^-1/2 and drops to 0 at psi = 0: the likely amplifier.
 BODY2_TOLERANCE = 0.03
 
 
@@ -87,6 +94,10 @@ def test_part_files_dt_and_energy(case6_run: Path, legacy_dir: Path) -> None:
     dt_ours, dt_ref = read_dt(case6_run / "DT"), read_dt(ref / "DT")
     assert len(dt_ours) == len(dt_ref) == 2
     np.testing.assert_allclose(dt_ours.time, dt_ref.time, rtol=1e-4)
+    # dt1 is set by a floating-body particle's force |F|/m (docs/spec/bodies.md §body-update); with
+    # the fluid alone it was 7.35e-2 and 6.07e-2 against the original's 1.438e-2 and 8.752e-3
+    np.testing.assert_allclose(dt_ours.dt1, dt_ref.dt1, rtol=1e-4)
+    np.testing.assert_allclose(dt_ours.dt2, dt_ref.dt2, rtol=1e-4)
     e_ours = read_energy(case6_run / "ENERGY").as_table()
     e_ref = read_energy(ref / "ENERGY").as_table()
     assert len(e_ours) == len(e_ref) == 2
