@@ -16,7 +16,7 @@ module sph_api
   use sph_solver, only: solver_flush_filter
   use sph_moving, only: paddle_none, paddle_piston, paddle_flap, paddle_table
   use sph_handles, only: table, valid_handle, ready, handle_create, handle_destroy
-  use sph_floating, only: bodies_allocate, bodies_initialise
+  use sph_floating, only: bodies_allocate, bodies_initialise, bodies_set_angles
   use sph_types, only: kind_floating
   use sph_build, only: fpe_traps
   use sph_decomp, only: decomp_attach, decomp_gather, decomp_stats, decomp_nstat
@@ -29,7 +29,7 @@ module sph_api
   public :: api_create, api_destroy, api_allocate, api_initialise, advance, density_filter
   public :: evaluate_rates, set_num_threads, get_num_threads, request_stop
   public :: set_paddle, set_paddle_table, set_gate, place_boundaries_at, compute_vorticity
-  public :: set_floating_bodies, get_floating_bodies
+  public :: set_floating_bodies, get_floating_bodies, set_floating_angles
   public :: apply_pending_filter, set_wedge
   public :: set_decomposition, gather_state, get_decomposition, mpi_info
 
@@ -340,6 +340,27 @@ contains
       s%wk%nl%valid = .false.
     end associate
   end subroutine set_floating_bodies
+
+  !> The angles th [rad, anticlockwise] the n floating bodies have turned through since
+  !> t = 0, after `set_floating_bodies` with a restart's particles and centres (an
+  !> SPHysics restart, docs/spec/bodies.md §body-restart): the rigid offsets of their
+  !> particles become R(-th) of the current arms.
+  subroutine set_floating_angles(handle, n, th, ierr, errmsg)
+    integer, intent(in) :: handle, n
+    real(wp), intent(in) :: th(n)
+    integer, intent(out) :: ierr
+    character(len=512), intent(out) :: errmsg
+    errmsg = ''
+    if (.not. ready(handle, ierr, errmsg)) return
+    associate (st => table(handle)%s%st)
+      if (n /= st%fb%n) then
+         ierr = err_setup
+         write (errmsg, '(a,i0,a,i0)') 'got the angles of ', n, ' floating bodies; the run has ', st%fb%n
+         return
+      end if
+      if (n > 0) call bodies_set_angles(st, th)
+    end associate
+  end subroutine set_floating_angles
 
   !> The state of the n floating bodies: values(k, :) = xc, zc, u, w, om (in the
   !> sign of set_floating_bodies), th (angle turned since the start, anticlockwise

@@ -36,7 +36,7 @@ module sph_floating
   integer, parameter, public :: stage_predictor = 0  !< after the first evaluation of a step
   integer, parameter, public :: stage_final = 1      !< after the last evaluation of a step
 
-  public :: bodies_allocate, bodies_initialise, move_bodies, reduce_forces
+  public :: bodies_allocate, bodies_initialise, bodies_set_angles, move_bodies, reduce_forces
 
 contains
 
@@ -88,6 +88,27 @@ contains
       fb%nfx = 0.0_wp; fb%nfz = 0.0_wp
     end associate
   end subroutine bodies_initialise
+
+  !> A restart at body angles th (docs/spec/bodies.md §body-restart): the bodies have
+  !> turned through th(k) since t = 0, so the offsets of the particles in the body
+  !> frame are o_i = R(-th) (x_i - X) of their current arms (after `bodies_initialise`).
+  subroutine bodies_set_angles(st, th)
+    type(sph_state), intent(inout) :: st
+    real(wp), intent(in) :: th(:)
+    integer :: k, id
+    real(wp) :: c, sn, ax, az
+    associate (fb => st%fb)
+      do k = 1, fb%n
+         fb%th(k) = th(k)
+         c = cos(th(k)); sn = sin(th(k))
+         do id = fb%first(k), fb%last(k)
+            ax = fb%ox(id); az = fb%oz(id)
+            fb%ox(id) = c * ax + sn * az
+            fb%oz(id) = -sn * ax + c * az
+         end do
+      end do
+    end associate
+  end subroutine bodies_set_angles
 
   !> Minimum image of an x separation in an X-periodic domain (docs/spec/bodies.md §body-update).
   pure real(wp) function arm_x(st, ax) result(a)

@@ -21,23 +21,11 @@ import numpy as np
 import pytest
 
 from pysph_driver.cli import main
-from pysph_driver.legacy import read_dt, read_indat, read_particle_file, read_wavemaker
+from pysph_driver.legacy import read_dt, read_particle_file, read_wavemaker
 from pysph_driver.run.runner import run_case, solve_directory
+from tests.helpers.restarts import max_diff, set_mode
 
 from .conftest import REPO
-
-RESTART_LINE = 37  # i_restartRun in INDAT (docs/spec/formats.md §INDAT)
-
-
-def set_mode(run: Path, mode: int) -> None:
-    lines = (run / "INDAT").read_text().splitlines()
-    lines[RESTART_LINE - 1] = str(mode)
-    (run / "INDAT").write_text("\n".join(lines) + "\n")
-    assert read_indat(run / "INDAT").i_restartRun == mode
-
-
-def max_diff(a: Path, b: Path, cols: slice) -> float:
-    return float(np.abs(read_particle_file(a)[:, cols] - read_particle_file(b)[:, cols]).max())
 
 
 @pytest.mark.slow

@@ -81,6 +81,7 @@ TIERS: dict[str, str] = {
     "test_legacy_io": "io",
     "test_legacy_objects": "io",
     "test_legacy_restart": "io",
+    "test_legacy_restart_bodies": "io",
     "test_netcdf": "io",
     "test_numerics_preset": "io",
     "test_output_safety": "io",

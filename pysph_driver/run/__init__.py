@@ -7,7 +7,8 @@ checkpoint), :mod:`.case_dir` writes the legacy case directory (``sphdrive gener
 a legacy case directory), :mod:`.loop` is the output loop (`solve`: the kernel advances, Python
 writes the files; :mod:`.summary`: ``run.json``), with
 its clocks (:mod:`.controls`, :mod:`.detail`), the checkpoint (:mod:`.checkpoint`), the settled
-start (:mod:`.settle`), SPHysics' own restarts (:mod:`.legacy_restart`), the threads
+start (:mod:`.settle`), SPHysics' own restarts (:mod:`.legacy_restart`, their floating bodies
+:mod:`.restart_bodies`), the threads
 (:mod:`.threads`), the progress lines and ``run.log`` (:mod:`.progress`, :mod:`.runlog`) and
 the output directories with their manifest (:mod:`.rundir`). :mod:`.convert` is
 ``sphdrive convert``: PART files of any run -> gauge files or a ParaView series.

@@ -18,7 +18,9 @@ displacement A sin(wt_r) is applied twice. sphdrive keeps IPART's reference
 positions and places the moving boundaries at the restart time; with
 ``i_compat = 1`` (``--sphysics-compat``) a piston paddle is displaced twice, as
 in the original (flap and prescribed paddles are absolute there, and the gate
-moves incrementally: they are right in the original too).
+moves incrementally: they are right in the original too). Floating bodies are restored
+at the restart time (`pysph_driver.run.restart_bodies`; under ``i_compat = 1`` from
+``Floating_Bodies.RESTART``, whose time may be later, as in the original).
 """
 
 from __future__ import annotations
@@ -28,9 +30,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputPathError, RunDirectoryError, UnsupportedOptionError
+from ..errors import InputPathError, RunDirectoryError
 from ..legacy.indat import Indat
-from ..legacy.objects import read_floating_bodies
 from ..legacy.particles_io import read_particle_file
 from ..legacy.text_outputs import Restart, read_dt, read_restart
 from ..options import StartMode
@@ -78,17 +79,6 @@ def legacy_restart(case_dir: Path, indat: Indat, overwrite: bool) -> LegacyResta
     record = read_restart(path)
     if mode == StartMode.NEW_CHECKPOINTING and record.itime == 0:
         return None  # the generator's zero RESTART: a new run
-    bodies = case_dir / "Floating_Bodies.txt"
-    if bodies.is_file() and read_floating_bodies(bodies).iopt_FloatingBodies == 1:
-        raise UnsupportedOptionError(
-            case_dir / "INDAT",
-            37,
-            (
-                "an SPHysics restart with floating bodies (from Floating_Bodies.RESTART) "
-                "is not supported yet; "
-                "`sphdrive run --resume RUNDIR` continues such a run exactly"
-            ),
-        )
     if record.itime > 0 and not (case_dir / f"PART_{record.ngrab:04d}").is_file():
         raise InputPathError(
             f"{case_dir}: RESTART names PART_{record.ngrab:04d} (step {record.itime}), which is missing"

@@ -26,6 +26,7 @@ from ..solver.shifting import SHIFTING_FIELDS, shifting_overrides
 from .controls import RunControls
 from .legacy_restart import legacy_restart, restart_particles
 from .loop import solve
+from .restart_bodies import restart_bodies
 from .rundir import CASE_INPUTS, Manifest, copy_into, prepare_output_dir, remove_outputs, require_input_dir
 from .runlog import RUN_LOG, RunLog, held_warnings
 from .setup import GaugeRequest, RunSetup, default_gauges, gauge_recorder, gauge_sampler, read_ipart
@@ -182,6 +183,9 @@ def solve_directory(
         particles = restart_particles(
             case_dir, indat, particles, restart, compat_piston=sphysics_compat and piston
         )
+        if setup.bodies is not None and setup.bodies.iopt_FloatingBodies == 1 and restart.record.itime > 0:
+            br = restart_bodies(case_dir, indat, setup.bodies, generated, particles, sphysics_compat)
+            setup.bodies, setup.body_angles = br.bodies, br.angles
     setup.controls = controls or RunControls()
     gauges_path = Path(gauges) if gauges is not None else None
     settling = setup.controls.settle_time > 0

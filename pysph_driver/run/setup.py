@@ -35,6 +35,7 @@ from ..solver.motion import (
 from ..solver.parallel import make_solver
 from .checkpoint import Checkpoint, LoopState
 from .controls import RunControls
+from .restart_bodies import HISTORY_FILE, history_until
 
 if TYPE_CHECKING:  # the gauge code (netCDF4) is imported only by runs with gauges
     from ..gauges import GaugeSampler
@@ -85,6 +86,7 @@ class RunSetup:
     settle_steps: int = 0  # the steps of a settled start (`pysph_driver.run.settle`) already taken
     wavemaker: Wavemaker | None = None  # the paddle record: gauge positions, gauges.nc attributes
     gauges: GaugeRequest | None = None  # asked for a new run, until its recorder is made
+    body_angles: tuple[float, ...] | None = None  # the bodies' angles at an SPHysics restart
 
     @property
     def paddle_x(self) -> float | None:
@@ -183,9 +185,14 @@ def start_solver(
     if legacy is not None:
         rec = legacy.record
         solver.set_restart_clock(rec.time, rec.itime, rec.dt)
+        if setup.body_angles is not None:
+            solver.set_body_angles(setup.body_angles)
         if setup.paddle is not None or setup.gate is not None or setup.wedge is not None:
             solver.place_boundaries_at(rec.time)
-        return solver, LoopState(ngrab=rec.ngrab, t_energy=rec.time, dt_rows=legacy.dt_rows)
+        history = history_until(run_dir / HISTORY_FILE, rec.time) if setup.bodies is not None else ""
+        return solver, LoopState(
+            ngrab=rec.ngrab, t_energy=rec.time, dt_rows=legacy.dt_rows, body_history=history
+        )
     return solver, LoopState()
 
 

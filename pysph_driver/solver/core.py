@@ -272,6 +272,16 @@ class Solver:
             _call(_api.get_floating_bodies, self._handle, self.n_bodies, out)
         return np.ascontiguousarray(out)
 
+    def set_body_angles(self, angles: ArrayLike) -> None:
+        """Set the angles [rad, anticlockwise] the bodies have turned through since t = 0.
+
+        For a restart whose particles and body centres are those of a later time (an SPHysics
+        restart, `pysph_driver.run.legacy_restart`): the particles' rigid offsets become the
+        current arms rotated back by these angles.
+        """
+        th = np.ascontiguousarray(np.asarray(angles, dtype=np.float64).ravel())
+        _call(_api.set_floating_angles, self._handle, len(th), th)
+
     def __del__(self) -> None:
         handle = getattr(self, "_handle", 0)
         if handle and _api is not None:
