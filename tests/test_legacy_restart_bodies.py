@@ -25,6 +25,7 @@ import pytest
 from pysph_driver.errors import InputPathError
 from pysph_driver.legacy import read_floating_bodies, read_indat, read_particle_file
 from pysph_driver.legacy.bodies_out import read_body_history
+from pysph_driver.particles import ParticleSet
 from pysph_driver.run.restart_bodies import restart_bodies
 from pysph_driver.run.runner import run_case, solve_directory
 from pysph_driver.run.setup import read_ipart
@@ -114,3 +115,36 @@ def test_the_body_state_restored_with_and_without_compat(runs: Path) -> None:
         restart_bodies(d, indat, start, ipart, part_set, compat=True)
     # and a compat restart runs (tests/test_case6_side_by_side.py checks the compat physics)
     assert (runs / "compat" / "PART_0004").is_file()
+
+
+def test_the_fit_recovers_a_rigid_motion_across_the_periodic_boundary(legacy_dir: Path) -> None:
+    """A body of Case8 (X-periodic) moved rigidly so that it straddles the period's end."""
+    d = legacy_dir / "case8_periodic_floating"
+    indat = read_indat(d / "INDAT")
+    start = read_floating_bodies(d / "Floating_Bodies.txt")
+    ipart = read_ipart(d, indat)
+    body = start.bodies[1]
+    sel = slice(start.bodies[0].nb_FB, body.nb_FB)
+    x0, z0 = ipart.x.min(), 0.0
+    assert indat.lattice == 2  # BCC: the period ends half a dx beyond the last boundary particle
+    period = ipart.x[: ipart.nb].max() + 0.5 * indat.dx - x0
+    theta, shift, (u, w, om) = 0.3, (period - body.Box_XC + x0 + 0.01, 0.05), (0.4, -0.2, 1.5)
+    c, s = np.cos(theta), np.sin(theta)
+    ax, az = ipart.x[sel] - body.Box_XC, ipart.z[sel] - body.Box_ZC
+    xc, zc = body.Box_XC + shift[0], body.Box_ZC + shift[1]  # the centre just beyond the end
+    rx, rz = c * ax - s * az, s * ax + c * az
+    cols = {k: np.array(getattr(ipart, k)) for k in ("x", "z", "u", "w", "rho", "p", "mass")}
+    cols["x"][sel] = x0 + np.mod(xc + rx - x0, period)  # each particle wrapped on its own
+    cols["z"][sel] = zc + rz
+    cols["u"][sel], cols["w"][sel] = u - om * rz, w + om * rx
+    part = ParticleSet(**cols, nb=ipart.nb, nbf=ipart.nbf, nbfm=ipart.nbfm)
+    assert np.ptp(cols["x"][sel]) > 0.5 * period  # it does straddle the end
+    got = restart_bodies(d, indat, start, ipart, part, compat=False)
+    b = got.bodies.bodies[1]
+    assert b.Box_XC == pytest.approx(x0 + np.mod(xc - x0, period), abs=1e-9)
+    assert b.Box_ZC == pytest.approx(zc + z0, abs=1e-9)
+    np.testing.assert_allclose([b.bigU, b.bigW, b.bigOmega], [u, w, om], atol=1e-9)
+    assert got.angles is not None and got.angles[1] == pytest.approx(theta, abs=1e-12)
+    b0, s0 = got.bodies.bodies[0], start.bodies[0]  # the body left in place: unchanged
+    assert (b0.Box_XC, b0.Box_ZC) == pytest.approx((s0.Box_XC, s0.Box_ZC), abs=1e-12)
+    assert got.angles[0] == pytest.approx(0.0, abs=1e-12)

@@ -76,7 +76,7 @@ def restart_bodies(
         x1 = np.column_stack([part.x[sel], part.z[sel]])
         if period > 0.0:  # particles wrapped on their own: bring them next to the body
             d = x1[:, 0] - x0[:, 0]
-            x1[:, 0] -= period * np.round((d - np.median(d)) / period)
+            x1[:, 0] -= period * np.round((d - d[0]) / period)
         theta, centre = _rigid_fit(x0, x1, np.array([body.Box_XC, body.Box_ZC]))
         u, w, om = _rigid_velocity(x1, np.column_stack([part.u[sel], part.w[sel]]), centre)
         if period > 0.0:
