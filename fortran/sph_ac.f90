@@ -105,6 +105,7 @@ contains
     op%riemann = cfg%i_riemann
     op%md = modern_setup(cfg, st%cs0, kp%h)
     op%modern = (op%md%diffusion .or. op%md%corrected .or. op%md%difference)
+    if (cfg%i_compat == 1 .and. cfg%lattice == 2 .and. st%fb%n > 0) op%wall_factor = 0.5_wp
     call ensure_real(wk%gbeta, st%np)   ! set by modern_matrices where it is used
     if (op%riemann /= riemann_none) then
        op%tvd = (cfg%i_tvd == 1)
@@ -479,6 +480,7 @@ contains
        inv_r2e = 1.0_wp / (rr2(k) + op%eta2)
        call repulsive_force(cfg, op%cs0, op%h, drx(k), drz(k), dux, duz, st%cs(i), st%z(i), st%bnx(jb), &
             st%bnz(jb), st%bdb_minus(jb), st%bdb_plus(jb), st%z(j), st%u(j), st%w(j), fx, fz)
+       fx = op%wall_factor * fx; fz = op%wall_factor * fz
        lam = wk%vol(i) * op%visc_wall * (drx(k) * frx(k) + drz(k) * frz(k)) * inv_r2e
        ! Riemann SPH: the fluid-wall pairs enter the viscous time-step metric too (measured:
        ! Case7's DT dt2 of the original is reproduced to 1e-5 only with them)

@@ -69,6 +69,7 @@ contains
                 call repulsive_force(cfg, op%cs0, op%h, -drx(k), -drz(k), -dux, -duz, st%cs(j), st%z(j), &
                      st%bnx(idi), st%bnz(idi), st%bdb_minus(idi), st%bdb_plus(idi), st%z(i), st%u(i), &
                      st%w(i), ffx, ffz)
+                ffx = op%wall_factor * ffx; ffz = op%wall_factor * ffz
                 lam = wk%vol(j) * op%visc_wall * (drx(k) * frx(k) + drz(k) * frz(k)) * inv_r2e
                 ! conservative Riemann under i_compat = 1: the fluid gets no wall viscosity
                 ! (sph_ac wall_pairs), so neither does the body (-M_j f only)

@@ -35,6 +35,9 @@ module sph_pair_types
      ! the low-dissipation terms of sph_ac_modern (density diffusion, corrected pressure gradient)
      logical :: modern = .false.
      type(modern_params) :: md
+     ! the factor of the fluid-boundary repulsive force: 0.5 under i_compat = 1 for a BCC
+     ! lattice with floating bodies (the original's vnorm_mass, docs/spec/bodies.md §body-forces)
+     real(wp) :: wall_factor = 1.0_wp
   end type pair_options
 
   !> The sums of one particle.

@@ -54,6 +54,7 @@ TIERS: dict[str, str] = {
     "test_dambreak": "physics",
     "test_floating_friction": "physics",
     "test_floating_tank": "physics",
+    "test_floating_bcc_wall": "physics",
     "test_hydrostatic": "physics",
     "test_integrators": "physics",
     "test_motion": "physics",
