@@ -63,7 +63,13 @@ def test_part_files_and_energy(case8_run: Path, legacy_dir: Path) -> None:
         print(f"{part}: fluid RMS {rms / indat.dx:.2e} dx, body particles max {body_max:.2e} dx")
         assert rms < 0.05 * indat.dx
         assert d[1054 : indat.nb].max() < 0.05 * indat.dx  # the floating-body particles too
-    assert len(read_dt(case8_run / "DT")) == len(read_dt(ref / "DT"))
+    dt_ours, dt_ref = read_dt(case8_run / "DT"), read_dt(ref / "DT")
+    assert len(dt_ours) == len(dt_ref)
+    # dt1 is set by a floating-body particle (docs/spec/bodies.md §body-update): measured 5 % below
+    # the original's at the three rows (the largest body-particle force of DBC bodies is a noisy
+    # maximum); with the fluid alone it was 67-111 % above. dt_new (from dt2) is unaffected.
+    np.testing.assert_allclose(dt_ours.dt1, dt_ref.dt1, rtol=0.08)
+    np.testing.assert_allclose(dt_ours.dt_new, dt_ref.dt_new, rtol=1e-4)
     e_ours = read_energy(case8_run / "ENERGY").as_table()
     e_ref = read_energy(ref / "ENERGY").as_table()
     assert len(e_ours) == len(e_ref) == 3
