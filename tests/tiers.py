@@ -77,6 +77,7 @@ TIERS: dict[str, str] = {
     "test_external_geometry": "io",
     "test_fortran_format": "io",
     "test_generator": "io",
+    "test_generator_antifer": "unit",
     "test_generator_beach": "io",
     "test_solitary_wave": "io",
     "test_solitary_wave_physics": "physics",

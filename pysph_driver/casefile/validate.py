@@ -199,6 +199,10 @@ def _common(c: _Checker, g: BoxGeometry | BeachGeometry) -> None:
         for d in body.dims:
             if not d > 0:
                 raise c.fail(body.line, "floating body dimensions > 0", d)
+        if body.body_type == 2 and _lattice_rows(body.z_bottom_left, body.dims[2], g.dz) < 1:
+            # the antifer's edges rise one dz per particle (docs/spec/generator.md §body-particles)
+            raise c.fail(body.line, f"antifer height of at least one dz = {_fmt(g.dz)} on the lattice",
+                         body.dims[2])  # fmt: skip
         c.positive(key + "FB_SpecificWeight", body.specific_weight, "specific weight")
         if not body.specific_weight <= 100.0:  # relative to water: osmium is 22.6
             raise c.fail(
@@ -206,6 +210,15 @@ def _common(c: _Checker, g: BoxGeometry | BeachGeometry) -> None:
                 "FB_SpecificWeight (relative to water, at most 100)",
                 body.specific_weight,
             )
+
+
+def _lattice_rows(z0: float, height: float, dz: float) -> int:
+    """``nint((z0 + height)/dz) - nint(z0/dz)``: the lattice rows an antifer's edge rises."""
+
+    def nint(v: float) -> int:
+        return int(math.floor(abs(v) + 0.5)) * (1 if v >= 0 else -1)
+
+    return nint((z0 + height) / dz) - nint(z0 / dz)
 
 
 def _fills(c: _Checker, g: BoxGeometry | BeachGeometry) -> list[Fill]:

@@ -230,7 +230,7 @@ def estimate_case(case: Case) -> CaseEstimate:
         local.append(_wedge_box(wedge))
     nbfm = b.count
     for spec in g.floating_bodies:
-        body = make_body(spec)
+        body = make_body(spec, dx, dz)
         body_particles(body, ibc, dx, dz, b)
         local.append(_body_box(body, dx))
     nb = b.count

@@ -184,7 +184,7 @@ def generate_all(case: Case, *, legacy_precision: bool = True, sphysics_compat: 
     bodies, fb_blocks = [], []
     fb_u, fb_w = [], []
     for k, spec in enumerate(g.floating_bodies, start=1):
-        body = make_body(spec)
+        body = make_body(spec, dx, dz, sphysics_compat=sphysics_compat)
         start, end, u, w = body_particles(body, ibc, dx, dz, bnd)
         owners.append((bnd.count, spec.line))
         fb_u.append(u)
