@@ -33,6 +33,7 @@ TESTS_DIR = Path(__file__).resolve().parent
 TIERS: dict[str, str] = {
     # unit
     "test_analysis": "unit",
+    "test_reflection": "unit",
     "test_api": "unit",
     "test_public_api": "unit",
     "test_casefile": "unit",

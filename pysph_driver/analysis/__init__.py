@@ -14,6 +14,7 @@ Quantities, all over one window of whole wave periods (:class:`Window`):
   the shoreward mass transport above it (volume flux and mean velocity);
 * time-mean u, w and vorticity profiles (the paper's Figs. 6-7);
 * turbulence about the phase average: ``u'^2``, ``w'^2``, ``k``, ``u'w'``;
+* incident and reflected waves from a gauge array (`separate_reflection`);
 * crest celerity from the lags of the phase-averaged crests, and its ratio to ``sqrt(g d)``.
 
 Dry samples (NaN) never become zeros: a statistic that cannot be formed is NaN in
@@ -39,6 +40,7 @@ from .profiles import (
     turbulence,
     undertow,
 )
+from .reflection import ReflectionSplit, harmonic_amplitude, separate_reflection
 from .waves import (
     PhaseAverage,
     WaveStatistics,
@@ -61,6 +63,7 @@ __all__ = [
     "AnalysisConfig",
     "AnalysisError",
     "PhaseAverage",
+    "ReflectionSplit",
     "Turbulence",
     "WaveStatistics",
     "Window",
@@ -71,6 +74,7 @@ __all__ = [
     "crest_phase",
     "depth_averaged_velocity",
     "estimate_period",
+    "harmonic_amplitude",
     "level_thickness",
     "mass_transport",
     "mass_transport_velocity",
@@ -82,6 +86,7 @@ __all__ = [
     "profiles_path_for",
     "resolve_window",
     "run_bathymetry",
+    "separate_reflection",
     "summary_rows",
     "time_mean_profile",
     "time_seconds",
