@@ -45,9 +45,11 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
+from separation import separate_at  # noqa: E402  (validation/wavemaker/separation.py)
 
 from pysph_driver.analysis import zero_upcrossing  # noqa: E402
 from pysph_driver.constants import G  # noqa: E402
+from pysph_driver.errors import Interrupted  # noqa: E402
 from pysph_driver.run.convert import convert_run  # noqa: E402
 from pysph_driver.run.runner import run_case  # noqa: E402
 
@@ -81,7 +83,22 @@ NUMERICS = {
         1: ("5", "Kernel: 5 = Wendland quintic"),
         48: ("1.3", "h = coefficient*sqrt(dx*dx+dz*dz): h = 1.84 dx"),
     },
+    # the Wendland set with ``--numerics modern`` (pysph_driver.solver.numerics.MODERN) on top,
+    # over the repulsive walls of SF2005.txt ...
+    "modern": {
+        1: ("5", "Kernel: 5 = Wendland quintic"),
+        48: ("1.3", "h = coefficient*sqrt(dx*dx+dz*dz): h = 1.84 dx"),
+    },
+    # ... and over dynamic-boundary walls (bed, paddle and end wall)
+    "modern-dbc": {
+        1: ("5", "Kernel: 5 = Wendland quintic"),
+        12: ("2", "Boundary Conditions: 2 = dynamic boundary particles"),
+        13: ("1", "ndt_DBCPerform: boundary densities integrated every step"),
+        48: ("1.3", "h = coefficient*sqrt(dx*dx+dz*dz): h = 1.84 dx"),
+    },
 }
+#: the solver preset of each numerics (`pysph_driver.solver.numerics.PRESETS`)
+PRESET = {"sf2005": "sphysics", "wendland": "sphysics", "modern": "modern", "modern-dbc": "modern"}
 
 
 def case_text(
@@ -126,6 +143,8 @@ def measure(
     mean zero-upcrossing period of the waves longer than T/2.
     """
     n = int((min(t[-1], end) - start) // period)
+    if n < 1:  # the run ended (or the reflection came back) before one whole period
+        return dict(n_waves=0, H_sph=np.nan, H1_sph=np.nan, T_sph=np.nan)
     heights = [np.ptp(eta[(t >= start + i * period) & (t < start + (i + 1) * period)]) for i in range(n)]
     sel = (t >= start) & (t < start + n * period)
     omega = 2 * np.pi / period
@@ -150,6 +169,7 @@ def decay_along_flume(
     cg: float,
     h_theory: float,
     window_end: Callable[[float], float],
+    settle: float = 2.0,
 ) -> dict[str, object]:
     """First-harmonic height every quarter wavelength from 0.25 to 2 L, and its spatial decay.
 
@@ -168,9 +188,13 @@ def decay_along_flume(
     ratios = []
     for j, f in enumerate(fractions):
         x = f * length
-        ratios.append(measure(t, eta[:, j], x / cg + 2 * period, period, window_end(x))["H1_sph"] / h_theory)
+        ratios.append(
+            measure(t, eta[:, j], x / cg + settle * period, period, window_end(x))["H1_sph"] / h_theory
+        )
     ratios = np.array(ratios)
     fit = (fractions >= 0.5) & np.isfinite(ratios) & (ratios > 0)
+    if fit.sum() < 2:
+        return dict(fractions=fractions, ratios=ratios, loss_per_L=np.nan, h0_ratio=np.nan)
     slope, intercept = np.polyfit(fractions[fit] * length, np.log(ratios[fit]), 1)
     return dict(
         fractions=fractions,
@@ -207,6 +231,12 @@ def main() -> None:
         "the start); the heights are taken before the wall's reflection is back",
     )
     parser.add_argument(
+        "--settle-periods",
+        type=float,
+        default=2.0,
+        help="periods after the front's arrival (x / c_g) that a gauge's window skips",
+    )
+    parser.add_argument(
         "--analyse-only",
         action="store_true",
         help="reuse the finished runs in --workdir instead of running them again",
@@ -232,6 +262,7 @@ def main() -> None:
     args.workdir.mkdir(parents=True, exist_ok=True)
 
     rows, decays = [], []
+    t_reached: dict[float, float] = {}
     fig, axes = plt.subplots(len(args.periods), 1, figsize=(7, 2.6 * len(args.periods)), squeeze=False)
     for ax, period in zip(axes[:, 0], args.periods, strict=True):
         amp = round(AMPLITUDES.get(period, 0.05) * args.amplitude_scale, 5)
@@ -257,17 +288,31 @@ def main() -> None:
             + "".join(f"L{f:g},{x:.4f}\n" for f, x in zip((1.0, 1.5, 2.0), xs, strict=True))
         )
         if not (args.analyse_only and (args.workdir / name / "run.json").exists()):
-            run_case(case, args.workdir / name, threads=args.threads, overwrite=True, progress=False)
+            try:
+                run_case(
+                    case,
+                    args.workdir / name,
+                    threads=args.threads,
+                    overwrite=True,
+                    progress=False,
+                    numerics=PRESET[args.numerics],
+                )
+            except Interrupted as exc:  # a run stopped early (SIGTERM): analyse what it reached
+                print(f"{name}: {exc}; analysing the outputs written so far")
         summary = json.loads((args.workdir / name / "run.json").read_text())
-        n_particles, wall = summary["np"], summary["wall_time_s"]
+        n_particles, wall = summary.get("np"), summary.get("wall_time_s")
         ds = xr.open_dataset(args.workdir / name / "gauges.nc", decode_times=False)
         t = ds.time.values
+        t_reached[period] = float(t[-1])
+        settle = args.settle_periods
         decays.append(
-            (period, decay_along_flume(args.workdir / name, period, length, cg, h_theory, window_end))
+            (period, decay_along_flume(args.workdir / name, period, length, cg, h_theory, window_end, settle))
         )
+        splits = separate_at(args.workdir / name, (1.0, 1.5, 2.0), period, k, cg, window_end, settle)
         for j, x in enumerate(xs):
             eta = ds.eta.values[:, j]
-            m = measure(t, eta, x / cg + 2 * period, period, window_end(x))
+            m = measure(t, eta, x / cg + settle * period, period, window_end(x))
+            sep = splits[j]
             rows.append(
                 dict(
                     period=period,
@@ -277,6 +322,11 @@ def main() -> None:
                     H_biesel=h_theory,
                     ratio=m["H_sph"] / h_theory,
                     ratio1=m["H1_sph"] / h_theory,
+                    ratio1_inc=sep["H1_inc"] / h_theory,
+                    Kr=sep["Kr"],
+                    misfit=sep["misfit"],
+                    sep_periods=sep["n_periods"],
+                    ursell=m["H_sph"] * length**2 / DEPTH**3,
                     kh=kh,
                     particles=n_particles,
                     wall_s=wall,
@@ -296,15 +346,18 @@ def main() -> None:
         writer.writerows(rows)
     lines = [
         "| T [s] | kh | x/L | periods | H sphdrive [m] | H Biesel [m] | H / Biesel | H1 / Biesel | "
-        "T sphdrive [s] |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "T sphdrive [s] | Ursell | H1 incident / Biesel | Kr | misfit (periods) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     lines += [
         f"| {r['period']} | {r['kh']:.3f} | {r['x_over_L']:.1f} | {r['n_waves']} | {r['H_sph']:.4f} | "
-        f"{r['H_biesel']:.4f} | {r['ratio']:.3f} | {r['ratio1']:.3f} | {r['T_sph']:.3f} |"
+        f"{r['H_biesel']:.4f} | {r['ratio']:.3f} | {r['ratio1']:.3f} | {r['T_sph']:.3f} | "
+        f"{r['ursell']:.0f} | {r['ratio1_inc']:.3f} | {r['Kr']:.3f} | {r['misfit']:.3f} ({r['sep_periods']}) |"
         for r in rows
     ]
-    worst = max(abs(r["ratio"] - 1) for r in rows)
+    finite = [abs(r["ratio"] - 1) for r in rows if np.isfinite(r["ratio"])]
+    worst = max(finite) if finite else float("nan")
+    reached = ", ".join(f"T = {p:g} s to t = {t:.2f} s" for p, t in t_reached.items())
     fractions = decays[0][1]["fractions"]
     decay_lines = [
         "| T [s] | " + " | ".join(f"{f:g} L" for f in fractions) + " | loss per L | H0 / Biesel |",
@@ -320,7 +373,7 @@ def main() -> None:
         [f"--numerics {args.numerics}"]
         + [
             f"--{name.replace('_', '-')} {getattr(args, name):g}"
-            for name in ("dx", "flat", "periods_after", "amplitude_scale")
+            for name in ("dx", "flat", "periods_after", "amplitude_scale", "settle_periods")
             if getattr(args, name) != getattr(defaults, name)
         ]
         + ([] if args.beach else ["--no-beach"])
@@ -334,13 +387,18 @@ def main() -> None:
 
 Command: `python validation/wavemaker/run.py {command}`; sphdrive
 {__import__("pysph_driver").__version__}, {rows[0]["particles"]} particles, dx = {args.dx:g} m, h = 0.34 m,
-flat bed {args.flat:g} m, then {"the 1:10 beach" if args.beach else "4 m more of flat bed and a vertical wall"}.
+flat bed {args.flat:g} m, then {"the 1:10 beach" if args.beach else "4 m more of flat bed and a vertical wall"};
+solver preset `{PRESET[args.numerics]}`; the runs reached {reached}.
 
 {chr(10).join(lines)}
 
-H is the mean crest-to-trough height per period after the first two waves, H1 twice the
-first-harmonic amplitude. Largest deviation of H from Biesel's linear transfer function:
-{worst:.1%} (issue 4 asks for 10 % at one to two wavelengths from the paddle).
+H is the mean crest-to-trough height per period after the first {args.settle_periods:g} waves, H1 twice the
+first-harmonic amplitude, Ursell = H L^2 / h^3 with the measured H. "H1 incident" and the
+reflection coefficient Kr come from three gauges at x, x + L/10 and x + L/4 (Mansard & Funke
+least squares, `separation.py`) over the whole periods that all three see (their number in
+brackets; misfit: the relative residual of the three-gauge fit). Largest deviation of H from
+Biesel's linear transfer function: {worst:.1%} (issue 4 asks for 10 % at one to two wavelengths
+from the paddle).
 
 H1 / Biesel every quarter wavelength (PART files sampled offline), with the exponential
 decay fitted from 0.5 L on: the loss per wavelength, and H0, the height it extrapolates to at
