@@ -22,7 +22,12 @@ the flume (`decay_along_flume`).
 
 ``--numerics sf2005`` uses the options of ``inputs/SF2005.txt`` (quadratic kernel,
 h = 0.92 sqrt(2) dx); ``--numerics wendland`` (default) the Wendland kernel with h = 1.3 sqrt(2) dx,
-the least dissipative SPHysics set found by ``validation/standing_wave``. Writes
+the least dissipative SPHysics set found by ``validation/standing_wave``. ``--numerics modern``
+adds the solver preset ``--numerics modern`` (`pysph_driver.solver.numerics.MODERN`) to the
+Wendland set, over the repulsive walls; ``modern-dbc`` the same over dynamic-boundary walls.
+``--settle-periods`` (default 2) is the number of periods after a gauge's front arrival that
+its window skips. The incident/reflected split at each of the three positions is in
+``separation.py``; a run stopped with SIGTERM is analysed up to where it got. Writes
 ``results_<tag>.md``, ``wavemaker_<tag>.png`` and ``heights_<tag>.csv`` next to this script
 (the tag is the numerics plus the options that differ from the defaults, and the periods when
 not both are run); the runs go to ``--workdir`` (default ``runs/validation_wavemaker``).
