@@ -94,8 +94,10 @@ def main() -> None:
     )
     for run in args.runs:
         t_end = float(read_dt(run / "DT").time[-1])
-        # still: the last 1.5 m before the wall, until the fastest disturbance (sqrt(g h)) arrives
-        lo, hi = args.wall - 1.6, args.wall - 0.1
+        # still: the last 1.5 m before the wall, until the fastest disturbance (sqrt(g h)) arrives;
+        # the ends lie between two lattice columns (a column on an end flips in and out with
+        # sub-millimetre motion: 17 particles are 4.5 mm of level over 1.5 m)
+        lo, hi = args.wall - 1.61, args.wall - 0.11
         t_still = (lo - X_PADDLE) / np.sqrt(G * DEPTH)
         windows = {"still": (lo, hi, 0.5, t_still)}
         x1 = X_PADDLE + length
