@@ -37,12 +37,19 @@ if checked
   add_project_arguments('-g', '-fcheck=all', '-ffpe-trap=invalid,zero,overflow', '-ftrapping-math',
     '-fno-lto', language: 'fortran')
 endif
+# The fused pair loops of sph_ac_fused: one module per kernel from one template
+# (sph_ac_fused_<kernel>; the tensile correction is on for the Gaussian and cubic kernels).
+fused_src = []
+foreach kt : [['wendland', '.false.'], ['quadratic', '.false.'], ['cubic', '.true.'], ['gaussian', '.true.']]
+  fused_src += configure_file(input: 'fortran/sph_ac_fused_pairs.f90.in',
+    output: 'sph_ac_fused_' + kt[0] + '.f90', configuration: {'KERNEL': kt[0], 'TENSILE': kt[1]})
+endforeach
 build_src = configure_file(input: 'fortran/sph_build.f90.in', output: 'sph_build.f90',
   configuration: {'FPE_TRAPS': checked ? '.true.' : '.false.'})
 add_project_link_arguments(inline_args, language: 'fortran')
 
 # The kernel, in dependency order (meson's scanner orders the .mod files).
-kernel_src = [build_src] + files(
+kernel_src = [build_src] + fused_src + files(
   'fortran/sph_kinds.f90',
   'fortran/sph_types.f90',
   'fortran/sph_kernel.f90',
@@ -55,6 +62,7 @@ kernel_src = [build_src] + files(
   'fortran/sph_pair_types.f90',
   'fortran/sph_ac_riemann.f90',
   'fortran/sph_ac_floating.f90',
+  'fortran/sph_ac_fused.f90',
   'fortran/sph_ac.f90',
   'fortran/sph_timestep.f90',
   'fortran/sph_limits.f90',

@@ -14,8 +14,9 @@ Usage::
     python benchmarks/callgrind_ir.py sf2005 --sps dynamic   # the dynamic SPS model (i_sps = 1)
 
 Runs one thread, from the initial state, about 1 minute per case under valgrind. Prints the
-instructions per particle-step in the kernel and in the pair sums (``ac_rates``' parallel loop, into which
-LTO inlines ``fluid_sums``); ``--functions N`` adds the N costliest functions.
+instructions per particle-step in the kernel and in the pair sums (``ac_rates``' parallel loop, into
+which LTO inlines ``fluid_sums``, and the fused pair loops of ``sph_ac_fused``); ``--functions N``
+adds the N costliest functions.
 """
 
 from __future__ import annotations
@@ -117,9 +118,11 @@ def main() -> int:
         annotate = subprocess.run(
             ["callgrind_annotate", str(out)], capture_output=True, text=True, check=False
         ).stdout
-    # the pair sums: fluid_sums, or the parallel loop of ac_rates where LTO inlines it
+    # the pair sums: fluid_sums, or the parallel loop of ac_rates where LTO inlines it, and the
+    # fused pair loops (sph_ac_fused and its generated modules sph_ac_fused_<kernel>)
     pattern = re.compile(
-        r"^\s*([\d,]+)\s+(?:\([^)]*\)\s+)?\S*:__sph_ac_MOD_(?:fluid_sums|ac_rates\._omp_fn\.\d+)\b",
+        r"^\s*([\d,]+)\s+(?:\([^)]*\)\s+)?\S*:"
+        r"(?:__sph_ac_MOD_(?:fluid_sums|boundary_sums|ac_rates\._omp_fn\.\d+)|__sph_ac_fused\w*_MOD_\w+)\b",
         re.MULTILINE,
     )
     fluid = sum(int(m.group(1).replace(",", "")) for m in pattern.finditer(annotate))

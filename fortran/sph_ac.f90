@@ -20,6 +20,7 @@ module sph_ac
   use sph_ac_riemann, only: riemann_fields, conservative_rates, nonconservative_pairs, conservative_pairs
   use sph_ac_floating, only: floating_sums, boundary_pair_vmax
   use sph_ac_modern, only: modern_setup, modern_pairs
+  use sph_ac_fused, only: fused_applies, fused_fluid_pairs
   use sph_divide, only: ensure_real
   use, intrinsic :: ieee_arithmetic, only: ieee_value, ieee_quiet_nan
   !$ use omp_lib, only: omp_get_max_threads, omp_get_thread_num
@@ -114,6 +115,7 @@ contains
        op%tensile = .false.       ! computed but not used by SPHysics' Riemann routines
        call riemann_fields(op, st, wk)
     end if
+    op%fused = fused_applies(kp, op)
 
     vmax = 0.0_wp
     csmax = 0.0_wp
@@ -204,28 +206,34 @@ contains
 
     kend = nl%first(i + 1) - 1
     if (op%repulsive) kend = nl%first(i) + nl%nfl(i) - 1
-    do k0 = nl%first(i), kend, chunk
-       m = min(chunk, kend - k0 + 1)
-       call load_chunk(nl, kp, st%x, st%z, i, k0, m, jn, drx, drz, rr2, pw, frx, frz, inr)
-       if (op%kgc) call correct_gradients(st, i, m, frx, frz)
-       if (op%riemann == riemann_nonconservative) then
-          call nonconservative_pairs(op, i, m, jn, drx, drz, rr2, pw, frx, frz, inr, st%u, st%w, st%rho, &
-               st%mass, wk%vol, wk%phi, st%tvd_g, st%sps_xx, st%sps_xz, st%sps_zz, sm)
-       else if (op%riemann == riemann_conservative) then
-          call conservative_pairs(op, i, m, jn, drx, drz, rr2, pw, frx, frz, inr, st%u, st%w, st%rho, &
-               st%mass, st%vol, wk%phi, st%tvd_g, sm)
-       else if (op%laminar) then
-          call laminar_pairs(kp, op, i, m, jn, drx, drz, rr2, pw, frx, frz, inr, st%u, st%w, st%rho, &
-               st%mass, wk%vol, wk%prs, wk%rs, st%sps_xx, st%sps_xz, st%sps_zz, sm)
-       else
-          call artificial_pairs(kp, op, i, m, jn, drx, drz, rr2, pw, frx, frz, inr, st%u, st%w, st%rho, st%cs, &
-               st%mass, wk%vol, wk%prs, wk%rs, sm)
-       end if
-       ! the low-dissipation terms (sph_ac_modern), fluid neighbours = the first nfl entries
-       if (op%modern) call modern_pairs(op%md, i, m, max(0, min(m, nl%first(i) + nl%nfl(i) - k0)), jn, &
-            drx, drz, rr2, frx, frz, st%u, st%w, st%rho, st%p, st%mass, wk%vol, wk%prs, st%l11, st%l12, &
-            st%l21, st%l22, wk%gbeta, sm%ax, sm%az, sm%ar, sm%ate)
-    end do
+    if (op%fused) then
+       ! the kernel inside the pair loop, one loop per kernel x viscosity model (sph_ac_fused)
+       call fused_fluid_pairs(kp, op, nl%j, nl%first(i), kend, i, nl%lx, nl%half_lx, st%x, st%z, st%u, st%w, &
+            st%rho, st%cs, st%mass, wk%vol, wk%prs, wk%rs, st%sps_xx, st%sps_xz, st%sps_zz, sm)
+    else
+       do k0 = nl%first(i), kend, chunk
+          m = min(chunk, kend - k0 + 1)
+          call load_chunk(nl, kp, st%x, st%z, i, k0, m, jn, drx, drz, rr2, pw, frx, frz, inr)
+          if (op%kgc) call correct_gradients(st, i, m, frx, frz)
+          if (op%riemann == riemann_nonconservative) then
+             call nonconservative_pairs(op, i, m, jn, drx, drz, rr2, pw, frx, frz, inr, st%u, st%w, st%rho, &
+                  st%mass, wk%vol, wk%phi, st%tvd_g, st%sps_xx, st%sps_xz, st%sps_zz, sm)
+          else if (op%riemann == riemann_conservative) then
+             call conservative_pairs(op, i, m, jn, drx, drz, rr2, pw, frx, frz, inr, st%u, st%w, st%rho, &
+                  st%mass, st%vol, wk%phi, st%tvd_g, sm)
+          else if (op%laminar) then
+             call laminar_pairs(kp, op, i, m, jn, drx, drz, rr2, pw, frx, frz, inr, st%u, st%w, st%rho, &
+                  st%mass, wk%vol, wk%prs, wk%rs, st%sps_xx, st%sps_xz, st%sps_zz, sm)
+          else
+             call artificial_pairs(kp, op, i, m, jn, drx, drz, rr2, pw, frx, frz, inr, st%u, st%w, st%rho, st%cs, &
+                  st%mass, wk%vol, wk%prs, wk%rs, sm)
+          end if
+          ! the low-dissipation terms (sph_ac_modern), fluid neighbours = the first nfl entries
+          if (op%modern) call modern_pairs(op%md, i, m, max(0, min(m, nl%first(i) + nl%nfl(i) - k0)), jn, &
+               drx, drz, rr2, frx, frz, st%u, st%w, st%rho, st%p, st%mass, wk%vol, wk%prs, st%l11, st%l12, &
+               st%l21, st%l22, wk%gbeta, sm%ax, sm%az, sm%ar, sm%ate)
+       end do
+    end if
     if (op%kc) then
        ! Kernel (Shepard) correction of XSPH (docs/spec/numerics.md §corrections)
        sm%wsum = sm%wsum + kp%adh * wk%vol(i)

@@ -35,6 +35,8 @@ module sph_pair_types
      ! the low-dissipation terms of sph_ac_modern (density diffusion, corrected pressure gradient)
      logical :: modern = .false.
      type(modern_params) :: md
+     ! the fluid pair sums with the kernel in the loop (sph_ac_fused::fused_applies)
+     logical :: fused = .false.
   end type pair_options
 
   !> The sums of one particle.
