@@ -17,7 +17,10 @@
 !>
 !> `load_chunk` turns up to `chunk` list entries of one particle into pair
 !> data (r_ij, W, grad_i W) with one kernel loop: the consumers (rates,
-!> filters, KGC, velocity gradients) are plain loops over that chunk.
+!> filters, KGC, velocity gradients) are plain loops over that chunk. The
+!> fluid rates of the SPHysics scheme compute the same pair data inside their
+!> pair loops instead (sph_ac_fused, with `min_image` and the kernels'
+!> `<kernel>_pair`), over the same list and chunks.
 module sph_neighbours
   use sph_kinds, only: wp
   use, intrinsic :: iso_fortran_env, only: int64
