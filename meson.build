@@ -37,12 +37,17 @@ if checked
   add_project_arguments('-g', '-fcheck=all', '-ffpe-trap=invalid,zero,overflow', '-ftrapping-math',
     '-fno-lto', language: 'fortran')
 endif
-# The fused pair loops of sph_ac_fused: one module per kernel from one template
-# (sph_ac_fused_<kernel>; the tensile correction is on for the Gaussian and cubic kernels).
+# The fused pair loops of sph_ac_fused: one module per kernel and x-periodicity from one
+# template (sph_ac_fused_<kernel>[_periodic]; the tensile correction is on for the Gaussian
+# and cubic kernels).
 fused_src = []
 foreach kt : [['wendland', '.false.'], ['quadratic', '.false.'], ['cubic', '.true.'], ['gaussian', '.true.']]
-  fused_src += configure_file(input: 'fortran/sph_ac_fused_pairs.f90.in',
-    output: 'sph_ac_fused_' + kt[0] + '.f90', configuration: {'KERNEL': kt[0], 'TENSILE': kt[1]})
+  foreach per : [['', '.false.', 'not periodic'], ['_periodic', '.true.', 'x-periodic']]
+    fused_src += configure_file(input: 'fortran/sph_ac_fused_pairs.f90.in',
+      output: 'sph_ac_fused_' + kt[0] + per[0] + '.f90',
+      configuration: {'KERNEL': kt[0], 'NAME': kt[0] + per[0], 'TENSILE': kt[1], 'PERIODIC': per[1],
+        'PERIODIC_WORDS': per[2]})
+  endforeach
 endforeach
 build_src = configure_file(input: 'fortran/sph_build.f90.in', output: 'sph_build.f90',
   configuration: {'FPE_TRAPS': checked ? '.true.' : '.false.'})
