@@ -38,6 +38,8 @@ module sph_pair_types
      ! the factor of the fluid-boundary repulsive force: 0.5 under i_compat = 1 for a BCC
      ! lattice with floating bodies (the original's vnorm_mass, docs/spec/bodies.md §body-forces)
      real(wp) :: wall_factor = 1.0_wp
+     ! the fluid pair sums with the kernel in the loop (sph_ac_fused::fused_applies)
+     logical :: fused = .false.
   end type pair_options
 
   !> The sums of one particle.
