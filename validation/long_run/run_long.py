@@ -15,6 +15,12 @@ decides when files are written), sampled every ``--sample`` seconds.
 `run_case` with ``tmax = 60`` exactly as a user runs it; its PART files (every 0.05 s) are then
 read back, every ``--stride``-th one.
 
+``--numerics modern`` runs the ``*_modern`` variants instead (``tank_dynamic_modern``,
+``tank_repulsive_modern``, ``sf2005_modern``): the same case files with the low-dissipation
+preset `pysph_driver.solver.numerics.MODERN` over their numerics (``--numerics modern`` of
+``sphdrive run``), judged by the same tolerances; ``--numerics sphysics`` the legacy cases only,
+and without the option both.
+
 Measured
 --------
 - particles lost (the kernel's count, and fluid particles found outside the domain box);
@@ -27,6 +33,7 @@ Measured
 Usage::
 
     python validation/long_run/run_long.py --out runs/long [--threads 2] [--only tank_dynamic]
+    python validation/long_run/run_long.py --out runs/long --numerics modern [--only tank_dynamic_modern]
     python validation/long_run/run_long.py --out runs/long --plot-only   # figures + JSON again
 
 Writes ``<out>/<case>/series.npz`` (time series and final snapshot) per case, then
@@ -61,6 +68,7 @@ from pysph_driver.legacy import read_indat  # noqa: E402
 from pysph_driver.legacy.particles_io import read_particle_file  # noqa: E402
 from pysph_driver.run.runner import run_case  # noqa: E402
 from pysph_driver.solver.core import Solver, SolverConfig, get_num_threads, set_num_threads  # noqa: E402
+from pysph_driver.solver.numerics import modern_config  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
@@ -71,7 +79,20 @@ TANKS = {
     "tank_repulsive_sf2005": HERE / "still_tank_repulsive_sf2005.txt",
 }
 SF2005 = REPO / "inputs" / "SF2005.txt"
-CASES = (*TANKS, "sf2005")
+LEGACY_CASES = (*TANKS, "sf2005")
+#: ``--numerics modern``: the same case files with the low-dissipation preset
+#: (`pysph_driver.solver.numerics.MODERN`) over their numerics, written as ``<case>_modern``.
+MODERN_SUFFIX = "_modern"
+MODERN_CASES = ("tank_dynamic", "tank_repulsive", "sf2005")
+CASES = (*LEGACY_CASES, *(n + MODERN_SUFFIX for n in MODERN_CASES))
+
+
+def base_case(name: str) -> tuple[str, str]:
+    """The case file key and the numerics preset of a case name (``tank_dynamic_modern`` -> modern)."""
+    if name.endswith(MODERN_SUFFIX):
+        return name[: -len(MODERN_SUFFIX)], "modern"
+    return name, "sphysics"
+
 
 # Tolerances (justified in README.md).
 VOLUME_TOL = 0.005  # |V/V0 - 1|: the whole hydrostatic compression of the column, g H / (2 c0^2)
@@ -116,12 +137,19 @@ def outside(x: np.ndarray, z: np.ndarray, lx: float, lz: float, margin: float) -
 
 
 def run_tank(name: str, out: Path, tmax: float, sample: float) -> None:
-    """Run one still tank in a `Solver`, sampling it every ``sample`` s; write ``series.npz``."""
+    """Run one still tank in a `Solver`, sampling it every ``sample`` s; write ``series.npz``.
+
+    A ``*_modern`` name runs the case file with the modern numerics preset over its numerics.
+    """
     source = source_version()
-    gen = generate_all(parse_case_file(TANKS[name]))
+    base, numerics = base_case(name)
+    gen = generate_all(parse_case_file(TANKS[base]))
     indat, parts = gen.indat, gen.particles
     nb = parts.nb
-    solver = Solver(SolverConfig.from_indat(indat), parts, normals=gen.normals)
+    config = SolverConfig.from_indat(indat)
+    if numerics == "modern":
+        config = modern_config(config)
+    solver = Solver(config, parts, normals=gen.normals)
     times = np.arange(0.0, tmax + 0.5 * sample, sample)
     n = len(times)
     vmax, vol, surf, lost, out_box, p_bed = (np.zeros(n) for _ in range(6))
@@ -181,23 +209,27 @@ def run_tank(name: str, out: Path, tmax: float, sample: float) -> None:
         n_fluid=parts.n_fluid,
         c0=indat.coef * np.sqrt(G * indat.h_SWL),
         source=source,
+        numerics=numerics,
     )
 
 
-def run_sf2005(out: Path, tmax: float, stride: int, reuse: bool = False) -> None:
+def run_sf2005(out: Path, tmax: float, stride: int, reuse: bool = False, name: str = "sf2005") -> None:
     """Run the SF2005 flume with `run_case` and read its PART files back; write ``series.npz``.
 
     A run that stops early (a numerical instability) is analysed up to its last PART file, and
     the error is kept. With ``reuse``, an existing run directory (its ``run.json``) is analysed
-    without running again.
+    without running again. ``name`` ``sf2005_modern`` runs it with ``--numerics modern``.
     """
-    run_dir = out / "sf2005" / "run"
+    numerics = base_case(name)[1]
+    run_dir = out / name / "run"
     source = source_version()
     if reuse and (run_dir / "run.json").exists():
         source = "unknown (an earlier run directory analysed again)"
     else:
         try:
-            run_case(SF2005, run_dir, tmax=tmax, overwrite=run_dir.exists(), progress=False)
+            run_case(
+                SF2005, run_dir, tmax=tmax, overwrite=run_dir.exists(), progress=False, numerics=numerics
+            )
         except SphdriveError as exc:
             print(f"sf2005: stopped: {exc}", flush=True)
     summary = json.loads((run_dir / "run.json").read_text())
@@ -225,7 +257,7 @@ def run_sf2005(out: Path, tmax: float, stride: int, reuse: bool = False) -> None
         last = tab
     assert last is not None
     np.savez_compressed(
-        out / "sf2005" / "series.npz",
+        out / name / "series.npz",
         t=np.array(times),
         vmax=vmax,
         vol=vol,
@@ -253,6 +285,7 @@ def run_sf2005(out: Path, tmax: float, stride: int, reuse: bool = False) -> None
         t_last_frame=times[-1],
         c0=indat.coef * np.sqrt(G * indat.h_SWL),
         source=source,
+        numerics=numerics,
     )
 
 
@@ -316,12 +349,13 @@ def summarise(out: Path) -> dict:
             "volume_drift_max_abs": float(np.abs(vol_rel).max()),
             "max_speed_m_s": float(s["vmax"].max()),
             "source": str(s.get("source", "unknown")),
+            "numerics": str(s.get("numerics", "sphysics")),
         }
         checks = {
             "no_particle_lost": lost == 0 and r["fluid_outside_box_max"] == 0,
             "volume": r["volume_drift_max_abs"] <= VOLUME_TOL,
         }
-        if name in TANKS:
+        if base_case(name)[0] in TANKS:
             depth = float(s["surf"][0])
             settled = s["t"] >= T_SETTLE
             bound = SPEED_FRACTION * np.sqrt(G * depth)
@@ -364,6 +398,9 @@ LABELS = {
     "tank_repulsive": "still tank, repulsive walls (iBC = 1)",
     "tank_repulsive_sf2005": "still tank, repulsive walls, SF2005 numerics",
     "sf2005": "SF2005 flume (waves)",
+    "tank_dynamic_modern": "still tank, dynamic walls, --numerics modern",
+    "tank_repulsive_modern": "still tank, repulsive walls, --numerics modern",
+    "sf2005_modern": "SF2005 flume, --numerics modern",
 }
 
 
@@ -371,14 +408,17 @@ SHORT = {
     "tank_dynamic": "tank, dynamic walls",
     "tank_repulsive": "tank, repulsive walls",
     "tank_repulsive_sf2005": "tank, repulsive, SF2005 numerics",
+    "tank_dynamic_modern": "tank, dynamic, modern",
+    "tank_repulsive_modern": "tank, repulsive, modern",
 }
+TANK_CASES = tuple(n for n in CASES if base_case(n)[0] in TANKS)
 
 
 def plot(out: Path, results: dict) -> None:
     """``max_speed.png``, ``volume_drift.png`` and ``snapshots.png`` next to this script."""
     series = {name: dict(np.load(out / name / "series.npz")) for name in results["cases"]}
     fig, ax = plt.subplots(figsize=(7, 3.6))
-    for name in TANKS:
+    for name in TANK_CASES:
         if name in series:
             s = series[name]
             ax.semilogy(s["t"][1:], s["vmax"][1:], lw=0.7, label=LABELS[name])
@@ -436,8 +476,8 @@ def plot(out: Path, results: dict) -> None:
         fig.savefig(HERE / "bed_pressure.png", dpi=90)
         plt.close(fig)
 
-    tanks = [n for n in series if n in TANKS]
-    flume = [n for n in series if n not in TANKS]
+    tanks = [n for n in series if n in TANK_CASES]
+    flume = [n for n in series if n not in TANK_CASES]
     fig = plt.figure(figsize=(11, 6.2 if flume else 3.4))
     grid = fig.add_gridspec(2 if flume else 1, max(len(tanks), 1))
     panels = [(fig.add_subplot(grid[0, k]), n) for k, n in enumerate(tanks)]
@@ -449,8 +489,8 @@ def plot(out: Path, results: dict) -> None:
         sc = ax.scatter(
             s["x_end"][nb:], s["z_end"][nb:], s=1.5, c=s["speed_end"][nb:], cmap="viridis", linewidths=0
         )
-        fig.colorbar(sc, ax=ax, label="|u| [m/s]", pad=0.01, shrink=0.75 if name in TANKS else 1.0)
-        ax.set_aspect("equal" if name in TANKS else "auto")
+        fig.colorbar(sc, ax=ax, label="|u| [m/s]", pad=0.01, shrink=0.75 if name in TANK_CASES else 1.0)
+        ax.set_aspect("equal" if name in TANK_CASES else "auto")
         t_shown = float(s.get("t_last_frame", s["sim_time"]))
         title = f"{SHORT.get(name, LABELS[name])}, t = {t_shown:.2f} s"
         bad = re.search(r"particle (\d+)", str(s.get("error", "")))
@@ -458,7 +498,7 @@ def plot(out: Path, results: dict) -> None:
             k = int(bad.group(1)) - 1
             ax.plot(s["x_end"][k], s["z_end"][k], "o", mfc="none", mec="r", ms=9)
             title += f" (last PART before the stop; red: particle {k + 1})"
-        ax.set_title(title, fontsize=8 if name in TANKS else 10)
+        ax.set_title(title, fontsize=8 if name in TANK_CASES else 10)
         ax.set(xlabel="x [m]", ylabel="z [m]")
     fig.tight_layout()
     fig.savefig(HERE / "snapshots.png", dpi=90)
@@ -477,6 +517,12 @@ def main() -> None:
     ap.add_argument(
         "--only", action="append", choices=CASES, default=None, help="run only this case (repeatable)"
     )
+    ap.add_argument(
+        "--numerics",
+        choices=("sphysics", "modern"),
+        default=None,
+        help="run the legacy cases (sphysics) or their *_modern variants (modern); default: both",
+    )
     ap.add_argument("--reuse", action="store_true", help="analyse an existing SF2005 run directory again")
     ap.add_argument(
         "--plot-only", action="store_true", help="no runs: JSON and figures from <out>/*/series.npz"
@@ -485,12 +531,15 @@ def main() -> None:
     args = ap.parse_args()
     set_num_threads(args.threads)
     if not args.plot_only:
-        for name in args.only or CASES:
+        names = args.only or CASES
+        if args.numerics is not None:
+            names = [n for n in names if base_case(n)[1] == args.numerics]
+        for name in names:
             t0 = time.perf_counter()
-            if name in TANKS:
+            if base_case(name)[0] in TANKS:
                 run_tank(name, args.out, args.tmax, args.sample)
             else:
-                run_sf2005(args.out, args.tmax, args.stride, reuse=args.reuse)
+                run_sf2005(args.out, args.tmax, args.stride, reuse=args.reuse, name=name)
             print(f"{name}: done in {time.perf_counter() - t0:.0f} s", flush=True)
     results = summarise(args.out)
     results["command"] = "python validation/long_run/run_long.py " + " ".join(
