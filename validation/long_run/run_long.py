@@ -50,6 +50,7 @@ import re
 import subprocess
 import sys
 import time
+from collections import deque
 from pathlib import Path
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
@@ -136,10 +137,14 @@ def outside(x: np.ndarray, z: np.ndarray, lx: float, lz: float, margin: float) -
     return int(np.count_nonzero((x < -margin) | (x > lx + margin) | (z < -margin) | (z > lz + margin)))
 
 
-def run_tank(name: str, out: Path, tmax: float, sample: float) -> None:
+def run_tank(name: str, out: Path, tmax: float, sample: float, save_every: float = 1.0) -> None:
     """Run one still tank in a `Solver`, sampling it every ``sample`` s; write ``series.npz``.
 
     A ``*_modern`` name runs the case file with the modern numerics preset over its numerics.
+    ``series.npz`` is rewritten every ``save_every`` simulated seconds with the samples so far
+    (``completed`` false), so that a run stopped early, by a numerical instability (whose
+    message is kept in ``error``) or by hand, is analysed up to where it got; the bed pressure
+    is then the mean over the last 10 s reached.
     """
     source = source_version()
     base, numerics = base_case(name)
@@ -153,11 +158,60 @@ def run_tank(name: str, out: Path, tmax: float, sample: float) -> None:
     times = np.arange(0.0, tmax + 0.5 * sample, sample)
     n = len(times)
     vmax, vol, surf, lost, out_box, p_bed = (np.zeros(n) for _ in range(6))
-    z_hist, p_hist = [], []
+    keep = max(1, round(10.0 / sample))  # the samples of the last 10 s, for the time-averaged p(z)
+    z_hist: deque[np.ndarray] = deque(maxlen=keep)
+    p_hist: deque[np.ndarray] = deque(maxlen=keep)
     wall0 = time.perf_counter()
+    error = ""
+    every = max(1, round(save_every / sample))
+
+    def save(count: int, completed: bool) -> None:
+        final = solver.particles()
+        (out / name).mkdir(parents=True, exist_ok=True)
+        np.savez_compressed(
+            out / name / "series.npz",
+            t=times[:count],
+            vmax=vmax[:count],
+            vol=vol[:count],
+            surf=surf[:count],
+            lost=lost[:count],
+            out_box=out_box[:count],
+            p_bed=p_bed[:count],
+            z_last=np.mean(z_hist, axis=0),
+            p_last=np.mean(p_hist, axis=0),
+            x_end=final.x,
+            z_end=final.z,
+            speed_end=np.hypot(final.u, final.w),
+            nb=nb,
+            dx=indat.dx,
+            dz=indat.dz,
+            h=indat.h,
+            lx=indat.vlx,
+            lz=indat.vlz,
+            steps=solver.itime,
+            sim_time=solver.time,
+            wall_s=time.perf_counter() - wall0,
+            threads=get_num_threads(),
+            np_total=parts.np,
+            n_fluid=parts.n_fluid,
+            c0=indat.coef * np.sqrt(G * indat.h_SWL),
+            source=source,
+            numerics=numerics,
+            completed=completed,
+            error=error,
+            tmax=tmax,
+            t_last_frame=times[count - 1],
+        )
+
+    count = 0
     for k, t in enumerate(times):
         if k:
-            solver.advance(t)
+            try:
+                solver.advance(t)
+            except SphdriveError as exc:
+                error = str(exc)
+                print(f"{name}: stopped: {exc}", flush=True)
+                break
         x, z = solver.field("x")[nb:], solver.field("z")[nb:]
         u, w = solver.field("u")[nb:], solver.field("w")[nb:]
         rho, mass = solver.field("rho")[nb:], solver.field("mass")[nb:]
@@ -169,48 +223,18 @@ def run_tank(name: str, out: Path, tmax: float, sample: float) -> None:
             "p_bed_fit_over_rho_g_H"
         ]
         out_box[k] = outside(x, z, indat.vlx, indat.vlz, indat.dx)
-        if t >= tmax - 10.0 - 1e-9:  # the last 10 s: pressure field for the time average
-            z_hist.append(z.copy())
-            p_hist.append(solver.field("p")[nb:].copy())
+        z_hist.append(z.copy())
+        p_hist.append(solver.field("p")[nb:].copy())
+        count = k + 1
         if k % max(1, round(5.0 / sample)) == 0:
             print(
                 f"{name}: t = {solver.time:7.3f} s, step {solver.itime}, max |u| = {vmax[k]:.4f} m/s, "
                 f"V/V0 - 1 = {vol[k] / vol[0] - 1:+.2e}",
                 flush=True,
             )
-    wall = time.perf_counter() - wall0
-    final = solver.particles()
-    (out / name).mkdir(parents=True, exist_ok=True)
-    np.savez_compressed(
-        out / name / "series.npz",
-        t=times,
-        vmax=vmax,
-        vol=vol,
-        surf=surf,
-        lost=lost,
-        out_box=out_box,
-        p_bed=p_bed,
-        z_last=np.mean(z_hist, axis=0),
-        p_last=np.mean(p_hist, axis=0),
-        x_end=final.x,
-        z_end=final.z,
-        speed_end=np.hypot(final.u, final.w),
-        nb=nb,
-        dx=indat.dx,
-        dz=indat.dz,
-        h=indat.h,
-        lx=indat.vlx,
-        lz=indat.vlz,
-        steps=solver.itime,
-        sim_time=solver.time,
-        wall_s=wall,
-        threads=get_num_threads(),
-        np_total=parts.np,
-        n_fluid=parts.n_fluid,
-        c0=indat.coef * np.sqrt(G * indat.h_SWL),
-        source=source,
-        numerics=numerics,
-    )
+        if k and k % every == 0:
+            save(count, completed=False)
+    save(count, completed=not error and count == n)
 
 
 def run_sf2005(out: Path, tmax: float, stride: int, reuse: bool = False, name: str = "sf2005") -> None:
@@ -366,7 +390,7 @@ def summarise(out: Path) -> dict:
                     "speed_bound_m_s": float(bound),
                     "max_speed_after_settle_m_s": float(s["vmax"][settled].max()),
                     "max_speed_last_10s_m_s": float(s["vmax"][s["t"] >= s["t"][-1] - 10.0].max()),
-                    "max_speed_after_10s_m_s": float(s["vmax"][s["t"] >= 10.0].max()),
+                    "max_speed_after_10s_m_s": float(np.max(s["vmax"][s["t"] >= 10.0], initial=0.0)),
                     "max_speed_before_settle_m_s": float(s["vmax"][~settled].max()),
                     "surface_drift_m": float(s["surf"][-1] - depth),
                     "surface_drift_max_abs_m": float(np.abs(s["surf"] - depth).max()),
@@ -378,6 +402,11 @@ def summarise(out: Path) -> dict:
                 r["p_bed_fit_over_rho_g_H_t2s"] = float(s["p_bed"][(s["t"] >= 1.0) & (s["t"] <= 3.0)].mean())
                 r["p_bed_fit_over_rho_g_H_last10s_instantaneous_mean"] = float(s["p_bed"][late].mean())
             r.update(bed_pressure(s, float(s["surf"][-1])))
+            if "completed" in s:  # a run that stopped early (numerical instability, or by hand)
+                r["completed"] = bool(s["completed"])
+                r["error"] = str(s["error"])
+                r["last_frame_analysed_s"] = float(s["t_last_frame"])
+                checks["completed"] = r["completed"]
             checks["speed_bounded"] = r["max_speed_after_settle_m_s"] <= bound
             checks["surface"] = r["surface_drift_max_abs_m"] <= SURFACE_TOL * float(s["dz"])
             checks["bed_pressure"] = abs(r["p_bed_fit_over_rho_g_H"] - 1.0) <= PRESSURE_TOL
