@@ -340,8 +340,8 @@ def pressure_fit(z: np.ndarray, p: np.ndarray, dx: float, h: float, surface: flo
     }
 
 
-def summarise(out: Path) -> dict:
-    """The numbers of every case found under ``out``, with their pass/fail against the tolerances."""
+def summarise(out: Path, names: tuple[str, ...] | list[str] = CASES) -> dict:
+    """The numbers of the cases ``names`` found under ``out``, with their pass/fail against the tolerances."""
     results: dict = {
         "tolerances": {
             "volume_rel": VOLUME_TOL,
@@ -352,7 +352,7 @@ def summarise(out: Path) -> dict:
         },
         "cases": {},
     }
-    for name in CASES:
+    for name in names:
         path = out / name / "series.npz"
         if not path.exists():
             continue
@@ -443,8 +443,9 @@ SHORT = {
 TANK_CASES = tuple(n for n in CASES if base_case(n)[0] in TANKS)
 
 
-def plot(out: Path, results: dict) -> None:
-    """``max_speed.png``, ``volume_drift.png`` and ``snapshots.png`` next to this script."""
+def plot(out: Path, results: dict, suffix: str = "") -> None:
+    """``max_speed.png``, ``volume_drift.png``, ``bed_pressure.png`` and ``snapshots.png`` next to
+    this script, of the cases in ``results``; ``suffix`` is added to each name (``_modern``)."""
     series = {name: dict(np.load(out / name / "series.npz")) for name in results["cases"]}
     fig, ax = plt.subplots(figsize=(7, 3.6))
     for name in TANK_CASES:
@@ -464,7 +465,7 @@ def plot(out: Path, results: dict) -> None:
     ax.set(xlabel="t [s]", ylabel="max fluid speed [m/s]", title="Still tanks: largest particle speed")
     ax.legend(fontsize=8, loc="lower right")
     fig.tight_layout()
-    fig.savefig(HERE / "max_speed.png", dpi=90)
+    fig.savefig(HERE / f"max_speed{suffix}.png", dpi=90)
     plt.close(fig)
 
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.6))
@@ -481,7 +482,7 @@ def plot(out: Path, results: dict) -> None:
     axes[0].legend(fontsize=7)
     axes[1].legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(HERE / "volume_drift.png", dpi=90)
+    fig.savefig(HERE / f"volume_drift{suffix}.png", dpi=90)
     plt.close(fig)
 
     with_p = [n for n in series if "p_bed" in series[n]]
@@ -502,15 +503,15 @@ def plot(out: Path, results: dict) -> None:
         )
         ax.legend(fontsize=8)
         fig.tight_layout()
-        fig.savefig(HERE / "bed_pressure.png", dpi=90)
+        fig.savefig(HERE / f"bed_pressure{suffix}.png", dpi=90)
         plt.close(fig)
 
     tanks = [n for n in series if n in TANK_CASES]
     flume = [n for n in series if n not in TANK_CASES]
-    fig = plt.figure(figsize=(11, 6.2 if flume else 3.4))
-    grid = fig.add_gridspec(2 if flume else 1, max(len(tanks), 1))
+    fig = plt.figure(figsize=(max(11, 2.6 * len(tanks)), 3.4 + 2.8 * len(flume)))
+    grid = fig.add_gridspec(1 + len(flume), max(len(tanks), 1))
     panels = [(fig.add_subplot(grid[0, k]), n) for k, n in enumerate(tanks)]
-    panels += [(fig.add_subplot(grid[1, :]), n) for n in flume]
+    panels += [(fig.add_subplot(grid[1 + k, :]), n) for k, n in enumerate(flume)]
     for ax, name in panels:
         s = series[name]
         nb = int(s["nb"])
@@ -530,7 +531,7 @@ def plot(out: Path, results: dict) -> None:
         ax.set_title(title, fontsize=8 if name in TANK_CASES else 10)
         ax.set(xlabel="x [m]", ylabel="z [m]")
     fig.tight_layout()
-    fig.savefig(HERE / "snapshots.png", dpi=90)
+    fig.savefig(HERE / f"snapshots{suffix}.png", dpi=90)
     plt.close(fig)
 
 
@@ -570,12 +571,24 @@ def main() -> None:
             else:
                 run_sf2005(args.out, args.tmax, args.stride, reuse=args.reuse, name=name)
             print(f"{name}: done in {time.perf_counter() - t0:.0f} s", flush=True)
-    results = summarise(args.out)
-    results["command"] = "python validation/long_run/run_long.py " + " ".join(
+    # --numerics NAME: only that scheme's cases are summarised, into the results file's other
+    # cases (kept as they are: the legacy rows stay those of their own runs), and its figures
+    # get the suffix _NAME (max_speed_modern.png, ...)
+    chosen = [n for n in CASES if args.numerics is None or base_case(n)[1] == args.numerics]
+    results = summarise(args.out, chosen)
+    command = "python validation/long_run/run_long.py " + " ".join(
         a for a in sys.argv[1:] if a not in ("--plot-only", "--reuse")
     )
+    results["command"] = command
+    suffix = ""
+    if args.numerics is not None:
+        suffix = "" if args.numerics == "sphysics" else "_" + args.numerics
+        kept = json.loads(args.results.read_text()) if args.results.exists() else {"cases": {}}
+        cases = {**kept["cases"], **results["cases"]}
+        results = {**kept, "tolerances": results["tolerances"], "cases": cases}
+        results["commands"] = {**kept.get("commands", {}), args.numerics: command}
     args.results.write_text(json.dumps(results, indent=2) + "\n")
-    plot(args.out, results)
+    plot(args.out, {"cases": {n: results["cases"][n] for n in chosen if n in results["cases"]}}, suffix)
     for name, r in results["cases"].items():
         print(f"{name}: {'PASS' if r['pass'] else 'FAIL'} {r['checks']}")
 
