@@ -15,6 +15,12 @@ decides when files are written), sampled every ``--sample`` seconds.
 `run_case` with ``tmax = 60`` exactly as a user runs it; its PART files (every 0.05 s) are then
 read back, every ``--stride``-th one.
 
+``--numerics modern`` runs the ``*_modern`` variants instead (``tank_dynamic_modern``,
+``tank_repulsive_modern``, ``sf2005_modern``): the same case files with the low-dissipation
+preset `pysph_driver.solver.numerics.MODERN` over their numerics (``--numerics modern`` of
+``sphdrive run``), judged by the same tolerances; ``--numerics sphysics`` the legacy cases only,
+and without the option both.
+
 Measured
 --------
 - particles lost (the kernel's count, and fluid particles found outside the domain box);
@@ -27,6 +33,7 @@ Measured
 Usage::
 
     python validation/long_run/run_long.py --out runs/long [--threads 2] [--only tank_dynamic]
+    python validation/long_run/run_long.py --out runs/long --numerics modern [--only tank_dynamic_modern]
     python validation/long_run/run_long.py --out runs/long --plot-only   # figures + JSON again
 
 Writes ``<out>/<case>/series.npz`` (time series and final snapshot) per case, then
@@ -43,6 +50,7 @@ import re
 import subprocess
 import sys
 import time
+from collections import deque
 from pathlib import Path
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
@@ -61,6 +69,7 @@ from pysph_driver.legacy import read_indat  # noqa: E402
 from pysph_driver.legacy.particles_io import read_particle_file  # noqa: E402
 from pysph_driver.run.runner import run_case  # noqa: E402
 from pysph_driver.solver.core import Solver, SolverConfig, get_num_threads, set_num_threads  # noqa: E402
+from pysph_driver.solver.numerics import modern_config  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
@@ -71,7 +80,20 @@ TANKS = {
     "tank_repulsive_sf2005": HERE / "still_tank_repulsive_sf2005.txt",
 }
 SF2005 = REPO / "inputs" / "SF2005.txt"
-CASES = (*TANKS, "sf2005")
+LEGACY_CASES = (*TANKS, "sf2005")
+#: ``--numerics modern``: the same case files with the low-dissipation preset
+#: (`pysph_driver.solver.numerics.MODERN`) over their numerics, written as ``<case>_modern``.
+MODERN_SUFFIX = "_modern"
+MODERN_CASES = ("tank_dynamic", "tank_repulsive", "sf2005")
+CASES = (*LEGACY_CASES, *(n + MODERN_SUFFIX for n in MODERN_CASES))
+
+
+def base_case(name: str) -> tuple[str, str]:
+    """The case file key and the numerics preset of a case name (``tank_dynamic_modern`` -> modern)."""
+    if name.endswith(MODERN_SUFFIX):
+        return name[: -len(MODERN_SUFFIX)], "modern"
+    return name, "sphysics"
+
 
 # Tolerances (justified in README.md).
 VOLUME_TOL = 0.005  # |V/V0 - 1|: the whole hydrostatic compression of the column, g H / (2 c0^2)
@@ -115,21 +137,81 @@ def outside(x: np.ndarray, z: np.ndarray, lx: float, lz: float, margin: float) -
     return int(np.count_nonzero((x < -margin) | (x > lx + margin) | (z < -margin) | (z > lz + margin)))
 
 
-def run_tank(name: str, out: Path, tmax: float, sample: float) -> None:
-    """Run one still tank in a `Solver`, sampling it every ``sample`` s; write ``series.npz``."""
+def run_tank(name: str, out: Path, tmax: float, sample: float, save_every: float = 1.0) -> None:
+    """Run one still tank in a `Solver`, sampling it every ``sample`` s; write ``series.npz``.
+
+    A ``*_modern`` name runs the case file with the modern numerics preset over its numerics.
+    ``series.npz`` is rewritten every ``save_every`` simulated seconds with the samples so far
+    (``completed`` false), so that a run stopped early, by a numerical instability (whose
+    message is kept in ``error``) or by hand, is analysed up to where it got; the bed pressure
+    is then the mean over the last 10 s reached.
+    """
     source = source_version()
-    gen = generate_all(parse_case_file(TANKS[name]))
+    base, numerics = base_case(name)
+    gen = generate_all(parse_case_file(TANKS[base]))
     indat, parts = gen.indat, gen.particles
     nb = parts.nb
-    solver = Solver(SolverConfig.from_indat(indat), parts, normals=gen.normals)
+    config = SolverConfig.from_indat(indat)
+    if numerics == "modern":
+        config = modern_config(config)
+    solver = Solver(config, parts, normals=gen.normals)
     times = np.arange(0.0, tmax + 0.5 * sample, sample)
     n = len(times)
     vmax, vol, surf, lost, out_box, p_bed = (np.zeros(n) for _ in range(6))
-    z_hist, p_hist = [], []
+    keep = max(1, round(10.0 / sample))  # the samples of the last 10 s, for the time-averaged p(z)
+    z_hist: deque[np.ndarray] = deque(maxlen=keep)
+    p_hist: deque[np.ndarray] = deque(maxlen=keep)
     wall0 = time.perf_counter()
+    error = ""
+    every = max(1, round(save_every / sample))
+
+    def save(count: int, completed: bool) -> None:
+        final = solver.particles()
+        (out / name).mkdir(parents=True, exist_ok=True)
+        np.savez_compressed(
+            out / name / "series.npz",
+            t=times[:count],
+            vmax=vmax[:count],
+            vol=vol[:count],
+            surf=surf[:count],
+            lost=lost[:count],
+            out_box=out_box[:count],
+            p_bed=p_bed[:count],
+            z_last=np.mean(z_hist, axis=0),
+            p_last=np.mean(p_hist, axis=0),
+            x_end=final.x,
+            z_end=final.z,
+            speed_end=np.hypot(final.u, final.w),
+            nb=nb,
+            dx=indat.dx,
+            dz=indat.dz,
+            h=indat.h,
+            lx=indat.vlx,
+            lz=indat.vlz,
+            steps=solver.itime,
+            sim_time=solver.time,
+            wall_s=time.perf_counter() - wall0,
+            threads=get_num_threads(),
+            np_total=parts.np,
+            n_fluid=parts.n_fluid,
+            c0=indat.coef * np.sqrt(G * indat.h_SWL),
+            source=source,
+            numerics=numerics,
+            completed=completed,
+            error=error,
+            tmax=tmax,
+            t_last_frame=times[count - 1],
+        )
+
+    count = 0
     for k, t in enumerate(times):
         if k:
-            solver.advance(t)
+            try:
+                solver.advance(t)
+            except SphdriveError as exc:
+                error = str(exc)
+                print(f"{name}: stopped: {exc}", flush=True)
+                break
         x, z = solver.field("x")[nb:], solver.field("z")[nb:]
         u, w = solver.field("u")[nb:], solver.field("w")[nb:]
         rho, mass = solver.field("rho")[nb:], solver.field("mass")[nb:]
@@ -141,63 +223,37 @@ def run_tank(name: str, out: Path, tmax: float, sample: float) -> None:
             "p_bed_fit_over_rho_g_H"
         ]
         out_box[k] = outside(x, z, indat.vlx, indat.vlz, indat.dx)
-        if t >= tmax - 10.0 - 1e-9:  # the last 10 s: pressure field for the time average
-            z_hist.append(z.copy())
-            p_hist.append(solver.field("p")[nb:].copy())
+        z_hist.append(z.copy())
+        p_hist.append(solver.field("p")[nb:].copy())
+        count = k + 1
         if k % max(1, round(5.0 / sample)) == 0:
             print(
                 f"{name}: t = {solver.time:7.3f} s, step {solver.itime}, max |u| = {vmax[k]:.4f} m/s, "
                 f"V/V0 - 1 = {vol[k] / vol[0] - 1:+.2e}",
                 flush=True,
             )
-    wall = time.perf_counter() - wall0
-    final = solver.particles()
-    (out / name).mkdir(parents=True, exist_ok=True)
-    np.savez_compressed(
-        out / name / "series.npz",
-        t=times,
-        vmax=vmax,
-        vol=vol,
-        surf=surf,
-        lost=lost,
-        out_box=out_box,
-        p_bed=p_bed,
-        z_last=np.mean(z_hist, axis=0),
-        p_last=np.mean(p_hist, axis=0),
-        x_end=final.x,
-        z_end=final.z,
-        speed_end=np.hypot(final.u, final.w),
-        nb=nb,
-        dx=indat.dx,
-        dz=indat.dz,
-        h=indat.h,
-        lx=indat.vlx,
-        lz=indat.vlz,
-        steps=solver.itime,
-        sim_time=solver.time,
-        wall_s=wall,
-        threads=get_num_threads(),
-        np_total=parts.np,
-        n_fluid=parts.n_fluid,
-        c0=indat.coef * np.sqrt(G * indat.h_SWL),
-        source=source,
-    )
+        if k and k % every == 0:
+            save(count, completed=False)
+    save(count, completed=not error and count == n)
 
 
-def run_sf2005(out: Path, tmax: float, stride: int, reuse: bool = False) -> None:
+def run_sf2005(out: Path, tmax: float, stride: int, reuse: bool = False, name: str = "sf2005") -> None:
     """Run the SF2005 flume with `run_case` and read its PART files back; write ``series.npz``.
 
     A run that stops early (a numerical instability) is analysed up to its last PART file, and
     the error is kept. With ``reuse``, an existing run directory (its ``run.json``) is analysed
-    without running again.
+    without running again. ``name`` ``sf2005_modern`` runs it with ``--numerics modern``.
     """
-    run_dir = out / "sf2005" / "run"
+    numerics = base_case(name)[1]
+    run_dir = out / name / "run"
     source = source_version()
     if reuse and (run_dir / "run.json").exists():
         source = "unknown (an earlier run directory analysed again)"
     else:
         try:
-            run_case(SF2005, run_dir, tmax=tmax, overwrite=run_dir.exists(), progress=False)
+            run_case(
+                SF2005, run_dir, tmax=tmax, overwrite=run_dir.exists(), progress=False, numerics=numerics
+            )
         except SphdriveError as exc:
             print(f"sf2005: stopped: {exc}", flush=True)
     summary = json.loads((run_dir / "run.json").read_text())
@@ -225,7 +281,7 @@ def run_sf2005(out: Path, tmax: float, stride: int, reuse: bool = False) -> None
         last = tab
     assert last is not None
     np.savez_compressed(
-        out / "sf2005" / "series.npz",
+        out / name / "series.npz",
         t=np.array(times),
         vmax=vmax,
         vol=vol,
@@ -253,6 +309,7 @@ def run_sf2005(out: Path, tmax: float, stride: int, reuse: bool = False) -> None
         t_last_frame=times[-1],
         c0=indat.coef * np.sqrt(G * indat.h_SWL),
         source=source,
+        numerics=numerics,
     )
 
 
@@ -283,8 +340,8 @@ def pressure_fit(z: np.ndarray, p: np.ndarray, dx: float, h: float, surface: flo
     }
 
 
-def summarise(out: Path) -> dict:
-    """The numbers of every case found under ``out``, with their pass/fail against the tolerances."""
+def summarise(out: Path, names: tuple[str, ...] | list[str] = CASES) -> dict:
+    """The numbers of the cases ``names`` found under ``out``, with their pass/fail against the tolerances."""
     results: dict = {
         "tolerances": {
             "volume_rel": VOLUME_TOL,
@@ -295,7 +352,7 @@ def summarise(out: Path) -> dict:
         },
         "cases": {},
     }
-    for name in CASES:
+    for name in names:
         path = out / name / "series.npz"
         if not path.exists():
             continue
@@ -316,12 +373,13 @@ def summarise(out: Path) -> dict:
             "volume_drift_max_abs": float(np.abs(vol_rel).max()),
             "max_speed_m_s": float(s["vmax"].max()),
             "source": str(s.get("source", "unknown")),
+            "numerics": str(s.get("numerics", "sphysics")),
         }
         checks = {
             "no_particle_lost": lost == 0 and r["fluid_outside_box_max"] == 0,
             "volume": r["volume_drift_max_abs"] <= VOLUME_TOL,
         }
-        if name in TANKS:
+        if base_case(name)[0] in TANKS:
             depth = float(s["surf"][0])
             settled = s["t"] >= T_SETTLE
             bound = SPEED_FRACTION * np.sqrt(G * depth)
@@ -332,7 +390,7 @@ def summarise(out: Path) -> dict:
                     "speed_bound_m_s": float(bound),
                     "max_speed_after_settle_m_s": float(s["vmax"][settled].max()),
                     "max_speed_last_10s_m_s": float(s["vmax"][s["t"] >= s["t"][-1] - 10.0].max()),
-                    "max_speed_after_10s_m_s": float(s["vmax"][s["t"] >= 10.0].max()),
+                    "max_speed_after_10s_m_s": float(np.max(s["vmax"][s["t"] >= 10.0], initial=0.0)),
                     "max_speed_before_settle_m_s": float(s["vmax"][~settled].max()),
                     "surface_drift_m": float(s["surf"][-1] - depth),
                     "surface_drift_max_abs_m": float(np.abs(s["surf"] - depth).max()),
@@ -344,6 +402,11 @@ def summarise(out: Path) -> dict:
                 r["p_bed_fit_over_rho_g_H_t2s"] = float(s["p_bed"][(s["t"] >= 1.0) & (s["t"] <= 3.0)].mean())
                 r["p_bed_fit_over_rho_g_H_last10s_instantaneous_mean"] = float(s["p_bed"][late].mean())
             r.update(bed_pressure(s, float(s["surf"][-1])))
+            if "completed" in s:  # a run that stopped early (numerical instability, or by hand)
+                r["completed"] = bool(s["completed"])
+                r["error"] = str(s["error"])
+                r["last_frame_analysed_s"] = float(s["t_last_frame"])
+                checks["completed"] = r["completed"]
             checks["speed_bounded"] = r["max_speed_after_settle_m_s"] <= bound
             checks["surface"] = r["surface_drift_max_abs_m"] <= SURFACE_TOL * float(s["dz"])
             checks["bed_pressure"] = abs(r["p_bed_fit_over_rho_g_H"] - 1.0) <= PRESSURE_TOL
@@ -364,6 +427,9 @@ LABELS = {
     "tank_repulsive": "still tank, repulsive walls (iBC = 1)",
     "tank_repulsive_sf2005": "still tank, repulsive walls, SF2005 numerics",
     "sf2005": "SF2005 flume (waves)",
+    "tank_dynamic_modern": "still tank, dynamic walls, --numerics modern",
+    "tank_repulsive_modern": "still tank, repulsive walls, --numerics modern",
+    "sf2005_modern": "SF2005 flume, --numerics modern",
 }
 
 
@@ -371,14 +437,18 @@ SHORT = {
     "tank_dynamic": "tank, dynamic walls",
     "tank_repulsive": "tank, repulsive walls",
     "tank_repulsive_sf2005": "tank, repulsive, SF2005 numerics",
+    "tank_dynamic_modern": "tank, dynamic, modern",
+    "tank_repulsive_modern": "tank, repulsive, modern",
 }
+TANK_CASES = tuple(n for n in CASES if base_case(n)[0] in TANKS)
 
 
-def plot(out: Path, results: dict) -> None:
-    """``max_speed.png``, ``volume_drift.png`` and ``snapshots.png`` next to this script."""
+def plot(out: Path, results: dict, suffix: str = "") -> None:
+    """``max_speed.png``, ``volume_drift.png``, ``bed_pressure.png`` and ``snapshots.png`` next to
+    this script, of the cases in ``results``; ``suffix`` is added to each name (``_modern``)."""
     series = {name: dict(np.load(out / name / "series.npz")) for name in results["cases"]}
     fig, ax = plt.subplots(figsize=(7, 3.6))
-    for name in TANKS:
+    for name in TANK_CASES:
         if name in series:
             s = series[name]
             ax.semilogy(s["t"][1:], s["vmax"][1:], lw=0.7, label=LABELS[name])
@@ -395,7 +465,7 @@ def plot(out: Path, results: dict) -> None:
     ax.set(xlabel="t [s]", ylabel="max fluid speed [m/s]", title="Still tanks: largest particle speed")
     ax.legend(fontsize=8, loc="lower right")
     fig.tight_layout()
-    fig.savefig(HERE / "max_speed.png", dpi=90)
+    fig.savefig(HERE / f"max_speed{suffix}.png", dpi=90)
     plt.close(fig)
 
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.6))
@@ -412,7 +482,7 @@ def plot(out: Path, results: dict) -> None:
     axes[0].legend(fontsize=7)
     axes[1].legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(HERE / "volume_drift.png", dpi=90)
+    fig.savefig(HERE / f"volume_drift{suffix}.png", dpi=90)
     plt.close(fig)
 
     with_p = [n for n in series if "p_bed" in series[n]]
@@ -433,15 +503,15 @@ def plot(out: Path, results: dict) -> None:
         )
         ax.legend(fontsize=8)
         fig.tight_layout()
-        fig.savefig(HERE / "bed_pressure.png", dpi=90)
+        fig.savefig(HERE / f"bed_pressure{suffix}.png", dpi=90)
         plt.close(fig)
 
-    tanks = [n for n in series if n in TANKS]
-    flume = [n for n in series if n not in TANKS]
-    fig = plt.figure(figsize=(11, 6.2 if flume else 3.4))
-    grid = fig.add_gridspec(2 if flume else 1, max(len(tanks), 1))
+    tanks = [n for n in series if n in TANK_CASES]
+    flume = [n for n in series if n not in TANK_CASES]
+    fig = plt.figure(figsize=(max(11, 2.6 * len(tanks)), 3.4 + 2.8 * len(flume)))
+    grid = fig.add_gridspec(1 + len(flume), max(len(tanks), 1))
     panels = [(fig.add_subplot(grid[0, k]), n) for k, n in enumerate(tanks)]
-    panels += [(fig.add_subplot(grid[1, :]), n) for n in flume]
+    panels += [(fig.add_subplot(grid[1 + k, :]), n) for k, n in enumerate(flume)]
     for ax, name in panels:
         s = series[name]
         nb = int(s["nb"])
@@ -449,8 +519,8 @@ def plot(out: Path, results: dict) -> None:
         sc = ax.scatter(
             s["x_end"][nb:], s["z_end"][nb:], s=1.5, c=s["speed_end"][nb:], cmap="viridis", linewidths=0
         )
-        fig.colorbar(sc, ax=ax, label="|u| [m/s]", pad=0.01, shrink=0.75 if name in TANKS else 1.0)
-        ax.set_aspect("equal" if name in TANKS else "auto")
+        fig.colorbar(sc, ax=ax, label="|u| [m/s]", pad=0.01, shrink=0.75 if name in TANK_CASES else 1.0)
+        ax.set_aspect("equal" if name in TANK_CASES else "auto")
         t_shown = float(s.get("t_last_frame", s["sim_time"]))
         title = f"{SHORT.get(name, LABELS[name])}, t = {t_shown:.2f} s"
         bad = re.search(r"particle (\d+)", str(s.get("error", "")))
@@ -458,10 +528,10 @@ def plot(out: Path, results: dict) -> None:
             k = int(bad.group(1)) - 1
             ax.plot(s["x_end"][k], s["z_end"][k], "o", mfc="none", mec="r", ms=9)
             title += f" (last PART before the stop; red: particle {k + 1})"
-        ax.set_title(title, fontsize=8 if name in TANKS else 10)
+        ax.set_title(title, fontsize=8 if name in TANK_CASES else 10)
         ax.set(xlabel="x [m]", ylabel="z [m]")
     fig.tight_layout()
-    fig.savefig(HERE / "snapshots.png", dpi=90)
+    fig.savefig(HERE / f"snapshots{suffix}.png", dpi=90)
     plt.close(fig)
 
 
@@ -477,6 +547,12 @@ def main() -> None:
     ap.add_argument(
         "--only", action="append", choices=CASES, default=None, help="run only this case (repeatable)"
     )
+    ap.add_argument(
+        "--numerics",
+        choices=("sphysics", "modern"),
+        default=None,
+        help="run the legacy cases (sphysics) or their *_modern variants (modern); default: both",
+    )
     ap.add_argument("--reuse", action="store_true", help="analyse an existing SF2005 run directory again")
     ap.add_argument(
         "--plot-only", action="store_true", help="no runs: JSON and figures from <out>/*/series.npz"
@@ -485,19 +561,34 @@ def main() -> None:
     args = ap.parse_args()
     set_num_threads(args.threads)
     if not args.plot_only:
-        for name in args.only or CASES:
+        names = args.only or CASES
+        if args.numerics is not None:
+            names = [n for n in names if base_case(n)[1] == args.numerics]
+        for name in names:
             t0 = time.perf_counter()
-            if name in TANKS:
+            if base_case(name)[0] in TANKS:
                 run_tank(name, args.out, args.tmax, args.sample)
             else:
-                run_sf2005(args.out, args.tmax, args.stride, reuse=args.reuse)
+                run_sf2005(args.out, args.tmax, args.stride, reuse=args.reuse, name=name)
             print(f"{name}: done in {time.perf_counter() - t0:.0f} s", flush=True)
-    results = summarise(args.out)
-    results["command"] = "python validation/long_run/run_long.py " + " ".join(
+    # --numerics NAME: only that scheme's cases are summarised, into the results file's other
+    # cases (kept as they are: the legacy rows stay those of their own runs), and its figures
+    # get the suffix _NAME (max_speed_modern.png, ...)
+    chosen = [n for n in CASES if args.numerics is None or base_case(n)[1] == args.numerics]
+    results = summarise(args.out, chosen)
+    command = "python validation/long_run/run_long.py " + " ".join(
         a for a in sys.argv[1:] if a not in ("--plot-only", "--reuse")
     )
+    results["command"] = command
+    suffix = ""
+    if args.numerics is not None:
+        suffix = "" if args.numerics == "sphysics" else "_" + args.numerics
+        kept = json.loads(args.results.read_text()) if args.results.exists() else {"cases": {}}
+        cases = {**kept["cases"], **results["cases"]}
+        results = {**kept, "tolerances": results["tolerances"], "cases": cases}
+        results["commands"] = {**kept.get("commands", {}), args.numerics: command}
     args.results.write_text(json.dumps(results, indent=2) + "\n")
-    plot(args.out, results)
+    plot(args.out, {"cases": {n: results["cases"][n] for n in chosen if n in results["cases"]}}, suffix)
     for name, r in results["cases"].items():
         print(f"{name}: {'PASS' if r['pass'] else 'FAIL'} {r['checks']}")
 
