@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import warnings
 from pathlib import Path
 
 import pytest
 
+from pysph_driver.errors import SphdriveWarning
 from pysph_driver.solver.core import SolverConfig
 from pysph_driver.solver.numerics import MODERN, apply_preset
 from tests.helpers.cli import run_cli
@@ -27,6 +29,7 @@ def test_run_and_solve_with_the_modern_preset_record_every_field(tmp_path: Path)
     out = tmp_path / "db"
     res = run_cli("run", str(DAMBREAK), "-o", str(out), "--tmax", "0.01", "--numerics", "modern", "-q")
     assert res.returncode == 0, res.stderr
+    assert "--numerics modern is experimental" in res.stderr  # the measured caveat, every time
     preset, numerics = numerics_of(out)
     assert preset == "modern"
     assert set(numerics) == {f.name for f in dataclasses.fields(SolverConfig)}
@@ -61,7 +64,10 @@ def test_modern_with_the_compatibility_mode_is_refused(tmp_path: Path) -> None:
 
 def test_apply_preset_adds_the_fields() -> None:
     overrides: dict[str, object] = {"i_compat": 0}
-    apply_preset(overrides, "modern")
+    with pytest.warns(SphdriveWarning, match="experimental: its corrected pressure gradient"):
+        apply_preset(overrides, "modern")
     assert overrides == {"i_compat": 0, **MODERN}
-    apply_preset(overrides := {}, "sphysics")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the legacy scheme has no caveat
+        apply_preset(overrides := {}, "sphysics")
     assert overrides == {}

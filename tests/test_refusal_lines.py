@@ -64,10 +64,12 @@ def test_run_names_the_case_file_line(
 ) -> None:
     case = flume(tmp_path, **lines)
     code = main(["run", str(case), "-o", str(tmp_path / "r"), "--tmax", "0.001", "-q", *flags])
-    err = capsys.readouterr().err.strip()
+    lines_out = capsys.readouterr().err.strip().splitlines()
+    # the modern preset's caveat (a warning) may come first; the refusal is one line, the last
+    assert all(w.startswith("sphdrive: warning: --numerics modern") for w in lines_out[:-1]), lines_out
+    err = lines_out[-1]
     assert code == 2, err
     assert err.startswith(f"sphdrive: {text}") and err.endswith(f"(case.txt:{line})"), err
-    assert "\n" not in err
 
 
 @pytest.mark.slow

@@ -57,6 +57,14 @@ MODERN: dict[str, int | float] = {
 }
 
 #: The presets by name: "sphysics" is the case file's own numerics (no override).
+MODERN_CAVEAT = (
+    "--numerics modern is experimental: its corrected pressure gradient does not hold still water "
+    "at rest (a 60-s still tank speeds up to 2-4 m/s and its surface falls 14-16 cm), and over "
+    "dynamic boundaries fluid particles leak through the walls (2 % of a piston flume in 9 s); "
+    "see validation/long_run/README.md and validation/wavemaker/README.md"
+)
+"""The warning every run with the modern preset gives (measured, issue 16)."""
+
 PRESETS: dict[str, dict[str, int | float]] = {"sphysics": {}, "modern": MODERN}
 
 
@@ -96,3 +104,9 @@ def apply_preset(overrides: dict[str, object], name: str, sphysics_compat: bool 
     """Add the preset ``name``'s fields to the `SolverConfig` overrides of a run (`check_preset` first)."""
     check_preset(name, sphysics_compat)
     overrides.update(PRESETS[name])
+    if name == "modern":
+        import warnings
+
+        from ..errors import SphdriveWarning
+
+        warnings.warn(MODERN_CAVEAT, SphdriveWarning, stacklevel=2)
