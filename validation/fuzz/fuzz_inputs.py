@@ -36,9 +36,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import dataclasses
-import difflib
 import io
-import json
 import os
 import re
 import resource
@@ -58,200 +56,19 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from hypothesis import HealthCheck, Phase, given, settings  # noqa: E402
 from hypothesis import seed as hypothesis_seed  # noqa: E402
-from hypothesis import strategies as st  # noqa: E402
 
-HERE = Path(__file__).resolve().parent
-REPO = HERE.parents[1]
-LEGACY = REPO / "tests" / "data" / "legacy_sphysics"  # the paths of tests/conftest.py
-DEMO = LEGACY / "demo_cases"
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # the sibling modules, also when loaded by path
+from fuzz_report import FAILURES, Finding, bug_site, short_diff, write_reports  # noqa: E402
+from fuzz_sources import DEMO, EXAMPLE, HERE, LEGACY, REPO, Source, mutate, sources  # noqa: E402
+
 SMALL_CASE = 30_000  # lattice points in the box: at most this many, `generate` runs too
 SOFT_DEADLINE_S = 15.0  # per command: a Deadline is raised in the example (a hang finding)
 HARD_DEADLINE_S = 60.0  # per example: the watchdog writes what it has and ends the process
 MEMORY_LIMIT_GB = 4.0  # address-space limit, so that a huge case fails fast instead of swapping
-FAILURES = ("internal-error", "traceback", "hang", "bad-exit-code", "bad-message")
 
 
 class Deadline(BaseException):  # noqa: N818 - not an Exception, so that `main` cannot swallow it
     """Raised by the interval timer when a command runs past the per-example deadline."""
-
-
-@dataclasses.dataclass(frozen=True)
-class Source:
-    """A seed file and what it is: ``case``, ``indat``, ``ipart`` or ``gauges``."""
-
-    kind: str
-    path: Path
-    run: str = ""  # the reference run directory (indat, ipart)
-
-    @property
-    def label(self) -> str:
-        return str(self.path.relative_to(REPO))
-
-
-def sources() -> list[Source]:
-    """Every seed file, in a fixed order."""
-    cases = sorted(DEMO.glob("*.txt")) + sorted((REPO / "inputs").glob("*.txt"))
-    out = [Source("case", p) for p in cases]
-    for run in ("case1_dambreak", "case3_flap_beach"):
-        out.append(Source("indat", LEGACY / run / "INDAT", run))
-        out.append(Source("ipart", LEGACY / run / "IPART", run))
-    out += [Source("gauges", p) for p in sorted((REPO / "inputs").glob("*.gauges.csv"))]
-    return out
-
-
-# --- mutations ------------------------------------------------------------------------------------
-
-WORDS = [
-    "NaN",
-    "nan",
-    "-nan",
-    "inf",
-    "-inf",
-    "Infinity",
-    "1e309",
-    "-1e309",
-    "1e-320",
-    "0",
-    "-0",
-    "-1",
-    "-2",
-    "1e30",
-    "-1e30",
-    "99999999999999999999",
-    "2147483648",
-    "-2147483649",
-    "0x10",
-    "1d3",
-    "1.0D-5",
-    "1.e",
-    ".",
-    "e5",
-    "+",
-    "-",
-    "",
-    " ",
-    ",",
-    ",,",
-    ", ,",
-    "abc",
-    "True",
-    "None",
-    "\u00e9t\u00e9",
-    "\u00a0",
-    "\t",
-    "1,2",
-    "3*1.0",
-    "'x'",
-    '"',
-    "*",
-    "/",
-    "!",
-    "#",
-    "1/0",
-    "0.0.0",
-    "1e",
-    "--1",
-    "1_000",
-    "\ufeff",
-    "\x00",
-    "\x1b[31m",
-    "\r",
-    "\u2028",
-    "\U0001f600",
-    "name,x",
-    "name,x_from_paddle",
-    "1.5",
-    "1",
-    "2",
-    "3",
-    "5",
-    "0.001",
-    "1e-9",
-    "1e-12",
-    "1000000",
-]
-
-_index = st.integers(0, 2**20)
-_value = st.one_of(
-    st.integers(-(10**12), 10**12).map(str),
-    st.floats(allow_nan=True, allow_infinity=True).map(repr),
-    st.floats(-1e3, 1e3).map(lambda x: f"{x:.4g}"),
-    st.sampled_from(WORDS),
-    st.text(max_size=8),
-)
-MUTATION = st.one_of(
-    st.tuples(st.just("delete_line"), _index),
-    st.tuples(st.just("duplicate_line"), _index),
-    st.tuples(st.just("swap_lines"), _index, _index),
-    st.tuples(st.just("insert_line"), _index, _value),
-    st.tuples(st.just("token"), _index, _index, _value),
-    st.tuples(st.just("token"), _index, _index, _value),
-    st.tuples(st.just("token"), _index, _index, _value),
-    st.tuples(st.just("truncate"), _index),
-    st.tuples(st.just("flip"), _index, st.integers(0, 7)),
-    st.tuples(st.just("bom")),
-    st.tuples(
-        st.just("insert_bytes"),
-        _index,
-        st.one_of(
-            st.sampled_from([b"\x00", b"\x1b", b"\xff\xfe", b"\x80", b"\x00" * 16]),
-            st.binary(min_size=1, max_size=12),
-        ),
-    ),
-    st.tuples(st.just("line_ends"), st.sampled_from([b"\r\n", b"\r", b"\n"])),
-    st.tuples(st.just("empty")),
-)
-EXAMPLE = st.lists(MUTATION, min_size=1, max_size=3)
-"""The mutations of one example; the seed files take turns (example k uses ``sources()[k % n]``)."""
-
-
-def mutate(data: bytes, ops: Sequence[tuple]) -> bytes:
-    """Apply the mutations ``ops`` (see `MUTATION`) to ``data`` in order."""
-    for op in ops:
-        name, args = op[0], op[1:]
-        lines = data.splitlines(keepends=True)
-        n = len(lines)
-        if name == "delete_line" and n:
-            del lines[args[0] % n]
-        elif name == "duplicate_line" and n:
-            i = args[0] % n
-            lines.insert(i, lines[i])
-        elif name == "swap_lines" and n:
-            i, j = args[0] % n, args[1] % n
-            lines[i], lines[j] = lines[j], lines[i]
-        elif name == "insert_line":
-            lines.insert(args[0] % (n + 1), args[1].encode("utf-8", "surrogatepass") + b"\n")
-        elif name == "token" and n:
-            i = args[0] % n
-            tokens = list(re.finditer(rb"[^\s,]+", lines[i]))
-            new = args[2].encode("utf-8", "surrogatepass")
-            if tokens:
-                m = tokens[args[1] % len(tokens)]
-                lines[i] = lines[i][: m.start()] + new + lines[i][m.end() :]
-            else:
-                lines[i] = new + lines[i]
-        elif name == "truncate":
-            data = data[: args[0] % (len(data) + 1)]
-            continue
-        elif name == "flip" and data:
-            pos = args[0] % len(data)
-            data = data[:pos] + bytes([data[pos] ^ (1 << args[1])]) + data[pos + 1 :]
-            continue
-        elif name == "bom":
-            data = b"\xef\xbb\xbf" + data
-            continue
-        elif name == "insert_bytes":
-            pos = args[0] % (len(data) + 1)
-            data = data[:pos] + args[1] + data[pos:]
-            continue
-        elif name == "line_ends":
-            data = re.sub(rb"\r\n|\r|\n", args[0], data)
-            continue
-        elif name == "empty":
-            data = b""
-            continue
-        data = b"".join(lines)
-    return data
 
 
 # --- running one example --------------------------------------------------------------------------
@@ -276,12 +93,6 @@ def _normalise(text: str) -> str:
     text = re.sub(r"'[^']*'", "'…'", text)
     text = re.sub(r"\S*/\S*", "PATH", text)
     return re.sub(r"[-+]?\d[\d.eE+-]*", "N", text)[:160]
-
-
-def _bug_site(tb: str) -> str:
-    """``file:line`` of the innermost pysph_driver frame of a traceback text."""
-    sites = re.findall(r'File "[^"]*/(pysph_driver/[^"]+)", line (\d+)', tb)
-    return f"{sites[-1][0]}:{sites[-1][1]}" if sites else "?"
 
 
 def _message_problem(message: str, exit_code: int) -> str:
@@ -367,7 +178,7 @@ class Runner:
         signature = ""
         if category != "ok":
             detail = _message_problem(message, code or 0) if category == "bad-message" else _normalise(first)
-            site = _bug_site(tb) if tb else ""
+            site = bug_site(tb) if tb else ""
             signature = f"{category} | {command} | {detail} | {site}"
         return Outcome(command, code, message.strip(), category, signature, tb, shown, seconds)
 
@@ -572,215 +383,6 @@ def shrink(
                 chunk //= 2
         data = b"".join(parts)
     return data
-
-
-@dataclasses.dataclass
-class Finding:
-    """One signature: how often it was seen, and its first example (shrunk)."""
-
-    signature: str
-    category: str
-    source: str
-    command: str
-    exit: int | None
-    message: str
-    traceback: str
-    ops: list
-    count: int = 1
-    reproducer: str = ""
-    reproducer_size: int = 0
-    diff: list[str] = dataclasses.field(default_factory=list)
-
-
-def short_diff(seed: bytes, data: bytes, limit: int = 12) -> list[str]:
-    """The changed lines of ``data`` against ``seed`` (escaped), at most ``limit`` lines."""
-    a = [repr(x)[2:-1] for x in seed.splitlines(keepends=True)]
-    b = [repr(x)[2:-1] for x in data.splitlines(keepends=True)]
-    lines = [
-        ln
-        for ln in difflib.unified_diff(a, b, "seed", "mutated", n=0, lineterm="")
-        if not ln.startswith(("---", "+++"))
-    ]
-    return [ln[:200] for ln in lines[:limit]] + (["..."] if len(lines) > limit else [])
-
-
-def how_to_reproduce(source: Source, command: str, name: str) -> str:
-    """The command line that replays a saved reproducer."""
-    if source.kind == "case":
-        extra = " -o OUTDIR" if command == "generate" else ""
-        return f"sphdrive {command} {name}{extra}"
-    if source.kind == "gauges":
-        return (
-            "sphdrive generate inputs/SF2005.txt -o D && cp D/IPART D/PART_0001 && (DT with one line) && "
-            f"sphdrive convert D --gauges {name} -o out.nc"
-            if command == "convert"
-            else f"python -c \"from pysph_driver.gauges import read_gauges; read_gauges('{name}', 0.12)\""
-        )
-    run = f"tests/data/legacy_sphysics/{source.run}"
-    target = "INDAT" if source.kind == "indat" else "PART_0001"
-    if command == "convert":
-        return (
-            f"cp -r {run} D && cp {name} D/{target} && sphdrive convert D --gauges G -o out.nc "
-            "(G: name,x with three gauges at 1/4, 1/2, 3/4 of vlx)"
-        )
-    if source.kind == "indat":
-        return f"python -c \"from pysph_driver.legacy import read_indat; read_indat('{name}')\""
-    return (
-        f'python -c "from pysph_driver.legacy import read_indat; from pysph_driver.legacy.particles_io '
-        f"import read_particle_file as r; i = read_indat('{run}/INDAT'); "
-        f"r('{name}', i.nb, i.nbf, n_particles=i.np)\""
-    )
-
-
-def write_reports(out: Path, meta: dict, counts: dict, findings: dict[str, Finding], warns: Counter) -> None:
-    """``results.json``, ``RESULTS.md`` and ``FINDINGS.md`` in ``out``."""
-    failures = sum(f.count for f in findings.values() if f.category in FAILURES)
-    by_cat = Counter()
-    for f in findings.values():
-        by_cat[f.category] += f.count
-    result = {
-        **meta,
-        "counts": counts,
-        "failing_commands": failures,
-        "findings_by_category": dict(by_cat),
-        "findings": [
-            dataclasses.asdict(f) | {"traceback": f.traceback.splitlines()[-12:]} for f in findings.values()
-        ],
-        "python_warnings": dict(warns.most_common()),
-    }
-    (out / "results.json").write_text(json.dumps(result, indent=1, default=str) + "\n")
-    lines = [
-        "# Fuzz results",
-        "",
-        f"`{meta['command']}`: {meta['examples']} mutated files, {meta['commands_run']} commands, "
-        f"{meta['wall_s']:.0f} s (seed {meta['seed']}, hypothesis {meta['hypothesis']}).",
-        "",
-        f"**{by_cat['traceback']} tracebacks, {by_cat['internal-error']} internal errors (exit 70), "
-        f"{by_cat['hang']} hangs, {by_cat['bad-message']} malformed messages, "
-        f"{by_cat['bad-exit-code']} unknown exit codes** "
-        f"({len([f for f in findings.values() if f.category in FAILURES])} distinct; see FINDINGS.md).",
-        "",
-        "| command | "
-        + " | ".join(f"exit {c}" for c in meta["exit_columns"])
-        + " | returned (reader) | traceback | hang |",
-        "|---|" + "---|" * (len(meta["exit_columns"]) + 3),
-    ]
-    for command, row in counts["by_command"].items():
-        lines.append(
-            f"| {command} | "
-            + " | ".join(str(row.get(str(c), 0)) for c in meta["exit_columns"])
-            + f" | {row.get('none:ok', 0)} | {row.get('none:traceback', 0)} | {row.get('none:hang', 0)} |"
-        )
-    lines += [
-        "",
-        "A reader (`read_indat`, `read_particle_file`, `read_gauges`) called directly has no exit status: "
-        "it returns or raises a `SphdriveError` (counted under that error's exit status) or anything else "
-        "(a traceback).",
-    ]
-    lines += [
-        "",
-        "Examples per seed file: " + ", ".join(f"{k} {v}" for k, v in counts["by_source"].items()) + ".",
-        "",
-        "Exit codes: "
-        + "; ".join(
-            f"{c} {d}"
-            for c, d in meta["exit_codes"].items()
-            if str(c) in {str(x) for x in meta["exit_columns"]}
-        )
-        + ".",
-    ]
-    if warns:
-        lines += [
-            "",
-            "Python warnings shown to the user (not counted as failures): "
-            + "; ".join(f"`{w}` ({n})" for w, n in warns.most_common(8))
-            + ".",
-        ]
-    (out / "RESULTS.md").write_text("\n".join(lines) + "\n")
-
-    md = [
-        "# Fuzz findings",
-        "",
-        f"From `{meta['command']}` ({meta['examples']} examples, seed {meta['seed']}). Generated by "
-        "`validation/fuzz/fuzz_inputs.py`; each reproducer is the first example of its kind, shrunk "
-        "while it keeps failing the same way, and saved under `findings/`.",
-        "",
-    ]
-    real = sorted(
-        [f for f in findings.values() if f.category in FAILURES], key=lambda f: (-f.count, f.signature)
-    )
-    if not real:
-        md += ["No tracebacks, internal errors, hangs or malformed messages.", ""]
-    else:
-        md += [
-            "| # | kind | command | seed file | where | belongs to | examples |",
-            "|---|---|---|---|---|---|---|",
-        ]
-        md += [
-            f"| {k} | {f.category} | {f.command} | {'/'.join(Path(f.source).parts[-2:])} | `{_bug_site(f.traceback)}` | "
-            f"{owner(_bug_site(f.traceback)).split(' (')[0].split(':')[0]} | {f.count} |"
-            for k, f in enumerate(real, start=1)
-        ]
-        md += [""]
-    for k, f in enumerate(real, start=1):
-        md += [
-            f"## {k}. {f.category}: `{f.command}` ({f.count} of the examples)",
-            "",
-            f"- seed file: `{f.source}`, mutations {f.ops}",
-            f"- exit status: {f.exit}; message: `{f.message[:300]}`",
-            f"- where: `{_bug_site(f.traceback)}` ({owner(_bug_site(f.traceback))})",
-            f"- reproducer: `{f.reproducer}` ({f.reproducer_size} bytes); replay: "
-            f"`{how_to_reproduce_text(f)}`",
-            "",
-        ]
-        if f.diff:
-            md += [
-                "The mutated example against its seed file (before shrinking):",
-                "",
-                "```diff",
-                *f.diff,
-                "```",
-                "",
-            ]
-        if f.reproducer_size <= 600:
-            text = (out / f.reproducer).read_bytes() if f.reproducer else b""
-            md += ["```", repr(text)[2:-1][:1500], "```", ""]
-        if f.traceback:
-            md += ["```", "\n".join(f.traceback.strip().splitlines()[-14:]), "```", ""]
-    (out / "FINDINGS.md").write_text("\n".join(md) + "\n")
-
-
-OWNERS = {
-    "input checks (casefile, generator, legacy, gauge definitions, describe/support/check/estimate)": (
-        "pysph_driver/casefile/",
-        "pysph_driver/generator/",
-        "pysph_driver/legacy/",
-        "pysph_driver/gauges/definitions.py",
-        "pysph_driver/check/describe.py",
-        "pysph_driver/check/support.py",
-        "pysph_driver/check/case.py",
-        "pysph_driver/check/estimate.py",
-    ),
-    "CLI and runs (cli, runner, solve, errors)": (
-        "pysph_driver/cli.py",
-        "pysph_driver/run/runner.py",
-        "pysph_driver/run/loop.py",
-        "pysph_driver/errors.py",
-    ),
-}
-
-
-def owner(site: str) -> str:
-    """Which part of issue 14's work a bug site belongs to (``unassigned`` when neither)."""
-    for who, prefixes in OWNERS.items():
-        if site.startswith(prefixes):
-            return who
-    return "unassigned: outside both lists of files being changed for issue 14"
-
-
-def how_to_reproduce_text(f: Finding) -> str:
-    src = next(s for s in sources() if s.label == f.source)
-    return how_to_reproduce(src, f.command, f.reproducer)
 
 
 # --- main -----------------------------------------------------------------------------------------
