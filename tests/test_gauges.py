@@ -164,3 +164,17 @@ def test_gauge_outside_flume_is_an_error() -> None:
     ps = flume(lambda x: np.full_like(x, 0.2))
     with pytest.raises(ValueError, match="far"):
         GaugeSampler([Gauge("far", 5.0)], params(0.2), ps)
+
+
+def test_a_pair_expansion_beyond_the_limit_is_a_gauge_error(monkeypatch: pytest.MonkeyPatch) -> None:
+    # An INDAT with h swapped for another value (the fuzzer's finding 02) made every particle a
+    # neighbour of every point: 5.7e8 pairs and a MemoryError. The query refuses before allocating.
+    from pysph_driver.errors import GaugeError
+    from pysph_driver.gauges import neighbours
+
+    x, z = np.meshgrid(np.arange(40) * 0.03, np.arange(20) * 0.03)
+    grid = neighbours.CellGrid(x.ravel(), z.ravel(), cell=4.0)  # 800 particles, all in one cell
+    assert grid.pairs(np.array([0.5, 0.6]), np.array([0.2, 0.2])).point.size == 1600
+    monkeypatch.setattr(neighbours, "MAX_PAIRS", 1000)
+    with pytest.raises(GaugeError, match=r"needs 1,600 particle pairs within 4 m .* is h in INDAT right\?"):
+        grid.pairs(np.array([0.5, 0.6]), np.array([0.2, 0.2]))

@@ -12,7 +12,11 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["CellGrid", "Pairs"]
+__all__ = ["MAX_PAIRS", "CellGrid", "Pairs"]
+
+MAX_PAIRS = 50_000_000
+"""Most (point, particle) candidate pairs one query expands (about 2 GB of pair arrays); a
+query beyond it means a smoothing length far larger than the particle spacing."""
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
@@ -88,6 +92,13 @@ class CellGrid:
         start = np.concatenate(starts)
         count = np.concatenate(ends) - start
         total = int(count.sum())
+        if total > MAX_PAIRS:
+            from ..errors import GaugeError
+
+            raise GaugeError(
+                f"gauge sampling needs {total:,} particle pairs within {self.cell:g} m (the kernel "
+                f"support 2h) for {px.size:,} points, more than {MAX_PAIRS:,}: is h in INDAT right?"
+            )
         first = np.cumsum(count) - count
         offset = np.arange(total) - np.repeat(first, count)
         point = np.repeat(owner, count)
